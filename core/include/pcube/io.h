@@ -1,0 +1,65 @@
+// Volume file formats (NRRD, MetaImage, headerless raw), the built-in synthetic volumes, and
+// the outputs (PNG image, AOV NRRD). Every error names the file and the problem.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcube/status.h"
+#include "pcube/volume.h"
+
+namespace pcube {
+
+// Options for headerless raw files (and the data-file checks of detached headers).
+struct RawLayout {
+  std::array<std::int64_t, 3> dims{0, 0, 0};
+  SampleType type = SampleType::kUInt8;
+  bool big_endian = false;
+  std::array<double, 3> spacing{1, 1, 1};
+};
+
+struct ReadOptions {
+  // Detached NRRD/MetaImage headers may only name data files in their own folder unless this
+  // is set: pcube may run as a backend on headers it did not write.
+  bool allow_outside_data_files = false;
+  // Upper bound on the samples a header may declare (guards against absurd sizes).
+  std::int64_t max_voxels = std::int64_t{1} << 34;
+};
+
+// NRRD (NRRD0001..NRRD0005): attached or detached ("data file:"), raw/gzip/ascii encodings,
+// both endians; types uint8, uint16, int16, float32 (and their NRRD aliases); dimension 3.
+Result<Volume> ReadNrrd(const std::string& path, const ReadOptions& options = {});
+// MetaImage .mhd (detached, ElementDataFile) or .mha (ElementDataFile = LOCAL), raw or zlib.
+Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options = {});
+// Headerless samples, x fastest; the file size must match the layout exactly.
+Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout);
+// Chooses the reader by extension: .nrrd/.nhdr → NRRD, .mhd/.mha → MetaImage.
+Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options = {});
+
+// Built-in volumes, by name: "ml" or "ml:N" (Marschner–Lobb, N³, default 41, iso 0.5),
+// "blocks" or "blocks:N" (flat plateaus with sharp edges, uint8, default 64³, iso 100),
+// "sphere" or "sphere:N" (smooth radial field, float32, default 32³, iso 0.5).
+bool IsBuiltinName(const std::string& name);
+Result<Volume> MakeBuiltin(const std::string& name);
+double BuiltinIsovalue(const std::string& name);
+std::vector<std::string> BuiltinNames();
+
+// Marschner–Lobb test signal at (x,y,z) in [-1,1]³ with fM = 6, α = 0.25.
+double MarschnerLobb(double x, double y, double z);
+Volume MakeMarschnerLobb(int n);
+
+// Writes a file atomically: to "<path>.tmp-<pid>" first, renamed when complete, so a failure
+// never leaves a partial output and never truncates an existing file.
+Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
+
+// 8-bit RGB PNG (libpng), rows top to bottom.
+Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+
+// Float NRRD with the given sizes (fastest first) and key/value lines, little-endian raw.
+Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes,
+                      const std::vector<float>& data,
+                      const std::vector<std::pair<std::string, std::string>>& key_values);
+
+}  // namespace pcube

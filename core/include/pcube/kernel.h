@@ -1,0 +1,86 @@
+// The one kernel interface every implementation (the scalar reference here, Highway kernels in
+// simd/) provides. The renderer talks only to this interface. Every method works on a batch.
+//
+// Layouts (T = float or double):
+//   support, S:  27 values, slot i + 3j + 9k (x fastest), S_ijk the coefficient of x^i y^j z^k
+//                in cube-centred local coordinates (filter.h).
+//   K:           a quantized ray's 7×27 table, K[n·27 + ijk] = coefficient of t^n in
+//                x(t)^i y(t)^j z(t)^k (eq. 6).
+//   C:           7 coefficients per ray, C[r·7 + n], h(t) - iso = Σ C_n t^n on t ∈ [0,1] (eq. 3).
+//   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "pcube/filter.h"
+
+namespace pcube {
+
+template <typename T>
+struct Segment {
+  T entry[3];
+  T delta[3];
+};
+
+template <typename T>
+struct Point3 {
+  T v[3];
+};
+
+// Sentinel for "no crossing in this segment".
+inline constexpr double kNoCrossing = -1.0;
+
+template <typename T>
+class CubeKernel {
+ public:
+  virtual ~CubeKernel() = default;
+  virtual std::string Name() const = 0;
+
+  // Eq. (1b): S = M⊗M⊗M applied to the support (M the filter's 3×3 monomial matrix), one cube.
+  // The paper counts 316 additions and 80 multiplications; the separable form needs 3×9×(3×3).
+  // Exact up to rounding: |S - S_exact| ≤ 8 ε Σ|P|.
+  virtual void CubeCoefficients(Filter f, const T* support, T* s) const = 0;
+
+  // Eq. (6): C_n = Σ_ijk S_ijk K_ijkn for `count` rays through one cube, K from the quantized
+  // ray table (k[r] points at a 7×27 table).
+  virtual void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const = 0;
+
+  // Eq. (2)+(1b) → (3) for exact rays: the same C from each ray's own segment, by contracting
+  // one axis at a time (x, then y, then z) instead of forming K.
+  virtual void RayPolynomialsFromSegments(const T* s, const Segment<T>* segments, std::size_t count,
+                                          T* c) const = 0;
+
+  // Eq. (3)–(4): samples h - iso at t_n = n/steps, n = 0..steps; the first n with h(t_n) ≥ 0
+  // gives τ = t_{n-1} + (t_n - t_{n-1})·(-h(t_{n-1}))/(h(t_n) - h(t_{n-1})), and τ = 0 when the
+  // ray enters at or above the isovalue. tau[r] = kNoCrossing when no sample reaches it.
+  virtual void FirstCrossings(const T* c, std::size_t count, int steps, T* tau) const = 0;
+
+  // Eq. (5): ∇h at local points (index units), and h itself (used for the trilinear filter's
+  // interpolated central-difference normals).
+  virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
+  virtual void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const = 0;
+};
+
+// The scalar reference: plain loops, the fallback and the oracle for every other kernel.
+template <typename T>
+std::unique_ptr<CubeKernel<T>> MakeScalarKernel();
+
+// Kernel by name: "scalar" or "auto" (the best available; scalar until SIMD kernels exist).
+// Returns nullptr for an unknown name.
+template <typename T>
+std::unique_ptr<CubeKernel<T>> MakeKernel(const std::string& name);
+std::string KernelNames();  // for help texts: "scalar|auto"
+
+// Free functions behind the scalar kernel, usable without a kernel object.
+template <typename T> void CubeCoefficientsRef(Filter f, const T* support, T* s);
+template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // 7×27 K for one ray
+template <typename T> void RayPolynomialFromK(const T* s, const T* k, T* c);
+template <typename T> void RayPolynomialFromSegment(const T* s, const Segment<T>& seg, T* c);
+template <typename T> T FirstCrossingRef(const T* c, int steps);
+template <typename T> T EvaluateMonomial(const T* s, const T* local);
+template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
+template <typename T> T EvaluateRayPolynomial(const T* c, T t);
+
+}  // namespace pcube

@@ -1,0 +1,63 @@
+// Orthographic quantization (paper §4.2). All cubes project to one template hexagon, shifted
+// by the projection of the cube's centre. The centre's position inside its pixel is quantized
+// to one of `subdivisions`² sub-positions; each sub-position owns the list of pixels whose
+// centres fall inside the hexagon (Fig. 2a). The hexagon's bounding rectangle is sampled by
+// `rays`² regularly spaced precomputed rays; those that cross the cube carry their entry/exit
+// parameters and K_ijkn table (eq. 6), and each pixel of a list points at its nearest one.
+// Everything depends on the view only; building takes milliseconds.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "pcube/camera.h"
+#include "pcube/kernel.h"
+
+namespace pcube {
+
+// Rectangle bounding the template hexagon, in pixel units relative to the centre's projection.
+struct HexagonBounds {
+  double a_min = 0, a_max = 0, b_min = 0, b_max = 0;
+};
+HexagonBounds TemplateHexagon(const View& view);
+
+template <typename T>
+class QuantizedRays {
+ public:
+  struct PixelEntry {
+    std::int32_t da, db;  // pixel = floor(centre projection) + (da, db)
+    std::int32_t ray;     // index of the representative precomputed ray
+  };
+  struct Ray {
+    double s0, s1;     // ray-parameter interval inside the cube, relative to the centre's t
+    Segment<T> segment;  // local entry point and exit - entry
+  };
+
+  QuantizedRays(const View& view, int subdivisions, int rays);
+
+  int subdivisions() const { return subdivisions_; }
+  int ray_count() const { return static_cast<int>(rays_.size()); }
+  // Pixel list of the sub-position of a centre whose projection has fractional part (fa, fb).
+  void Pixels(double fa, double fb, const PixelEntry** begin, const PixelEntry** end) const {
+    int qa = static_cast<int>(fa * subdivisions_), qb = static_cast<int>(fb * subdivisions_);
+    if (qa >= subdivisions_) qa = subdivisions_ - 1;
+    if (qb >= subdivisions_) qb = subdivisions_ - 1;
+    const std::size_t list = static_cast<std::size_t>(qb) * subdivisions_ + qa;
+    *begin = entries_.data() + list_start_[list];
+    *end = entries_.data() + list_start_[list + 1];
+  }
+  const Ray& ray(int r) const { return rays_[r]; }
+  const T* K(int r) const { return k_.data() + static_cast<std::size_t>(r) * kRayCoefficients * kSupport; }
+  std::size_t bytes() const;
+  const HexagonBounds& hexagon() const { return hexagon_; }
+
+ private:
+  int subdivisions_;
+  HexagonBounds hexagon_;
+  std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
+  std::vector<T> k_;              // 7×27 per ray
+  std::vector<PixelEntry> entries_;
+  std::vector<std::uint32_t> list_start_;  // subdivisions² + 1 offsets into entries_
+};
+
+}  // namespace pcube

@@ -1,0 +1,100 @@
+// The renderer (paper §4.1): object order, front to back through the min-max octree, per cube
+// S_ijk, per (ray, cube) C_n and the first crossing, per hit the analytic normal and shading.
+// The image is cut into tiles; each tile walks the octree over the part of the volume that
+// projects into it, so a TileExecutor (serial here, oneTBB in parallel/) can run tiles at once.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pcube/camera.h"
+#include "pcube/filter.h"
+#include "pcube/octree.h"
+#include "pcube/shading.h"
+#include "pcube/status.h"
+#include "pcube/volume.h"
+
+namespace pcube {
+
+enum class RayMode { kQuantized, kExact };
+enum class Precision { kFloat, kDouble };
+
+struct RenderOptions {
+  double iso = 0.5;
+  Filter filter = Filter::kQuadratic;
+  RayMode rays = RayMode::kQuantized;
+  Precision precision = Precision::kFloat;
+  int steps = 16;          // samples per cube along each ray (paper: 16)
+  int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
+  int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
+  std::string kernel = "auto";
+  int tile = 64;           // tile edge in pixels
+  bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
+  CameraParams camera;
+  ShadingParams shading;
+};
+
+struct FrameStats {
+  std::int64_t relevant_rays = 0;    // pixels with a hit
+  std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
+  std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
+  std::int64_t cubes_culled = 0;     // leaves skipped by their bounds
+  std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
+  std::int64_t nodes_culled = 0;     // nodes skipped by their bounds
+  std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
+  double setup_ms = 0;     // view, quantization tables, K
+  double traverse_ms = 0;  // octree walk, S, C, crossings, normals (summed over tiles)
+  double shade_ms = 0;
+  double total_ms = 0;     // wall time of the frame
+  double max_tile_ms = 0, mean_tile_ms = 0;
+  std::size_t table_bytes = 0;  // quantization tables
+  int tiles = 0;
+  int threads = 1;
+  std::string kernel;
+  void Add(const FrameStats& tile);  // sums the counters (not the wall times)
+};
+
+// Per-pixel outputs, row-major (y down). Positions and normals in index coordinates.
+struct Frame {
+  int width = 0, height = 0;
+  View view;
+  std::vector<std::uint8_t> hit;
+  std::vector<float> t;          // ray parameter of the hit (units of view.dir)
+  std::vector<float> position;   // 3 per pixel
+  std::vector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)
+  std::vector<std::uint8_t> rgb; // 3 per pixel, sRGB
+  FrameStats stats;
+};
+
+// Runs `tiles` independent tile bodies; body(tile, thread_slot) with thread_slot < Slots().
+class TileExecutor {
+ public:
+  virtual ~TileExecutor() = default;
+  virtual int Slots() const = 0;
+  virtual void Run(int tiles, const std::function<void(int tile, int slot)>& body) = 0;
+};
+std::unique_ptr<TileExecutor> MakeSerialExecutor();
+
+// Holds a volume and its octree (built once per filter; isovalue-free).
+class Renderer {
+ public:
+  explicit Renderer(const Volume& volume);
+  const Volume& volume() const { return *volume_; }
+  // The octree for a filter, built on first use.
+  const MinMaxOctree& Octree(Filter filter);
+  // Renders one frame. Fails with a message naming the option for bad options.
+  Result<Frame> Render(const RenderOptions& options, TileExecutor& executor);
+  Result<Frame> Render(const RenderOptions& options);  // serial
+
+ private:
+  const Volume* volume_;
+  std::unique_ptr<MinMaxOctree> octree_[2];
+};
+
+// Checks options that do not depend on the volume (iso finite, steps ≥ 1, ...).
+Status ValidateOptions(const RenderOptions& options);
+
+}  // namespace pcube

@@ -1,0 +1,24 @@
+// Phong shading with depth cueing (paper §3, "Shading"), in world space.
+#pragma once
+
+#include <array>
+
+#include "pcube/camera.h"
+
+namespace pcube {
+
+struct ShadingParams {
+  // Direction towards the light in camera space (right, up, towards the viewer).
+  Vec3 light{-0.35, 0.45, 1.0};
+  std::array<double, 3> material{0.93, 0.86, 0.74};  // bone-like, reads well on CT data
+  std::array<double, 3> background{0.08, 0.09, 0.12};
+  double ambient = 0.18, diffuse = 0.72, specular = 0.28, shininess = 24;
+  double depth_cue = 0.45;  // 0: off; else the far side of the volume is darkened by this share
+};
+
+// Linear RGB of a hit with world-space outward unit normal n at ray parameter t.
+std::array<double, 3> Shade(const ShadingParams& p, const View& view, const Vec3& normal_world, double t);
+// Linear [0,1] → 8-bit sRGB.
+unsigned char ToSrgb8(double linear);
+
+}  // namespace pcube

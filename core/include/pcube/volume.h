@@ -1,0 +1,84 @@
+// A scalar volume: typed samples on a regular grid, x fastest, with per-axis spacing.
+// Voxel (i,j,k) lies at index coordinates (i,j,k) and at world position (i·sx, j·sy, k·sz).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pcube/status.h"
+
+namespace pcube {
+
+enum class SampleType { kUInt8, kUInt16, kInt16, kFloat32 };
+
+std::size_t SampleBytes(SampleType type);
+std::string_view SampleTypeName(SampleType type);  // "uint8", "uint16", "int16", "float32"
+// Parses the names above; returns false for anything else.
+bool ParseSampleType(std::string_view name, SampleType* type);
+
+// Index of a voxel in the linear array; 64-bit so that 2048³ volumes cannot overflow.
+using VoxelIndex = std::int64_t;
+
+class Volume {
+ public:
+  Volume() = default;
+  // Allocates zeroed samples. Dimensions must be ≥ 1 and spacing > 0 (checked by readers).
+  Volume(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing);
+
+  const std::array<std::int64_t, 3>& dims() const { return dims_; }
+  const std::array<double, 3>& spacing() const { return spacing_; }
+  SampleType type() const { return type_; }
+  VoxelIndex voxel_count() const { return dims_[0] * dims_[1] * dims_[2]; }
+  std::size_t byte_size() const { return bytes_.size(); }
+  // Free-form description (source file or built-in name), shown by `pcube info`.
+  const std::string& name() const { return name_; }
+  void set_name(std::string name) { name_ = std::move(name); }
+  void set_spacing(std::array<double, 3> s) { spacing_ = s; }
+
+  VoxelIndex Index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return i + dims_[0] * (j + dims_[1] * k);
+  }
+  // Sample value as double (slow path: tests, statistics, readers).
+  double At(std::int64_t i, std::int64_t j, std::int64_t k) const { return AtIndex(Index(i, j, k)); }
+  double AtIndex(VoxelIndex index) const;
+  // Sample at (i,j,k) with each index clamped to the grid: the edge extension of the field.
+  double AtClamped(std::int64_t i, std::int64_t j, std::int64_t k) const;
+  void Set(std::int64_t i, std::int64_t j, std::int64_t k, double value);
+
+  std::uint8_t* bytes() { return bytes_.data(); }
+  const std::uint8_t* bytes() const { return bytes_.data(); }
+
+  // Calls f(const T* samples) with the samples' C++ type: the one switch over SampleType.
+  template <typename F>
+  decltype(auto) Visit(F&& f) const {
+    switch (type_) {
+      case SampleType::kUInt8: return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
+      case SampleType::kUInt16: return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
+      case SampleType::kInt16: return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
+      case SampleType::kFloat32: break;
+    }
+    return f(reinterpret_cast<const float*>(bytes_.data()));
+  }
+
+ private:
+  std::array<std::int64_t, 3> dims_{0, 0, 0};
+  std::array<double, 3> spacing_{1, 1, 1};
+  SampleType type_ = SampleType::kUInt8;
+  std::vector<std::uint8_t> bytes_;
+  std::string name_;
+};
+
+// Value statistics for `pcube info` and default isovalues.
+struct VolumeStats {
+  double min = 0, max = 0, mean = 0;
+  std::array<double, 7> percentiles{};  // 1, 5, 25, 50, 75, 95, 99
+  double otsu = 0;  // Otsu's threshold over a 1024-bin histogram: a default isovalue for scans
+};
+VolumeStats ComputeStats(const Volume& volume);
+
+}  // namespace pcube

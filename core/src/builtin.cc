@@ -1,0 +1,106 @@
+// Built-in synthetic volumes: Marschner–Lobb, a block scene with flat plateaus and sharp edges,
+// and a smooth radial field.
+#include <cmath>
+#include <cstdlib>
+
+#include "pcube/io.h"
+
+namespace pcube {
+namespace {
+
+struct Parsed {
+  std::string base;
+  int n = 0;
+  bool ok = false;
+};
+
+Parsed ParseName(const std::string& name) {
+  Parsed p;
+  const std::size_t colon = name.find(':');
+  p.base = name.substr(0, colon);
+  if (p.base != "ml" && p.base != "blocks" && p.base != "sphere") return p;
+  p.n = p.base == "ml" ? 41 : p.base == "blocks" ? 64 : 32;
+  if (colon != std::string::npos) {
+    const std::string digits = name.substr(colon + 1);
+    char* end = nullptr;
+    const long v = std::strtol(digits.c_str(), &end, 10);
+    if (digits.empty() || *end != '\0' || v < 2 || v > 1024) return p;
+    p.n = static_cast<int>(v);
+  }
+  p.ok = true;
+  return p;
+}
+
+}  // namespace
+
+double MarschnerLobb(double x, double y, double z) {
+  // Marschner & Lobb (1994): fM = 6, α = 0.25 on [-1, 1]³.
+  constexpr double kFm = 6, kAlpha = 0.25;
+  const double pi = std::acos(-1.0);
+  const double r = std::sqrt(x * x + y * y);
+  const double rho_r = std::cos(2 * pi * kFm * std::cos(pi * r / 2));
+  return (1 - std::sin(pi * z / 2) + kAlpha * (1 + rho_r)) / (2 * (1 + kAlpha));
+}
+
+Volume MakeMarschnerLobb(int n) {
+  Volume v({n, n, n}, SampleType::kFloat32, {1, 1, 1});
+  auto* p = reinterpret_cast<float*>(v.bytes());
+  const double h = 2.0 / (n - 1);  // sample i at -1 + 2i/(N-1)
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) p[v.Index(i, j, k)] = static_cast<float>(MarschnerLobb(-1 + i * h, -1 + j * h, -1 + k * h));
+  v.set_name("ml:" + std::to_string(n));
+  return v;
+}
+
+bool IsBuiltinName(const std::string& name) { return ParseName(name).ok; }
+
+std::vector<std::string> BuiltinNames() { return {"ml[:N]", "blocks[:N]", "sphere[:N]"}; }
+
+double BuiltinIsovalue(const std::string& name) {
+  const Parsed p = ParseName(name);
+  return p.base == "blocks" ? 100.0 : 0.5;
+}
+
+Result<Volume> MakeBuiltin(const std::string& name) {
+  const Parsed p = ParseName(name);
+  if (!p.ok) return Status::Error(name + ": unknown built-in volume (choose ml[:N], blocks[:N] or sphere[:N], N in 2..1024)");
+  const int n = p.n;
+  if (p.base == "ml") return MakeMarschnerLobb(n);
+  if (p.base == "sphere") {
+    // f = 1 - |p - c| / (N/2): a cone of constant slope, isosurface 0.5 a sphere of radius N/4.
+    Volume v({n, n, n}, SampleType::kFloat32, {1, 1, 1});
+    auto* f = reinterpret_cast<float*>(v.bytes());
+    const double c = 0.5 * (n - 1);
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+          f[v.Index(i, j, k)] = static_cast<float>(1 - r / (0.5 * n));
+        }
+    v.set_name("sphere:" + std::to_string(n));
+    return v;
+  }
+  // blocks: uint8, background 0; a plateau slab of 200 with a stair of steps on top, a ball of
+  // 150, and a one-voxel plate of 255 (a feature thinner than the filter's support).
+  Volume v({n, n, n}, SampleType::kUInt8, {1, 1, 1});
+  auto in = [n](int a, double lo, double hi) { return a >= lo * n && a < hi * n; };
+  const double c = 0.5 * (n - 1);
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        double value = 0;
+        if (in(i, 0.1, 0.9) && in(j, 0.1, 0.9) && in(k, 0.1, 0.3)) value = 200;
+        // Stairs: four steps rising along x.
+        for (int s = 0; s < 4; ++s)
+          if (in(i, 0.1 + 0.2 * s, 0.9) && in(j, 0.15, 0.45) && in(k, 0.3, 0.3 + 0.08 * (s + 1))) value = 200;
+        const double di = i - 0.7 * n, dj = j - 0.7 * n, dk = k - 0.55 * n;
+        if (di * di + dj * dj + dk * dk < (0.15 * n) * (0.15 * n)) value = 150;
+        if (j == static_cast<int>(c) + n / 8 && in(i, 0.2, 0.5) && in(k, 0.3, 0.8)) value = 255;
+        v.Set(i, j, k, value);
+      }
+  v.set_name("blocks:" + std::to_string(n));
+  return v;
+}
+
+}  // namespace pcube

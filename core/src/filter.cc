@@ -1,0 +1,87 @@
+// Filter weights, support gathering and direct (eq. 1a) evaluation of the field.
+#include "pcube/filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcube {
+
+std::string_view FilterName(Filter f) { return f == Filter::kQuadratic ? "quadratic" : "trilinear"; }
+
+std::array<double, 3> FilterWeights(Filter f, double u) {
+  if (f == Filter::kQuadratic) {
+    // §2 with t = u + ½: B-spline of the control points (P(c-1)+P(c))/2, P(c), (P(c)+P(c+1))/2.
+    return {0.5 * (0.5 - u) * (0.5 - u), 0.75 - u * u, 0.5 * (0.5 + u) * (0.5 + u)};
+  }
+  return {0.5 - u, 0.5 + u, 0.0};
+}
+
+template <typename T>
+void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                   double iso, T* out) {
+  const auto& d = v.dims();
+  const int w = SupportWidth(f);
+  std::int64_t ix[3], iy[3], iz[3];
+  for (int a = 0; a < 3; ++a) {
+    ix[a] = std::clamp<std::int64_t>(SupportStart(f, ci) + a, 0, d[0] - 1);
+    iy[a] = std::clamp<std::int64_t>(SupportStart(f, cj) + a, 0, d[1] - 1);
+    iz[a] = std::clamp<std::int64_t>(SupportStart(f, ck) + a, 0, d[2] - 1);
+  }
+  v.Visit([&](const auto* p) {
+    for (int c = 0; c < 3; ++c) {
+      for (int b = 0; b < 3; ++b) {
+        for (int a = 0; a < 3; ++a) {
+          T value = 0;
+          if (a < w && b < w && c < w) {
+            // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
+            value = static_cast<T>(static_cast<double>(p[ix[a] + d[0] * (iy[b] + d[1] * iz[c])]) - iso);
+          }
+          out[a + 3 * b + 9 * c] = value;
+        }
+      }
+    }
+  });
+}
+
+template void GatherSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, float*);
+template void GatherSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, double*);
+
+std::int64_t CubeOf(Filter f, double p, std::int64_t n) {
+  const std::int64_t cubes = CubeCount(f, n);
+  const auto c = static_cast<std::int64_t>(std::floor(p - CubeCentreOffset(f) + 0.5));
+  return std::clamp<std::int64_t>(c, 0, cubes - 1);
+}
+
+double EvaluateFieldDirect(const Volume& v, Filter f, double x, double y, double z) {
+  const auto& d = v.dims();
+  const double p[3] = {x, y, z};
+  std::int64_t c[3];
+  std::array<double, 3> w[3];
+  for (int a = 0; a < 3; ++a) {
+    c[a] = CubeOf(f, p[a], d[a]);
+    w[a] = FilterWeights(f, p[a] - (static_cast<double>(c[a]) + CubeCentreOffset(f)));
+  }
+  // Eq. (1a): Q along x, R along y, h along z.
+  const int n = SupportWidth(f);
+  double h = 0;
+  for (int k = 0; k < n; ++k) {
+    double r = 0;
+    for (int j = 0; j < n; ++j) {
+      double q = 0;
+      for (int i = 0; i < n; ++i) {
+        q += w[0][i] * v.AtClamped(SupportStart(f, c[0]) + i, SupportStart(f, c[1]) + j, SupportStart(f, c[2]) + k);
+      }
+      r += w[1][j] * q;
+    }
+    h += w[2][k] * r;
+  }
+  return h;
+}
+
+std::array<double, 3> CentralDifference(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k) {
+  return {0.5 * (v.AtClamped(i + 1, j, k) - v.AtClamped(i - 1, j, k)),
+          0.5 * (v.AtClamped(i, j + 1, k) - v.AtClamped(i, j - 1, k)),
+          0.5 * (v.AtClamped(i, j, k + 1) - v.AtClamped(i, j, k - 1))};
+}
+
+}  // namespace pcube

@@ -1,0 +1,178 @@
+// File access, inflate (zlib), byte order and validation shared by the volume readers.
+#include "io_common.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace pcube::detail {
+
+std::string Trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::uint64_t FileSize(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) Fail(path, "file not found");
+  if (!std::filesystem::is_regular_file(status)) Fail(path, "not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) Fail(path, "cannot read the file size: " + ec.message());
+  return size;
+}
+
+std::vector<std::uint8_t> ReadBytes(const std::string& path, std::uint64_t offset, std::uint64_t count) {
+  const std::uint64_t size = FileSize(path);
+  if (offset > size || count > size - offset) {
+    Fail(path, "truncated data: expected " + std::to_string(count) + " bytes at offset " + std::to_string(offset) +
+                   ", the file has " + std::to_string(size > offset ? size - offset : 0));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open for reading");
+  in.seekg(static_cast<std::streamoff>(offset));
+  std::vector<std::uint8_t> bytes(count);
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(count));
+  if (static_cast<std::uint64_t>(in.gcount()) != count) Fail(path, "read error (file shorter than it claims)");
+  return bytes;
+}
+
+std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* data, std::size_t size,
+                                  std::uint64_t expected) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) Fail(path, "zlib initialisation failed");  // 32: gzip or zlib
+  std::vector<std::uint8_t> out;
+  out.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(expected, 4 * static_cast<std::uint64_t>(size) + 65536)));
+  zs.next_in = const_cast<Bytef*>(data);
+  std::size_t consumed_total = 0;
+  int ret = Z_OK;
+  std::uint8_t buffer[1 << 16];
+  while (true) {
+    const std::size_t chunk_in = std::min<std::size_t>(size - consumed_total, 1u << 30);
+    zs.avail_in = static_cast<uInt>(chunk_in);
+    zs.next_in = const_cast<Bytef*>(data + consumed_total);
+    zs.next_out = buffer;
+    zs.avail_out = sizeof(buffer);
+    ret = inflate(&zs, Z_NO_FLUSH);
+    consumed_total += chunk_in - zs.avail_in;
+    const std::size_t produced = sizeof(buffer) - zs.avail_out;
+    if (out.size() + produced > expected) {
+      inflateEnd(&zs);
+      Fail(path, "compressed data decode to more than the " + std::to_string(expected) + " bytes the header declares");
+    }
+    out.insert(out.end(), buffer, buffer + produced);
+    if (ret == Z_STREAM_END) {
+      // Concatenated gzip members: continue with the next one if input remains.
+      if (consumed_total < size && out.size() < expected) {
+        inflateReset(&zs);
+        continue;
+      }
+      break;
+    }
+    if (ret != Z_OK && ret != Z_BUF_ERROR) {
+      const std::string msg = zs.msg ? zs.msg : "error " + std::to_string(ret);
+      inflateEnd(&zs);
+      Fail(path, "corrupt compressed data (" + msg + ")");
+    }
+    if (ret == Z_BUF_ERROR && consumed_total >= size && produced == 0) break;  // input ended early
+  }
+  inflateEnd(&zs);
+  if (out.size() != expected) {
+    Fail(path, "truncated data: decompressed " + std::to_string(out.size()) + " bytes, the header declares " +
+                   std::to_string(expected));
+  }
+  return out;
+}
+
+std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
+                           std::int64_t max_voxels) {
+  std::uint64_t voxels = 1;
+  for (std::int64_t d : dims) {
+    if (d < 1) Fail(path, "sizes must be positive, got " + std::to_string(d));
+    if (voxels > static_cast<std::uint64_t>(max_voxels) / static_cast<std::uint64_t>(d)) {
+      Fail(path, "sizes " + std::to_string(dims[0]) + " " + std::to_string(dims[1]) + " " + std::to_string(dims[2]) +
+                     " are too large (over " + std::to_string(max_voxels) + " voxels)");
+    }
+    voxels *= static_cast<std::uint64_t>(d);
+  }
+  return voxels * SampleBytes(type);
+}
+
+Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
+                  const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw) {
+  for (int a = 0; a < 3; ++a) {
+    if (!(spacing[a] > 0) || !std::isfinite(spacing[a])) {
+      Fail(path, "spacing must be positive and finite, got " + std::to_string(spacing[a]) + " on axis " + std::to_string(a));
+    }
+  }
+  Volume v(dims, type, spacing);
+  const std::size_t bytes = SampleBytes(type);
+  if (raw.size() != v.byte_size()) Fail(path, "internal size mismatch");
+  if (big_endian && bytes > 1) {
+    for (std::size_t i = 0; i < raw.size(); i += bytes) std::reverse(raw.begin() + i, raw.begin() + i + bytes);
+  }
+  if (type == SampleType::kFloat32) {
+    const std::size_t n = raw.size() / 4;
+    for (std::size_t i = 0; i < n; ++i) {
+      float f;
+      std::memcpy(&f, &raw[4 * i], 4);
+      if (!std::isfinite(f)) {
+        const std::int64_t x = static_cast<std::int64_t>(i) % dims[0];
+        const std::int64_t y = (static_cast<std::int64_t>(i) / dims[0]) % dims[1];
+        const std::int64_t z = static_cast<std::int64_t>(i) / (dims[0] * dims[1]);
+        Fail(path, std::string(std::isnan(f) ? "NaN" : "Inf") + " sample at voxel (" + std::to_string(x) + ", " +
+                       std::to_string(y) + ", " + std::to_string(z) + ")");
+      }
+    }
+  }
+  std::memcpy(v.bytes(), raw.data(), raw.size());
+  v.set_name(path);
+  return v;
+}
+
+std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(header_path).parent_path();
+  const fs::path given(name);
+  const fs::path full = given.is_absolute() ? given : dir / given;
+  if (!allow_outside) {
+    std::error_code ec;
+    const fs::path base = fs::weakly_canonical(dir.empty() ? fs::path(".") : dir, ec);
+    const fs::path target = fs::weakly_canonical(full, ec);
+    const auto rel = target.lexically_relative(base);
+    if (ec || rel.empty() || *rel.begin() == ".." || rel.is_absolute()) {
+      Fail(header_path, "data file '" + name + "' lies outside the header's folder (allow it explicitly with --allow-outside-data)");
+    }
+  }
+  return full.string();
+}
+
+bool ParseNumbers(const std::string& s, std::vector<double>* out) {
+  std::string t = s;
+  std::replace(t.begin(), t.end(), ',', ' ');
+  std::istringstream in(t);
+  out->clear();
+  std::string tok;
+  while (in >> tok) {
+    char* end = nullptr;
+    const double v = std::strtod(tok.c_str(), &end);
+    if (end == tok.c_str() || *end != '\0') return false;
+    out->push_back(v);
+  }
+  return true;
+}
+
+}  // namespace pcube::detail

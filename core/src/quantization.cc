@@ -1,0 +1,98 @@
+// Template hexagon, pixel lists per sub-pixel position and the precomputed ray table (§4.2).
+#include "pcube/quantization.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace pcube {
+
+HexagonBounds TemplateHexagon(const View& view) {
+  // The projection of the cube [-½,½]³ spans ±½ Σ_i |inverse[row][i]| around the centre.
+  HexagonBounds h;
+  double ea = 0, eb = 0;
+  for (int i = 0; i < 3; ++i) {
+    ea += 0.5 * std::fabs(view.inverse[0][i]);
+    eb += 0.5 * std::fabs(view.inverse[1][i]);
+  }
+  h.a_min = -ea, h.a_max = ea, h.b_min = -eb, h.b_max = eb;
+  return h;
+}
+
+template <typename T>
+QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
+    : subdivisions_(subdivisions), hexagon_(TemplateHexagon(view)) {
+  const HexagonBounds& h = hexagon_;
+  // Precomputed rays: cell centres of a rays×rays grid over the hexagon's rectangle (Fig. 2b).
+  const double step_a = (h.a_max - h.a_min) / rays, step_b = (h.b_max - h.b_min) / rays;
+  std::vector<std::int32_t> grid(static_cast<std::size_t>(rays) * rays, -1);
+  for (int rb = 0; rb < rays; ++rb)
+    for (int ra = 0; ra < rays; ++ra) {
+      const double ea = h.a_min + (ra + 0.5) * step_a, eb = h.b_min + (rb + 0.5) * step_b;
+      double q[3], s0, s1;
+      for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
+      if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
+      Ray r;
+      r.s0 = s0;
+      r.s1 = s1;
+      for (int i = 0; i < 3; ++i) {
+        r.segment.entry[i] = static_cast<T>(q[i] + s0 * view.dir[i]);
+        r.segment.delta[i] = static_cast<T>((s1 - s0) * view.dir[i]);
+      }
+      grid[static_cast<std::size_t>(rb) * rays + ra] = static_cast<std::int32_t>(rays_.size());
+      rays_.push_back(r);
+    }
+  k_.resize(rays_.size() * kRayCoefficients * kSupport);
+  for (std::size_t r = 0; r < rays_.size(); ++r) RayKTable(rays_[r].segment, &k_[r * kRayCoefficients * kSupport]);
+
+  // Nearest precomputed ray that crosses the cube, for a pixel at offset (ea, eb).
+  auto nearest = [&](double ea, double eb) -> std::int32_t {
+    const int ra = static_cast<int>(std::floor((ea - h.a_min) / step_a));
+    const int rb = static_cast<int>(std::floor((eb - h.b_min) / step_b));
+    std::int32_t best = -1;
+    double best_d = 1e300;
+    for (int radius = 0; radius <= 3 && best < 0; ++radius) {
+      for (int y = rb - radius; y <= rb + radius; ++y)
+        for (int x = ra - radius; x <= ra + radius; ++x) {
+          if (x < 0 || y < 0 || x >= rays || y >= rays) continue;
+          const std::int32_t id = grid[static_cast<std::size_t>(y) * rays + x];
+          if (id < 0) continue;
+          const double ca = h.a_min + (x + 0.5) * step_a - ea, cb = h.b_min + (y + 0.5) * step_b - eb;
+          const double dd = ca * ca + cb * cb;
+          if (dd < best_d) best_d = dd, best = id;
+        }
+    }
+    return best;
+  };
+
+  // Pixel lists (Fig. 2a): for the sub-position (qa, qb) the centre's projection sits at
+  // floor + ((qa+½)/S, (qb+½)/S); pixel (da, db) has offset (da - fa, db - fb) from it.
+  list_start_.resize(static_cast<std::size_t>(subdivisions) * subdivisions + 1);
+  const int da_lo = static_cast<int>(std::floor(h.a_min)), da_hi = static_cast<int>(std::ceil(h.a_max)) + 1;
+  const int db_lo = static_cast<int>(std::floor(h.b_min)), db_hi = static_cast<int>(std::ceil(h.b_max)) + 1;
+  for (int qb = 0; qb < subdivisions; ++qb)
+    for (int qa = 0; qa < subdivisions; ++qa) {
+      list_start_[static_cast<std::size_t>(qb) * subdivisions + qa] = static_cast<std::uint32_t>(entries_.size());
+      const double fa = (qa + 0.5) / subdivisions, fb = (qb + 0.5) / subdivisions;
+      for (int db = db_lo; db <= db_hi; ++db)
+        for (int da = da_lo; da <= da_hi; ++da) {
+          const double ea = da - fa, eb = db - fb;
+          double q[3], s0, s1;
+          for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
+          if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
+          const std::int32_t r = nearest(ea, eb);
+          if (r >= 0) entries_.push_back({da, db, r});
+        }
+    }
+  list_start_.back() = static_cast<std::uint32_t>(entries_.size());
+}
+
+template <typename T>
+std::size_t QuantizedRays<T>::bytes() const {
+  return rays_.size() * sizeof(Ray) + k_.size() * sizeof(T) + entries_.size() * sizeof(PixelEntry) +
+         list_start_.size() * sizeof(std::uint32_t);
+}
+
+template class QuantizedRays<float>;
+template class QuantizedRays<double>;
+
+}  // namespace pcube

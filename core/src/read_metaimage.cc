@@ -1,0 +1,176 @@
+// MetaImage reader (ITK's .mhd/.mha): "Key = Value" header, raw or zlib-compressed samples,
+// data in the same file (ElementDataFile = LOCAL) or in one detached file.
+#include <cmath>
+#include <map>
+
+#include "io_common.h"
+
+namespace pcube {
+namespace {
+
+using detail::Fail;
+
+bool IsTrue(const std::string& v) {
+  const std::string l = detail::Lower(v);
+  return l == "true" || l == "1" || l == "yes";
+}
+
+Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
+  const std::uint64_t file_size = detail::FileSize(path);
+  const std::uint64_t head_bytes = std::min<std::uint64_t>(file_size, 1 << 20);
+  std::vector<std::uint8_t> head = detail::ReadBytes(path, 0, head_bytes);
+  const std::string text(head.begin(), head.end());
+  std::map<std::string, std::string> fields;
+  std::size_t pos = 0;
+  std::uint64_t data_offset = 0;
+  bool have_data_file = false;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (detail::Trim(line).empty()) continue;
+    const std::size_t eq = line.find('=');
+    if (eq == std::string::npos) Fail(path, "malformed header line '" + line.substr(0, 80) + "' (expected 'Key = Value')");
+    const std::string key = detail::Lower(detail::Trim(line.substr(0, eq)));
+    fields[key] = detail::Trim(line.substr(eq + 1));
+    if (key == "elementdatafile") {  // always the last header line
+      have_data_file = true;
+      data_offset = std::min<std::uint64_t>(pos, text.size());
+      break;
+    }
+  }
+  if (!have_data_file) Fail(path, "missing field 'ElementDataFile' (not a MetaImage header?)");
+  auto field = [&](const std::string& name) -> const std::string* {
+    auto it = fields.find(name);
+    return it == fields.end() ? nullptr : &it->second;
+  };
+  if (const std::string* ot = field("objecttype"); ot && detail::Lower(*ot) != "image") {
+    Fail(path, "ObjectType '" + *ot + "' is not supported (expected Image)");
+  }
+  const std::string* nd = field("ndims");
+  if (!nd) Fail(path, "missing field 'NDims'");
+  if (detail::Trim(*nd) != "3") Fail(path, "NDims " + *nd + " is not supported (volumes must have 3 dimensions)");
+  if (const std::string* ch = field("elementnumberofchannels"); ch && detail::Trim(*ch) != "1") {
+    Fail(path, "ElementNumberOfChannels " + *ch + " is not supported (scalar volumes only)");
+  }
+  const std::string* ds = field("dimsize");
+  if (!ds) Fail(path, "missing field 'DimSize'");
+  std::vector<double> sizes;
+  if (!detail::ParseNumbers(*ds, &sizes) || sizes.size() != 3) Fail(path, "DimSize must hold 3 integers, got '" + *ds + "'");
+  std::array<std::int64_t, 3> dims{};
+  for (int a = 0; a < 3; ++a) {
+    if (!(sizes[a] >= 1) || sizes[a] > 9.0e15 || sizes[a] != std::floor(sizes[a])) Fail(path, "DimSize must hold positive integers, got '" + *ds + "'");
+    dims[a] = static_cast<std::int64_t>(sizes[a]);
+  }
+  const std::string* et = field("elementtype");
+  if (!et) Fail(path, "missing field 'ElementType'");
+  SampleType type;
+  const std::string etu = detail::Trim(*et);
+  if (etu == "MET_UCHAR") type = SampleType::kUInt8;
+  else if (etu == "MET_USHORT") type = SampleType::kUInt16;
+  else if (etu == "MET_SHORT") type = SampleType::kInt16;
+  else if (etu == "MET_FLOAT") type = SampleType::kFloat32;
+  else Fail(path, "unsupported ElementType '" + etu + "' (supported: MET_UCHAR, MET_USHORT, MET_SHORT, MET_FLOAT)");
+  const std::uint64_t bytes = detail::CheckedBytes(path, dims, type, options.max_voxels);
+  std::array<double, 3> spacing{1, 1, 1};
+  const std::string* sp = field("elementspacing");
+  if (!sp) sp = field("elementsize");
+  if (sp) {
+    std::vector<double> v;
+    if (!detail::ParseNumbers(*sp, &v) || v.size() != 3) Fail(path, "ElementSpacing must hold 3 numbers, got '" + *sp + "'");
+    spacing = {v[0], v[1], v[2]};
+  }
+  bool big_endian = false;
+  const std::string* bo = field("elementbyteordermsb");
+  if (!bo) bo = field("binarydatabyteordermsb");
+  if (bo) big_endian = IsTrue(*bo);
+  if (const std::string* bin = field("binarydata"); bin && !IsTrue(*bin)) Fail(path, "BinaryData = False (ASCII MetaImage) is not supported");
+  const bool compressed = field("compresseddata") && IsTrue(*field("compresseddata"));
+  std::int64_t header_size = 0;
+  if (const std::string* hs = field("headersize")) header_size = std::atoll(hs->c_str());
+
+  const std::string& df = *field("elementdatafile");
+  std::string data_path = path;
+  if (detail::Lower(df) == "local") {
+    if (data_offset > file_size) Fail(path, "truncated: no data after the header");
+  } else {
+    if (detail::Lower(df).rfind("list", 0) == 0 || df.find('%') != std::string::npos) {
+      Fail(path, "multi-file ElementDataFile '" + df + "' is not supported");
+    }
+    data_path = detail::ResolveDataFile(path, df, options.allow_outside_data_files);
+    data_offset = 0;
+  }
+  const std::uint64_t data_size = detail::FileSize(data_path);
+  std::vector<std::uint8_t> raw;
+  if (compressed) {
+    std::uint64_t stored_size = data_size - std::min(data_offset, data_size);
+    if (const std::string* cs = field("compresseddatasize")) {
+      const auto declared = static_cast<std::uint64_t>(std::max<std::int64_t>(0, std::atoll(cs->c_str())));
+      if (declared > stored_size) Fail(data_path, "truncated data: CompressedDataSize " + *cs + " exceeds the bytes present");
+      stored_size = declared;
+    }
+    std::vector<std::uint8_t> stored = detail::ReadBytes(data_path, data_offset, stored_size);
+    raw = detail::Inflate(data_path, stored.data(), stored.size(), bytes);
+  } else {
+    std::uint64_t offset = data_offset;
+    if (header_size == -1) {
+      if (data_size < bytes) Fail(data_path, "truncated data: need " + std::to_string(bytes) + " bytes");
+      offset = data_size - bytes;
+    } else if (header_size > 0) {
+      offset += static_cast<std::uint64_t>(header_size);
+    }
+    raw = detail::ReadBytes(data_path, offset, bytes);
+  }
+  return detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
+}
+
+}  // namespace
+
+Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options) {
+  try {
+    return ReadMetaImageImpl(path, options);
+  } catch (const detail::ReadError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(path + ": out of memory while reading");
+  }
+}
+
+Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
+  try {
+    const std::uint64_t bytes = detail::CheckedBytes(path, layout.dims, layout.type, std::int64_t{1} << 34);
+    const std::uint64_t size = detail::FileSize(path);
+    if (size != bytes) {
+      detail::Fail(path, "file size " + std::to_string(size) + " bytes does not match --dims " + std::to_string(layout.dims[0]) + "," +
+                             std::to_string(layout.dims[1]) + "," + std::to_string(layout.dims[2]) + " of " +
+                             std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
+    }
+    return detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian, detail::ReadBytes(path, 0, bytes));
+  } catch (const detail::ReadError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(path + ": out of memory while reading");
+  }
+}
+
+Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options) {
+  const std::string lower = detail::Lower(path);
+  auto ends = [&](const char* ext) {
+    const std::string e(ext);
+    return lower.size() >= e.size() && lower.compare(lower.size() - e.size(), e.size(), e) == 0;
+  };
+  if (ends(".nrrd") || ends(".nhdr")) return ReadNrrd(path, options);
+  if (ends(".mhd") || ends(".mha")) return ReadMetaImage(path, options);
+  try {
+    const std::uint64_t size = detail::FileSize(path);
+    const auto head = detail::ReadBytes(path, 0, std::min<std::uint64_t>(size, 8));
+    if (std::string(head.begin(), head.end()).rfind("NRRD", 0) == 0) return ReadNrrd(path, options);
+  } catch (const detail::ReadError& e) {
+    return Status::Error(e.what());
+  }
+  return Status::Error(path + ": unknown volume format (expected .nrrd, .nhdr, .mhd or .mha; for headerless raw data give --dims and --type)");
+}
+
+}  // namespace pcube

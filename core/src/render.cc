@@ -1,0 +1,378 @@
+// Object-order, front-to-back rendering of parametric cubes (paper §4.1), one tile at a time.
+#include "pcube/render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "pcube/kernel.h"
+#include "pcube/quantization.h"
+
+namespace pcube {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+class SerialExecutor final : public TileExecutor {
+ public:
+  int Slots() const override { return 1; }
+  void Run(int tiles, const std::function<void(int, int)>& body) override {
+    for (int t = 0; t < tiles; ++t) body(t, 0);
+  }
+};
+
+// Per-thread-slot buffers for one cube's batch of rays.
+template <typename T>
+struct Scratch {
+  std::vector<std::int32_t> pixel;     // pixel index in the frame
+  std::vector<const T*> k;             // quantized: K table per ray
+  std::vector<std::int32_t> ray;       // quantized: precomputed ray id
+  std::vector<Segment<T>> segment;     // exact: own segment
+  std::vector<double> s0, s1;          // exact: parameter interval relative to the centre's t
+  std::vector<T> c, tau;
+};
+
+struct Tile {
+  int x0, y0, x1, y1;
+  std::int64_t remaining;  // pixels of the tile without a hit yet
+};
+
+template <typename T>
+class FrameRenderer {
+ public:
+  FrameRenderer(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const View& view,
+                const CubeKernel<T>& kernel, const QuantizedRays<T>* qrays, Frame& frame)
+      : volume_(volume), octree_(octree), opt_(opt), view_(view), kernel_(kernel), qrays_(qrays),
+        hex_(TemplateHexagon(view)), frame_(frame), offset_(CubeCentreOffset(opt.filter)) {
+    for (int a = 0; a < 3; ++a) {
+      cubes_[a] = CubeCount(opt.filter, volume.dims()[a]);
+      flip_[a] = view.dir[a] < 0 ? 1 : 0;
+    }
+  }
+
+  void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) {
+    const auto t0 = Clock::now();
+    if (octree_.levels() > 0) Visit(octree_.levels() - 1, 0, 0, 0, tile, sc, st);
+    const auto t1 = Clock::now();
+    Shade(tile);
+    const auto t2 = Clock::now();
+    st.traverse_ms += Ms(t0, t1);
+    st.shade_ms += Ms(t1, t2);
+  }
+
+ private:
+  // Front to back: children in binary order of their coordinates flipped by the sign of the view
+  // direction on each axis (a linear extension of the order in which any ray meets them).
+  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) {
+    const auto& d = octree_.LevelDims(level);
+    if (x >= d[0] || y >= d[1] || z >= d[2]) return;
+    if (tile.remaining == 0) return;
+    double lo, hi;
+    octree_.Bounds(level, x, y, z, &lo, &hi);
+    const double iso = opt_.iso;
+    // Cube range of this node.
+    const std::int64_t c0[3] = {x << level, y << level, z << level};
+    const std::int64_t c1[3] = {std::min(((x + 1) << level), cubes_[0]) - 1,
+                                std::min(((y + 1) << level), cubes_[1]) - 1,
+                                std::min(((z + 1) << level), cubes_[2]) - 1};
+    bool culled = hi < iso;
+    // A node entirely at or above iso that does not touch the domain boundary is only reached
+    // by rays that already hit in the cube before it (the field is continuous).
+    if (!culled && opt_.cull_inside && lo >= iso) {
+      bool boundary = false;
+      for (int a = 0; a < 3; ++a) boundary |= c0[a] == 0 || c1[a] == cubes_[a] - 1;
+      culled = !boundary;
+    }
+    if (culled) {
+      (level == 0 ? st.cubes_culled : st.nodes_culled)++;
+      return;
+    }
+    // Projected footprint against the tile (half a pixel of margin for quantized centres).
+    Vec3 centre, half;
+    for (int a = 0; a < 3; ++a) {
+      centre[a] = 0.5 * static_cast<double>(c0[a] + c1[a]) + offset_;
+      half[a] = 0.5 * static_cast<double>(c1[a] - c0[a] + 1);
+    }
+    double ac, bc, tc;
+    view_.Project(centre, &ac, &bc, &tc);
+    double ea = 0.5, eb = 0.5;
+    for (int a = 0; a < 3; ++a) {
+      ea += std::fabs(view_.inverse[0][a]) * half[a];
+      eb += std::fabs(view_.inverse[1][a]) * half[a];
+    }
+    if (ac + ea < tile.x0 || ac - ea > tile.x1 - 1 || bc + eb < tile.y0 || bc - eb > tile.y1 - 1) {
+      st.nodes_outside++;
+      return;
+    }
+    if (level == 0) {
+      ProcessCube(x, y, z, tile, sc, st);
+      return;
+    }
+    st.nodes_visited++;
+    for (int o = 0; o < 8; ++o) {
+      const int bx = (o & 1) ^ flip_[0], by = ((o >> 1) & 1) ^ flip_[1], bz = ((o >> 2) & 1) ^ flip_[2];
+      Visit(level - 1, 2 * x + bx, 2 * y + by, 2 * z + bz, tile, sc, st);
+    }
+  }
+
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) {
+    const Vec3 centre{static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_};
+    double ac, bc, tc;
+    view_.Project(centre, &ac, &bc, &tc);
+    const int width = frame_.width;
+    sc.pixel.clear();
+    if (qrays_ != nullptr) {
+      sc.k.clear();
+      sc.ray.clear();
+      const double fla = std::floor(ac), flb = std::floor(bc);
+      const auto ia = static_cast<std::int64_t>(fla), ib = static_cast<std::int64_t>(flb);
+      const typename QuantizedRays<T>::PixelEntry *begin, *end;
+      qrays_->Pixels(ac - fla, bc - flb, &begin, &end);
+      for (auto* e = begin; e != end; ++e) {
+        const std::int64_t px = ia + e->da, py = ib + e->db;
+        if (px < tile.x0 || px >= tile.x1 || py < tile.y0 || py >= tile.y1) continue;
+        const auto p = static_cast<std::int32_t>(py * width + px);
+        if (frame_.hit[p]) continue;
+        sc.pixel.push_back(p);
+        sc.ray.push_back(e->ray);
+        sc.k.push_back(qrays_->K(e->ray));
+      }
+    } else {
+      sc.segment.clear();
+      sc.s0.clear();
+      sc.s1.clear();
+      const auto pa0 = std::max<std::int64_t>(tile.x0, static_cast<std::int64_t>(std::ceil(ac + hex_.a_min)));
+      const auto pa1 = std::min<std::int64_t>(tile.x1 - 1, static_cast<std::int64_t>(std::floor(ac + hex_.a_max)));
+      const auto pb0 = std::max<std::int64_t>(tile.y0, static_cast<std::int64_t>(std::ceil(bc + hex_.b_min)));
+      const auto pb1 = std::min<std::int64_t>(tile.y1 - 1, static_cast<std::int64_t>(std::floor(bc + hex_.b_max)));
+      for (std::int64_t py = pb0; py <= pb1; ++py)
+        for (std::int64_t px = pa0; px <= pa1; ++px) {
+          const auto p = static_cast<std::int32_t>(py * width + px);
+          if (frame_.hit[p]) continue;
+          const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
+          double q[3], s0, s1;
+          for (int i = 0; i < 3; ++i) q[i] = ea * view_.du[i] + eb * view_.dv[i];
+          if (!CubeInterval(q, view_.dir.data(), &s0, &s1)) continue;
+          Segment<T> seg;
+          for (int i = 0; i < 3; ++i) {
+            seg.entry[i] = static_cast<T>(q[i] + s0 * view_.dir[i]);
+            seg.delta[i] = static_cast<T>((s1 - s0) * view_.dir[i]);
+          }
+          sc.pixel.push_back(p);
+          sc.segment.push_back(seg);
+          sc.s0.push_back(s0);
+          sc.s1.push_back(s1);
+        }
+    }
+    const std::size_t n = sc.pixel.size();
+    if (n == 0) return;  // S is computed only for cubes that some pending ray crosses
+    st.cubes_visited++;
+    st.ray_cube_pairs += static_cast<std::int64_t>(n);
+    T support[kSupport], s[kSupport];
+    GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
+    kernel_.CubeCoefficients(opt_.filter, support, s);
+    sc.c.resize(n * kRayCoefficients);
+    sc.tau.resize(n);
+    if (qrays_ != nullptr) {
+      kernel_.RayPolynomialsFromK(s, sc.k.data(), n, sc.c.data());
+    } else {
+      kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
+    }
+    kernel_.FirstCrossings(sc.c.data(), n, opt_.steps, sc.tau.data());
+    for (std::size_t r = 0; r < n; ++r) {
+      const double tau = static_cast<double>(sc.tau[r]);
+      if (tau < 0) continue;
+      const std::int32_t p = sc.pixel[r];
+      double s0, s1;
+      if (qrays_ != nullptr) {
+        const auto& ray = qrays_->ray(sc.ray[r]);
+        s0 = ray.s0, s1 = ray.s1;
+      } else {
+        s0 = sc.s0[r], s1 = sc.s1[r];
+      }
+      const double t = tc + s0 + tau * (s1 - s0);
+      const Vec3 pos = view_.RayPoint(p % width, p / width, t);
+      Point3<T> local;
+      for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
+      Vec3 g = Gradient(ci, cj, ck, s, local);
+      const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      if (len > 0) {
+        for (double& x : g) x /= len;
+      } else {
+        g = {-view_.forward[0], -view_.forward[1], -view_.forward[2]};  // flat field: face the viewer
+      }
+      frame_.hit[p] = 1;
+      frame_.t[p] = static_cast<float>(t);
+      for (int i = 0; i < 3; ++i) {
+        frame_.position[3 * p + i] = static_cast<float>(pos[i]);
+        frame_.normal[3 * p + i] = static_cast<float>(g[i]);
+      }
+      tile.remaining--;
+    }
+  }
+
+  // ∇h in index space: analytic (eq. 5) for the quadratic filter; for trilinear, the trilinear
+  // interpolation of the central-difference gradients at the cell's 8 corners (the paper's
+  // ray-casting comparison).
+  Vec3 Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const {
+    if (opt_.filter == Filter::kQuadratic) {
+      Point3<T> g;
+      kernel_.Gradients(s, &local, 1, &g);
+      return {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])};
+    }
+    T corner[3][kSupport] = {};
+    for (int c = 0; c < 2; ++c)
+      for (int b = 0; b < 2; ++b)
+        for (int a = 0; a < 2; ++a) {
+          const auto cd = CentralDifference(volume_, ci + a, cj + b, ck + c);
+          for (int i = 0; i < 3; ++i) corner[i][a + 3 * b + 9 * c] = static_cast<T>(cd[i]);
+        }
+    Vec3 g;
+    for (int i = 0; i < 3; ++i) {
+      T coeff[kSupport], value;
+      kernel_.CubeCoefficients(Filter::kTrilinear, corner[i], coeff);
+      kernel_.Evaluate(coeff, &local, 1, &value);
+      g[i] = static_cast<double>(value);
+    }
+    return g;
+  }
+
+  void Shade(const Tile& tile) {
+    const auto& sp = view_.spacing;
+    std::array<double, 3> bg = opt_.shading.background;
+    for (int py = tile.y0; py < tile.y1; ++py)
+      for (int px = tile.x0; px < tile.x1; ++px) {
+        const std::size_t p = static_cast<std::size_t>(py) * frame_.width + px;
+        std::array<double, 3> c = bg;
+        if (frame_.hit[p]) {
+          // World-space gradient = index gradient / spacing; the outward normal points to lower values.
+          Vec3 n{};
+          double len = 0;
+          for (int i = 0; i < 3; ++i) {
+            n[i] = -static_cast<double>(frame_.normal[3 * p + i]) / sp[i];
+            len += n[i] * n[i];
+          }
+          len = std::sqrt(len);
+          for (double& x : n) x /= len > 0 ? len : 1;
+          c = pcube::Shade(opt_.shading, view_, n, frame_.t[p]);
+        }
+        for (int i = 0; i < 3; ++i) frame_.rgb[3 * p + i] = ToSrgb8(c[i]);
+      }
+  }
+
+  const Volume& volume_;
+  const MinMaxOctree& octree_;
+  const RenderOptions& opt_;
+  const View& view_;
+  const CubeKernel<T>& kernel_;
+  const QuantizedRays<T>* qrays_;
+  HexagonBounds hex_;
+  Frame& frame_;
+  double offset_;
+  std::int64_t cubes_[3];
+  int flip_[3];
+};
+
+template <typename T>
+Result<Frame> RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt,
+                         TileExecutor& executor) {
+  const auto start = Clock::now();
+  auto kernel = MakeKernel<T>(opt.kernel);
+  if (!kernel) return Status::Error("--kernel: unknown kernel '" + opt.kernel + "' (choose " + KernelNames() + ")");
+  auto view = MakeView(volume, opt.camera);
+  if (!view.ok()) return view.status();
+  Frame frame;
+  frame.width = view->width;
+  frame.height = view->height;
+  frame.view = view.value();
+  const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
+  frame.hit.assign(pixels, 0);
+  frame.t.assign(pixels, 0.f);
+  frame.position.assign(3 * pixels, 0.f);
+  frame.normal.assign(3 * pixels, 0.f);
+  frame.rgb.assign(3 * pixels, 0);
+  std::optional<QuantizedRays<T>> qrays;
+  if (opt.rays == RayMode::kQuantized) qrays.emplace(frame.view, opt.subdivisions, opt.ray_table);
+  const auto setup_end = Clock::now();
+
+  FrameRenderer<T> renderer(volume, octree, opt, frame.view, *kernel, qrays ? &*qrays : nullptr, frame);
+  const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
+  const int tiles = tiles_x * tiles_y;
+  std::vector<FrameStats> tile_stats(static_cast<std::size_t>(tiles));
+  std::vector<Scratch<T>> scratch(static_cast<std::size_t>(executor.Slots()));
+  executor.Run(tiles, [&](int index, int slot) {
+    Tile tile;
+    tile.x0 = (index % tiles_x) * opt.tile;
+    tile.y0 = (index / tiles_x) * opt.tile;
+    tile.x1 = std::min(tile.x0 + opt.tile, frame.width);
+    tile.y1 = std::min(tile.y0 + opt.tile, frame.height);
+    tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
+    renderer.RenderTile(tile, scratch[static_cast<std::size_t>(slot)], tile_stats[static_cast<std::size_t>(index)]);
+  });
+  FrameStats& st = frame.stats;
+  for (const auto& ts : tile_stats) {
+    st.Add(ts);
+    st.max_tile_ms = std::max(st.max_tile_ms, ts.traverse_ms + ts.shade_ms);
+  }
+  st.mean_tile_ms = tiles > 0 ? (st.traverse_ms + st.shade_ms) / tiles : 0;
+  for (std::size_t p = 0; p < pixels; ++p) st.relevant_rays += frame.hit[p];
+  st.setup_ms = Ms(start, setup_end);
+  st.table_bytes = qrays ? qrays->bytes() : 0;
+  st.tiles = tiles;
+  st.threads = executor.Slots();
+  st.kernel = kernel->Name();
+  st.total_ms = Ms(start, Clock::now());
+  return frame;
+}
+
+}  // namespace
+
+void FrameStats::Add(const FrameStats& o) {
+  relevant_rays += o.relevant_rays;
+  ray_cube_pairs += o.ray_cube_pairs;
+  cubes_visited += o.cubes_visited;
+  cubes_culled += o.cubes_culled;
+  nodes_visited += o.nodes_visited;
+  nodes_culled += o.nodes_culled;
+  nodes_outside += o.nodes_outside;
+  traverse_ms += o.traverse_ms;
+  shade_ms += o.shade_ms;
+}
+
+std::unique_ptr<TileExecutor> MakeSerialExecutor() { return std::make_unique<SerialExecutor>(); }
+
+Status ValidateOptions(const RenderOptions& o) {
+  if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
+  if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
+  if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
+  if (o.ray_table < 1 || o.ray_table > 4096) return Status::Error("--ray-table: must be between 1 and 4096");
+  if (o.tile < 1 || o.tile > 16384) return Status::Error("--tile: must be between 1 and 16384");
+  return Status();
+}
+
+Renderer::Renderer(const Volume& volume) : volume_(&volume) {}
+
+const MinMaxOctree& Renderer::Octree(Filter filter) {
+  auto& slot = octree_[filter == Filter::kQuadratic ? 0 : 1];
+  if (!slot) slot = std::make_unique<MinMaxOctree>(*volume_, filter);
+  return *slot;
+}
+
+Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {
+  Status valid = ValidateOptions(options);
+  if (!valid.ok()) return valid;
+  const MinMaxOctree& octree = Octree(options.filter);
+  if (options.precision == Precision::kDouble) return RenderWith<double>(*volume_, octree, options, executor);
+  return RenderWith<float>(*volume_, octree, options, executor);
+}
+
+Result<Frame> Renderer::Render(const RenderOptions& options) {
+  auto serial = MakeSerialExecutor();
+  return Render(options, *serial);
+}
+
+}  // namespace pcube

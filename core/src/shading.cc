@@ -1,0 +1,41 @@
+// Blinn–Phong shading with a directional light fixed to the camera, and depth cueing.
+#include "pcube/shading.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pcube {
+
+std::array<double, 3> Shade(const ShadingParams& p, const View& view, const Vec3& n, double t) {
+  // Light and view directions in world space.
+  Vec3 l{}, v{};
+  for (int i = 0; i < 3; ++i) {
+    l[i] = p.light[0] * view.right[i] + p.light[1] * view.up[i] - p.light[2] * view.forward[i];
+    v[i] = -view.forward[i];
+  }
+  const double ln = std::sqrt(l[0] * l[0] + l[1] * l[1] + l[2] * l[2]);
+  for (double& x : l) x /= ln > 0 ? ln : 1;
+  // Two-sided: a normal facing away from the viewer (a ray starting inside the material at the
+  // domain boundary) is flipped.
+  Vec3 nn = n;
+  if (nn[0] * v[0] + nn[1] * v[1] + nn[2] * v[2] < 0) nn = {-n[0], -n[1], -n[2]};
+  const double diff = std::max(0.0, nn[0] * l[0] + nn[1] * l[1] + nn[2] * l[2]);
+  Vec3 hv{l[0] + v[0], l[1] + v[1], l[2] + v[2]};
+  const double hl = std::sqrt(hv[0] * hv[0] + hv[1] * hv[1] + hv[2] * hv[2]);
+  const double nh = hl > 0 ? std::max(0.0, (nn[0] * hv[0] + nn[1] * hv[1] + nn[2] * hv[2]) / hl) : 0;
+  const double spec = diff > 0 ? p.specular * std::pow(nh, p.shininess) : 0;
+  double depth = (t - view.t_near) / std::max(1e-12, view.t_far - view.t_near);
+  depth = std::clamp(depth, 0.0, 1.0);
+  const double cue = 1 - p.depth_cue * depth;
+  std::array<double, 3> c{};
+  for (int i = 0; i < 3; ++i) c[i] = cue * (p.material[i] * (p.ambient + p.diffuse * diff) + spec);
+  return c;
+}
+
+unsigned char ToSrgb8(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  const double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
+  return static_cast<unsigned char>(std::lround(s * 255));
+}
+
+}  // namespace pcube

@@ -1,0 +1,95 @@
+// Outputs: atomic file writes, PNG (libpng) and float NRRD (the AOV buffer).
+#include <png.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pcube/io.h"
+
+namespace pcube {
+
+Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return Status::Error(path + ": cannot write, it is a directory");
+  const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return Status::Error(path + ": cannot write (" + std::strerror(errno) + ")");
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      out.close();
+      fs::remove(tmp, ec);
+      return Status::Error(path + ": write failed (" + std::strerror(errno) + ")");
+    }
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignore;
+    fs::remove(tmp, ignore);
+    return Status::Error(path + ": cannot write (" + ec.message() + ")");
+  }
+  return Status();
+}
+
+namespace {
+void PngAppend(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + length);
+}
+void PngFlush(png_structp) {}
+}  // namespace
+
+Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+  if (width < 1 || height < 1 || rgb.size() != static_cast<std::size_t>(width) * height * 3) {
+    return Status::Error(path + ": image buffer does not match its size");
+  }
+  std::vector<std::uint8_t> encoded;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (!png) return Status::Error(path + ": libpng initialisation failed");
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    return Status::Error(path + ": PNG encoding failed");
+  }
+  png_set_write_fn(png, &encoded, PngAppend, PngFlush);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_RGB,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  png_write_info(png, info);
+  for (int y = 0; y < height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return WriteFileAtomic(path, encoded);
+}
+
+Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes, const std::vector<float>& data,
+                      const std::vector<std::pair<std::string, std::string>>& key_values) {
+  std::ostringstream h;
+  h << "NRRD0004\n# written by pcube\ntype: float\ndimension: " << sizes.size() << "\nsizes:";
+  std::size_t count = 1;
+  for (auto s : sizes) {
+    h << ' ' << s;
+    count *= static_cast<std::size_t>(s);
+  }
+  if (count != data.size()) return Status::Error(path + ": AOV buffer does not match its sizes");
+  h << "\nendian: little\nencoding: raw\n";
+  for (const auto& [k, v] : key_values) h << k << ":=" << v << '\n';
+  h << '\n';
+  const std::string head = h.str();
+  std::vector<std::uint8_t> bytes(head.begin(), head.end());
+  const std::size_t at = bytes.size();
+  bytes.resize(at + data.size() * sizeof(float));
+  std::memcpy(bytes.data() + at, data.data(), data.size() * sizeof(float));  // x86/ARM: little-endian
+  return WriteFileAtomic(path, bytes);
+}
+
+}  // namespace pcube

@@ -1,0 +1,40 @@
+// oneTBB tile executor: one task per tile in an arena of the requested concurrency; each task
+// uses the scratch slot of its arena thread, so the hot path takes no locks.
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "pcube/parallel.h"
+
+namespace pcube {
+namespace {
+
+class TbbExecutor final : public TileExecutor {
+ public:
+  explicit TbbExecutor(int threads) : arena_(threads), threads_(threads) {}
+  int Slots() const override { return threads_; }
+  void Run(int tiles, const std::function<void(int, int)>& body) override {
+    arena_.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
+        const int slot = tbb::this_task_arena::current_thread_index();
+        for (int t = r.begin(); t != r.end(); ++t) body(t, slot);
+      }, tbb::simple_partitioner());
+    });
+  }
+
+ private:
+  tbb::task_arena arena_;
+  int threads_;
+};
+
+}  // namespace
+
+int DefaultThreadCount() { return tbb::this_task_arena::max_concurrency(); }
+
+std::unique_ptr<TileExecutor> MakeTileExecutor(int threads) {
+  if (threads <= 0) threads = DefaultThreadCount();
+  if (threads == 1) return MakeSerialExecutor();
+  return std::make_unique<TbbExecutor>(threads);
+}
+
+}  // namespace pcube

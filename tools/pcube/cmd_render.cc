@@ -1,0 +1,216 @@
+// `pcube render`: renders a volume's isosurface, prints the frame time and key statistics, and
+// writes the image (PNG), the AOV buffer (NRRD) and the statistics (JSON) on request.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "cli.h"
+#include "pcube/kernel.h"
+#include "pcube/parallel.h"
+#include "pcube/render.h"
+
+namespace pcube::cli {
+namespace {
+
+struct RenderCli {
+  double iso = std::nan("");
+  std::string size = "512", dir = "0,1,0", up = "0,0,1";
+  double azimuth = 0, elevation = 0, zoom = 1;
+  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto";
+  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1;
+  bool no_cull_inside = false;
+  std::string out, aov, stats;
+  std::string light, material, background;
+  double depth_cue = -1;
+} g;
+
+std::string Join(const std::array<double, 3>& v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v[0] << ' ' << v[1] << ' ' << v[2];
+  return s.str();
+}
+
+std::vector<float> AovChannels(const Frame& f) {
+  // 8 channels per pixel, fastest: hit, t, position xyz, normal xyz (index coordinates).
+  const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
+  std::vector<float> a(8 * n, 0.f);
+  for (std::size_t p = 0; p < n; ++p) {
+    float* o = &a[8 * p];
+    if (!f.hit[p]) continue;
+    o[0] = 1;
+    o[1] = f.t[p];
+    for (int i = 0; i < 3; ++i) o[2 + i] = f.position[3 * p + i], o[5 + i] = f.normal[3 * p + i];
+  }
+  return a;
+}
+
+}  // namespace
+
+void AddRenderOptions(CLI::App* app) {
+  app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
+  app->add_option("--size", g.size, "image size N or WxH")->capture_default_str();
+  app->add_option("--dir", g.dir, "view direction x,y,z (world space)")->capture_default_str();
+  app->add_option("--up", g.up, "image up vector x,y,z")->capture_default_str();
+  app->add_option("--azimuth", g.azimuth, "rotate the view about up (degrees)");
+  app->add_option("--elevation", g.elevation, "tilt the view towards -up (degrees)");
+  app->add_option("--zoom", g.zoom, "magnification (1: whole volume in view)")->capture_default_str();
+  app->add_option("--filter", g.filter, "quadratic|trilinear")->check(CLI::IsMember({"quadratic", "trilinear"}))->capture_default_str();
+  app->add_option("--rays", g.rays, "quantized|exact")->check(CLI::IsMember({"quantized", "exact"}))->capture_default_str();
+  app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
+  app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
+  app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();
+  app->add_option("--ray-table", g.ray_table, "precomputed rays per axis")->capture_default_str();
+  app->add_option("--kernel", g.kernel, "kernel: " + KernelNames())->capture_default_str();
+  app->add_option("--threads", g.threads, "worker threads (0: all cores)")->capture_default_str();
+  app->add_option("--tile", g.tile, "tile edge in pixels")->capture_default_str();
+  app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
+  app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
+  app->add_option("--out", g.out, "write the shaded image (PNG)");
+  app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
+  app->add_option("--stats", g.stats, "write the frame statistics (JSON)");
+  app->add_option("--light", g.light, "direction towards the light in camera space right,up,back");
+  app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
+  app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
+  app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
+}
+
+int RunRender(const InputOptions& in, CLI::App*) {
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
+    return kExitBadInput;
+  };
+  RenderOptions opt;
+  Status s = ParseSize(g.size, &opt.camera.width, &opt.camera.height);
+  if (!s.ok()) return fail(s);
+  if (!(s = ParseVec3("--dir", g.dir, &opt.camera.dir)).ok()) return fail(s);
+  if (!(s = ParseVec3("--up", g.up, &opt.camera.up)).ok()) return fail(s);
+  if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return fail(s);
+  if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return fail(s);
+  if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return fail(s);
+  if (g.depth_cue >= 0) opt.shading.depth_cue = std::min(1.0, g.depth_cue);
+  if (g.frames < 1 || g.frames > 100000) return fail(Status::Error("--frames: must be between 1 and 100000"));
+  if (g.threads < 0 || g.threads > 1024) return fail(Status::Error("--threads: must be between 0 and 1024"));
+  opt.camera.azimuth_deg = g.azimuth;
+  opt.camera.elevation_deg = g.elevation;
+  opt.camera.zoom = g.zoom;
+  opt.filter = g.filter == "trilinear" ? Filter::kTrilinear : Filter::kQuadratic;
+  opt.rays = g.rays == "exact" ? RayMode::kExact : RayMode::kQuantized;
+  opt.precision = g.precision == "double" ? Precision::kDouble : Precision::kFloat;
+  opt.steps = g.steps;
+  opt.subdivisions = g.subdivisions;
+  opt.ray_table = g.ray_table;
+  opt.kernel = g.kernel;
+  opt.tile = g.tile;
+  opt.cull_inside = !g.no_cull_inside;
+  for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
+    if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return fail(s);
+  }
+  if ((!g.out.empty() && (g.out == g.aov || g.out == g.stats)) || (!g.aov.empty() && g.aov == g.stats)) {
+    return fail(Status::Error("--out, --aov and --stats must name different files"));
+  }
+  // Validate the volume-independent options before loading a (possibly large) volume.
+  opt.iso = std::isnan(g.iso) ? 0.0 : g.iso;
+  if (!std::isnan(g.iso) && !std::isfinite(g.iso)) return fail(Status::Error("--iso: the isovalue must be a finite number"));
+  if (!(s = ValidateOptions(opt)).ok()) return fail(s);
+
+  auto volume = LoadInput(in);
+  if (!volume.ok()) return fail(volume.status());
+  std::string iso_source = "given";
+  if (std::isnan(g.iso)) {
+    if (IsBuiltinName(in.input)) {
+      opt.iso = BuiltinIsovalue(in.input);
+      iso_source = "built-in default";
+    } else {
+      opt.iso = ComputeStats(volume.value()).otsu;
+      iso_source = "Otsu threshold; set --iso";
+    }
+  }
+  auto executor = MakeTileExecutor(g.threads);
+  Renderer renderer(volume.value());
+  const std::size_t octree_bytes = renderer.Octree(opt.filter).bytes();
+  std::vector<double> frames_ms;
+  Frame frame;
+  for (int i = 0; i < g.frames; ++i) {
+    auto f = renderer.Render(opt, *executor);
+    if (!f.ok()) return fail(f.status());
+    frames_ms.push_back(f->stats.total_ms);
+    frame = std::move(f).value();
+  }
+  std::vector<double> sorted = frames_ms;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
+                                          : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  const FrameStats& st = frame.stats;
+  const auto& d = volume->dims();
+  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, %s, kernel %s, %d thread%s\n",
+              volume->name().c_str(), static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
+              std::string(SampleTypeName(volume->type())).c_str(), opt.iso, iso_source.c_str(), frame.width, frame.height,
+              g.filter.c_str(), g.rays.c_str(), g.precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
+  std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
+              median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
+  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray), cubes visited %lld, culled %lld, octree %zu bytes\n",
+              static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
+              st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
+              static_cast<long long>(st.cubes_visited), static_cast<long long>(st.cubes_culled), octree_bytes);
+
+  if (!g.out.empty()) {
+    if (!(s = WritePng(g.out, frame.width, frame.height, frame.rgb)).ok()) return fail(s);
+    std::printf("wrote %s\n", g.out.c_str());
+  } else {
+    std::printf("no --out given: image not written\n");
+  }
+  if (!g.aov.empty()) {
+    const View& v = frame.view;
+    std::ostringstream iso;
+    iso.precision(17);
+    iso << opt.iso;
+    s = WriteNrrdFloat(g.aov, {8, frame.width, frame.height}, AovChannels(frame),
+                       {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
+                        {"pcube_ray_dir", Join(v.dir)}, {"pcube_iso", iso.str()}, {"pcube_filter", g.filter},
+                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)},
+                        {"pcube_precision", g.precision}});
+    if (!s.ok()) return fail(s);
+    std::printf("wrote %s\n", g.aov.c_str());
+  }
+  if (!g.stats.empty()) {
+    nlohmann::json j;
+    j["input"] = volume->name();
+    j["dims"] = {d[0], d[1], d[2]};
+    j["spacing"] = {volume->spacing()[0], volume->spacing()[1], volume->spacing()[2]};
+    j["frames_ms"] = frames_ms;
+    j["median_ms"] = median;
+    j["relevant_rays"] = st.relevant_rays;
+    j["ray_cube_pairs"] = st.ray_cube_pairs;
+    j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0;
+    j["cubes_visited"] = st.cubes_visited;
+    j["cubes_culled"] = st.cubes_culled;
+    j["nodes_visited"] = st.nodes_visited;
+    j["nodes_culled"] = st.nodes_culled;
+    j["nodes_outside_tile"] = st.nodes_outside;
+    j["octree_bytes"] = octree_bytes;
+    j["volume_bytes"] = volume->byte_size();
+    j["table_bytes"] = st.table_bytes;
+    j["phases_ms"] = {{"setup", st.setup_ms}, {"traversal", st.traverse_ms}, {"shading", st.shade_ms}};
+    j["tiles"] = st.tiles;
+    j["max_tile_ms"] = st.max_tile_ms;
+    j["mean_tile_ms"] = st.mean_tile_ms;
+    j["kernel"] = st.kernel;
+    j["threads"] = st.threads;
+    j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
+                    {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
+                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
+                    {"rays", g.rays}, {"precision", g.precision}, {"steps", opt.steps},
+                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
+                    {"tile", opt.tile}, {"cull_inside", opt.cull_inside}, {"frames", g.frames}};
+    const std::string text = j.dump(2) + "\n";
+    if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
+    std::printf("wrote %s\n", g.stats.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace pcube::cli
