@@ -50,7 +50,7 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
     const int rb = static_cast<int>(std::floor((eb - h.b_min) / step_b));
     std::int32_t best = -1;
     double best_d = 1e300;
-    for (int radius = 0; radius <= 3 && best < 0; ++radius) {
+    for (int radius = 0; radius <= rays && best < 0; ++radius) {
       for (int y = rb - radius; y <= rb + radius; ++y)
         for (int x = ra - radius; x <= ra + radius; ++x) {
           if (x < 0 || y < 0 || x >= rays || y >= rays) continue;
@@ -66,6 +66,13 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
 
   // Pixel lists (Fig. 2a): for the sub-position (qa, qb) the centre's projection sits at
   // floor + ((qa+½)/S, (qb+½)/S); pixel (da, db) has offset (da - fa, db - fb) from it.
+  // A pixel enters the list when its ray crosses the cube for some centre inside the
+  // sub-position's cell: the cube is dilated by the index-space shift of half a cell. Testing
+  // only the cell's centre would leave cracks where two neighbouring cubes' quantization errors
+  // point apart (rows of missed pixels along hexagon edges); dilated lists overlap instead, and
+  // the first hit still wins.
+  double dilated[3];
+  for (int i = 0; i < 3; ++i) dilated[i] = 0.5 + 0.5 * (std::fabs(view.du[i]) + std::fabs(view.dv[i])) / subdivisions;
   list_start_.resize(static_cast<std::size_t>(subdivisions) * subdivisions + 1);
   const int da_lo = static_cast<int>(std::floor(h.a_min)), da_hi = static_cast<int>(std::ceil(h.a_max)) + 1;
   const int db_lo = static_cast<int>(std::floor(h.b_min)), db_hi = static_cast<int>(std::ceil(h.b_max)) + 1;
@@ -78,7 +85,7 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
           const double ea = da - fa, eb = db - fb;
           double q[3], s0, s1;
           for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
-          if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
+          if (!BoxInterval(q, view.dir.data(), dilated, &s0, &s1)) continue;
           const std::int32_t r = nearest(ea, eb);
           if (r >= 0) entries_.push_back({da, db, r});
         }

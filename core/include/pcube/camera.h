@@ -54,17 +54,17 @@ struct View {
 // zoom ≤ 0, or image sizes outside 1..16384.
 Result<View> MakeView(const Volume& volume, const CameraParams& camera);
 
-// Ray q + s·d against the cube [-½, ½]³ (local coordinates): the parameter interval [s0, s1]
-// where the ray is inside. False when it misses or only touches (s1 ≤ s0).
-inline bool CubeInterval(const double q[3], const double d[3], double* s0, double* s1) {
+// Ray q + s·d against the box [-h, h] per axis (h = ½: the cube in local coordinates): the
+// parameter interval [s0, s1] where the ray is inside. False when it misses or only touches.
+inline bool BoxInterval(const double q[3], const double d[3], const double h[3], double* s0, double* s1) {
   double lo = -1e300, hi = 1e300;
   for (int i = 0; i < 3; ++i) {
     if (d[i] == 0) {
-      if (q[i] < -0.5 || q[i] > 0.5) return false;
+      if (q[i] < -h[i] || q[i] > h[i]) return false;
       continue;
     }
     const double inv = 1.0 / d[i];
-    double ta = (-0.5 - q[i]) * inv, tb = (0.5 - q[i]) * inv;
+    double ta = (-h[i] - q[i]) * inv, tb = (h[i] - q[i]) * inv;
     if (ta > tb) { const double x = ta; ta = tb; tb = x; }
     if (ta > lo) lo = ta;
     if (tb < hi) hi = tb;
@@ -72,6 +72,10 @@ inline bool CubeInterval(const double q[3], const double d[3], double* s0, doubl
   *s0 = lo;
   *s1 = hi;
   return hi > lo;
+}
+inline bool CubeInterval(const double q[3], const double d[3], double* s0, double* s1) {
+  static constexpr double kHalf[3] = {0.5, 0.5, 0.5};
+  return BoxInterval(q, d, kHalf, s0, s1);
 }
 
 }  // namespace pcube

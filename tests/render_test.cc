@@ -1,0 +1,331 @@
+// Whole frames: hits lie on the isosurface, on their own pixel's ray, in front-to-back order;
+// quantized rays stay within their stated bound of exact rays; results do not depend on tiles
+// or threads; anisotropic spacing renders in world proportions.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "pcube/io.h"
+#include "pcube/parallel.h"
+#include "pcube/render.h"
+#include "test_util.h"
+
+namespace pcube {
+namespace {
+
+RenderOptions Options(double iso, int size, RayMode rays, Precision precision = Precision::kDouble) {
+  RenderOptions o;
+  o.iso = iso;
+  o.rays = rays;
+  o.precision = precision;
+  o.camera.width = o.camera.height = size;
+  o.camera.dir = {0.3, 1, 0.45};
+  o.camera.up = {0, 0, 1};
+  return o;
+}
+
+bool OnDomainBoundary(const Volume& v, Filter f, const float* p, double eps) {
+  for (int a = 0; a < 3; ++a) {
+    if (std::fabs(p[a] - DomainLow(f)) < eps || std::fabs(p[a] - DomainHigh(f, v.dims()[a])) < eps) return true;
+  }
+  return false;
+}
+
+// Every hit: on the pixel's ray, and h(p) = iso within `tol` (or at the domain boundary with
+// h ≥ iso). Returns the largest |h - iso| seen off the boundary.
+double CheckHits(const Volume& v, const RenderOptions& o, const Frame& f, double tol) {
+  double worst = 0;
+  int hits = 0;
+  for (int py = 0; py < f.height; ++py)
+    for (int px = 0; px < f.width; ++px) {
+      const std::size_t p = static_cast<std::size_t>(py) * f.width + px;
+      if (!f.hit[p]) continue;
+      ++hits;
+      const float* pos = &f.position[3 * p];
+      const Vec3 expect = f.view.RayPoint(px, py, f.t[p]);
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(pos[a], expect[a], 1e-3);
+      const double h = EvaluateFieldDirect(v, o.filter, pos[0], pos[1], pos[2]);
+      if (OnDomainBoundary(v, o.filter, pos, 1e-3) && h >= o.iso - tol) continue;
+      worst = std::max(worst, std::fabs(h - o.iso));
+      EXPECT_NEAR(h, o.iso, tol) << "pixel " << px << "," << py;
+      const float* n = &f.normal[3 * p];
+      EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-4);
+    }
+  EXPECT_GT(hits, f.width * f.height / 20);
+  return worst;
+}
+
+TEST(Render, ExactRayHitsLieOnTheIsosurface) {
+  // Marschner–Lobb (values in [0, 1]): the sampled crossing with linear refinement (eq. 4) is
+  // within 2e-3 of iso at 16 steps per cube, and within 5e-5 at 128 steps (error ∝ 1/N²).
+  const Volume ml = MakeMarschnerLobb(21);
+  Renderer r(ml);
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    RenderOptions o = Options(0.5, 96, RayMode::kExact);
+    o.filter = f;
+    auto frame = r.Render(o);
+    ASSERT_TRUE(frame.ok()) << frame.status().message();
+    const double w16 = CheckHits(ml, o, frame.value(), 2e-3);
+    o.steps = 128;
+    frame = r.Render(o);
+    ASSERT_TRUE(frame.ok());
+    const double w128 = CheckHits(ml, o, frame.value(), 5e-5);
+    EXPECT_LT(w128, w16 / 20) << FilterName(f);
+  }
+}
+
+TEST(Render, LinearFieldRendersItsPlaneExactly) {
+  // The quadratic spline reproduces linear fields, so with exact rays the hits lie on the plane
+  // x + 2y + 3z = iso to rounding, in float as well as double.
+  Volume ramp({12, 10, 8}, SampleType::kFloat32, {1, 1, 1});
+  for (int k = 0; k < 8; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int i = 0; i < 12; ++i) ramp.Set(i, j, k, i + 2.0 * j + 3.0 * k);
+  Renderer r(ramp);
+  for (Precision prec : {Precision::kDouble, Precision::kFloat}) {
+    RenderOptions o = Options(20.0, 80, RayMode::kExact, prec);
+    auto frame = r.Render(o);
+    ASSERT_TRUE(frame.ok());
+    const Frame& f = frame.value();
+    int interior = 0;
+    for (std::size_t p = 0; p < f.hit.size(); ++p) {
+      if (!f.hit[p]) continue;
+      const float* x = &f.position[3 * p];
+      if (x[0] < 0.5 || x[1] < 0.5 || x[2] < 0.5 || x[0] > 10.5 || x[1] > 8.5 || x[2] > 6.5) continue;  // clamped border
+      ++interior;
+      EXPECT_NEAR(x[0] + 2 * x[1] + 3 * x[2], 20.0, prec == Precision::kDouble ? 1e-4 : 2e-3);
+      const double norm = std::sqrt(14.0);
+      EXPECT_NEAR(f.normal[3 * p + 0], 1 / norm, 1e-3);
+      EXPECT_NEAR(f.normal[3 * p + 1], 2 / norm, 1e-3);
+      EXPECT_NEAR(f.normal[3 * p + 2], 3 / norm, 1e-3);
+    }
+    EXPECT_GT(interior, 500);
+  }
+}
+
+TEST(Render, QuantizedRaysStayWithinTheirBoundOfExactRays) {
+  // 64×64 sub-positions and 64×64 precomputed rays (the paper's setting). Bound: coverage differs
+  // on at most 0.5% of the hit pixels, and the hit position error is at most 0.05 voxel at the
+  // 99th percentile (the ray table's spacing is hexagon width / 64, a few hundredths of a voxel).
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  RenderOptions o = Options(0.5, 160, RayMode::kExact);
+  auto exact = r.Render(o);
+  o.rays = RayMode::kQuantized;
+  auto quant = r.Render(o);
+  ASSERT_TRUE(exact.ok() && quant.ok());
+  const Frame &e = exact.value(), &q = quant.value();
+  std::int64_t mismatch = 0, hits = 0;
+  std::vector<double> err;
+  for (std::size_t p = 0; p < e.hit.size(); ++p) {
+    hits += e.hit[p];
+    if (e.hit[p] != q.hit[p]) {
+      ++mismatch;
+      continue;
+    }
+    if (!e.hit[p]) continue;
+    double d2 = 0;
+    for (int a = 0; a < 3; ++a) d2 += std::pow(e.position[3 * p + a] - q.position[3 * p + a], 2);
+    err.push_back(std::sqrt(d2));
+  }
+  std::sort(err.begin(), err.end());
+  EXPECT_LE(mismatch, hits / 200) << mismatch << " of " << hits;
+  EXPECT_LT(err[err.size() * 99 / 100], 0.05);
+  EXPECT_LT(err[err.size() / 2], 0.01);
+}
+
+TEST(Render, NoMissedOrExtraHitsAgainstBruteForceMarching) {
+  // On a smooth field, exact rays at 32 steps agree with an independent fine march of eq. (1a)
+  // along each pixel's ray (step 1/200 voxel): same coverage except grazing silhouette pixels
+  // (≤ 1%), and the same t within 0.01.
+  Result<Volume> sphere = MakeBuiltin("sphere:16");
+  ASSERT_TRUE(sphere.ok());
+  const Volume& v = sphere.value();
+  Renderer r(v);
+  RenderOptions o = Options(0.5, 48, RayMode::kExact);
+  o.steps = 32;
+  auto frame = r.Render(o);
+  ASSERT_TRUE(frame.ok());
+  const Frame& f = frame.value();
+  const View& view = f.view;
+  int mismatch = 0, hits = 0;
+  for (int py = 0; py < f.height; ++py)
+    for (int px = 0; px < f.width; ++px) {
+      // March from t_near to t_far inside the domain.
+      bool found = false;
+      double t_hit = 0;
+      const double dt = 1.0 / 200;
+      for (double t = view.t_near; t < view.t_far && !found; t += dt) {
+        const Vec3 p = view.RayPoint(px, py, t);
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside &= p[a] >= -0.5 && p[a] <= static_cast<double>(v.dims()[a]) - 0.5;
+        if (inside && EvaluateFieldDirect(v, Filter::kQuadratic, p[0], p[1], p[2]) >= o.iso) found = true, t_hit = t;
+      }
+      const std::size_t p = static_cast<std::size_t>(py) * f.width + px;
+      hits += found;
+      if (found != static_cast<bool>(f.hit[p])) {
+        ++mismatch;
+        continue;
+      }
+      if (found) {
+        EXPECT_NEAR(f.t[p], t_hit, 0.01);
+      }
+    }
+  EXPECT_GT(hits, 100);
+  EXPECT_LE(mismatch, hits / 100);
+}
+
+TEST(Render, FrontToBackTakesTheNearerSurfaceFromBothSides) {
+  // Two slabs at y ≈ 3 and y ≈ 12: looking along +y hits the first, along -y the second.
+  Volume v({8, 16, 8}, SampleType::kUInt8, {1, 1, 1});
+  for (int k = 0; k < 8; ++k)
+    for (int i = 0; i < 8; ++i) v.Set(i, 3, k, 200), v.Set(i, 12, k, 200);
+  Renderer r(v);
+  for (double sign : {1.0, -1.0}) {
+    RenderOptions o = Options(50, 32, RayMode::kQuantized);
+    o.camera.dir = {0, sign, 0};
+    auto frame = r.Render(o);
+    ASSERT_TRUE(frame.ok());
+    const Frame& f = frame.value();
+    int hits = 0;
+    for (std::size_t p = 0; p < f.hit.size(); ++p) {
+      if (!f.hit[p]) continue;
+      ++hits;
+      const double y = f.position[3 * p + 1];
+      if (sign > 0) {
+        EXPECT_LT(y, 3.0) << "looking along +y the slab at y=3 is in front";
+      } else {
+        EXPECT_GT(y, 12.0) << "looking along -y the slab at y=12 is in front";
+      }
+    }
+    EXPECT_GT(hits, 50);
+  }
+}
+
+TEST(Render, RaysEnteringAboveTheIsovalueHitAtTheDomainBoundary) {
+  Volume v({5, 5, 5}, SampleType::kUInt8, {1, 1, 1});
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 5; ++j)
+      for (int i = 0; i < 5; ++i) v.Set(i, j, k, 10);
+  Renderer r(v);
+  RenderOptions o = Options(5, 40, RayMode::kExact);
+  auto frame = r.Render(o);
+  ASSERT_TRUE(frame.ok());
+  int hits = 0;
+  for (std::size_t p = 0; p < frame->hit.size(); ++p) {
+    if (!frame->hit[p]) continue;
+    ++hits;
+    EXPECT_TRUE(OnDomainBoundary(v, Filter::kQuadratic, &frame->position[3 * p], 1e-4));
+  }
+  EXPECT_GT(hits, 100);
+}
+
+TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
+  // A world-space sphere of radius 10 sampled with spacing (1, 1, 2): seen along x and along z
+  // it must have the same silhouette area (in voxels it is an ellipsoid).
+  Volume v({33, 33, 17}, SampleType::kFloat32, {1, 1, 2});
+  for (int k = 0; k < 17; ++k)
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) {
+        const double x = i - 16.0, y = j - 16.0, z = 2.0 * (k - 8);
+        v.Set(i, j, k, 20.0 - std::sqrt(x * x + y * y + z * z));
+      }
+  Renderer r(v);
+  int hits[2] = {0, 0};
+  for (int view = 0; view < 2; ++view) {
+    RenderOptions o = Options(10.0, 96, RayMode::kQuantized);
+    o.camera.dir = view == 0 ? Vec3{1, 0, 0} : Vec3{0, 0, 1};
+    o.camera.up = view == 0 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
+    auto frame = r.Render(o);
+    ASSERT_TRUE(frame.ok());
+    for (auto h : frame->hit) hits[view] += h;
+  }
+  EXPECT_GT(hits[0], 500);
+  EXPECT_NEAR(hits[0], hits[1], 0.03 * hits[0]);
+}
+
+bool SameFrame(const Frame& a, const Frame& b) {
+  return a.hit == b.hit && a.t == b.t && a.position == b.position && a.normal == b.normal && a.rgb == b.rgb;
+}
+
+TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
+  const Volume ml = MakeMarschnerLobb(25);
+  Renderer r(ml);
+  for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+    RenderOptions o = Options(0.5, 100, rays, Precision::kFloat);
+    auto reference = r.Render(o);
+    ASSERT_TRUE(reference.ok());
+    for (int threads : {1, 2, 3, 8}) {
+      for (int tile : {7, 32, 64, 100}) {
+        o.tile = tile;
+        auto executor = MakeTileExecutor(threads);
+        auto frame = r.Render(o, *executor);
+        ASSERT_TRUE(frame.ok());
+        EXPECT_TRUE(SameFrame(reference.value(), frame.value())) << threads << " threads, tile " << tile;
+        EXPECT_EQ(reference->stats.ray_cube_pairs, frame->stats.ray_cube_pairs);
+        EXPECT_EQ(reference->stats.relevant_rays, frame->stats.relevant_rays);
+      }
+    }
+  }
+}
+
+TEST(Render, StatisticsAreConsistent) {
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  RenderOptions o = Options(0.5, 128, RayMode::kQuantized);
+  auto frame = r.Render(o);
+  ASSERT_TRUE(frame.ok());
+  const FrameStats& s = frame->stats;
+  std::int64_t hits = 0;
+  for (auto h : frame->hit) hits += h;
+  EXPECT_EQ(s.relevant_rays, hits);
+  EXPECT_GE(s.ray_cube_pairs, s.relevant_rays);
+  EXPECT_GT(s.cubes_visited, 0);
+  EXPECT_GT(s.cubes_culled + s.nodes_culled, 0);
+  EXPECT_LE(s.cubes_visited, ml.voxel_count());
+  EXPECT_EQ(s.kernel, "scalar");
+  // A higher isovalue than the maximum culls everything at the root.
+  o.iso = 2.0;
+  frame = r.Render(o);
+  ASSERT_TRUE(frame.ok());
+  EXPECT_EQ(frame->stats.ray_cube_pairs, 0);
+  EXPECT_EQ(frame->stats.nodes_culled, frame->stats.tiles);  // each tile culls the root
+}
+
+TEST(Render, InsideCullingDoesNotChangeTheImage) {
+  Result<Volume> blocks = MakeBuiltin("blocks:32");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  RenderOptions o = Options(100, 96, RayMode::kExact);
+  auto on = r.Render(o);
+  o.cull_inside = false;
+  auto off = r.Render(o);
+  ASSERT_TRUE(on.ok() && off.ok());
+  EXPECT_EQ(on->hit, off->hit);
+  for (std::size_t p = 0; p < on->t.size(); ++p) EXPECT_NEAR(on->t[p], off->t[p], 1e-4);
+}
+
+TEST(Render, RejectsBadOptionsWithMessages) {
+  const Volume ml = MakeMarschnerLobb(9);
+  Renderer r(ml);
+  RenderOptions o;
+  o.iso = std::nan("");
+  EXPECT_NE(r.Render(o).status().message().find("--iso"), std::string::npos);
+  o = RenderOptions();
+  o.steps = 0;
+  EXPECT_NE(r.Render(o).status().message().find("--steps"), std::string::npos);
+  o = RenderOptions();
+  o.camera.up = o.camera.dir;
+  EXPECT_NE(r.Render(o).status().message().find("parallel"), std::string::npos);
+  o = RenderOptions();
+  o.camera.width = 0;
+  EXPECT_NE(r.Render(o).status().message().find("--size"), std::string::npos);
+  o = RenderOptions();
+  o.kernel = "nope";
+  EXPECT_NE(r.Render(o).status().message().find("--kernel"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pcube
