@@ -157,6 +157,8 @@ std::string ResolveDataFile(const std::string& header_path, const std::string& n
       Fail(header_path, "data file '" + name + "' lies outside the header's folder (allow it explicitly with --allow-outside-data)");
     }
   }
+  std::error_code ec;
+  if (!fs::is_regular_file(full, ec)) Fail(header_path, "data file '" + full.string() + "' not found");
   return full.string();
 }
 

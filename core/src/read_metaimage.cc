@@ -1,5 +1,6 @@
 // MetaImage reader (ITK's .mhd/.mha): "Key = Value" header, raw or zlib-compressed samples,
 // data in the same file (ElementDataFile = LOCAL) or in one detached file.
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -31,6 +32,10 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
     pos = end + 1;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (detail::Trim(line).empty()) continue;
+    const bool printable = std::all_of(line.begin(), line.end(), [](char ch) {
+      return ch == '\t' || (static_cast<unsigned char>(ch) >= 32 && static_cast<unsigned char>(ch) < 127);
+    });
+    if (!printable) break;  // binary data before any ElementDataFile line
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos) Fail(path, "malformed header line '" + line.substr(0, 80) + "' (expected 'Key = Value')");
     const std::string key = detail::Lower(detail::Trim(line.substr(0, eq)));

@@ -1,0 +1,269 @@
+// Volume readers (NRRD, MetaImage, raw): every supported layout reads back the same samples,
+// and every malformed file is rejected with a message that names the file and the problem.
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include "pcube/io.h"
+#include "test_util.h"
+
+namespace pcube {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::uint8_t> Bytes(const std::string& s) { return {s.begin(), s.end()}; }
+
+void WriteFile(const std::string& path, const std::vector<std::uint8_t>& a, const std::vector<std::uint8_t>& b = {}) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(a.data()), static_cast<std::streamsize>(a.size()));
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+// gzip (windowBits 31) or zlib (15) stream of the bytes.
+std::vector<std::uint8_t> Deflate(const std::vector<std::uint8_t>& in, int window_bits) {
+  z_stream zs{};
+  deflateInit2(&zs, 6, Z_DEFLATED, window_bits, 8, Z_DEFAULT_STRATEGY);
+  std::vector<std::uint8_t> out(deflateBound(&zs, in.size()) + 64);
+  zs.next_in = const_cast<Bytef*>(in.data());
+  zs.avail_in = static_cast<uInt>(in.size());
+  zs.next_out = out.data();
+  zs.avail_out = static_cast<uInt>(out.size());
+  deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  return out;
+}
+
+// Samples of a 4×3×2 test volume as raw bytes of `type`, in the given byte order.
+std::vector<std::uint8_t> Samples(SampleType type, bool big_endian, double* first = nullptr) {
+  Volume v({4, 3, 2}, type, {1, 1, 1});
+  for (int i = 0; i < 24; ++i) v.Set(i % 4, (i / 4) % 3, i / 12, type == SampleType::kInt16 ? 100 * i - 1000 : 7 * i + 3);
+  if (first) *first = v.At(0, 0, 0);
+  std::vector<std::uint8_t> raw(v.bytes(), v.bytes() + v.byte_size());
+  const std::size_t b = SampleBytes(type);
+  if (big_endian)
+    for (std::size_t i = 0; i < raw.size(); i += b) std::reverse(raw.begin() + i, raw.begin() + i + b);
+  return raw;
+}
+
+void ExpectSamples(const Volume& v, SampleType type) {
+  ASSERT_EQ(v.dims(), (std::array<std::int64_t, 3>{4, 3, 2}));
+  ASSERT_EQ(v.type(), type);
+  for (int i = 0; i < 24; ++i) {
+    const double expect = type == SampleType::kInt16 ? 100 * i - 1000 : 7 * i + 3;
+    EXPECT_EQ(v.At(i % 4, (i / 4) % 3, i / 12), expect);
+  }
+}
+
+std::string NrrdHeader(const std::string& type, const std::string& encoding, const std::string& endian,
+                       const std::string& extra = "") {
+  return "NRRD0004\n# test\ntype: " + type + "\ndimension: 3\nsizes: 4 3 2\nspacings: 0.5 0.5 2\n" +
+         (endian.empty() ? "" : "endian: " + endian + "\n") + "encoding: " + encoding + "\n" + extra + "\n";
+}
+
+class ReaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = test::TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
+  // Expects the read to fail with a message naming `file` and containing `problem`.
+  template <typename R>
+  void ExpectError(const R& result, const std::string& file, const std::string& problem) {
+    ASSERT_FALSE(result.ok()) << "expected an error about '" << problem << "'";
+    EXPECT_NE(result.status().message().find(file), std::string::npos) << result.status().message();
+    EXPECT_NE(result.status().message().find(problem), std::string::npos) << result.status().message();
+  }
+  std::string dir_;
+};
+
+TEST_F(ReaderTest, NrrdAttachedRawGzipAsciiBothEndians) {
+  struct Case {
+    SampleType type;
+    std::string nrrd_type, encoding, endian;
+  };
+  const Case cases[] = {{SampleType::kUInt8, "uchar", "raw", ""},
+                        {SampleType::kUInt16, "unsigned short", "raw", "little"},
+                        {SampleType::kUInt16, "uint16", "raw", "big"},
+                        {SampleType::kInt16, "short", "gzip", "big"},
+                        {SampleType::kInt16, "int16", "gz", "little"},
+                        {SampleType::kFloat32, "float", "gzip", "little"},
+                        {SampleType::kFloat32, "float", "raw", "big"}};
+  int n = 0;
+  for (const Case& c : cases) {
+    const bool big = c.endian == "big";
+    std::vector<std::uint8_t> data = Samples(c.type, big);
+    if (c.encoding != "raw") data = Deflate(data, 31);
+    const std::string path = Path("v" + std::to_string(n++) + ".nrrd");
+    WriteFile(path, Bytes(NrrdHeader(c.nrrd_type, c.encoding, c.endian)), data);
+    auto v = ReadNrrd(path);
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    ExpectSamples(v.value(), c.type);
+    EXPECT_EQ(v->spacing(), (std::array<double, 3>{0.5, 0.5, 2}));
+  }
+  // ASCII encoding.
+  std::string text;
+  for (int i = 0; i < 24; ++i) text += std::to_string(7 * i + 3) + (i % 4 == 3 ? "\n" : " ");
+  WriteFile(Path("a.nrrd"), Bytes(NrrdHeader("ushort", "ascii", "")), Bytes(text));
+  auto v = ReadNrrd(Path("a.nrrd"));
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  ExpectSamples(v.value(), SampleType::kUInt16);
+}
+
+TEST_F(ReaderTest, NrrdDetachedHeaderAndSpaceDirections) {
+  WriteFile(Path("data.raw"), Samples(SampleType::kUInt16, false));
+  WriteFile(Path("v.nhdr"), Bytes("NRRD0005\ntype: ushort\ndimension: 3\nsizes: 4 3 2\n"
+                                  "space directions: (0,0,1.5) (2,0,0) (0,3,4)\nendian: little\nencoding: raw\n"
+                                  "data file: data.raw\n"));
+  auto v = ReadVolumeFile(Path("v.nhdr"));
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  ExpectSamples(v.value(), SampleType::kUInt16);
+  EXPECT_EQ(v->spacing(), (std::array<double, 3>{1.5, 2, 5}));
+}
+
+TEST_F(ReaderTest, DetachedDataOutsideTheHeadersFolderNeedsPermission) {
+  fs::create_directories(Path("sub"));
+  WriteFile(Path("secret.raw"), Samples(SampleType::kUInt8, false));
+  const std::string header = Path("sub/v.nhdr");
+  WriteFile(header, Bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\ndata file: ../secret.raw\n"));
+  ExpectError(ReadNrrd(header), header, "outside the header's folder");
+  WriteFile(Path("sub/abs.nhdr"), Bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\ndata file: " + Path("secret.raw") + "\n"));
+  ExpectError(ReadNrrd(Path("sub/abs.nhdr")), Path("sub/abs.nhdr"), "outside the header's folder");
+  ReadOptions allow;
+  allow.allow_outside_data_files = true;
+  auto v = ReadNrrd(header, allow);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  ExpectSamples(v.value(), SampleType::kUInt8);
+  WriteFile(Path("sub/v.mhd"), Bytes("NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = ../secret.raw\n"));
+  ExpectError(ReadMetaImage(Path("sub/v.mhd")), Path("sub/v.mhd"), "outside the header's folder");
+}
+
+TEST_F(ReaderTest, NrrdErrorsNameTheFileAndTheProblem) {
+  const auto raw16 = Samples(SampleType::kUInt16, false);
+  auto check = [&](const std::string& name, const std::string& header, const std::vector<std::uint8_t>& data,
+                   const std::string& problem) {
+    const std::string path = Path(name);
+    WriteFile(path, Bytes(header), data);
+    ExpectError(ReadNrrd(path), path, problem);
+  };
+  check("trunc.nrrd", NrrdHeader("ushort", "raw", "little"), {raw16.begin(), raw16.begin() + 40}, "truncated");
+  auto gz = Deflate(raw16, 31);
+  check("trunc-gz.nrrd", NrrdHeader("ushort", "gzip", "little"), {gz.begin(), gz.begin() + gz.size() / 2}, "truncated");
+  check("corrupt-gz.nrrd", NrrdHeader("ushort", "gzip", "little"), Bytes("this is not a gzip stream at all"), "corrupt");
+  auto big = Deflate(std::vector<std::uint8_t>(1000, 7), 31);
+  check("long-gz.nrrd", NrrdHeader("ushort", "gzip", "little"), big, "more than");
+  check("overflow.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4000000000 4000000000 4000000000\nendian: little\nencoding: raw\n\n", raw16, "too large");
+  check("negative.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 -3 2\nendian: little\nencoding: raw\n\n", raw16, "sizes");
+  check("type.nrrd", NrrdHeader("double", "raw", "little"), raw16, "unsupported type 'double'");
+  check("enc.nrrd", NrrdHeader("ushort", "bzip2", "little"), raw16, "unsupported encoding 'bzip2'");
+  check("notype.nrrd", "NRRD0004\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n\n", raw16, "missing field 'type'");
+  check("nosizes.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nendian: little\nencoding: raw\n\n", raw16, "missing field 'sizes'");
+  check("noenc.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\n\n", raw16, "missing field 'encoding'");
+  check("noendian.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n", raw16, "missing field 'endian'");
+  check("dim.nrrd", "NRRD0004\ntype: ushort\ndimension: 2\nsizes: 4 6\nendian: little\nencoding: raw\n\n", raw16, "dimension 2");
+  check("magic.nrrd", "PNG\n", {}, "not a NRRD file");
+  check("spacing.nrrd", NrrdHeader("ushort", "raw", "little", "spacings: 1 0 1\n").replace(NrrdHeader("ushort", "raw", "little").find("spacings: 0.5 0.5 2\n"), 20, ""), raw16, "spacing");
+  check("line.nrrd", "NRRD0004\ntype ushort\n\n", raw16, "malformed header line");
+  // NaN and Inf in float data.
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    auto f = Samples(SampleType::kFloat32, false);
+    std::memcpy(&f[4 * 13], &bad, 4);  // voxel (1, 0, 1)
+    check(std::isnan(bad) ? "nan.nrrd" : "inf.nrrd", NrrdHeader("float", "raw", "little"), f,
+          std::string(std::isnan(bad) ? "NaN" : "Inf") + " sample at voxel (1, 0, 1)");
+  }
+  ExpectError(ReadNrrd(Path("missing.nrrd")), Path("missing.nrrd"), "file not found");
+  ExpectError(ReadNrrd(dir_), dir_, "not a regular file");
+}
+
+TEST_F(ReaderTest, MetaImageLocalDetachedCompressedBigEndian) {
+  const std::string common = "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSpacing = 0.5 0.5 2\n";
+  WriteFile(Path("a.mha"), Bytes(common + "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n"), Samples(SampleType::kUInt8, false));
+  WriteFile(Path("b.raw"), Samples(SampleType::kUInt16, true));
+  WriteFile(Path("b.mhd"), Bytes(common + "ElementType = MET_USHORT\nElementByteOrderMSB = True\nElementDataFile = b.raw\n"));
+  const auto z = Deflate(Samples(SampleType::kInt16, false), 15);
+  WriteFile(Path("c.mha"), Bytes(common + "ElementType = MET_SHORT\nCompressedData = True\nCompressedDataSize = " +
+                                 std::to_string(z.size()) + "\nElementDataFile = LOCAL\n"), z);
+  WriteFile(Path("d.mha"), Bytes(common + "ElementType = MET_FLOAT\nBinaryDataByteOrderMSB = False\nElementDataFile = LOCAL\n"),
+            Samples(SampleType::kFloat32, false));
+  const std::pair<const char*, SampleType> files[] = {
+      {"a.mha", SampleType::kUInt8}, {"b.mhd", SampleType::kUInt16}, {"c.mha", SampleType::kInt16}, {"d.mha", SampleType::kFloat32}};
+  for (const auto& [name, type] : files) {
+    auto v = ReadVolumeFile(Path(name));
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    ExpectSamples(v.value(), type);
+    EXPECT_EQ(v->spacing(), (std::array<double, 3>{0.5, 0.5, 2}));
+  }
+}
+
+TEST_F(ReaderTest, MetaImageErrorsNameTheFileAndTheProblem) {
+  auto check = [&](const std::string& name, const std::string& header, const std::vector<std::uint8_t>& data,
+                   const std::string& problem) {
+    const std::string path = Path(name);
+    WriteFile(path, Bytes(header), data);
+    ExpectError(ReadMetaImage(path), path, problem);
+  };
+  const auto u8 = Samples(SampleType::kUInt8, false);
+  check("nodims.mha", "NDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "missing field 'DimSize'");
+  check("type.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n", u8, "unsupported ElementType 'MET_DOUBLE'");
+  check("trunc.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {u8.begin(), u8.begin() + 10}, "truncated");
+  check("nofile.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\n", u8, "missing field 'ElementDataFile'");
+  check("ndims.mha", "NDims = 2\nDimSize = 4 6\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "NDims 2");
+  check("huge.mha", "NDims = 3\nDimSize = 100000 100000 100000\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "too large");
+  auto f = Samples(SampleType::kFloat32, false);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&f[0], &nan, 4);
+  check("nan.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n", f, "NaN sample at voxel (0, 0, 0)");
+  check("zlib.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n",
+        Bytes("garbage garbage"), "corrupt");
+  check("missing.mhd", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = nothere.raw\n", {}, "nothere.raw' not found");
+}
+
+TEST_F(ReaderTest, RawNeedsAnExactlyMatchingSize) {
+  WriteFile(Path("v.raw"), Samples(SampleType::kInt16, true));
+  RawLayout layout;
+  layout.dims = {4, 3, 2};
+  layout.type = SampleType::kInt16;
+  layout.big_endian = true;
+  layout.spacing = {1, 2, 3};
+  auto v = ReadRaw(Path("v.raw"), layout);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  ExpectSamples(v.value(), SampleType::kInt16);
+  EXPECT_EQ(v->spacing(), (std::array<double, 3>{1, 2, 3}));
+  layout.dims = {4, 3, 3};
+  ExpectError(ReadRaw(Path("v.raw"), layout), Path("v.raw"), "does not match --dims 4,3,3");
+  layout.dims = {4, 3, 2};
+  layout.spacing = {1, -1, 1};
+  ExpectError(ReadRaw(Path("v.raw"), layout), Path("v.raw"), "spacing must be positive");
+  EXPECT_FALSE(ReadVolumeFile(Path("v.raw")).ok());  // no header: needs --dims
+}
+
+TEST(Builtins, MarschnerLobbFollowsTheStandardDefinition) {
+  // ρ(x,y,z) = (1 - sin(πz/2) + α(1 + cos(2π fM cos(πr/2)))) / (2(1 + α)), fM = 6, α = 0.25.
+  EXPECT_NEAR(MarschnerLobb(0, 0, 0), (1 + 0.25 * 2) / 2.5, 1e-15);
+  EXPECT_NEAR(MarschnerLobb(1, 0, 1), (1 - 1 + 0.25 * (1 + std::cos(2 * M_PI * 6 * std::cos(M_PI / 2)))) / 2.5, 1e-15);
+  const Volume v = MakeMarschnerLobb(41);
+  EXPECT_EQ(v.dims()[0], 41);
+  EXPECT_EQ(v.type(), SampleType::kFloat32);
+  // Sample i at -1 + 2i/(N-1): voxel 20 is the origin, voxel 40 is +1.
+  EXPECT_NEAR(v.At(20, 20, 20), MarschnerLobb(0, 0, 0), 1e-7);
+  EXPECT_NEAR(v.At(40, 3, 7), MarschnerLobb(1, -1 + 6.0 / 40, -1 + 14.0 / 40), 1e-7);
+  EXPECT_TRUE(MakeBuiltin("ml:16").ok());
+  EXPECT_EQ(MakeBuiltin("ml:16")->dims()[2], 16);
+  EXPECT_FALSE(MakeBuiltin("ml:1").ok());
+  EXPECT_FALSE(MakeBuiltin("ml:x").ok());
+  EXPECT_FALSE(MakeBuiltin("cube").ok());
+  auto blocks = MakeBuiltin("blocks");
+  ASSERT_TRUE(blocks.ok());
+  const VolumeStats s = ComputeStats(blocks.value());
+  EXPECT_EQ(s.min, 0);
+  EXPECT_EQ(s.max, 255);
+  EXPECT_EQ(BuiltinIsovalue("blocks:20"), 100);
+}
+
+}  // namespace
+}  // namespace pcube
