@@ -6,3 +6,17 @@ add_executable(pcube_tests
   test_util.cc filter_test.cc ray_polynomial_test.cc octree_test.cc render_test.cc io_test.cc)
 target_link_libraries(pcube_tests PRIVATE pcube::pcube GTest::gtest_main ZLIB::ZLIB)
 gtest_discover_tests(pcube_tests DISCOVERY_TIMEOUT 60)
+
+# The command-line program, run as a user would.
+find_package(nlohmann_json CONFIG REQUIRED)
+add_executable(pcube_cli_tests cli_test.cc test_util.cc)
+target_link_libraries(pcube_cli_tests PRIVATE pcube::pcube GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(pcube_cli_tests PRIVATE PCUBE_CLI="$<TARGET_FILE:pcube_cli>")
+add_dependencies(pcube_cli_tests pcube_cli)
+gtest_discover_tests(pcube_cli_tests DISCOVERY_TIMEOUT 60)
+
+# find_package(pcube) from an installed tree works for an outside project.
+add_test(NAME install_and_consume
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)

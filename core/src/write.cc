@@ -85,10 +85,11 @@ Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& 
   for (const auto& [k, v] : key_values) h << k << ":=" << v << '\n';
   h << '\n';
   const std::string head = h.str();
-  std::vector<std::uint8_t> bytes(head.begin(), head.end());
-  const std::size_t at = bytes.size();
-  bytes.resize(at + data.size() * sizeof(float));
-  std::memcpy(bytes.data() + at, data.data(), data.size() * sizeof(float));  // x86/ARM: little-endian
+  std::vector<std::uint8_t> bytes;
+  bytes.reserve(head.size() + data.size() * sizeof(float));
+  bytes.insert(bytes.end(), head.begin(), head.end());
+  const auto* raw = reinterpret_cast<const std::uint8_t*>(data.data());  // x86/ARM: little-endian
+  bytes.insert(bytes.end(), raw, raw + data.size() * sizeof(float));
   return WriteFileAtomic(path, bytes);
 }
 

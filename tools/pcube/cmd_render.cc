@@ -16,7 +16,8 @@ namespace pcube::cli {
 namespace {
 
 struct RenderCli {
-  double iso = std::nan("");
+  double iso = 0;
+  CLI::Option* iso_option = nullptr;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
   std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto";
@@ -51,7 +52,7 @@ std::vector<float> AovChannels(const Frame& f) {
 }  // namespace
 
 void AddRenderOptions(CLI::App* app) {
-  app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
+  g.iso_option = app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
   app->add_option("--size", g.size, "image size N or WxH")->capture_default_str();
   app->add_option("--dir", g.dir, "view direction x,y,z (world space)")->capture_default_str();
   app->add_option("--up", g.up, "image up vector x,y,z")->capture_default_str();
@@ -113,14 +114,14 @@ int RunRender(const InputOptions& in, CLI::App*) {
     return fail(Status::Error("--out, --aov and --stats must name different files"));
   }
   // Validate the volume-independent options before loading a (possibly large) volume.
-  opt.iso = std::isnan(g.iso) ? 0.0 : g.iso;
-  if (!std::isnan(g.iso) && !std::isfinite(g.iso)) return fail(Status::Error("--iso: the isovalue must be a finite number"));
+  const bool iso_given = g.iso_option->count() > 0;
+  opt.iso = iso_given ? g.iso : 0.0;
   if (!(s = ValidateOptions(opt)).ok()) return fail(s);
 
   auto volume = LoadInput(in);
   if (!volume.ok()) return fail(volume.status());
   std::string iso_source = "given";
-  if (std::isnan(g.iso)) {
+  if (!iso_given) {
     if (IsBuiltinName(in.input)) {
       opt.iso = BuiltinIsovalue(in.input);
       iso_source = "built-in default";

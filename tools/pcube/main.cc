@@ -1,6 +1,7 @@
 // pcube: command-line front end. `pcube render`, `pcube info`; see README.md.
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "cli.h"
 
@@ -16,6 +17,10 @@ int main(int argc, char** argv) {
   info_in.Add(info);
   bool targets = false;
   info->add_flag("--targets", targets, "list the compiled and supported kernels");
+  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "render" && std::string(argv[1]) != "info") {
+    std::fprintf(stderr, "pcube: unknown command '%s' (choose render or info; see 'pcube --help')\n", argv[1]);
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

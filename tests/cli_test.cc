@@ -1,0 +1,153 @@
+// The pcube program: exit codes (0 ok, 2 bad usage or input), messages on stderr that name the
+// option or file, outputs (PNG, AOV NRRD, stats JSON), and no partial or clobbered files.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "pcube/io.h"
+#include "test_util.h"
+
+namespace pcube {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = test::TempDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
+  CliRun Pcube(const std::string& args) const {
+    const std::string cmd = std::string(PCUBE_CLI) + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(Path("stdout")), Slurp(Path("stderr"))};
+  }
+  // Files in the folder besides the captured streams.
+  std::vector<std::string> Outputs() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      const std::string n = e.path().filename().string();
+      if (n != "stdout" && n != "stderr") names.push_back(n);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  std::string dir_;
+};
+
+TEST_F(CliTest, RenderWritesImageAovAndStats) {
+  const CliRun r = Pcube("render ml:21 --size 48x40 --steps 8 --out " + Path("a.png") + " --aov " + Path("a.nrrd") +
+                      " --stats " + Path("a.json") + " --frames 2 --threads 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("frame time: median"), std::string::npos);
+  EXPECT_NE(r.out.find("relevant rays"), std::string::npos);
+  EXPECT_EQ(Slurp(Path("a.png")).substr(1, 3), "PNG");
+  // AOV: float NRRD 8 × W × H with the ray frame in its header.
+  auto aov = ReadNrrd(Path("a.nrrd"));
+  ASSERT_TRUE(aov.ok()) << aov.status().message();
+  EXPECT_EQ(aov->dims(), (std::array<std::int64_t, 3>{8, 48, 40}));
+  const std::string header = Slurp(Path("a.nrrd")).substr(0, 800);
+  for (const char* key : {"pcube_ray_origin:=", "pcube_ray_du:=", "pcube_ray_dv:=", "pcube_ray_dir:=", "pcube_iso:=0.5",
+                          "pcube_filter:=quadratic", "pcube_rays:=quantized"}) {
+    EXPECT_NE(header.find(key), std::string::npos) << key;
+  }
+  int hits = 0;
+  for (std::int64_t p = 0; p < 48 * 40; ++p) {
+    const double hit = aov->AtIndex(8 * p);
+    ASSERT_TRUE(hit == 0 || hit == 1);
+    if (hit == 0) continue;
+    ++hits;
+    const double n2 = std::pow(aov->AtIndex(8 * p + 5), 2) + std::pow(aov->AtIndex(8 * p + 6), 2) + std::pow(aov->AtIndex(8 * p + 7), 2);
+    EXPECT_NEAR(n2, 1.0, 1e-4);
+  }
+  EXPECT_GT(hits, 100);
+  const auto j = nlohmann::json::parse(Slurp(Path("a.json")));
+  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "cubes_visited", "octree_bytes",
+                          "kernel", "threads", "options"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  EXPECT_EQ(j["frames_ms"].size(), 2u);
+  EXPECT_EQ(j["relevant_rays"].get<int>(), hits);
+  EXPECT_EQ(j["kernel"], "scalar");
+  EXPECT_EQ(j["threads"], 1);
+  EXPECT_EQ(j["options"]["steps"], 8);
+  EXPECT_EQ(Outputs(), (std::vector<std::string>{"a.json", "a.nrrd", "a.png"}));  // no temporaries left
+}
+
+TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
+  std::ofstream(Path("keep.png")) << "precious";
+  std::ofstream(Path("bad.nrrd")) << "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 4 4\nendian: little\nencoding: raw\n\nshort";
+  const std::string out = " --out " + Path("keep.png") + " --stats " + Path("s.json");
+  const struct {
+    std::string args, message;
+  } cases[] = {
+      {"render --steps abc" + out, "--steps"},
+      {"render --iso nan" + out, "--iso"},
+      {"render --size 0" + out, "--size"},
+      {"render --size 20000x10" + out, "--size"},
+      {"render --dir 0,0,0" + out, "--dir"},
+      {"render --up 0,2,0" + out, "parallel"},
+      {"render --filter cubic" + out, "--filter"},
+      {"render --kernel warp9" + out, "--kernel"},
+      {"render " + Path("nothere.nrrd") + out, "nothere.nrrd: file not found"},
+      {"render " + Path("bad.nrrd") + out, "bad.nrrd: truncated"},
+      {"render ml:0" + out, "ml:0"},
+      {"render --out " + Path("no/such/dir/x.png"), "does not exist"},
+      {"render " + Path("bad.nrrd") + " --out " + Path("bad.nrrd"), "refusing to overwrite the input"},
+      {"frobnicate", "frobnicate"},
+      {"info " + Path("nothere.mhd"), "nothere.mhd"},
+      {"render --dims 4,4 " + Path("bad.nrrd"), "--dims"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = Pcube(c.args);
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\nstderr: " << r.err;
+    EXPECT_EQ(Slurp(Path("keep.png")), "precious") << c.args;
+    EXPECT_EQ(Outputs(), (std::vector<std::string>{"bad.nrrd", "keep.png"})) << c.args;
+  }
+}
+
+TEST_F(CliTest, InfoDescribesAVolume) {
+  const CliRun r = Pcube("info ml:17");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("17 x 17 x 17"), std::string::npos);
+  EXPECT_NE(r.out.find("float32"), std::string::npos);
+  EXPECT_NE(r.out.find("percentiles"), std::string::npos);
+  EXPECT_NE(r.out.find("octree (quadratic)"), std::string::npos);
+  const CliRun t = Pcube("info --targets");
+  EXPECT_EQ(t.code, 0);
+  EXPECT_NE(t.out.find("scalar"), std::string::npos);
+}
+
+TEST_F(CliTest, RawInputWithExplicitLayout) {
+  std::vector<std::uint8_t> bytes(6 * 5 * 4 * 2);
+  for (std::size_t i = 0; i < bytes.size(); i += 2) bytes[i] = static_cast<std::uint8_t>(i % 200);  // big-endian high byte
+  std::ofstream(Path("v.raw"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  const CliRun r = Pcube("info " + Path("v.raw") + " --dims 6,5,4 --type uint16 --endian big --spacing 1,1,2.5");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("6 x 5 x 4"), std::string::npos);
+  EXPECT_NE(r.out.find("spacing:     1 1 2.5"), std::string::npos);
+  EXPECT_NE(r.out.find("uint16"), std::string::npos);
+  const CliRun bad = Pcube("info " + Path("v.raw") + " --dims 6,5,5 --type uint16");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("does not match --dims"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pcube

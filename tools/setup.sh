@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages pcube needs (idempotent; silent when everything is present).
+# Used by tools/quickstart.sh; safe to run on its own.
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build          # toolchain (CMake ≥ 3.25: Debian 12 has 3.25.1)
+  zlib1g-dev libpng-dev          # NRRD/MetaImage gzip and zlib data; PNG output
+  libtbb-dev                     # oneTBB 2021.8: tile parallelism
+  libhwy-dev                     # Google Highway 1.0.3: SIMD kernels
+  libgtest-dev libbenchmark-dev  # GoogleTest suite, Google Benchmark programs
+  nlohmann-json3-dev             # statistics JSON (written by the CLI, read by the tests)
+  libcli11-dev                   # command-line parsing of the pcube program
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then
+  command -v sudo >/dev/null || { echo "setup: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+  sudo="sudo"
+fi
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
