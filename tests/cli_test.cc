@@ -105,6 +105,8 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"render --up 0,2,0" + out, "parallel"},
       {"render --filter cubic" + out, "--filter"},
       {"render --kernel warp9" + out, "--kernel"},
+      {"render --depth-cue -1" + out, "--depth-cue"},
+      {"render --material 1,2,0" + out, "--material"},
       {"render " + Path("nothere.nrrd") + out, "nothere.nrrd: file not found"},
       {"render " + Path("bad.nrrd") + out, "bad.nrrd: truncated"},
       {"render ml:0" + out, "ml:0"},

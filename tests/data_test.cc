@@ -23,6 +23,8 @@ struct Dataset {
   Vec3 dir, up;
 };
 
+void PrintTo(const Dataset& d, std::ostream* os) { *os << d.file; }
+
 std::string DataDir() {
   const char* env = std::getenv("PCUBE_DATA");
   return env ? env : PCUBE_DEFAULT_DATA;

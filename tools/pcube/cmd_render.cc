@@ -25,7 +25,8 @@ struct RenderCli {
   bool no_cull_inside = false;
   std::string out, aov, stats;
   std::string light, material, background;
-  double depth_cue = -1;
+  double depth_cue = 0;
+  CLI::Option* depth_cue_option = nullptr;
 } g;
 
 std::string Join(const std::array<double, 3>& v) {
@@ -76,7 +77,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--light", g.light, "direction towards the light in camera space right,up,back");
   app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
   app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
-  app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
+  g.depth_cue_option = app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
 }
 
 int RunRender(const InputOptions& in, CLI::App*) {
@@ -92,7 +93,14 @@ int RunRender(const InputOptions& in, CLI::App*) {
   if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return fail(s);
   if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return fail(s);
   if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return fail(s);
-  if (g.depth_cue >= 0) opt.shading.depth_cue = std::min(1.0, g.depth_cue);
+  if (g.depth_cue_option->count() > 0) {
+    if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return fail(Status::Error("--depth-cue: must be between 0 and 1"));
+    opt.shading.depth_cue = g.depth_cue;
+  }
+  for (const auto& c : {opt.shading.material, opt.shading.background}) {
+    for (double x : c)
+      if (!(x >= 0 && x <= 1)) return fail(Status::Error("--material/--background: colour components must be in [0, 1]"));
+  }
   if (g.frames < 1 || g.frames > 100000) return fail(Status::Error("--frames: must be between 1 and 100000"));
   if (g.threads < 0 || g.threads > 1024) return fail(Status::Error("--threads: must be between 0 and 1024"));
   opt.camera.azimuth_deg = g.azimuth;
