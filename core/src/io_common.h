@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,6 +19,18 @@ struct ReadError : std::runtime_error {
 };
 [[noreturn]] inline void Fail(const std::string& path, const std::string& problem) {
   throw ReadError(path + ": " + problem);
+}
+
+// Runs a reader body and turns its ReadError (or an allocation failure) into a Status.
+template <typename F>
+Result<Volume> Guarded(const std::string& path, F&& body) {
+  try {
+    return body();
+  } catch (const ReadError& e) {
+    return Status::Error(e.what());
+  } catch (const std::bad_alloc&) {
+    return Status::Error(path + ": out of memory while reading");
+  }
 }
 
 std::string Trim(const std::string& s);

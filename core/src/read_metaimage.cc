@@ -134,17 +134,11 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
 }  // namespace
 
 Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options) {
-  try {
-    return ReadMetaImageImpl(path, options);
-  } catch (const detail::ReadError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(path + ": out of memory while reading");
-  }
+  return detail::Guarded(path, [&] { return ReadMetaImageImpl(path, options); });
 }
 
 Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
-  try {
+  return detail::Guarded(path, [&] {
     const std::uint64_t bytes = detail::CheckedBytes(path, layout.dims, layout.type, std::int64_t{1} << 34);
     const std::uint64_t size = detail::FileSize(path);
     if (size != bytes) {
@@ -153,11 +147,7 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
                              std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
     }
     return detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian, detail::ReadBytes(path, 0, bytes));
-  } catch (const detail::ReadError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(path + ": out of memory while reading");
-  }
+  });
 }
 
 Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options) {

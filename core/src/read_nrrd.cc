@@ -196,13 +196,7 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
 }  // namespace
 
 Result<Volume> ReadNrrd(const std::string& path, const ReadOptions& options) {
-  try {
-    return ReadNrrdImpl(path, options);
-  } catch (const detail::ReadError& e) {
-    return Status::Error(e.what());
-  } catch (const std::bad_alloc&) {
-    return Status::Error(path + ": out of memory while reading");
-  }
+  return detail::Guarded(path, [&] { return ReadNrrdImpl(path, options); });
 }
 
 }  // namespace pcube
