@@ -24,6 +24,8 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 
+include(GNUInstallDirs)
+add_subdirectory(simd)
 add_subdirectory(core)
 add_subdirectory(parallel)
 

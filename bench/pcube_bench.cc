@@ -35,13 +35,13 @@ struct KernelInputs {
     T support[kSupport];
     for (auto& x : support) x = static_cast<T>(val(rng));
     CubeCoefficientsRef(Filter::kQuadratic, support, s.data());
-    k.resize(kPairs * kRayCoefficients * kSupport);
+    k.resize(kPairs * kKTableSize);
     for (std::size_t r = 0; r < kPairs; ++r) {
       Segment<T> sg;
       for (int i = 0; i < 3; ++i) sg.entry[i] = static_cast<T>(u(rng)), sg.delta[i] = static_cast<T>(u(rng));
       seg.push_back(sg);
-      RayKTable(sg, &k[r * kRayCoefficients * kSupport]);
-      kp.push_back(&k[r * kRayCoefficients * kSupport]);
+      RayKTable(sg, &k[r * kKTableSize]);
+      kp.push_back(&k[r * kKTableSize]);
     }
   }
 };
@@ -74,7 +74,7 @@ void BM_FirstCrossings(benchmark::State& state) {
   auto kernel = MakeScalarKernel<T>();
   kernel->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
   for (auto _ : state) {
-    kernel->FirstCrossings(in.c.data(), kPairs, 16, in.tau.data());
+    kernel->FirstCrossings(in.c.data(), kPairs, 16, in.tau.data(), nullptr);
     benchmark::DoNotOptimize(in.tau.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kPairs));
@@ -131,15 +131,15 @@ void RegisterFrames() {
           o.camera.up = scene.up;
           o.camera.width = o.camera.height = size;
           auto executor = MakeTileExecutor(threads);
-          FrameStats last;
+          Frame frame;
           for (auto _ : state) {
-            auto frame = renderer->Render(o, *executor);
-            if (!frame.ok()) {
-              state.SkipWithError(frame.status().message().c_str());
+            const Status s = renderer->Render(o, *executor, &frame);
+            if (!s.ok()) {
+              state.SkipWithError(s.message().c_str());
               return;
             }
-            last = frame->stats;
           }
+          const FrameStats& last = frame.stats;
           (void)volume;
           state.counters["relevant_rays"] = static_cast<double>(last.relevant_rays);
           state.counters["ray_cube_pairs"] = static_cast<double>(last.ray_cube_pairs);

@@ -3,8 +3,8 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(DIRECTORY core/include/pcube parallel/include/pcube DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS pcube_core pcube_parallel pcube EXPORT pcubeTargets
+install(DIRECTORY core/include/pcube parallel/include/pcube simd/include/pcube DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS pcube_simd pcube_core pcube_parallel pcube EXPORT pcubeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}

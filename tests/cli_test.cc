@@ -52,7 +52,7 @@ class CliTest : public ::testing::Test {
 };
 
 TEST_F(CliTest, RenderWritesImageAovAndStats) {
-  const CliRun r = Pcube("render ml:21 --size 48x40 --steps 8 --out " + Path("a.png") + " --aov " + Path("a.nrrd") +
+ const CliRun r = Pcube("render ml:21 --kernel scalar --size 48x40 --steps 8 --out " + Path("a.png") + " --aov " + Path("a.nrrd") +
                       " --stats " + Path("a.json") + " --frames 2 --threads 1");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("frame time: median"), std::string::npos);
@@ -135,6 +135,7 @@ TEST_F(CliTest, InfoDescribesAVolume) {
   const CliRun t = Pcube("info --targets");
   EXPECT_EQ(t.code, 0);
   EXPECT_NE(t.out.find("scalar"), std::string::npos);
+  EXPECT_NE(t.out.find("auto = "), std::string::npos);
 }
 
 TEST_F(CliTest, RawInputWithExplicitLayout) {

@@ -37,7 +37,7 @@ TEST(RayPolynomial, BothPathsEqualDirect27VoxelEvaluation) {
       if (!RandomSegment(rng, &seg)) continue;
       const std::int64_t c[3] = {trial % 5, (trial / 5) % 5, (trial / 25) % 5};
       const double iso = 30000;
-      double support[kSupport], s[kSupport], k[kRayCoefficients * kSupport], c_k[kRayCoefficients], c_s[kRayCoefficients];
+      double support[kSupport], s[kSupport], k[kKTableSize], c_k[kRayCoefficients], c_s[kRayCoefficients];
       GatherSupport(v, f, c[0], c[1], c[2], iso, support);
       kernel->CubeCoefficients(f, support, s);
       RayKTable(seg, k);
@@ -74,28 +74,28 @@ TEST(FirstCrossing, FindsTheFirstSampledCrossingAndRefinesLinearly) {
   // h(t) - iso = t - 0.3 (linear): the refinement (eq. 4) is exact.
   const double linear[7] = {-0.3, 1, 0, 0, 0, 0, 0};
   double tau;
-  kernel->FirstCrossings(linear, 1, 16, &tau);
+  kernel->FirstCrossings(linear, 1, 16, &tau, nullptr);
   EXPECT_NEAR(tau, 0.3, 1e-15);
   // Starts above: hit at entry.
   const double above[7] = {0.1, -1, 0, 0, 0, 0, 0};
-  kernel->FirstCrossings(above, 1, 16, &tau);
+  kernel->FirstCrossings(above, 1, 16, &tau, nullptr);
   EXPECT_EQ(tau, 0.0);
   // Never reaches: no crossing.
   const double below[7] = {-0.1, 0, -1, 0, 0, 0, 0};
-  kernel->FirstCrossings(below, 1, 16, &tau);
+  kernel->FirstCrossings(below, 1, 16, &tau, nullptr);
   EXPECT_EQ(tau, kNoCrossing);
   // Two crossings (t = 0.2 and 0.7 of (t-0.2)(0.7-t)): the first is taken. Linear refinement
   // errs by at most Δt²/8 · |h''| / |h'| = (1/16)²/8 · 2/0.5 ≈ 2e-3 here.
   const double bump[7] = {-0.14, 0.9, -1, 0, 0, 0, 0};
-  kernel->FirstCrossings(bump, 1, 16, &tau);
+  kernel->FirstCrossings(bump, 1, 16, &tau, nullptr);
   EXPECT_NEAR(tau, 0.2, 2e-3);
   // A bump narrower than one step is missed by sampling (the paper's limitation, issue 5).
   const double narrow[7] = {-0.3599, 1.2, -1.0, 0, 0, 0, 0};  // -(t-0.59)(t-0.61), between samples
-  kernel->FirstCrossings(narrow, 1, 4, &tau);
+  kernel->FirstCrossings(narrow, 1, 4, &tau, nullptr);
   EXPECT_EQ(tau, kNoCrossing);
   // Exactly on a sample: h(t_n) = iso counts as a hit (Threshold ≤ h(t_n)).
   const double on_sample[7] = {-0.25, 1, 0, 0, 0, 0, 0};
-  kernel->FirstCrossings(on_sample, 1, 4, &tau);
+  kernel->FirstCrossings(on_sample, 1, 4, &tau, nullptr);
   EXPECT_DOUBLE_EQ(tau, 0.25);
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "pcube/io.h"
@@ -246,13 +247,24 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
   EXPECT_NEAR(hits[0], hits[1], 0.03 * hits[0]);
 }
 
+// Bitwise equal where defined: hit flags and colours everywhere, t, position, normal at hits.
 bool SameFrame(const Frame& a, const Frame& b) {
-  return a.hit == b.hit && a.t == b.t && a.position == b.position && a.normal == b.normal && a.rgb == b.rgb;
+  if (a.hit != b.hit || a.rgb != b.rgb) return false;
+  for (std::size_t p = 0; p < a.hit.size(); ++p) {
+    if (!a.hit[p]) continue;
+    if (std::memcmp(&a.t[p], &b.t[p], sizeof(float)) != 0 ||
+        std::memcmp(&a.position[3 * p], &b.position[3 * p], 3 * sizeof(float)) != 0 ||
+        std::memcmp(&a.normal[3 * p], &b.normal[3 * p], 3 * sizeof(float)) != 0) {
+      return false;
+    }
+  }
+  return true;
 }
 
 TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
   const Volume ml = MakeMarschnerLobb(25);
   Renderer r(ml);
+  Frame reused;
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(0.5, 100, rays, Precision::kFloat);
     auto reference = r.Render(o);
@@ -261,11 +273,10 @@ TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
       for (int tile : {7, 32, 64, 100}) {
         o.tile = tile;
         auto executor = MakeTileExecutor(threads);
-        auto frame = r.Render(o, *executor);
-        ASSERT_TRUE(frame.ok());
-        EXPECT_TRUE(SameFrame(reference.value(), frame.value())) << threads << " threads, tile " << tile;
-        EXPECT_EQ(reference->stats.ray_cube_pairs, frame->stats.ray_cube_pairs);
-        EXPECT_EQ(reference->stats.relevant_rays, frame->stats.relevant_rays);
+        ASSERT_TRUE(r.Render(o, *executor, &reused).ok());  // one Frame reused across all renders
+        EXPECT_TRUE(SameFrame(reference.value(), reused)) << threads << " threads, tile " << tile;
+        EXPECT_EQ(reference->stats.ray_cube_pairs, reused.stats.ray_cube_pairs);
+        EXPECT_EQ(reference->stats.relevant_rays, reused.stats.relevant_rays);
       }
     }
   }
@@ -275,6 +286,7 @@ TEST(Render, StatisticsAreConsistent) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
   RenderOptions o = Options(0.5, 128, RayMode::kQuantized);
+  o.kernel = "scalar";
   auto frame = r.Render(o);
   ASSERT_TRUE(frame.ok());
   const FrameStats& s = frame->stats;

@@ -31,8 +31,10 @@ class ScalarKernel final : public CubeKernel<T> {
   void RayPolynomialsFromSegments(const T* s, const Segment<T>* seg, std::size_t count, T* c) const override {
     for (std::size_t r = 0; r < count; ++r) RayPolynomialFromSegment(s, seg[r], c + r * kRayCoefficients);
   }
-  void FirstCrossings(const T* c, std::size_t count, int steps, T* tau) const override {
-    for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingRef(c + r * kRayCoefficients, steps);
+  void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
+    for (std::size_t r = 0; r < count; ++r) {
+      tau[r] = FirstCrossingRef(c + r * kRayCoefficients, steps, step ? step + r : nullptr);
+    }
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     for (std::size_t r = 0; r < count; ++r) GradientMonomial(s, local[r].v, grad[r].v);
@@ -76,7 +78,7 @@ void RayKTable(const Segment<T>& seg, T* k) {
   AxisPowers(seg.entry[0], seg.delta[0], px);
   AxisPowers(seg.entry[1], seg.delta[1], py);
   AxisPowers(seg.entry[2], seg.delta[2], pz);
-  for (int n = 0; n < kRayCoefficients * kSupport; ++n) k[n] = 0;
+  for (int n = 0; n < kKTableSize; ++n) k[n] = 0;
   for (int kk = 0; kk < 3; ++kk)
     for (int j = 0; j < 3; ++j) {
       T yz[5] = {0, 0, 0, 0, 0};
@@ -85,7 +87,7 @@ void RayKTable(const Segment<T>& seg, T* k) {
       for (int i = 0; i < 3; ++i) {
         const int ijk = i + 3 * j + 9 * kk;
         for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 5; ++b) k[(a + b) * kSupport + ijk] += px[i][a] * yz[b];
+          for (int b = 0; b < 5; ++b) k[ijk * kKColumns + a + b] += px[i][a] * yz[b];
       }
     }
 }
@@ -94,8 +96,7 @@ template <typename T>
 void RayPolynomialFromK(const T* s, const T* k, T* c) {
   for (int n = 0; n < kRayCoefficients; ++n) {
     T acc = 0;
-    const T* kn = k + n * kSupport;
-    for (int ijk = 0; ijk < kSupport; ++ijk) acc += s[ijk] * kn[ijk];
+    for (int ijk = 0; ijk < kSupport; ++ijk) acc += s[ijk] * k[ijk * kKColumns + n];
     c[n] = acc;
   }
 }
@@ -131,14 +132,19 @@ T EvaluateRayPolynomial(const T* c, T t) {
 }
 
 template <typename T>
-T FirstCrossingRef(const T* c, int steps) {
+T FirstCrossingRef(const T* c, int steps, int* step) {
+  if (step) *step = -1;
   T prev = c[0];  // h(0) - iso
-  if (prev >= 0) return 0;
+  if (prev >= 0) {
+    if (step) *step = 0;
+    return 0;
+  }
   const T dt = T(1) / static_cast<T>(steps);
   for (int n = 1; n <= steps; ++n) {
     const T t = n == steps ? T(1) : static_cast<T>(n) * dt;
     const T h = EvaluateRayPolynomial(c, t);
     if (h >= 0) {
+      if (step) *step = n;
       const T t0 = static_cast<T>(n - 1) * dt;
       return t0 + (t - t0) * (-prev / (h - prev));  // eq. (4)
     }
@@ -178,25 +184,17 @@ std::unique_ptr<CubeKernel<T>> MakeScalarKernel() {
   return std::make_unique<ScalarKernel<T>>();
 }
 
-template <typename T>
-std::unique_ptr<CubeKernel<T>> MakeKernel(const std::string& name) {
-  if (name == "scalar" || name == "auto") return MakeScalarKernel<T>();
-  return nullptr;
-}
-
-std::string KernelNames() { return "scalar|auto"; }
 
 #define PCUBE_INSTANTIATE(T)                                                               \
   template void CubeCoefficientsRef<T>(Filter, const T*, T*);                              \
   template void RayKTable<T>(const Segment<T>&, T*);                                       \
   template void RayPolynomialFromK<T>(const T*, const T*, T*);                             \
   template void RayPolynomialFromSegment<T>(const T*, const Segment<T>&, T*);              \
-  template T FirstCrossingRef<T>(const T*, int);                                           \
+  template T FirstCrossingRef<T>(const T*, int, int*);                                     \
   template T EvaluateMonomial<T>(const T*, const T*);                                      \
   template void GradientMonomial<T>(const T*, const T*, T*);                               \
   template T EvaluateRayPolynomial<T>(const T*, T);                                        \
-  template std::unique_ptr<CubeKernel<T>> MakeScalarKernel<T>();                           \
-  template std::unique_ptr<CubeKernel<T>> MakeKernel<T>(const std::string&);
+  template std::unique_ptr<CubeKernel<T>> MakeScalarKernel<T>();
 PCUBE_INSTANTIATE(float)
 PCUBE_INSTANTIATE(double)
 #undef PCUBE_INSTANTIATE

@@ -41,8 +41,8 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
       grid[static_cast<std::size_t>(rb) * rays + ra] = static_cast<std::int32_t>(rays_.size());
       rays_.push_back(r);
     }
-  k_.resize(rays_.size() * kRayCoefficients * kSupport);
-  for (std::size_t r = 0; r < rays_.size(); ++r) RayKTable(rays_[r].segment, &k_[r * kRayCoefficients * kSupport]);
+  k_.resize(rays_.size() * kKTableSize);
+  for (std::size_t r = 0; r < rays_.size(); ++r) RayKTable(rays_[r].segment, &k_[r * kKTableSize]);
 
   // Nearest precomputed ray that crosses the cube, for a pixel at offset (ea, eb).
   auto nearest = [&](double ea, double eb) -> std::int32_t {

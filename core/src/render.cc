@@ -182,7 +182,7 @@ class FrameRenderer {
     } else {
       kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
     }
-    kernel_.FirstCrossings(sc.c.data(), n, opt_.steps, sc.tau.data());
+    kernel_.FirstCrossings(sc.c.data(), n, opt_.steps, sc.tau.data(), nullptr);
     for (std::size_t r = 0; r < n; ++r) {
       const double tau = static_cast<double>(sc.tau[r]);
       if (tau < 0) continue;
@@ -278,23 +278,26 @@ class FrameRenderer {
 };
 
 template <typename T>
-Result<Frame> RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt,
-                         TileExecutor& executor) {
+Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, TileExecutor& executor,
+                  Frame& frame) {
   const auto start = Clock::now();
-  auto kernel = MakeKernel<T>(opt.kernel);
-  if (!kernel) return Status::Error("--kernel: unknown kernel '" + opt.kernel + "' (choose " + KernelNames() + ")");
+  auto made = MakeKernel<T>(opt.kernel);
+  if (!made.ok()) return made.status();
+  std::unique_ptr<CubeKernel<T>> kernel = std::move(made).value();
   auto view = MakeView(volume, opt.camera);
   if (!view.ok()) return view.status();
-  Frame frame;
   frame.width = view->width;
   frame.height = view->height;
   frame.view = view.value();
+  frame.stats = FrameStats();
   const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
+  // Only the hit flags must start cleared: t, position, normal and rgb are written for every
+  // hit (and rgb for every pixel) before they are read; misses get zeros in the AOV writer.
   frame.hit.assign(pixels, 0);
-  frame.t.assign(pixels, 0.f);
-  frame.position.assign(3 * pixels, 0.f);
-  frame.normal.assign(3 * pixels, 0.f);
-  frame.rgb.assign(3 * pixels, 0);
+  frame.t.resize(pixels);
+  frame.position.resize(3 * pixels);
+  frame.normal.resize(3 * pixels);
+  frame.rgb.resize(3 * pixels);
   std::optional<QuantizedRays<T>> qrays;
   if (opt.rays == RayMode::kQuantized) qrays.emplace(frame.view, opt.subdivisions, opt.ray_table);
   const auto setup_end = Clock::now();
@@ -326,7 +329,7 @@ Result<Frame> RenderWith(const Volume& volume, const MinMaxOctree& octree, const
   st.threads = executor.Slots();
   st.kernel = kernel->Name();
   st.total_ms = Ms(start, Clock::now());
-  return frame;
+  return Status();
 }
 
 }  // namespace
@@ -362,12 +365,19 @@ const MinMaxOctree& Renderer::Octree(Filter filter) {
   return *slot;
 }
 
-Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {
+Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Frame* frame) {
   Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
   const MinMaxOctree& octree = Octree(options.filter);
-  if (options.precision == Precision::kDouble) return RenderWith<double>(*volume_, octree, options, executor);
-  return RenderWith<float>(*volume_, octree, options, executor);
+  if (options.precision == Precision::kDouble) return RenderWith<double>(*volume_, octree, options, executor, *frame);
+  return RenderWith<float>(*volume_, octree, options, executor, *frame);
+}
+
+Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {
+  Frame frame;
+  Status s = Render(options, executor, &frame);
+  if (!s.ok()) return s;
+  return frame;
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options) {

@@ -10,7 +10,16 @@ namespace pcube::cli {
 
 int RunInfo(const InputOptions& in, bool targets) {
   if (targets) {
-    std::printf("kernels: %s (SIMD targets arrive with the Highway kernels)\n", KernelNames().c_str());
+    // Compiled Highway targets, best first, and whether this CPU runs them; "auto" picks the
+    // first supported one.
+    std::printf("kernel      compiled  supported\n");
+    std::printf("%-11s %-9s %s\n", "scalar", "yes", "yes (reference)");
+    std::string best;
+    for (const KernelTarget& t : KernelTargets()) {
+      std::printf("%-11s %-9s %s\n", t.name.c_str(), "yes", t.supported ? "yes" : "no");
+      if (best.empty() && t.supported) best = t.name;
+    }
+    std::printf("auto = %s\n", best.empty() ? "scalar" : best.c_str());
     return kExitOk;
   }
   auto volume = LoadInput(in);

@@ -144,10 +144,8 @@ int RunRender(const InputOptions& in, CLI::App*) {
   std::vector<double> frames_ms;
   Frame frame;
   for (int i = 0; i < g.frames; ++i) {
-    auto f = renderer.Render(opt, *executor);
-    if (!f.ok()) return fail(f.status());
-    frames_ms.push_back(f->stats.total_ms);
-    frame = std::move(f).value();
+    if (!(s = renderer.Render(opt, *executor, &frame)).ok()) return fail(s);
+    frames_ms.push_back(frame.stats.total_ms);
   }
   std::vector<double> sorted = frames_ms;
   std::sort(sorted.begin(), sorted.end());

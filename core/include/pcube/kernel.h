@@ -4,15 +4,22 @@
 // Layouts (T = float or double):
 //   support, S:  27 values, slot i + 3j + 9k (x fastest), S_ijk the coefficient of x^i y^j z^k
 //                in cube-centred local coordinates (filter.h).
-//   K:           a quantized ray's 7×27 table, K[n·27 + ijk] = coefficient of t^n in
-//                x(t)^i y(t)^j z(t)^k (eq. 6).
+//   K:           a quantized ray's table of kKTableSize = 28×8 values, K[ijk·8 + n] =
+//                coefficient of t^n in x(t)^i y(t)^j z(t)^k (eq. 6); row ijk = 27 and column
+//                n = 7 are zero padding, so that a kernel can treat the table as whole vectors
+//                of 8 coefficients (see simd/README.md for why this layout won). Tables are
+//                64-byte aligned.
 //   C:           7 coefficients per ray, C[r·7 + n], h(t) - iso = Σ C_n t^n on t ∈ [0,1] (eq. 3).
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "pcube/status.h"
 
 #include "pcube/filter.h"
 
@@ -31,6 +38,7 @@ struct Point3 {
 
 // Sentinel for "no crossing in this segment".
 inline constexpr double kNoCrossing = -1.0;
+inline constexpr int kKRows = 28, kKColumns = 8, kKTableSize = kKRows * kKColumns;
 
 template <typename T>
 class CubeKernel {
@@ -44,7 +52,7 @@ class CubeKernel {
   virtual void CubeCoefficients(Filter f, const T* support, T* s) const = 0;
 
   // Eq. (6): C_n = Σ_ijk S_ijk K_ijkn for `count` rays through one cube, K from the quantized
-  // ray table (k[r] points at a 7×27 table).
+  // ray table (k[r] points at a kKTableSize table).
   virtual void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const = 0;
 
   // Eq. (2)+(1b) → (3) for exact rays: the same C from each ray's own segment, by contracting
@@ -55,7 +63,8 @@ class CubeKernel {
   // Eq. (3)–(4): samples h - iso at t_n = n/steps, n = 0..steps; the first n with h(t_n) ≥ 0
   // gives τ = t_{n-1} + (t_n - t_{n-1})·(-h(t_{n-1}))/(h(t_n) - h(t_{n-1})), and τ = 0 when the
   // ray enters at or above the isovalue. tau[r] = kNoCrossing when no sample reaches it.
-  virtual void FirstCrossings(const T* c, std::size_t count, int steps, T* tau) const = 0;
+  // If `step` is not null, step[r] receives n (0 for a hit at entry, -1 for none).
+  virtual void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const = 0;
 
   // Eq. (5): ∇h at local points (index units), and h itself (used for the trilinear filter's
   // interpolated central-difference normals).
@@ -67,18 +76,27 @@ class CubeKernel {
 template <typename T>
 std::unique_ptr<CubeKernel<T>> MakeScalarKernel();
 
-// Kernel by name: "scalar" or "auto" (the best available; scalar until SIMD kernels exist).
-// Returns nullptr for an unknown name.
+// Kernel by name: "scalar" (the reference), "simd" or "auto" (the best Highway target this
+// CPU supports), or a Highway target by name ("avx3", "avx2", "sse4", "ssse3", "hwy_scalar").
+// Fails with a message for unknown names and for targets this CPU does not support.
 template <typename T>
-std::unique_ptr<CubeKernel<T>> MakeKernel(const std::string& name);
-std::string KernelNames();  // for help texts: "scalar|auto"
+Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& name);
+std::string KernelNames();  // for help texts: "scalar|simd|auto|avx3|..."
+
+// The Highway targets compiled into this build, best first, and whether this CPU runs them.
+struct KernelTarget {
+  std::string name;  // "avx3", "avx2", ...
+  std::int64_t bit;  // Highway's target bit
+  bool supported;
+};
+std::vector<KernelTarget> KernelTargets();
 
 // Free functions behind the scalar kernel, usable without a kernel object.
 template <typename T> void CubeCoefficientsRef(Filter f, const T* support, T* s);
-template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // 7×27 K for one ray
+template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // kKTableSize K for one ray
 template <typename T> void RayPolynomialFromK(const T* s, const T* k, T* c);
 template <typename T> void RayPolynomialFromSegment(const T* s, const Segment<T>& seg, T* c);
-template <typename T> T FirstCrossingRef(const T* c, int steps);
+template <typename T> T FirstCrossingRef(const T* c, int steps, int* step = nullptr);
 template <typename T> T EvaluateMonomial(const T* s, const T* local);
 template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
 template <typename T> T EvaluateRayPolynomial(const T* c, T t);

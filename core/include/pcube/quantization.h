@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "pcube/aligned.h"
 #include "pcube/camera.h"
 #include "pcube/kernel.h"
 
@@ -47,7 +48,7 @@ class QuantizedRays {
     *end = entries_.data() + list_start_[list + 1];
   }
   const Ray& ray(int r) const { return rays_[r]; }
-  const T* K(int r) const { return k_.data() + static_cast<std::size_t>(r) * kRayCoefficients * kSupport; }
+  const T* K(int r) const { return k_.data() + static_cast<std::size_t>(r) * kKTableSize; }
   std::size_t bytes() const;
   const HexagonBounds& hexagon() const { return hexagon_; }
 
@@ -55,7 +56,7 @@ class QuantizedRays {
   int subdivisions_;
   HexagonBounds hexagon_;
   std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
-  std::vector<T> k_;              // 7×27 per ray
+  AlignedVector<T> k_;            // kKTableSize per ray, 64-byte aligned
   std::vector<PixelEntry> entries_;
   std::vector<std::uint32_t> list_start_;  // subdivisions² + 1 offsets into entries_
 };

@@ -57,7 +57,9 @@ struct FrameStats {
   void Add(const FrameStats& tile);  // sums the counters (not the wall times)
 };
 
-// Per-pixel outputs, row-major (y down). Positions and normals in index coordinates.
+// Per-pixel outputs, row-major (y down). Positions and normals in index coordinates. t,
+// position and normal are defined where hit is 1 (elsewhere they hold whatever a reused frame
+// had); rgb is defined everywhere.
 struct Frame {
   int width = 0, height = 0;
   View view;
@@ -85,7 +87,10 @@ class Renderer {
   const Volume& volume() const { return *volume_; }
   // The octree for a filter, built on first use.
   const MinMaxOctree& Octree(Filter filter);
-  // Renders one frame. Fails with a message naming the option for bad options.
+  // Renders one frame into `frame`, reusing its buffers (no allocation or page faults when
+  // the size is unchanged: render loops and benchmarks should keep one Frame). Fails with a
+  // message naming the option for bad options; `frame` is then unspecified.
+  Status Render(const RenderOptions& options, TileExecutor& executor, Frame* frame);
   Result<Frame> Render(const RenderOptions& options, TileExecutor& executor);
   Result<Frame> Render(const RenderOptions& options);  // serial
 

@@ -1,0 +1,375 @@
+// Highway implementations of the kernel interface (core/include/pcube/kernel.h), compiled once
+// per target through foreach_target.h and chosen at run time. Which loop each kernel vectorizes
+// and why is in simd/README.md; the scalar reference in core/src/kernel_scalar.cc is the oracle.
+//
+//   CubeCoefficients     S = W·P (eq. 1b as a 27×27 matrix): vectors over the outputs o,
+//                        27 broadcasts of P_a, two accumulator chains.
+//   RayPolynomialsFromK  eq. (6) with the K table as 28 rows of 8 coefficients: vectors over
+//                        (ijk, n) flattened, so C_0..C_7 fall out of whole-vector FMAs with
+//                        the cube's S expanded once per call; four accumulator chains.
+//   RayPolynomialsFromSegments  exact rays: vectors over rays (S broadcast), contracting x,
+//                        then y, then z.
+//   FirstCrossings       eq. (3)–(4): vectors over the sample points t_n of one ray, Horner
+//                        with broadcast C_n, first lane with h ≥ 0.
+//   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis.
+
+// Sizeless vector types (SVE, RVV) cannot live in arrays, which these kernels use; pcube
+// targets x86 (and NEON) only.
+#ifndef HWY_DISABLED_TARGETS
+#define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
+#endif
+
+#include <algorithm>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "cube_kernel.cc"
+#include "hwy/foreach_target.h"  // IWYU pragma: keep
+#include "hwy/highway.h"
+#include "kernel_tables.h"
+#include "pcube/kernel.h"
+#include "pcube/simd_kernels.h"
+
+HWY_BEFORE_NAMESPACE();
+namespace pcube::simd {
+namespace HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+template <typename T>
+constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(T);
+
+// ---- S = W·P -------------------------------------------------------------------------------
+template <typename T>
+void CubeCoefficientsImpl(Filter f, const T* HWY_RESTRICT support, T* HWY_RESTRICT s) {
+  const hn::ScalableTag<T> d;
+  const std::size_t n = hn::Lanes(d);
+  const T* HWY_RESTRICT w = f == Filter::kQuadratic ? kQuadraticW<T>.w : kTrilinearW<T>.w;
+  HWY_ALIGN T out[kWRows + kMaxLanes<T>];
+  for (std::size_t o = 0; o < static_cast<std::size_t>(kSupport); o += n) {
+    auto acc0 = hn::Zero(d), acc1 = hn::Zero(d);
+    for (int a = 0; a + 1 < kSupport; a += 2) {
+      acc0 = hn::MulAdd(hn::Load(d, w + a * kWRows + o), hn::Set(d, support[a]), acc0);
+      acc1 = hn::MulAdd(hn::Load(d, w + (a + 1) * kWRows + o), hn::Set(d, support[a + 1]), acc1);
+    }
+    acc0 = hn::MulAdd(hn::Load(d, w + (kSupport - 1) * kWRows + o), hn::Set(d, support[kSupport - 1]), acc0);
+    hn::Store(hn::Add(acc0, acc1), d, out + o);
+  }
+  std::memcpy(s, out, kSupport * sizeof(T));
+}
+
+// ---- C from the quantized K tables ---------------------------------------------------------
+// The table is 224 values (28 rows ijk × 8 coefficients n). With S8[ijk·8 + n] = S_ijk the
+// products S8·K over the flattened index give C_n as the sum of the entries with index ≡ n
+// (mod 8). For N ≥ 8 lanes every vector sees the same n in the same lane, so the four chains
+// are added as vectors and only N/8 values per n remain; for N < 8 chain q starts at index
+// q·N and the mapping still holds because 4N is a multiple of 8 (N = 2, 4).
+template <typename T>
+void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRICT k, std::size_t count,
+                             T* HWY_RESTRICT c) {
+  const hn::ScalableTag<T> d;
+  const std::size_t n = hn::Lanes(d);
+  if (n == 1) {  // HWY_SCALAR: one lane, plain loop
+    for (std::size_t r = 0; r < count; ++r) {
+      for (int m = 0; m < kRayCoefficients; ++m) {
+        T acc = 0;
+        for (int ijk = 0; ijk < kSupport; ++ijk) acc += s[ijk] * k[r][ijk * kKColumns + m];
+        c[r * kRayCoefficients + m] = acc;
+      }
+    }
+    return;
+  }
+  HWY_ALIGN T s8[kKTableSize];
+  for (int ijk = 0; ijk < kKRows; ++ijk) {
+    for (int m = 0; m < kKColumns; ++m) s8[ijk * kKColumns + m] = ijk < kSupport ? s[ijk] : T(0);
+  }
+  const std::size_t chunks = kKTableSize / n;
+  HWY_ALIGN T buf[4 * kMaxLanes<T>];
+  for (std::size_t r = 0; r < count; ++r) {
+    const T* HWY_RESTRICT kr = k[r];
+    auto a0 = hn::Zero(d), a1 = hn::Zero(d), a2 = hn::Zero(d), a3 = hn::Zero(d);
+    std::size_t j = 0;
+    for (; j + 4 <= chunks; j += 4) {
+      a0 = hn::MulAdd(hn::Load(d, s8 + (j + 0) * n), hn::LoadU(d, kr + (j + 0) * n), a0);
+      a1 = hn::MulAdd(hn::Load(d, s8 + (j + 1) * n), hn::LoadU(d, kr + (j + 1) * n), a1);
+      a2 = hn::MulAdd(hn::Load(d, s8 + (j + 2) * n), hn::LoadU(d, kr + (j + 2) * n), a2);
+      a3 = hn::MulAdd(hn::Load(d, s8 + (j + 3) * n), hn::LoadU(d, kr + (j + 3) * n), a3);
+    }
+    if (j < chunks) a0 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a0), ++j;
+    if (j < chunks) a1 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a1), ++j;
+    if (j < chunks) a2 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a2), ++j;
+    T out[kKColumns] = {};
+    if (n >= static_cast<std::size_t>(kKColumns)) {
+      hn::Store(hn::Add(hn::Add(a0, a1), hn::Add(a2, a3)), d, buf);
+      for (std::size_t l = 0; l < n; ++l) out[l % kKColumns] += buf[l];
+    } else {
+      hn::Store(a0, d, buf);
+      hn::Store(a1, d, buf + n);
+      hn::Store(a2, d, buf + 2 * n);
+      hn::Store(a3, d, buf + 3 * n);
+      for (std::size_t l = 0; l < 4 * n; ++l) out[l % kKColumns] += buf[l];
+    }
+    std::memcpy(c + r * kRayCoefficients, out, kRayCoefficients * sizeof(T));
+  }
+}
+
+// ---- C from exact segments -----------------------------------------------------------------
+// Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
+// with x(t) = e + d·t and its square expanded per lane.
+template <typename T>
+void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                                    T* HWY_RESTRICT c) {
+  const hn::ScalableTag<T> d;
+  using V = hn::Vec<decltype(d)>;
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[6][kMaxLanes<T>];
+  HWY_ALIGN T out[kRayCoefficients][kMaxLanes<T>];
+  const V two = hn::Set(d, T(2));
+  for (std::size_t r0 = 0; r0 < count; r0 += n) {
+    const std::size_t live = std::min(n, count - r0);
+    for (std::size_t l = 0; l < n; ++l) {
+      const Segment<T>& sg = seg[r0 + std::min(l, live - 1)];
+      for (int a = 0; a < 3; ++a) lanes[a][l] = sg.entry[a], lanes[3 + a][l] = sg.delta[a];
+    }
+    // Powers of each axis: p[axis][power][coefficient of t].
+    V p[3][3][3];
+    for (int a = 0; a < 3; ++a) {
+      const V e = hn::Load(d, lanes[a]), dd = hn::Load(d, lanes[3 + a]);
+      p[a][1][0] = e, p[a][1][1] = dd;
+      p[a][2][0] = hn::Mul(e, e), p[a][2][1] = hn::Mul(two, hn::Mul(e, dd)), p[a][2][2] = hn::Mul(dd, dd);
+    }
+    V cv[kRayCoefficients];
+    for (auto& v : cv) v = hn::Zero(d);
+    for (int kz = 0; kz < 3; ++kz) {
+      V b[5];
+      for (auto& v : b) v = hn::Zero(d);
+      for (int jy = 0; jy < 3; ++jy) {
+        const V s0 = hn::Set(d, s[0 + 3 * jy + 9 * kz]), s1 = hn::Set(d, s[1 + 3 * jy + 9 * kz]),
+                s2 = hn::Set(d, s[2 + 3 * jy + 9 * kz]);
+        // A(t) = s0 + s1·x + s2·x²
+        const V a0 = hn::MulAdd(s2, p[0][2][0], hn::MulAdd(s1, p[0][1][0], s0));
+        const V a1 = hn::MulAdd(s2, p[0][2][1], hn::Mul(s1, p[0][1][1]));
+        const V a2 = hn::Mul(s2, p[0][2][2]);
+        if (jy == 0) {
+          b[0] = hn::Add(b[0], a0), b[1] = hn::Add(b[1], a1), b[2] = hn::Add(b[2], a2);
+        } else {
+          const V a[3] = {a0, a1, a2};
+          for (int q = 0; q < 3; ++q)
+            for (int m = 0; m < jy + 1; ++m) b[q + m] = hn::MulAdd(a[q], p[1][jy][m], b[q + m]);
+        }
+      }
+      if (kz == 0) {
+        for (int q = 0; q < 5; ++q) cv[q] = hn::Add(cv[q], b[q]);
+      } else {
+        for (int q = 0; q < 5; ++q)
+          for (int m = 0; m < kz + 1; ++m) cv[q + m] = hn::MulAdd(b[q], p[2][kz][m], cv[q + m]);
+      }
+    }
+    for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, out[m]);
+    for (std::size_t l = 0; l < live; ++l)
+      for (int m = 0; m < kRayCoefficients; ++m) c[(r0 + l) * kRayCoefficients + m] = out[m][l];
+  }
+}
+
+// ---- First crossing ------------------------------------------------------------------------
+template <typename T>
+void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T* HWY_RESTRICT tau,
+                        int* HWY_RESTRICT step) {
+  const hn::ScalableTag<T> d;
+  const std::size_t n = hn::Lanes(d);
+  // t_1..t_steps as in the reference (t_n = n·(1/steps), t_steps = 1), padded with 1: a padded
+  // lane repeats the last sample and can never be the first to cross.
+  const std::size_t padded = (static_cast<std::size_t>(steps) + n - 1) / n * n;
+  const T dt = T(1) / static_cast<T>(steps);
+  HWY_ALIGN T small[64];
+  std::vector<T> large;
+  T* t = small;
+  if (padded > 64) {
+    large.resize(padded + kMaxLanes<T>);
+    t = large.data();
+  }
+  for (std::size_t i = 0; i < padded; ++i) {
+    const std::size_t sample = i + 1;
+    t[i] = sample >= static_cast<std::size_t>(steps) ? T(1) : static_cast<T>(sample) * dt;
+  }
+  HWY_ALIGN T h_lanes[kMaxLanes<T>];
+  const auto zero = hn::Zero(d);
+  for (std::size_t r = 0; r < count; ++r) {
+    const T* cr = c + r * kRayCoefficients;
+    tau[r] = static_cast<T>(kNoCrossing);
+    if (step) step[r] = -1;
+    if (cr[0] >= 0) {  // enters at or above the isovalue
+      tau[r] = 0;
+      if (step) step[r] = 0;
+      continue;
+    }
+    const auto c0 = hn::Set(d, cr[0]), c1 = hn::Set(d, cr[1]), c2 = hn::Set(d, cr[2]), c3 = hn::Set(d, cr[3]),
+               c4 = hn::Set(d, cr[4]), c5 = hn::Set(d, cr[5]), c6 = hn::Set(d, cr[6]);
+    T last_prev = cr[0];  // h at the sample before this chunk
+    for (std::size_t i = 0; i < padded; i += n) {
+      const auto tv = (padded > 64) ? hn::LoadU(d, t + i) : hn::Load(d, t + i);
+      auto h = hn::MulAdd(c6, tv, c5);
+      h = hn::MulAdd(h, tv, c4);
+      h = hn::MulAdd(h, tv, c3);
+      h = hn::MulAdd(h, tv, c2);
+      h = hn::MulAdd(h, tv, c1);
+      h = hn::MulAdd(h, tv, c0);
+      const auto hit = h >= zero;
+      hn::Store(h, d, h_lanes);
+      const intptr_t first = hn::FindFirstTrue(d, hit);
+      if (first < 0) {
+        last_prev = h_lanes[n - 1];
+        continue;
+      }
+      const std::size_t sample = i + static_cast<std::size_t>(first) + 1;  // n in eq. (4)
+      const T prev = first == 0 ? last_prev : h_lanes[first - 1];
+      const T hv = h_lanes[first];
+      const T t0 = static_cast<T>(sample - 1) * dt;
+      const T t1 = t[sample - 1];
+      tau[r] = t0 + (t1 - t0) * (-prev / (hv - prev));
+      if (step) step[r] = static_cast<int>(sample);
+      break;
+    }
+  }
+}
+
+// ---- Gradient and value at points ----------------------------------------------------------
+// Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
+// the same over y and z.
+template <typename T, bool kGradient>
+void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count, T* HWY_RESTRICT value,
+                Point3<T>* HWY_RESTRICT grad) {
+  const hn::ScalableTag<T> d;
+  using V = hn::Vec<decltype(d)>;
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[3][kMaxLanes<T>];
+  HWY_ALIGN T out[3][kMaxLanes<T>];
+  const V two = hn::Set(d, T(2));
+  for (std::size_t r0 = 0; r0 < count; r0 += n) {
+    const std::size_t live = std::min(n, count - r0);
+    for (std::size_t l = 0; l < n; ++l)
+      for (int a = 0; a < 3; ++a) lanes[a][l] = pts[r0 + std::min(l, live - 1)].v[a];
+    const V x = hn::Load(d, lanes[0]), y = hn::Load(d, lanes[1]), z = hn::Load(d, lanes[2]);
+    V b[3], bx[3], by[3];
+    for (int kz = 0; kz < 3; ++kz) {
+      V a[3], ax[3];
+      for (int jy = 0; jy < 3; ++jy) {
+        const T* sr = s + 3 * jy + 9 * kz;
+        const V s0 = hn::Set(d, sr[0]), s1 = hn::Set(d, sr[1]), s2 = hn::Set(d, sr[2]);
+        a[jy] = hn::MulAdd(hn::MulAdd(s2, x, s1), x, s0);
+        ax[jy] = hn::MulAdd(hn::Mul(two, s2), x, s1);
+      }
+      b[kz] = hn::MulAdd(hn::MulAdd(a[2], y, a[1]), y, a[0]);
+      bx[kz] = hn::MulAdd(hn::MulAdd(ax[2], y, ax[1]), y, ax[0]);
+      by[kz] = hn::MulAdd(hn::Mul(two, a[2]), y, a[1]);
+    }
+    if (kGradient) {
+      hn::Store(hn::MulAdd(hn::MulAdd(bx[2], z, bx[1]), z, bx[0]), d, out[0]);
+      hn::Store(hn::MulAdd(hn::MulAdd(by[2], z, by[1]), z, by[0]), d, out[1]);
+      hn::Store(hn::MulAdd(hn::Mul(two, b[2]), z, b[1]), d, out[2]);
+      for (std::size_t l = 0; l < live; ++l)
+        for (int a = 0; a < 3; ++a) grad[r0 + l].v[a] = out[a][l];
+    } else {
+      hn::Store(hn::MulAdd(hn::MulAdd(b[2], z, b[1]), z, b[0]), d, out[0]);
+      for (std::size_t l = 0; l < live; ++l) value[r0 + l] = out[0][l];
+    }
+  }
+}
+
+template <typename T>
+class HwyKernel final : public CubeKernel<T> {
+ public:
+  std::string Name() const override { return std::string("simd:") + hwy::TargetName(HWY_TARGET); }
+  void CubeCoefficients(Filter f, const T* support, T* s) const override { CubeCoefficientsImpl(f, support, s); }
+  void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const override {
+    RayPolynomialsFromKImpl(s, k, count, c);
+  }
+  void RayPolynomialsFromSegments(const T* s, const Segment<T>* seg, std::size_t count, T* c) const override {
+    RayPolynomialsFromSegmentsImpl(s, seg, count, c);
+  }
+  void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
+    FirstCrossingsImpl(c, count, steps, tau, step);
+  }
+  void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
+    PointsImpl<T, true>(s, local, count, nullptr, grad);
+  }
+  void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
+    PointsImpl<T, false>(s, local, count, value, nullptr);
+  }
+};
+
+CubeKernel<float>* NewKernelF() { return new HwyKernel<float>(); }
+CubeKernel<double>* NewKernelD() { return new HwyKernel<double>(); }
+
+}  // namespace HWY_NAMESPACE
+}  // namespace pcube::simd
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace pcube::simd {
+namespace {
+
+struct Entry {
+  std::int64_t bit;
+  const char* name;
+  CubeKernel<float>* (*make_f)();
+  CubeKernel<double>* (*make_d)();
+};
+
+// Best first. Each line exists only when foreach_target.h compiled that target.
+constexpr Entry kEntries[] = {
+#if HWY_TARGETS & HWY_AVX3_DL
+    {HWY_AVX3_DL, "avx3_dl", &N_AVX3_DL::NewKernelF, &N_AVX3_DL::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_AVX3
+    {HWY_AVX3, "avx3", &N_AVX3::NewKernelF, &N_AVX3::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_AVX2
+    {HWY_AVX2, "avx2", &N_AVX2::NewKernelF, &N_AVX2::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_SSE4
+    {HWY_SSE4, "sse4", &N_SSE4::NewKernelF, &N_SSE4::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_SSSE3
+    {HWY_SSSE3, "ssse3", &N_SSSE3::NewKernelF, &N_SSSE3::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_NEON
+    {HWY_NEON, "neon", &N_NEON::NewKernelF, &N_NEON::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_EMU128
+    {HWY_EMU128, "emu128", &N_EMU128::NewKernelF, &N_EMU128::NewKernelD},
+#endif
+#if HWY_TARGETS & HWY_SCALAR
+    {HWY_SCALAR, "hwy_scalar", &N_SCALAR::NewKernelF, &N_SCALAR::NewKernelD},
+#endif
+};
+
+const Entry* Find(std::int64_t target) {
+  for (const Entry& e : kEntries)
+    if (e.bit == target) return &e;
+  return nullptr;
+}
+
+}  // namespace
+
+std::vector<CompiledTarget> CompiledTargets() {
+  std::vector<CompiledTarget> out;
+  for (const Entry& e : kEntries) out.push_back({e.bit, e.name});
+  return out;
+}
+
+std::int64_t SupportedTargetBits() { return hwy::SupportedTargets(); }
+
+std::unique_ptr<CubeKernel<float>> MakeKernelF(std::int64_t target) {
+  const Entry* e = Find(target);
+  return e ? std::unique_ptr<CubeKernel<float>>(e->make_f()) : nullptr;
+}
+std::unique_ptr<CubeKernel<double>> MakeKernelD(std::int64_t target) {
+  const Entry* e = Find(target);
+  return e ? std::unique_ptr<CubeKernel<double>>(e->make_d()) : nullptr;
+}
+
+}  // namespace pcube::simd
+#endif  // HWY_ONCE

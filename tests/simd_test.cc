@@ -1,0 +1,354 @@
+// Every Highway target compiled in and supported by this CPU, against the scalar reference, on
+// random and adversarial inputs, in float and double. Bounds (ε = the type's epsilon):
+//   S:         |ΔS_o|  ≤ 8ε · Σ_a |W_oa P_a|            (27-term sums in another order, FMA)
+//   C from K:  |ΔC_n|  ≤ 8ε · Σ_ijk |S_ijk| K̄_ijkn      (K̄: the K table of |entry|, |delta|)
+//   C exact:   |ΔC_n|  ≤ 32ε · Σ_ijk |S_ijk| K̄_ijkn     (contraction vs the reference's order)
+//   crossing:  the same sample step n wherever |h(t_n)| and |h(t_{n-1})| exceed the rounding
+//              band 16ε · Σ|C_n|; then |Δτ| ≤ 1e-3·Δt (float), 1e-9·Δt (double).
+//   ∇h, h:     |Δ| ≤ 16ε · Σ|S_ijk| · 4 (|u| ≤ ½: each monomial and derivative is ≤ 2 in size).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "pcube/aligned.h"
+#include "pcube/camera.h"
+#include "pcube/io.h"
+#include "pcube/kernel.h"
+#include "pcube/render.h"
+#include "pcube/simd_kernels.h"
+
+namespace pcube {
+namespace {
+
+std::vector<KernelTarget> SupportedTargets() {
+  std::vector<KernelTarget> out;
+  for (const auto& t : KernelTargets())
+    if (t.supported) out.push_back(t);
+  return out;
+}
+
+template <typename T>
+std::unique_ptr<CubeKernel<T>> Make(const KernelTarget& t) {
+  if constexpr (sizeof(T) == 4) {
+    return simd::MakeKernelF(t.bit);
+  } else {
+    return simd::MakeKernelD(t.bit);
+  }
+}
+
+template <typename T>
+constexpr double Eps() {
+  return std::numeric_limits<T>::epsilon();
+}
+
+// Supports of the kinds a renderer meets, including the awkward ones.
+template <typename T>
+std::vector<std::vector<T>> Supports(std::mt19937& rng) {
+  std::vector<std::vector<T>> out;
+  std::uniform_real_distribution<double> u16(0, 65535), u8(0, 255), unit(-1, 1);
+  for (int i = 0; i < 40; ++i) {
+    std::vector<T> p(kSupport);
+    const int kind = i % 5;
+    for (int a = 0; a < kSupport; ++a) {
+      double v = 0;
+      if (kind == 0) v = u16(rng) - 30000;                  // 16-bit minus an isovalue
+      if (kind == 1) v = ((a % 2) ? 65535.0 : 0.0) - 32768; // 0/65535 checkerboard
+      if (kind == 2) v = 17;                                // constant block
+      if (kind == 3) v = std::round(u8(rng)) - 100;         // 8-bit, iso on sample values
+      if (kind == 4) v = unit(rng);                         // float data near iso
+      p[a] = static_cast<T>(v);
+    }
+    out.push_back(p);
+  }
+  return out;
+}
+
+// Segments through the cube: random, along axes, along edges and through corners.
+template <typename T>
+std::vector<Segment<T>> Segments(std::mt19937& rng, int count) {
+  std::vector<Segment<T>> out;
+  std::normal_distribution<double> n(0, 1);
+  std::uniform_real_distribution<double> u(-0.7, 0.7);
+  while (static_cast<int>(out.size()) < count) {
+    double d[3] = {n(rng), n(rng), n(rng)}, q[3] = {u(rng), u(rng), u(rng)};
+    const int kind = static_cast<int>(out.size()) % 6;
+    if (kind == 1) d[0] = 1, d[1] = d[2] = 0;                 // along x
+    if (kind == 2) d[2] = 1, d[0] = d[1] = 0, q[0] = q[1] = 0.5;  // along an edge
+    if (kind == 3) d[0] = d[1] = d[2] = 1, q[0] = q[1] = q[2] = 0;  // diagonal through corners
+    if (kind == 4) d[0] = 0, d[1] = 1, d[2] = 0, q[0] = -0.5;  // on a face
+    double s0, s1;
+    if (!CubeInterval(q, d, &s0, &s1)) continue;
+    Segment<T> s;
+    for (int i = 0; i < 3; ++i) s.entry[i] = static_cast<T>(q[i] + s0 * d[i]), s.delta[i] = static_cast<T>((s1 - s0) * d[i]);
+    out.push_back(s);
+  }
+  return out;
+}
+
+class SimdKernel : public ::testing::TestWithParam<KernelTarget> {};
+
+template <typename T>
+void CheckCoefficients(const CubeKernel<T>& k) {
+  std::mt19937 rng(40);
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    for (const auto& p : Supports<T>(rng)) {
+      T s_ref[kSupport], s_simd[kSupport];
+      CubeCoefficientsRef(f, p.data(), s_ref);
+      k.CubeCoefficients(f, p.data(), s_simd);
+      double mag = 0;
+      for (T v : p) mag += std::fabs(static_cast<double>(v));
+      for (int o = 0; o < kSupport; ++o) EXPECT_NEAR(s_simd[o], s_ref[o], 8 * Eps<T>() * mag + 1e-30) << "o=" << o;
+    }
+  }
+}
+
+template <typename T>
+void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(41);
+  // Batch sizes around the vector width: 1, N-1, N, N+1, 3N+1.
+  const std::size_t counts[] = {1, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
+  for (const auto& p : Supports<T>(rng)) {
+    T s[kSupport];
+    CubeCoefficientsRef(Filter::kQuadratic, p.data(), s);
+    for (std::size_t count : counts) {
+      const auto segs = Segments<T>(rng, static_cast<int>(count));
+      AlignedVector<T> tables(count * kKTableSize);
+      std::vector<const T*> kp(count);
+      for (std::size_t r = 0; r < count; ++r) {
+        RayKTable(segs[r], &tables[r * kKTableSize]);
+        kp[r] = &tables[r * kKTableSize];
+      }
+      std::vector<T> c_ref(count * kRayCoefficients), c_k(count * kRayCoefficients), c_s(count * kRayCoefficients);
+      k.RayPolynomialsFromK(s, kp.data(), count, c_k.data());
+      k.RayPolynomialsFromSegments(s, segs.data(), count, c_s.data());
+      for (std::size_t r = 0; r < count; ++r) {
+        RayPolynomialFromK(s, kp[r], &c_ref[r * kRayCoefficients]);
+        // Error scale: K itself sums mixed-sign products of the segment's coordinates, so the
+        // magnitude is Σ |S_ijk| · K̄_ijkn with K̄ the table of |entry| and |delta|.
+        Segment<double> abs_seg;
+        for (int a = 0; a < 3; ++a) abs_seg.entry[a] = std::fabs(double(segs[r].entry[a])), abs_seg.delta[a] = std::fabs(double(segs[r].delta[a]));
+        double kbar[kKTableSize];
+        RayKTable(abs_seg, kbar);
+        for (int n = 0; n < kRayCoefficients; ++n) {
+          double mag = 0;
+          for (int ijk = 0; ijk < kSupport; ++ijk) mag += std::fabs(double(s[ijk])) * kbar[ijk * kKColumns + n];
+          const double ref = c_ref[r * kRayCoefficients + n];
+          EXPECT_NEAR(c_k[r * kRayCoefficients + n], ref, 8 * Eps<T>() * mag + 1e-30) << "K path n=" << n << " count=" << count;
+          EXPECT_NEAR(c_s[r * kRayCoefficients + n], ref, 32 * Eps<T>() * mag + 1e-30) << "segment path n=" << n << " r=" << r << " count=" << count << " e=" << segs[r].entry[0] << "," << segs[r].entry[1] << "," << segs[r].entry[2] << " d=" << segs[r].delta[0] << "," << segs[r].delta[1] << "," << segs[r].delta[2];
+        }
+      }
+    }
+  }
+}
+
+template <typename T>
+void CheckCrossings(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int steps : {1, 3, 16, 17, 64}) {
+    const double dt = 1.0 / steps;
+    std::vector<T> c;
+    // Random polynomials, polynomials crossing exactly on a sample (h = t - t_n), entering
+    // above, never reaching, tangent touches.
+    for (int i = 0; i < 200; ++i) {
+      T poly[kRayCoefficients];
+      for (auto& x : poly) x = static_cast<T>(u(rng));
+      if (i % 7 == 1) {  // root exactly at sample n
+        for (auto& x : poly) x = 0;
+        poly[1] = 1;
+        poly[0] = -static_cast<T>(static_cast<double>(1 + i % steps) * dt);
+      }
+      if (i % 7 == 2) poly[0] = std::fabs(poly[0]);  // starts above
+      if (i % 7 == 3) {                                // never reaches
+        for (auto& x : poly) x = 0;
+        poly[0] = T(-0.5);
+      }
+      if (i % 7 == 4) {  // tangent touch at t = 0.5: -(t-0.5)²
+        for (auto& x : poly) x = 0;
+        poly[0] = T(-0.25), poly[1] = T(1), poly[2] = T(-1);
+      }
+      c.insert(c.end(), poly, poly + kRayCoefficients);
+    }
+    const std::size_t count = c.size() / kRayCoefficients;
+    std::vector<T> tau_ref(count), tau(count);
+    std::vector<int> step_ref(count), step(count);
+    MakeScalarKernel<T>()->FirstCrossings(c.data(), count, steps, tau_ref.data(), step_ref.data());
+    k.FirstCrossings(c.data(), count, steps, tau.data(), step.data());
+    int differing = 0;
+    for (std::size_t r = 0; r < count; ++r) {
+      const T* cr = &c[r * kRayCoefficients];
+      double band = 0;
+      for (int n = 0; n < kRayCoefficients; ++n) band += std::fabs(double(cr[n]));
+      band *= 16 * Eps<T>();
+      if (step[r] != step_ref[r]) {
+        // Allowed only where h is within rounding of the isovalue at the earlier of the steps.
+        const int n = std::min(step[r] < 0 ? 1 << 20 : step[r], step_ref[r] < 0 ? 1 << 20 : step_ref[r]);
+        ASSERT_LE(n, steps) << "one kernel crossed, the other never did, r=" << r;
+        const double t = n == steps ? 1.0 : n * dt;
+        double h = 0;
+        for (int m = kRayCoefficients - 1; m >= 0; --m) h = h * t + double(cr[m]);
+        EXPECT_LE(std::fabs(h), band) << "step " << step[r] << " vs " << step_ref[r] << ", steps " << steps;
+        ++differing;
+        continue;
+      }
+      if (step[r] > 0) {
+        EXPECT_NEAR(tau[r], tau_ref[r], (sizeof(T) == 4 ? 1e-3 : 1e-9) * dt) << "r=" << r;
+      } else {
+        EXPECT_EQ(tau[r], tau_ref[r]);
+      }
+    }
+    EXPECT_LE(differing, static_cast<int>(count / 20));
+    (void)lanes;
+  }
+}
+
+template <typename T>
+void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(43);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  for (const auto& p : Supports<T>(rng)) {
+    T s[kSupport];
+    CubeCoefficientsRef(Filter::kQuadratic, p.data(), s);
+    double mag = 0;
+    for (T v : s) mag += std::fabs(double(v));
+    const std::size_t count = 3 * lanes + 1;
+    std::vector<Point3<T>> pts(count);
+    for (auto& pt : pts)
+      for (auto& x : pt.v) x = static_cast<T>(u(rng));
+    pts[0] = {{T(-0.5), T(0.5), T(-0.5)}};  // a corner
+    std::vector<Point3<T>> g(count);
+    std::vector<T> h(count);
+    k.Gradients(s, pts.data(), count, g.data());
+    k.Evaluate(s, pts.data(), count, h.data());
+    for (std::size_t r = 0; r < count; ++r) {
+      T gr[3];
+      GradientMonomial(s, pts[r].v, gr);
+      for (int a = 0; a < 3; ++a) EXPECT_NEAR(g[r].v[a], gr[a], 64 * Eps<T>() * mag + 1e-30);
+      EXPECT_NEAR(h[r], EvaluateMonomial(s, pts[r].v), 64 * Eps<T>() * mag + 1e-30);
+    }
+  }
+}
+
+std::size_t LanesOf(const KernelTarget& t, std::size_t bytes) {
+  // Vector width in bytes of the x86 targets (1 lane on the scalar ones).
+  std::size_t width = 16;
+  if (t.name == "avx3" || t.name == "avx3_dl") width = 64;
+  if (t.name == "avx2") width = 32;
+  if (t.name == "hwy_scalar") width = bytes;
+  return width / bytes;
+}
+
+TEST_P(SimdKernel, CubeCoefficientsMatchTheReference) {
+  CheckCoefficients<float>(*Make<float>(GetParam()));
+  CheckCoefficients<double>(*Make<double>(GetParam()));
+}
+
+TEST_P(SimdKernel, RayPolynomialsMatchTheReference) {
+  CheckRayPolynomials<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckRayPolynomials<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST_P(SimdKernel, FirstCrossingsTakeTheSameStep) {
+  CheckCrossings<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckCrossings<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST_P(SimdKernel, GradientsAndValuesMatchTheReference) {
+  CheckPoints<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckPoints<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST_P(SimdKernel, NameSaysTheTarget) {
+  auto k = MakeKernel<float>(GetParam().name);
+  ASSERT_TRUE(k.ok()) << k.status().message();
+  std::string expect = "simd:" + GetParam().name;
+  for (char& ch : expect) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  std::string got = k.value()->Name();
+  for (char& ch : got) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  if (GetParam().name != "hwy_scalar") {
+    EXPECT_EQ(got, expect);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Targets, SimdKernel, ::testing::ValuesIn(SupportedTargets()),
+                         [](const ::testing::TestParamInfo<KernelTarget>& param) { return param.param.name; });
+
+TEST(KernelRegistry, NamesAndErrors) {
+  EXPECT_EQ(MakeKernel<float>("scalar").value()->Name(), "scalar");
+  EXPECT_TRUE(MakeKernel<double>("auto").ok());
+  auto bad = MakeKernel<float>("avx9000");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("unknown kernel 'avx9000'"), std::string::npos);
+  for (const auto& t : KernelTargets()) {
+    auto k = MakeKernel<float>(t.name);
+    EXPECT_EQ(k.ok(), t.supported) << t.name;
+    if (!t.supported) {
+      EXPECT_NE(k.status().message().find("does not support"), std::string::npos);
+    }
+  }
+}
+
+// Whole frames: every supported target against the scalar kernel. Hit coverage agrees except
+// where the crossing is within rounding of the isovalue (at most 0.05% of the hit pixels), and
+// hit positions agree within 1e-4 voxel wherever both kernels cross at the same sample step
+// (where the step differs, which only rounding at a sample can cause, by at most that step).
+void CompareFrames(const Volume& v, RenderOptions o, const std::string& label) {
+  Renderer r(v);
+  o.kernel = "scalar";
+  auto ref = r.Render(o);
+  ASSERT_TRUE(ref.ok()) << ref.status().message();
+  for (const auto& t : SupportedTargets()) {
+    o.kernel = t.name;
+    auto f = r.Render(o);
+    ASSERT_TRUE(f.ok());
+    std::int64_t hits = 0, coverage = 0, far = 0;
+    double worst = 0;
+    for (std::size_t p = 0; p < f->hit.size(); ++p) {
+      hits += ref->hit[p];
+      if (ref->hit[p] != f->hit[p]) {
+        ++coverage;
+        continue;
+      }
+      if (!ref->hit[p]) continue;
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += std::pow(double(ref->position[3 * p + a]) - f->position[3 * p + a], 2);
+      const double d = std::sqrt(d2);
+      if (d > 1e-4) ++far;
+      worst = std::max(worst, d);
+    }
+    EXPECT_LE(coverage, hits / 2000 + 1) << label << " " << t.name;
+    EXPECT_LE(far, hits / 2000 + 1) << label << " " << t.name << " worst " << worst;
+    EXPECT_LT(worst, 0.1) << label << " " << t.name;
+  }
+}
+
+TEST(SimdFrames, MarschnerLobbMatchesScalar) {
+  RenderOptions o;
+  o.iso = 0.5;
+  o.camera.width = o.camera.height = 256;
+  o.camera.elevation_deg = 30;
+  o.camera.azimuth_deg = 20;
+  const Volume ml = MakeMarschnerLobb(41);
+  CompareFrames(ml, o, "ml quantized");
+  o.rays = RayMode::kExact;
+  CompareFrames(ml, o, "ml exact");
+}
+
+TEST(SimdFrames, CtHeadMatchesScalar) {
+  const char* env = std::getenv("PCUBE_DATA");
+  const std::string path = std::string(env ? env : PCUBE_DEFAULT_DATA) + "/unc-cthead/unc-cthead.nrrd";
+  auto head = ReadVolumeFile(path);
+  if (!head.ok()) GTEST_SKIP() << "real dataset not found: " << path;
+  RenderOptions o;
+  o.iso = 500;
+  o.camera.dir = {0, 1, 0};
+  o.camera.up = {0, 0, -1};
+  o.camera.width = o.camera.height = 192;
+  CompareFrames(head.value(), o, "ct head");
+}
+
+}  // namespace
+}  // namespace pcube
