@@ -1,89 +1,182 @@
-// pcube_bench: the scalar reference kernel per (ray, cube) pair, and whole frames of the
-// paper's scenes. Items are (ray, cube) pairs for kernel rows and frames for frame rows.
-// Real volumes come from $PCUBE_DATA (default ../shared/data); a missing one is reported and
-// its rows are skipped with a message.
+// pcube_bench: every kernel per Highway target beside the scalar reference, and whole frames of
+// the paper's scenes. Kernel rows count (ray, cube) pairs as items; frame rows count frames.
+// Counters: GFLOPs (useful floating-point operations per second, defined per row below) and
+// peak_fraction (the share of this core's FMA peak, measured at start-up by an FMA-only loop
+// on the best target). Real volumes come from $PCUBE_DATA (default ../shared/data); a missing
+// one is reported and its rows are skipped.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdlib>
-#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "pcube/aligned.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/parallel.h"
 #include "pcube/render.h"
+#include "pcube/simd_bench.h"
+#include "pcube/simd_kernels.h"
 
 namespace pcube {
 namespace {
 
 constexpr std::size_t kPairs = 4096;
+constexpr int kSteps = 16;
+// Useful operations per pair: eq. (6) is 27·7 multiply-adds; eq. (3) by Horner is 6
+// multiply-adds per sample, kSteps samples.
+constexpr double kFlopsC = 2.0 * kSupport * kRayCoefficients;
+constexpr double kFlopsCrossing = 2.0 * 6 * kSteps;
 
-// Random cubes and rays as a renderer would meet them: 16-bit-range support, random segments.
-template <typename T>
-struct KernelInputs {
-  std::vector<T> s = std::vector<T>(kSupport);
-  std::vector<T> k;
-  std::vector<const T*> kp;
-  std::vector<Segment<T>> seg;
-  std::vector<T> c = std::vector<T>(kPairs * kRayCoefficients), tau = std::vector<T>(kPairs);
-  KernelInputs() {
+double g_peak_flops = 0;  // FLOP/s of the FMA-only loop on the best target
+
+struct Choice {
+  std::string label;  // "reference" or a target name
+  std::int64_t bit;   // 0 for the reference
+};
+
+std::vector<Choice> Choices() {
+  std::vector<Choice> out = {{"reference", 0}};
+  for (const auto& t : KernelTargets())
+    if (t.supported) out.push_back({t.name, t.bit});
+  return out;
+}
+
+std::unique_ptr<CubeKernel<float>> KernelFor(const Choice& c) {
+  return c.bit == 0 ? MakeScalarKernel<float>() : simd::MakeKernelF(c.bit);
+}
+
+// Inputs as a renderer meets them: a cube of 16-bit data minus an isovalue, rays through it.
+struct Inputs {
+  std::vector<float> support = std::vector<float>(kSupport), s = std::vector<float>(kSupport);
+  AlignedVector<float> k = AlignedVector<float>(kPairs * kKTableSize);
+  AlignedVector<float> k_rows = AlignedVector<float>(kPairs * 7 * 32, 0.f);
+  std::vector<const float*> kp, kp_rows;
+  std::vector<Segment<float>> seg;
+  std::vector<float> c = std::vector<float>(kPairs * kRayCoefficients), tau = std::vector<float>(kPairs);
+  Inputs() {
     std::mt19937 rng(1);
-    std::uniform_real_distribution<double> u(-0.5, 0.5), val(-500, 500);
-    T support[kSupport];
-    for (auto& x : support) x = static_cast<T>(val(rng));
-    CubeCoefficientsRef(Filter::kQuadratic, support, s.data());
-    k.resize(kPairs * kKTableSize);
-    for (std::size_t r = 0; r < kPairs; ++r) {
-      Segment<T> sg;
-      for (int i = 0; i < 3; ++i) sg.entry[i] = static_cast<T>(u(rng)), sg.delta[i] = static_cast<T>(u(rng));
+    std::uniform_real_distribution<double> u(-0.6, 0.6), val(0, 4000);
+    std::normal_distribution<double> nd(0, 1);
+    for (auto& x : support) x = static_cast<float>(val(rng) - 2000);
+    CubeCoefficientsRef(Filter::kQuadratic, support.data(), s.data());
+    while (seg.size() < kPairs) {
+      double q[3] = {u(rng), u(rng), u(rng)}, d[3] = {nd(rng), nd(rng), nd(rng)}, s0, s1;
+      if (!CubeInterval(q, d, &s0, &s1)) continue;
+      Segment<float> sg;
+      for (int i = 0; i < 3; ++i) sg.entry[i] = float(q[i] + s0 * d[i]), sg.delta[i] = float((s1 - s0) * d[i]);
+      const std::size_t r = seg.size();
       seg.push_back(sg);
       RayKTable(sg, &k[r * kKTableSize]);
       kp.push_back(&k[r * kKTableSize]);
+      for (int ijk = 0; ijk < kSupport; ++ijk)
+        for (int n = 0; n < kRayCoefficients; ++n) k_rows[r * 224 + n * 32 + ijk] = k[r * kKTableSize + ijk * kKColumns + n];
+      kp_rows.push_back(&k_rows[r * 224]);
     }
   }
 };
 
-template <typename T>
-void BM_RayPolynomialsFromK(benchmark::State& state) {
-  KernelInputs<T> in;
-  auto kernel = MakeScalarKernel<T>();
-  for (auto _ : state) {
-    kernel->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
-    benchmark::DoNotOptimize(in.c.data());
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kPairs));
+void Rates(benchmark::State& state, double items, double flops_per_item) {
+  state.SetItemsProcessed(static_cast<std::int64_t>(items));
+  const double flops = items * flops_per_item;
+  state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
+  if (g_peak_flops > 0) state.counters["peak_fraction"] = benchmark::Counter(flops / g_peak_flops, benchmark::Counter::kIsRate);
+  state.counters["ns_per_item"] = benchmark::Counter(items * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-template <typename T>
-void BM_RayPolynomialsFromSegments(benchmark::State& state) {
-  KernelInputs<T> in;
-  auto kernel = MakeScalarKernel<T>();
-  for (auto _ : state) {
-    kernel->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
-    benchmark::DoNotOptimize(in.c.data());
+void RegisterKernels() {
+  for (const Choice& choice : Choices()) {
+    const std::string l = choice.label;
+    benchmark::RegisterBenchmark(("CubeCoefficients/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        for (std::size_t i = 0; i < 256; ++i) k->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
+        benchmark::DoNotOptimize(in.s.data());
+      }
+      Rates(state, 256.0 * static_cast<double>(state.iterations()), 2.0 * 3 * 27 * 3);  // separable form
+    });
+    benchmark::RegisterBenchmark(("RayPolynomialsFromK/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
+        benchmark::DoNotOptimize(in.c.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC);
+    });
+    benchmark::RegisterBenchmark(("RayPolynomialsFromSegments/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        k->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
+        benchmark::DoNotOptimize(in.c.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC);
+    });
+    benchmark::RegisterBenchmark(("FirstCrossings16/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
+      for (auto _ : state) {
+        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
+        benchmark::DoNotOptimize(in.tau.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsCrossing);
+    });
+    // The paper's hot path per (ray, cube) pair: C_n from the quantized K, then the crossing.
+    benchmark::RegisterBenchmark(("CnAndCrossing/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
+        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
+        benchmark::DoNotOptimize(in.tau.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
+    });
+    if (choice.bit != 0) {
+      benchmark::RegisterBenchmark(("RayPolynomialsFromKRows/" + l).c_str(), [choice](benchmark::State& state) {
+        Inputs in;
+        for (auto _ : state) {
+          simd::RayPolynomialsFromKRows(choice.bit, in.s.data(), in.kp_rows.data(), kPairs, in.c.data());
+          benchmark::DoNotOptimize(in.c.data());
+        }
+        Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC);
+      });
+      benchmark::RegisterBenchmark(("FmaPeak/" + l).c_str(), [choice](benchmark::State& state) {
+        float sink = 0;
+        double flops = 0;
+        for (auto _ : state) flops += simd::FmaLoop(choice.bit, 1 << 20, &sink);
+        benchmark::DoNotOptimize(sink);
+        state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
+      });
+    }
   }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kPairs));
 }
 
-template <typename T>
-void BM_FirstCrossings(benchmark::State& state) {
-  KernelInputs<T> in;
-  auto kernel = MakeScalarKernel<T>();
-  kernel->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
-  for (auto _ : state) {
-    kernel->FirstCrossings(in.c.data(), kPairs, 16, in.tau.data(), nullptr);
-    benchmark::DoNotOptimize(in.tau.data());
-  }
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * kPairs));
+// The best target's FMA-only loop, timed once at start-up (about 0.2 s).
+void MeasurePeak() {
+  std::int64_t best = 0;
+  for (const auto& t : KernelTargets())
+    if (t.supported) {
+      best = t.bit;
+      break;
+    }
+  if (best == 0) return;
+  float sink = 0;
+  simd::FmaLoop(best, 1 << 20, &sink);  // warm-up
+  const auto t0 = std::chrono::steady_clock::now();
+  double flops = 0;
+  for (int i = 0; i < 16; ++i) flops += simd::FmaLoop(best, 1 << 20, &sink);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  g_peak_flops = flops / seconds;
+  benchmark::DoNotOptimize(sink);
+  benchmark::AddCustomContext("fma_peak_gflops", std::to_string(g_peak_flops * 1e-9));
 }
-
-BENCHMARK_TEMPLATE(BM_RayPolynomialsFromK, float)->Name("RayPolynomialsFromK/reference/float");
-BENCHMARK_TEMPLATE(BM_RayPolynomialsFromK, double)->Name("RayPolynomialsFromK/reference/double");
-BENCHMARK_TEMPLATE(BM_RayPolynomialsFromSegments, float)->Name("RayPolynomialsFromSegments/reference/float");
-BENCHMARK_TEMPLATE(BM_FirstCrossings, float)->Name("FirstCrossings16/reference/float");
 
 struct Scene {
   std::string name, file;  // file empty: built-in `name`
@@ -96,7 +189,8 @@ std::string DataDir() {
   return env ? env : PCUBE_DEFAULT_DATA;
 }
 
-// One frame of a scene at the paper's settings (16 steps, 64² subdivisions, 64² rays).
+// One frame of each scene at the paper's settings (16 steps, 64² sub-positions, 64² rays), per
+// kernel ("scalar" reference or "auto" = the best target) and thread count (1 or all).
 void RegisterFrames() {
   const Scene scenes[] = {
       {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
@@ -121,31 +215,35 @@ void RegisterFrames() {
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);  // built once per volume, outside the timed frames
     for (int size : {256, 512}) {
-      for (int threads : {1, 0}) {
-        const std::string name = "Frame/" + scene.name + "/" + std::to_string(size) + "/" +
-                                 (threads == 1 ? std::string("1thread") : std::string("allthreads"));
-        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-          RenderOptions o;
-          o.iso = scene.iso;
-          o.camera.dir = scene.dir;
-          o.camera.up = scene.up;
-          o.camera.width = o.camera.height = size;
-          auto executor = MakeTileExecutor(threads);
-          Frame frame;
-          for (auto _ : state) {
-            const Status s = renderer->Render(o, *executor, &frame);
-            if (!s.ok()) {
-              state.SkipWithError(s.message().c_str());
-              return;
+      for (const char* kernel : {"scalar", "auto"}) {
+        for (int threads : {1, 0}) {
+          const std::string name = "Frame/" + scene.name + "/" + std::to_string(size) + "/" + kernel + "/" +
+                                   (threads == 1 ? std::string("1thread") : std::string("allthreads"));
+          benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+            RenderOptions o;
+            o.iso = scene.iso;
+            o.camera.dir = scene.dir;
+            o.camera.up = scene.up;
+            o.camera.width = o.camera.height = size;
+            o.kernel = kernel;
+            auto executor = MakeTileExecutor(threads);
+            Frame frame;
+            for (auto _ : state) {
+              const Status s = renderer->Render(o, *executor, &frame);
+              if (!s.ok()) {
+                state.SkipWithError(s.message().c_str());
+                return;
+              }
             }
-          }
-          const FrameStats& last = frame.stats;
-          (void)volume;
-          state.counters["relevant_rays"] = static_cast<double>(last.relevant_rays);
-          state.counters["ray_cube_pairs"] = static_cast<double>(last.ray_cube_pairs);
-          state.counters["threads"] = last.threads;
-          state.SetItemsProcessed(state.iterations());
-        })->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+            (void)volume;
+            const FrameStats& last = frame.stats;
+            state.counters["relevant_rays"] = static_cast<double>(last.relevant_rays);
+            state.counters["ray_cube_pairs"] = static_cast<double>(last.ray_cube_pairs);
+            state.counters["threads"] = last.threads;
+            state.SetLabel(last.kernel);
+            state.SetItemsProcessed(state.iterations());
+          })->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+        }
       }
     }
   }
@@ -156,6 +254,8 @@ void RegisterFrames() {
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
+  pcube::MeasurePeak();
+  pcube::RegisterKernels();
   pcube::RegisterFrames();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -1,7 +1,7 @@
 # pcube_simd: Highway kernels behind core's kernel interface, every target (foreach_target.h)
 # with run-time dispatch. Uses core's headers only (no compiled core code), so core can link it.
 find_package(hwy CONFIG REQUIRED)
-add_library(pcube_simd STATIC cube_kernel.cc)
+add_library(pcube_simd STATIC cube_kernel.cc bench_helpers.cc)
 add_library(pcube::simd ALIAS pcube_simd)
 set_target_properties(pcube_simd PROPERTIES EXPORT_NAME simd)
 target_include_directories(pcube_simd

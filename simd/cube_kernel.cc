@@ -11,6 +11,7 @@
 //                        then y, then z.
 //   FirstCrossings       eq. (3)–(4): vectors over the sample points t_n of one ray, Horner
 //                        with broadcast C_n, first lane with h ≥ 0.
+//   FirstCrossingsDirect the same crossing from eq. (1b) at u(t_n), vectors over samples.
 //   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis.
 
 // Sizeless vector types (SVE, RVV) cannot live in arrays, which these kernels use; pcube
@@ -235,6 +236,77 @@ void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T
   }
 }
 
+// ---- First crossing straight from eq. (1b) -------------------------------------------------
+// Vectors over the sample points of one ray: u(t_n) = entry + t_n·delta per lane, then the
+// nested Horner of PointsImpl. 29 FMAs per vector of samples, no C_n and no K table.
+template <typename T>
+void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                              int steps, T* HWY_RESTRICT tau, int* HWY_RESTRICT step) {
+  const hn::ScalableTag<T> d;
+  using V = hn::Vec<decltype(d)>;
+  const std::size_t n = hn::Lanes(d);
+  const std::size_t padded = (static_cast<std::size_t>(steps) + n - 1) / n * n;
+  const T dt = T(1) / static_cast<T>(steps);
+  HWY_ALIGN T small[64];
+  std::vector<T> large;
+  T* t = small;
+  if (padded > 64) {
+    large.resize(padded);
+    t = large.data();
+  }
+  for (std::size_t i = 0; i < padded; ++i) {
+    const std::size_t sample = i + 1;
+    t[i] = sample >= static_cast<std::size_t>(steps) ? T(1) : static_cast<T>(sample) * dt;
+  }
+  V sv[kSupport];
+  for (int a = 0; a < kSupport; ++a) sv[a] = hn::Set(d, s[a]);
+  HWY_ALIGN T h_lanes[kMaxLanes<T>];
+  const V zero = hn::Zero(d);
+  auto field = [&](V x, V y, V z) HWY_ATTR {
+    V b[3];
+    for (int kz = 0; kz < 3; ++kz) {
+      V a[3];
+      for (int jy = 0; jy < 3; ++jy) {
+        const int o = 3 * jy + 9 * kz;
+        a[jy] = hn::MulAdd(hn::MulAdd(sv[o + 2], x, sv[o + 1]), x, sv[o]);
+      }
+      b[kz] = hn::MulAdd(hn::MulAdd(a[2], y, a[1]), y, a[0]);
+    }
+    return hn::MulAdd(hn::MulAdd(b[2], z, b[1]), z, b[0]);
+  };
+  for (std::size_t r = 0; r < count; ++r) {
+    const Segment<T>& sg = seg[r];
+    tau[r] = static_cast<T>(kNoCrossing);
+    if (step) step[r] = -1;
+    const V ex = hn::Set(d, sg.entry[0]), ey = hn::Set(d, sg.entry[1]), ez = hn::Set(d, sg.entry[2]);
+    const V dx = hn::Set(d, sg.delta[0]), dy = hn::Set(d, sg.delta[1]), dz = hn::Set(d, sg.delta[2]);
+    hn::Store(field(ex, ey, ez), d, h_lanes);
+    T last_prev = h_lanes[0];  // h(0): every lane evaluated the entry point
+    if (last_prev >= 0) {
+      tau[r] = 0;
+      if (step) step[r] = 0;
+      continue;
+    }
+    for (std::size_t i = 0; i < padded; i += n) {
+      const V tv = padded > 64 ? hn::LoadU(d, t + i) : hn::Load(d, t + i);
+      const V h = field(hn::MulAdd(tv, dx, ex), hn::MulAdd(tv, dy, ey), hn::MulAdd(tv, dz, ez));
+      hn::Store(h, d, h_lanes);
+      const intptr_t first = hn::FindFirstTrue(d, h >= zero);
+      if (first < 0) {
+        last_prev = h_lanes[n - 1];
+        continue;
+      }
+      const std::size_t sample = i + static_cast<std::size_t>(first) + 1;
+      const T prev = first == 0 ? last_prev : h_lanes[first - 1];
+      const T hv = h_lanes[first];
+      const T t0 = static_cast<T>(sample - 1) * dt;
+      tau[r] = t0 + (t[sample - 1] - t0) * (-prev / (hv - prev));
+      if (step) step[r] = static_cast<int>(sample);
+      break;
+    }
+  }
+}
+
 // ---- Gradient and value at points ----------------------------------------------------------
 // Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
 // the same over y and z.
@@ -291,6 +363,10 @@ class HwyKernel final : public CubeKernel<T> {
   }
   void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
     FirstCrossingsImpl(c, count, steps, tau, step);
+  }
+  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
+                            int* step) const override {
+    FirstCrossingsDirectImpl(s, seg, count, steps, tau, step);
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     PointsImpl<T, true>(s, local, count, nullptr, grad);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <vector>
 
 #include "pcube/io.h"
@@ -337,6 +338,91 @@ TEST(Render, RejectsBadOptionsWithMessages) {
   o = RenderOptions();
   o.kernel = "nope";
   EXPECT_NE(r.Render(o).status().message().find("--kernel"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(Shading, FrameShaderAgreesWithTheExactFormulaWithinOneStep) {
+  // The table-driven shader against Shade + ToSrgb8 over random normals and depths.
+  const Volume v = MakeMarschnerLobb(9);
+  CameraParams cam;
+  cam.dir = {0.2, 1, -0.3};
+  auto view = MakeView(v, cam);
+  ASSERT_TRUE(view.ok());
+  ShadingParams p;
+  FrameShader shader(p, view.value());
+  std::mt19937 rng(60);
+  std::normal_distribution<double> nd(0, 1);
+  std::uniform_real_distribution<double> ut(view->t_near, view->t_far);
+  for (int i = 0; i < 20000; ++i) {
+    Vec3 n{nd(rng), nd(rng), nd(rng)};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double& x : n) x /= len;
+    const double t = ut(rng);
+    unsigned char fast[3];
+    shader.ShadeHit(n, t, fast);
+    const auto exact = Shade(p, view.value(), n, t);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(int(fast[c]), int(ToSrgb8(exact[c])), 1);
+  }
+}
+
+}  // namespace
+}  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(Render, OcclusionSkipsWorkButNotPixels) {
+  // Skipping nodes whose footprint is all hit removes only pairs whose pixel is already done,
+  // so the frame is bitwise the same and the ray-cube pairs do not change either.
+  Result<Volume> blocks = MakeBuiltin("blocks:40");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+    RenderOptions o = Options(100, 120, rays, Precision::kFloat);
+    auto on = r.Render(o);
+    o.occlusion = false;
+    auto off = r.Render(o);
+    ASSERT_TRUE(on.ok() && off.ok());
+    EXPECT_TRUE(SameFrame(on.value(), off.value()));
+    EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
+    EXPECT_GT(on->stats.nodes_occluded, 0);
+    EXPECT_EQ(off->stats.nodes_occluded, 0);
+  }
+}
+
+TEST(Render, DirectAndPolynomialCrossingsAgree) {
+  // Eq. (1b) sampled directly and C_n then eq. (3): the same samples, so the same image up to
+  // rounding (coverage on ≤ 0.05% of hit pixels, positions within 1e-4 voxel elsewhere).
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+    RenderOptions o = Options(0.5, 160, rays, Precision::kFloat);
+    o.kernel = "scalar";
+    o.crossing = Crossing::kPolynomial;
+    auto poly = r.Render(o);
+    o.crossing = Crossing::kDirect;
+    auto direct = r.Render(o);
+    ASSERT_TRUE(poly.ok() && direct.ok());
+    std::int64_t hits = 0, coverage = 0, far = 0;
+    for (std::size_t p = 0; p < poly->hit.size(); ++p) {
+      hits += poly->hit[p];
+      if (poly->hit[p] != direct->hit[p]) {
+        ++coverage;
+        continue;
+      }
+      if (!poly->hit[p]) continue;
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += std::pow(double(poly->position[3 * p + a]) - direct->position[3 * p + a], 2);
+      far += std::sqrt(d2) > 1e-4;
+    }
+    EXPECT_LE(coverage, hits / 2000 + 1);
+    EXPECT_LE(far, hits / 2000 + 1);
+  }
 }
 
 }  // namespace

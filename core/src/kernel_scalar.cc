@@ -36,6 +36,10 @@ class ScalarKernel final : public CubeKernel<T> {
       tau[r] = FirstCrossingRef(c + r * kRayCoefficients, steps, step ? step + r : nullptr);
     }
   }
+  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
+                            int* step) const override {
+    for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingDirectRef(s, seg[r], steps, step ? step + r : nullptr);
+  }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     for (std::size_t r = 0; r < count; ++r) GradientMonomial(s, local[r].v, grad[r].v);
   }
@@ -154,6 +158,32 @@ T FirstCrossingRef(const T* c, int steps, int* step) {
 }
 
 template <typename T>
+T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step) {
+  auto h_at = [&](T t) {
+    const T u[3] = {seg.entry[0] + t * seg.delta[0], seg.entry[1] + t * seg.delta[1], seg.entry[2] + t * seg.delta[2]};
+    return EvaluateMonomial(s, u);
+  };
+  if (step) *step = -1;
+  T prev = h_at(0);
+  if (prev >= 0) {
+    if (step) *step = 0;
+    return 0;
+  }
+  const T dt = T(1) / static_cast<T>(steps);
+  for (int n = 1; n <= steps; ++n) {
+    const T t = n == steps ? T(1) : static_cast<T>(n) * dt;
+    const T h = h_at(t);
+    if (h >= 0) {
+      if (step) *step = n;
+      const T t0 = static_cast<T>(n - 1) * dt;
+      return t0 + (t - t0) * (-prev / (h - prev));  // eq. (4)
+    }
+    prev = h;
+  }
+  return static_cast<T>(kNoCrossing);
+}
+
+template <typename T>
 T EvaluateMonomial(const T* s, const T* u) {
   const T x[3] = {1, u[0], u[0] * u[0]}, y[3] = {1, u[1], u[1] * u[1]}, z[3] = {1, u[2], u[2] * u[2]};
   T h = 0;
@@ -191,6 +221,7 @@ std::unique_ptr<CubeKernel<T>> MakeScalarKernel() {
   template void RayPolynomialFromK<T>(const T*, const T*, T*);                             \
   template void RayPolynomialFromSegment<T>(const T*, const Segment<T>&, T*);              \
   template T FirstCrossingRef<T>(const T*, int, int*);                                     \
+  template T FirstCrossingDirectRef<T>(const T*, const Segment<T>&, int, int*);             \
   template T EvaluateMonomial<T>(const T*, const T*);                                      \
   template void GradientMonomial<T>(const T*, const T*, T*);                               \
   template T EvaluateRayPolynomial<T>(const T*, T);                                        \

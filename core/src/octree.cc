@@ -67,18 +67,34 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
     while (c < 65535 && offset_ + scale_ * c < v) c += 1;
     return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
   };
+  // Level dimensions, brick grids and storage (padding slots hold the empty code pair).
   dims_.push_back(cubes);
-  levels_.emplace_back(2 * lo.size());
-  for (std::size_t i = 0; i < lo.size(); ++i) {
-    levels_[0][2 * i] = code_lo(lo[i]);
-    levels_[0][2 * i + 1] = code_hi(hi[i]);
-  }
-  // Coarser levels: each node bounds its up to 8 children.
   while (dims_.back()[0] > 1 || dims_.back()[1] > 1 || dims_.back()[2] > 1) {
     const auto c = dims_.back();
-    const std::array<std::int64_t, 3> p{(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2};
-    std::vector<std::uint16_t> level(static_cast<std::size_t>(2 * p[0] * p[1] * p[2]));
-    const auto& child = levels_.back();
+    dims_.push_back({(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2});
+  }
+  for (std::size_t level = 0; level < dims_.size(); ++level) {
+    const int b = static_cast<int>(level) < kBrickLevels ? kBrickLevels - static_cast<int>(level) : 0;
+    const std::int64_t edge = std::int64_t{1} << b;
+    std::array<std::int64_t, 3> g{};
+    for (int a = 0; a < 3; ++a) g[a] = (dims_[level][a] + edge - 1) / edge;
+    bricks_.push_back(g);
+    std::vector<std::uint16_t> storage(static_cast<std::size_t>(2 * g[0] * g[1] * g[2] * edge * edge * edge));
+    for (std::size_t i = 0; i < storage.size(); i += 2) storage[i] = 65535, storage[i + 1] = 0;
+    levels_.push_back(std::move(storage));
+  }
+  for (std::int64_t z = 0; z < cubes[2]; ++z)
+    for (std::int64_t y = 0; y < cubes[1]; ++y)
+      for (std::int64_t x = 0; x < cubes[0]; ++x) {
+        const std::size_t i = static_cast<std::size_t>(x + cubes[0] * (y + cubes[1] * z));
+        const std::int64_t slot = Slot(0, x, y, z);
+        levels_[0][2 * slot] = code_lo(lo[i]);
+        levels_[0][2 * slot + 1] = code_hi(hi[i]);
+      }
+  // Coarser levels: each node bounds its up to 8 children.
+  for (std::size_t level = 1; level < dims_.size(); ++level) {
+    const auto& c = dims_[level - 1];
+    const auto& p = dims_[level];
     for (std::int64_t z = 0; z < p[2]; ++z)
       for (std::int64_t y = 0; y < p[1]; ++y)
         for (std::int64_t x = 0; x < p[0]; ++x) {
@@ -88,21 +104,19 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
               for (std::int64_t dx = 0; dx < 2; ++dx) {
                 const std::int64_t cx = 2 * x + dx, cy = 2 * y + dy, cz = 2 * z + dz;
                 if (cx >= c[0] || cy >= c[1] || cz >= c[2]) continue;
-                const std::int64_t i = cx + c[0] * (cy + c[1] * cz);
-                mn = std::min(mn, child[2 * i]);
-                mx = std::max(mx, child[2 * i + 1]);
+                const std::int64_t i = Slot(static_cast<int>(level) - 1, cx, cy, cz);
+                mn = std::min(mn, levels_[level - 1][2 * i]);
+                mx = std::max(mx, levels_[level - 1][2 * i + 1]);
               }
-          const std::int64_t i = x + p[0] * (y + p[1] * z);
-          level[2 * i] = mn;
-          level[2 * i + 1] = mx;
+          const std::int64_t i = Slot(static_cast<int>(level), x, y, z);
+          levels_[level][2 * i] = mn;
+          levels_[level][2 * i + 1] = mx;
         }
-    dims_.push_back(p);
-    levels_.push_back(std::move(level));
   }
 }
 
 std::size_t MinMaxOctree::bytes() const {
-  std::size_t b = sizeof(*this) + dims_.size() * sizeof(dims_[0]);
+  std::size_t b = sizeof(*this) + dims_.size() * (sizeof(dims_[0]) + sizeof(bricks_[0]));
   for (const auto& l : levels_) b += l.size() * sizeof(std::uint16_t);
   return b;
 }

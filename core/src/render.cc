@@ -34,11 +34,37 @@ struct Scratch {
   std::vector<Segment<T>> segment;     // exact: own segment
   std::vector<double> s0, s1;          // exact: parameter interval relative to the centre's t
   std::vector<T> c, tau;
+  std::vector<std::uint64_t> coverage;
 };
 
+// A tile of the frame and the bitmap of its pixels that already have a hit (one bit per pixel,
+// rows of `words` 64-bit words), so that a footprint can be tested for full coverage in
+// O(rows) word operations.
 struct Tile {
   int x0, y0, x1, y1;
   std::int64_t remaining;  // pixels of the tile without a hit yet
+  int words = 0;
+  std::uint64_t* coverage = nullptr;
+
+  void MarkHit(int px, int py) {
+    const int x = px - x0, y = py - y0;
+    coverage[static_cast<std::size_t>(y) * words + x / 64] |= std::uint64_t{1} << (x % 64);
+  }
+  // Whether every pixel of the tile-clipped rectangle [ax0, ax1] × [ay0, ay1] has a hit.
+  bool Covered(int ax0, int ax1, int ay0, int ay1) const {
+    ax0 = std::max(ax0, x0) - x0, ax1 = std::min(ax1, x1 - 1) - x0;
+    ay0 = std::max(ay0, y0) - y0, ay1 = std::min(ay1, y1 - 1) - y0;
+    if (ax0 > ax1 || ay0 > ay1) return true;  // nothing of it lies in the tile
+    for (int y = ay0; y <= ay1; ++y) {
+      const std::uint64_t* row = coverage + static_cast<std::size_t>(y) * words;
+      for (int w = ax0 / 64; w <= ax1 / 64; ++w) {
+        const int lo = w == ax0 / 64 ? ax0 % 64 : 0, hi = w == ax1 / 64 ? ax1 % 64 : 63;
+        const std::uint64_t mask = (hi == 63 ? ~std::uint64_t{0} : ((std::uint64_t{1} << (hi + 1)) - 1)) & ~((std::uint64_t{1} << lo) - 1);
+        if ((row[w] & mask) != mask) return false;
+      }
+    }
+    return true;
+  }
 };
 
 template <typename T>
@@ -47,7 +73,7 @@ class FrameRenderer {
   FrameRenderer(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const View& view,
                 const CubeKernel<T>& kernel, const QuantizedRays<T>* qrays, Frame& frame)
       : volume_(volume), octree_(octree), opt_(opt), view_(view), kernel_(kernel), qrays_(qrays),
-        hex_(TemplateHexagon(view)), frame_(frame), offset_(CubeCentreOffset(opt.filter)) {
+        hex_(TemplateHexagon(view)), frame_(frame), offset_(CubeCentreOffset(opt.filter)), shader_(opt.shading, view) {
     for (int a = 0; a < 3; ++a) {
       cubes_[a] = CubeCount(opt.filter, volume.dims()[a]);
       flip_[a] = view.dir[a] < 0 ? 1 : 0;
@@ -108,6 +134,13 @@ class FrameRenderer {
       st.nodes_outside++;
       return;
     }
+    // Occlusion: the traversal order is front to back for every ray, so a pixel that already
+    // has a hit cannot get an earlier one from this node; if its whole footprint is hit, skip.
+    if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(ac - ea)), static_cast<int>(std::floor(ac + ea)),
+                                       static_cast<int>(std::ceil(bc - eb)), static_cast<int>(std::floor(bc + eb)))) {
+      st.nodes_occluded++;
+      return;
+    }
     if (level == 0) {
       ProcessCube(x, y, z, tile, sc, st);
       return;
@@ -125,6 +158,7 @@ class FrameRenderer {
     view_.Project(centre, &ac, &bc, &tc);
     const int width = frame_.width;
     sc.pixel.clear();
+    sc.segment.clear();
     if (qrays_ != nullptr) {
       sc.k.clear();
       sc.ray.clear();
@@ -139,10 +173,13 @@ class FrameRenderer {
         if (frame_.hit[p]) continue;
         sc.pixel.push_back(p);
         sc.ray.push_back(e->ray);
-        sc.k.push_back(qrays_->K(e->ray));
+        if (opt_.crossing == Crossing::kPolynomial) {
+          sc.k.push_back(qrays_->K(e->ray));
+        } else {
+          sc.segment.push_back(qrays_->ray(e->ray).segment);
+        }
       }
     } else {
-      sc.segment.clear();
       sc.s0.clear();
       sc.s1.clear();
       const auto pa0 = std::max<std::int64_t>(tile.x0, static_cast<std::int64_t>(std::ceil(ac + hex_.a_min)));
@@ -175,14 +212,18 @@ class FrameRenderer {
     T support[kSupport], s[kSupport];
     GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
     kernel_.CubeCoefficients(opt_.filter, support, s);
-    sc.c.resize(n * kRayCoefficients);
     sc.tau.resize(n);
-    if (qrays_ != nullptr) {
-      kernel_.RayPolynomialsFromK(s, sc.k.data(), n, sc.c.data());
+    if (opt_.crossing == Crossing::kDirect) {
+      kernel_.FirstCrossingsDirect(s, sc.segment.data(), n, opt_.steps, sc.tau.data(), nullptr);
     } else {
-      kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
+      sc.c.resize(n * kRayCoefficients);
+      if (qrays_ != nullptr) {
+        kernel_.RayPolynomialsFromK(s, sc.k.data(), n, sc.c.data());
+      } else {
+        kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
+      }
+      kernel_.FirstCrossings(sc.c.data(), n, opt_.steps, sc.tau.data(), nullptr);
     }
-    kernel_.FirstCrossings(sc.c.data(), n, opt_.steps, sc.tau.data(), nullptr);
     for (std::size_t r = 0; r < n; ++r) {
       const double tau = static_cast<double>(sc.tau[r]);
       if (tau < 0) continue;
@@ -206,6 +247,7 @@ class FrameRenderer {
         g = {-view_.forward[0], -view_.forward[1], -view_.forward[2]};  // flat field: face the viewer
       }
       frame_.hit[p] = 1;
+      tile.MarkHit(p % width, p / width);
       frame_.t[p] = static_cast<float>(t);
       for (int i = 0; i < 3; ++i) {
         frame_.position[3 * p + i] = static_cast<float>(pos[i]);
@@ -243,24 +285,25 @@ class FrameRenderer {
 
   void Shade(const Tile& tile) {
     const auto& sp = view_.spacing;
-    std::array<double, 3> bg = opt_.shading.background;
+    const unsigned char* bg = shader_.background();
     for (int py = tile.y0; py < tile.y1; ++py)
       for (int px = tile.x0; px < tile.x1; ++px) {
         const std::size_t p = static_cast<std::size_t>(py) * frame_.width + px;
-        std::array<double, 3> c = bg;
-        if (frame_.hit[p]) {
-          // World-space gradient = index gradient / spacing; the outward normal points to lower values.
-          Vec3 n{};
-          double len = 0;
-          for (int i = 0; i < 3; ++i) {
-            n[i] = -static_cast<double>(frame_.normal[3 * p + i]) / sp[i];
-            len += n[i] * n[i];
-          }
-          len = std::sqrt(len);
-          for (double& x : n) x /= len > 0 ? len : 1;
-          c = pcube::Shade(opt_.shading, view_, n, frame_.t[p]);
+        unsigned char* rgb = &frame_.rgb[3 * p];
+        if (!frame_.hit[p]) {
+          rgb[0] = bg[0], rgb[1] = bg[1], rgb[2] = bg[2];
+          continue;
         }
-        for (int i = 0; i < 3; ++i) frame_.rgb[3 * p + i] = ToSrgb8(c[i]);
+        // World-space gradient = index gradient / spacing; the outward normal points to lower values.
+        Vec3 n{};
+        double len = 0;
+        for (int i = 0; i < 3; ++i) {
+          n[i] = -static_cast<double>(frame_.normal[3 * p + i]) / sp[i];
+          len += n[i] * n[i];
+        }
+        len = std::sqrt(len);
+        for (double& x : n) x /= len > 0 ? len : 1;
+        shader_.ShadeHit(n, frame_.t[p], rgb);
       }
   }
 
@@ -273,6 +316,7 @@ class FrameRenderer {
   HexagonBounds hex_;
   Frame& frame_;
   double offset_;
+  FrameShader shader_;
   std::int64_t cubes_[3];
   int flip_[3];
 };
@@ -314,7 +358,11 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     tile.x1 = std::min(tile.x0 + opt.tile, frame.width);
     tile.y1 = std::min(tile.y0 + opt.tile, frame.height);
     tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
-    renderer.RenderTile(tile, scratch[static_cast<std::size_t>(slot)], tile_stats[static_cast<std::size_t>(index)]);
+    Scratch<T>& sc = scratch[static_cast<std::size_t>(slot)];
+    tile.words = (tile.x1 - tile.x0 + 63) / 64;
+    sc.coverage.assign(static_cast<std::size_t>(tile.words) * (tile.y1 - tile.y0), 0);
+    tile.coverage = sc.coverage.data();
+    renderer.RenderTile(tile, sc, tile_stats[static_cast<std::size_t>(index)]);
   });
   FrameStats& st = frame.stats;
   for (const auto& ts : tile_stats) {
@@ -342,6 +390,7 @@ void FrameStats::Add(const FrameStats& o) {
   nodes_visited += o.nodes_visited;
   nodes_culled += o.nodes_culled;
   nodes_outside += o.nodes_outside;
+  nodes_occluded += o.nodes_occluded;
   traverse_ms += o.traverse_ms;
   shade_ms += o.shade_ms;
 }

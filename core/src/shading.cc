@@ -38,4 +38,43 @@ unsigned char ToSrgb8(double x) {
   return static_cast<unsigned char>(std::lround(s * 255));
 }
 
+FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
+  for (int i = 0; i < 3; ++i) {
+    light_[i] = p.light[0] * view.right[i] + p.light[1] * view.up[i] - p.light[2] * view.forward[i];
+    view_[i] = -view.forward[i];
+  }
+  const double ln = std::sqrt(light_[0] * light_[0] + light_[1] * light_[1] + light_[2] * light_[2]);
+  for (double& x : light_) x /= ln > 0 ? ln : 1;
+  Vec3 h{light_[0] + view_[0], light_[1] + view_[1], light_[2] + view_[2]};
+  const double hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+  for (int i = 0; i < 3; ++i) half_[i] = hl > 0 ? h[i] / hl : 0;
+  t_near_ = view.t_near;
+  inv_depth_ = 1 / std::max(1e-12, view.t_far - view.t_near);
+  for (int i = 0; i <= kSrgbTable; ++i) srgb_[i] = ToSrgb8((i + 0.5) / kSrgbTable);
+  srgb_[0] = ToSrgb8(0);
+  for (int i = 0; i <= kPowTable + 1; ++i) pow_[i] = static_cast<float>(std::pow(std::min(1.0, double(i) / kPowTable), p.shininess));
+  for (int i = 0; i < 3; ++i) background_[i] = ToSrgb8(p.background[i]);
+}
+
+unsigned char FrameShader::Srgb(double x) const {
+  const double c = std::clamp(x, 0.0, 1.0) * kSrgbTable;
+  return srgb_[static_cast<int>(c)];
+}
+
+void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb) const {
+  Vec3 nn = n;
+  if (nn[0] * view_[0] + nn[1] * view_[1] + nn[2] * view_[2] < 0) nn = {-n[0], -n[1], -n[2]};
+  const double diff = std::max(0.0, nn[0] * light_[0] + nn[1] * light_[1] + nn[2] * light_[2]);
+  const double nh = std::clamp(nn[0] * half_[0] + nn[1] * half_[1] + nn[2] * half_[2], 0.0, 1.0);
+  double spec = 0;
+  if (diff > 0) {
+    const double x = nh * kPowTable;
+    const int i = static_cast<int>(x);
+    spec = p_.specular * (pow_[i] + (x - i) * (pow_[i + 1] - pow_[i]));
+  }
+  const double depth = std::clamp((t - t_near_) * inv_depth_, 0.0, 1.0);
+  const double cue = 1 - p_.depth_cue * depth;
+  for (int i = 0; i < 3; ++i) rgb[i] = Srgb(cue * (p_.material[i] * (p_.ambient + p_.diffuse * diff) + spec));
+}
+
 }  // namespace pcube

@@ -20,9 +20,9 @@ struct RenderCli {
   CLI::Option* iso_option = nullptr;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto";
+  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1;
-  bool no_cull_inside = false;
+  bool no_cull_inside = false, no_occlusion = false;
   std::string out, aov, stats;
   std::string light, material, background;
   double depth_cue = 0;
@@ -63,6 +63,8 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--filter", g.filter, "quadratic|trilinear")->check(CLI::IsMember({"quadratic", "trilinear"}))->capture_default_str();
   app->add_option("--rays", g.rays, "quantized|exact")->check(CLI::IsMember({"quantized", "exact"}))->capture_default_str();
   app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
+  app->add_option("--crossing", g.crossing, "polynomial (C_n, then h(t): the paper) or direct (eq. 1b at the samples)")
+      ->check(CLI::IsMember({"polynomial", "direct"}))->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();
   app->add_option("--ray-table", g.ray_table, "precomputed rays per axis")->capture_default_str();
@@ -71,6 +73,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--tile", g.tile, "tile edge in pixels")->capture_default_str();
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
+  app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
   app->add_option("--stats", g.stats, "write the frame statistics (JSON)");
@@ -109,12 +112,14 @@ int RunRender(const InputOptions& in, CLI::App*) {
   opt.filter = g.filter == "trilinear" ? Filter::kTrilinear : Filter::kQuadratic;
   opt.rays = g.rays == "exact" ? RayMode::kExact : RayMode::kQuantized;
   opt.precision = g.precision == "double" ? Precision::kDouble : Precision::kFloat;
+  opt.crossing = g.crossing == "polynomial" ? Crossing::kPolynomial : Crossing::kDirect;
   opt.steps = g.steps;
   opt.subdivisions = g.subdivisions;
   opt.ray_table = g.ray_table;
   opt.kernel = g.kernel;
   opt.tile = g.tile;
   opt.cull_inside = !g.no_cull_inside;
+  opt.occlusion = !g.no_occlusion;
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
     if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return fail(s);
   }
@@ -178,7 +183,7 @@ int RunRender(const InputOptions& in, CLI::App*) {
     s = WriteNrrdFloat(g.aov, {8, frame.width, frame.height}, AovChannels(frame),
                        {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
                         {"pcube_ray_dir", Join(v.dir)}, {"pcube_iso", iso.str()}, {"pcube_filter", g.filter},
-                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)},
+                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)}, {"pcube_crossing", g.crossing},
                         {"pcube_precision", g.precision}});
     if (!s.ok()) return fail(s);
     std::printf("wrote %s\n", g.aov.c_str());
@@ -198,6 +203,7 @@ int RunRender(const InputOptions& in, CLI::App*) {
     j["nodes_visited"] = st.nodes_visited;
     j["nodes_culled"] = st.nodes_culled;
     j["nodes_outside_tile"] = st.nodes_outside;
+    j["nodes_occluded"] = st.nodes_occluded;
     j["octree_bytes"] = octree_bytes;
     j["volume_bytes"] = volume->byte_size();
     j["table_bytes"] = st.table_bytes;
@@ -210,9 +216,9 @@ int RunRender(const InputOptions& in, CLI::App*) {
     j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
                     {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
                     {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
-                    {"rays", g.rays}, {"precision", g.precision}, {"steps", opt.steps},
+                    {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
-                    {"tile", opt.tile}, {"cull_inside", opt.cull_inside}, {"frames", g.frames}};
+                    {"tile", opt.tile}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
     const std::string text = j.dump(2) + "\n";
     if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
     std::printf("wrote %s\n", g.stats.c_str());

@@ -66,6 +66,12 @@ class CubeKernel {
   // If `step` is not null, step[r] receives n (0 for a hit at entry, -1 for none).
   virtual void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const = 0;
 
+  // The same sampled first crossing without forming C_n: eq. (1b) evaluated directly at
+  // x(t_n) = entry + t_n·delta for each ray of one cube (measured faster than C_n + eq. 3 when
+  // a cube has few rays, simd/README.md). Same samples, refinement and outputs as FirstCrossings.
+  virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau,
+                                    int* step) const = 0;
+
   // Eq. (5): ∇h at local points (index units), and h itself (used for the trilinear filter's
   // interpolated central-difference normals).
   virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
@@ -97,6 +103,7 @@ template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // kKTableSi
 template <typename T> void RayPolynomialFromK(const T* s, const T* k, T* c);
 template <typename T> void RayPolynomialFromSegment(const T* s, const Segment<T>& seg, T* c);
 template <typename T> T FirstCrossingRef(const T* c, int steps, int* step = nullptr);
+template <typename T> T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step = nullptr);
 template <typename T> T EvaluateMonomial(const T* s, const T* local);
 template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
 template <typename T> T EvaluateRayPolynomial(const T* c, T t);

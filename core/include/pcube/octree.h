@@ -7,6 +7,10 @@
 // children need no pointers. Bounds are 16-bit codes of the volume's value range, min rounded
 // down and max rounded up (exact for 8- and 16-bit data): 4 bytes per leaf, about 1.14 × 4 bytes
 // per cube in all — 2.3× a 16-bit volume, near the paper's 2.5× with pointers.
+// The three finest levels are stored in bricks (8³ cubes, 4³ and 2³ nodes) in Morton order, so
+// that the 8 children of every node lie in one 32-byte run: the front-to-back walk then touches
+// one cache line per node instead of four (measured: the leaf loads were a third of the walk's
+// time on the 13 M-cube CT head). Coarser levels are linear.
 #pragma once
 
 #include <array>
@@ -28,17 +32,30 @@ class MinMaxOctree {
   const std::array<std::int64_t, 3>& LevelDims(int level) const { return dims_[level]; }
   // Conservative value bounds of node (x,y,z) at `level` (0 = one cube).
   void Bounds(int level, std::int64_t x, std::int64_t y, std::int64_t z, double* lo, double* hi) const {
-    const auto& d = dims_[level];
-    const std::uint16_t* code = &levels_[level][2 * (x + d[0] * (y + d[1] * z))];
+    const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
     *lo = offset_ + scale_ * code[0];
     *hi = offset_ + scale_ * code[1];
   }
   std::size_t bytes() const;
 
  private:
+  static constexpr int kBrickLevels = 3;
+  // Storage slot of node (x,y,z) at `level`: brick index · 8^b + Morton code inside the brick,
+  // with bricks of 2^b nodes per axis, b = kBrickLevels - level (b = 0 above the bricked levels).
+  std::int64_t Slot(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
+    const int b = level < kBrickLevels ? kBrickLevels - level : 0;
+    const auto& g = bricks_[level];
+    const std::int64_t brick = (x >> b) + g[0] * ((y >> b) + g[1] * (z >> b));
+    const std::int64_t m = (std::int64_t{1} << b) - 1;
+    return (brick << (3 * b)) | (Spread(x & m) | (Spread(y & m) << 1) | (Spread(z & m) << 2));
+  }
+  // Bits 0..2 of v moved to bits 0, 3, 6.
+  static std::int64_t Spread(std::int64_t v) { return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4); }
+
   Filter filter_ = Filter::kQuadratic;
   double offset_ = 0, scale_ = 1;
-  std::vector<std::array<std::int64_t, 3>> dims_;
+  std::vector<std::array<std::int64_t, 3>> dims_;    // nodes per axis at each level
+  std::vector<std::array<std::int64_t, 3>> bricks_;  // bricks per axis at each level
   std::vector<std::vector<std::uint16_t>> levels_;
 };
 

@@ -21,18 +21,25 @@ namespace pcube {
 
 enum class RayMode { kQuantized, kExact };
 enum class Precision { kFloat, kDouble };
+// How a (ray, cube) pair's first crossing is found: kPolynomial forms C_n (eq. 6, from the
+// quantized ray's K table or the exact ray's segment) and samples h(t) (eq. 3–4), as the paper
+// does; kDirect samples eq. (1b) at the same points without forming C_n. Same samples and
+// refinement, so the two differ by rounding only.
+enum class Crossing { kPolynomial, kDirect };
 
 struct RenderOptions {
   double iso = 0.5;
   Filter filter = Filter::kQuadratic;
   RayMode rays = RayMode::kQuantized;
   Precision precision = Precision::kFloat;
+  Crossing crossing = Crossing::kDirect;
   int steps = 16;          // samples per cube along each ray (paper: 16)
   int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
   std::string kernel = "auto";
   int tile = 64;           // tile edge in pixels
   bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
+  bool occlusion = true;   // skip nodes and cubes whose footprint in the tile is all hit
   CameraParams camera;
   ShadingParams shading;
 };
@@ -45,6 +52,7 @@ struct FrameStats {
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
   std::int64_t nodes_culled = 0;     // nodes skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
+  std::int64_t nodes_occluded = 0;   // nodes (all levels, cubes included) whose footprint was all hit
   double setup_ms = 0;     // view, quantization tables, K
   double traverse_ms = 0;  // octree walk, S, C, crossings, normals (summed over tiles)
   double shade_ms = 0;

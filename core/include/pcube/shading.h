@@ -18,7 +18,27 @@ struct ShadingParams {
 
 // Linear RGB of a hit with world-space outward unit normal n at ray parameter t.
 std::array<double, 3> Shade(const ShadingParams& p, const View& view, const Vec3& normal_world, double t);
-// Linear [0,1] → 8-bit sRGB.
+// Linear [0,1] → 8-bit sRGB (exact formula).
 unsigned char ToSrgb8(double linear);
+
+// The same shading for a whole frame, with the per-frame constants (light and half vectors,
+// background colour) computed once and table look-ups for the specular power and the sRGB
+// curve: agrees with Shade + ToSrgb8 within one 8-bit step.
+class FrameShader {
+ public:
+  FrameShader(const ShadingParams& p, const View& view);
+  void ShadeHit(const Vec3& normal_world, double t, unsigned char* rgb) const;
+  const unsigned char* background() const { return background_; }
+
+ private:
+  static constexpr int kSrgbTable = 4096, kPowTable = 1024;
+  unsigned char Srgb(double linear) const;
+  ShadingParams p_;
+  Vec3 light_{}, view_{}, half_{};
+  double t_near_ = 0, inv_depth_ = 0;
+  unsigned char background_[3];
+  unsigned char srgb_[kSrgbTable + 1];
+  float pow_[kPowTable + 2];
+};
 
 }  // namespace pcube
