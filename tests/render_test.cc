@@ -122,8 +122,8 @@ TEST(Render, QuantizedRaysStayWithinTheirBoundOfExactRays) {
   std::int64_t mismatch = 0, hits = 0;
   std::vector<double> err;
   for (std::size_t p = 0; p < e.hit.size(); ++p) {
-    hits += e.hit[p];
-    if (e.hit[p] != q.hit[p]) {
+    hits += e.hit[p] != 0;
+    if ((e.hit[p] != 0) != (q.hit[p] != 0)) {
       ++mismatch;
       continue;
     }
@@ -242,7 +242,7 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
     o.camera.up = view == 0 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
     auto frame = r.Render(o);
     ASSERT_TRUE(frame.ok());
-    for (auto h : frame->hit) hits[view] += h;
+    for (auto h : frame->hit) hits[view] += h != 0;
   }
   EXPECT_GT(hits[0], 500);
   EXPECT_NEAR(hits[0], hits[1], 0.03 * hits[0]);
@@ -292,7 +292,7 @@ TEST(Render, StatisticsAreConsistent) {
   ASSERT_TRUE(frame.ok());
   const FrameStats& s = frame->stats;
   std::int64_t hits = 0;
-  for (auto h : frame->hit) hits += h;
+  for (auto h : frame->hit) hits += h != 0;
   EXPECT_EQ(s.relevant_rays, hits);
   EXPECT_GE(s.ray_cube_pairs, s.relevant_rays);
   EXPECT_GT(s.cubes_visited, 0);
@@ -410,8 +410,8 @@ TEST(Render, DirectAndPolynomialCrossingsAgree) {
     ASSERT_TRUE(poly.ok() && direct.ok());
     std::int64_t hits = 0, coverage = 0, far = 0;
     for (std::size_t p = 0; p < poly->hit.size(); ++p) {
-      hits += poly->hit[p];
-      if (poly->hit[p] != direct->hit[p]) {
+      hits += poly->hit[p] != 0;
+      if ((poly->hit[p] != 0) != (direct->hit[p] != 0)) {
         ++coverage;
         continue;
       }

@@ -307,8 +307,8 @@ void CompareFrames(const Volume& v, RenderOptions o, const std::string& label) {
     std::int64_t hits = 0, coverage = 0, far = 0;
     double worst = 0;
     for (std::size_t p = 0; p < f->hit.size(); ++p) {
-      hits += ref->hit[p];
-      if (ref->hit[p] != f->hit[p]) {
+      hits += ref->hit[p] != 0;
+      if ((ref->hit[p] != 0) != (f->hit[p] != 0)) {
         ++coverage;
         continue;
       }

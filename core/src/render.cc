@@ -246,7 +246,7 @@ class FrameRenderer {
       } else {
         g = {-view_.forward[0], -view_.forward[1], -view_.forward[2]};  // flat field: face the viewer
       }
-      frame_.hit[p] = 1;
+      frame_.hit[p] = tau == 0 ? HitFlag(p % width, p / width, t) : 1;
       tile.MarkHit(p % width, p / width);
       frame_.t[p] = static_cast<float>(t);
       for (int i = 0; i < 3; ++i) {
@@ -303,8 +303,39 @@ class FrameRenderer {
         }
         len = std::sqrt(len);
         for (double& x : n) x /= len > 0 ? len : 1;
+        CapNormal(frame_.hit[p], &n);
         shader_.ShadeHit(n, frame_.t[p], rgb);
       }
+  }
+
+  // A ray that enters the domain where the field is already at or above the isovalue hits the
+  // domain's face: the visible surface there is that face (a cap, as where a clipping plane cuts
+  // a solid), so it is shaded with the face's normal. The field's gradient lies nearly in the
+  // face there and its sign against the view is decided by rounding, which made SIMD and scalar
+  // shading differ on the whole cap. The AOV keeps the gradient.
+  // Frame::hit value of a hit at a cube's entry, at ray parameter t: 2 + axis when the pixel's
+  // ray enters the domain there through the face perpendicular to that axis (a cap), else 1.
+  // Decided on the pixel's own ray, within the quantized rays' error (0.05 voxel), so the same
+  // for every kernel and for quantized and exact rays.
+  std::uint8_t HitFlag(int px, int py, double t) const {
+    const Vec3 o = view_.RayPoint(px, py, 0);
+    double entry = -1e300;
+    int axis = -1;
+    for (int a = 0; a < 3; ++a) {
+      const double d = view_.dir[a];
+      if (d == 0) continue;
+      const double lo = DomainLow(opt_.filter), hi = DomainHigh(opt_.filter, volume_.dims()[a]);
+      const double ta = ((d > 0 ? lo : hi) - o[a]) / d;
+      if (ta > entry) entry = ta, axis = a;
+    }
+    if (axis < 0) return 1;
+    return std::fabs(t - entry) * std::fabs(view_.dir[axis]) <= 0.05 ? static_cast<std::uint8_t>(2 + axis) : 1;
+  }
+  void CapNormal(std::uint8_t flag, Vec3* n) const {
+    if (flag < 2) return;
+    const int a = flag - 2;
+    *n = {0, 0, 0};
+    (*n)[a] = view_.dir[a] > 0 ? -1 : 1;  // index and world axes are parallel
   }
 
   const Volume& volume_;
@@ -370,7 +401,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     st.max_tile_ms = std::max(st.max_tile_ms, ts.traverse_ms + ts.shade_ms);
   }
   st.mean_tile_ms = tiles > 0 ? (st.traverse_ms + st.shade_ms) / tiles : 0;
-  for (std::size_t p = 0; p < pixels; ++p) st.relevant_rays += frame.hit[p];
+  for (std::size_t p = 0; p < pixels; ++p) st.relevant_rays += frame.hit[p] != 0;
   st.setup_ms = Ms(start, setup_end);
   st.table_bytes = qrays ? qrays->bytes() : 0;
   st.tiles = tiles;

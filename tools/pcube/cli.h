@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pcube/io.h"
+#include "pcube/render.h"
 #include "pcube/volume.h"
 
 namespace pcube::cli {
@@ -31,7 +32,17 @@ Status ParseSize(const std::string& text, int* width, int* height);
 // Fails when the folder of `path` does not exist or `path` is the input (never overwritten).
 Status CheckOutputPath(const std::string& option, const std::string& path, const std::string& input);
 
+// The parsed render options and the loaded volume, shared by `render` and `verify`.
+struct RenderSetup {
+  RenderOptions options;
+  Volume volume;
+  std::string iso_source;
+  int threads = 0, frames = 1;
+};
+Status BuildRenderSetup(const InputOptions& in, RenderSetup* out);
+
 int RunRender(const InputOptions& in, CLI::App* app);
+int RunVerify(const InputOptions& in, const std::string& against);
 void AddRenderOptions(CLI::App* app);
 int RunInfo(const InputOptions& in, bool targets);
 

@@ -83,29 +83,25 @@ void AddRenderOptions(CLI::App* app) {
   g.depth_cue_option = app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
 }
 
-int RunRender(const InputOptions& in, CLI::App*) {
-  auto fail = [](const Status& s) {
-    std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
-    return kExitBadInput;
-  };
-  RenderOptions opt;
+Status BuildRenderSetup(const InputOptions& in, RenderSetup* out) {
+  RenderOptions& opt = out->options;
   Status s = ParseSize(g.size, &opt.camera.width, &opt.camera.height);
-  if (!s.ok()) return fail(s);
-  if (!(s = ParseVec3("--dir", g.dir, &opt.camera.dir)).ok()) return fail(s);
-  if (!(s = ParseVec3("--up", g.up, &opt.camera.up)).ok()) return fail(s);
-  if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return fail(s);
-  if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return fail(s);
-  if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return fail(s);
+  if (!s.ok()) return s;
+  if (!(s = ParseVec3("--dir", g.dir, &opt.camera.dir)).ok()) return s;
+  if (!(s = ParseVec3("--up", g.up, &opt.camera.up)).ok()) return s;
+  if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return s;
+  if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return s;
+  if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return s;
   if (g.depth_cue_option->count() > 0) {
-    if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return fail(Status::Error("--depth-cue: must be between 0 and 1"));
+    if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return Status::Error("--depth-cue: must be between 0 and 1");
     opt.shading.depth_cue = g.depth_cue;
   }
   for (const auto& c : {opt.shading.material, opt.shading.background}) {
     for (double x : c)
-      if (!(x >= 0 && x <= 1)) return fail(Status::Error("--material/--background: colour components must be in [0, 1]"));
+      if (!(x >= 0 && x <= 1)) return Status::Error("--material/--background: colour components must be in [0, 1]");
   }
-  if (g.frames < 1 || g.frames > 100000) return fail(Status::Error("--frames: must be between 1 and 100000"));
-  if (g.threads < 0 || g.threads > 1024) return fail(Status::Error("--threads: must be between 0 and 1024"));
+  if (g.frames < 1 || g.frames > 100000) return Status::Error("--frames: must be between 1 and 100000");
+  if (g.threads < 0 || g.threads > 1024) return Status::Error("--threads: must be between 0 and 1024");
   opt.camera.azimuth_deg = g.azimuth;
   opt.camera.elevation_deg = g.elevation;
   opt.camera.zoom = g.zoom;
@@ -121,30 +117,47 @@ int RunRender(const InputOptions& in, CLI::App*) {
   opt.cull_inside = !g.no_cull_inside;
   opt.occlusion = !g.no_occlusion;
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
-    if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return fail(s);
+    if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return s;
   }
   if ((!g.out.empty() && (g.out == g.aov || g.out == g.stats)) || (!g.aov.empty() && g.aov == g.stats)) {
-    return fail(Status::Error("--out, --aov and --stats must name different files"));
+    return Status::Error("--out, --aov and --stats must name different files");
   }
   // Validate the volume-independent options before loading a (possibly large) volume.
   const bool iso_given = g.iso_option->count() > 0;
   opt.iso = iso_given ? g.iso : 0.0;
-  if (!(s = ValidateOptions(opt)).ok()) return fail(s);
+  if (!(s = ValidateOptions(opt)).ok()) return s;
 
   auto volume = LoadInput(in);
-  if (!volume.ok()) return fail(volume.status());
-  std::string iso_source = "given";
+  if (!volume.ok()) return volume.status();
+  out->volume = std::move(volume).value();
+  out->iso_source = "given";
   if (!iso_given) {
     if (IsBuiltinName(in.input)) {
       opt.iso = BuiltinIsovalue(in.input);
-      iso_source = "built-in default";
+      out->iso_source = "built-in default";
     } else {
-      opt.iso = ComputeStats(volume.value()).otsu;
-      iso_source = "Otsu threshold; set --iso";
+      opt.iso = ComputeStats(out->volume).otsu;
+      out->iso_source = "Otsu threshold; set --iso";
     }
   }
+  out->threads = g.threads;
+  out->frames = g.frames;
+  return Status();
+}
+
+int RunRender(const InputOptions& in, CLI::App*) {
+  auto fail = [](const Status& s) {
+    std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
+    return kExitBadInput;
+  };
+  RenderSetup setup;
+  Status s = BuildRenderSetup(in, &setup);
+  if (!s.ok()) return fail(s);
+  RenderOptions& opt = setup.options;
+  const std::string& iso_source = setup.iso_source;
+  const Volume* volume = &setup.volume;
   auto executor = MakeTileExecutor(g.threads);
-  Renderer renderer(volume.value());
+  Renderer renderer(*volume);
   const std::size_t octree_bytes = renderer.Octree(opt.filter).bytes();
   std::vector<double> frames_ms;
   Frame frame;

@@ -13,12 +13,19 @@ int main(int argc, char** argv) {
   auto* render = app.add_subcommand("render", "render an isosurface");
   render_in.Add(render);
   AddRenderOptions(render);
+  InputOptions verify_in;
+  std::string against = "scalar";
+  auto* verify = app.add_subcommand("verify", "render with the scalar reference and a SIMD kernel (--kernel) and compare");
+  verify_in.Add(verify);
+  AddRenderOptions(verify);
+  verify->add_option("--against", against, "reference kernel")->capture_default_str();
   auto* info = app.add_subcommand("info", "describe a volume");
   info_in.Add(info);
   bool targets = false;
   info->add_flag("--targets", targets, "list the compiled and supported kernels");
-  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "render" && std::string(argv[1]) != "info") {
-    std::fprintf(stderr, "pcube: unknown command '%s' (choose render or info; see 'pcube --help')\n", argv[1]);
+  if (argc > 1 && argv[1][0] != '-' && std::string(argv[1]) != "render" && std::string(argv[1]) != "info" &&
+      std::string(argv[1]) != "verify") {
+    std::fprintf(stderr, "pcube: unknown command '%s' (choose render, verify or info; see 'pcube --help')\n", argv[1]);
     return kExitBadInput;
   }
   try {
@@ -30,6 +37,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (render->parsed()) return RunRender(render_in, render);
+    if (verify->parsed()) return RunVerify(verify_in, against);
     return RunInfo(info_in, targets);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcube: internal error: %s\n", e.what());

@@ -71,7 +71,7 @@ struct FrameStats {
 struct Frame {
   int width = 0, height = 0;
   View view;
-  std::vector<std::uint8_t> hit;
+  std::vector<std::uint8_t> hit;  // 0 miss, 1 crossing, 2/3/4 cap: entered at or above iso through a domain face ⊥ x/y/z
   std::vector<float> t;          // ray parameter of the hit (units of view.dir)
   std::vector<float> position;   // 3 per pixel
   std::vector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)

@@ -1,0 +1,100 @@
+// `pcube verify`: renders the same frame with the scalar reference and with a SIMD kernel
+// (--kernel, default the best this CPU runs) and reports where they differ — the check a user
+// runs on a new CPU. Exit 0 when the differences are within the documented bounds, 1 if not.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "cli.h"
+#include "pcube/parallel.h"
+
+namespace pcube::cli {
+namespace {
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+}  // namespace
+
+int RunVerify(const InputOptions& in, const std::string& against) {
+  RenderSetup setup;
+  Status s = BuildRenderSetup(in, &setup);
+  if (!s.ok()) {
+    std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
+    return kExitBadInput;
+  }
+  RenderOptions opt = setup.options;
+  const std::string candidate = opt.kernel;
+  auto executor = MakeTileExecutor(setup.threads);
+  Renderer renderer(setup.volume);
+  renderer.Octree(opt.filter);
+  Frame ref, test;
+  double ref_ms = 1e300, test_ms = 1e300;
+  for (int i = 0; i < setup.frames; ++i) {  // best of --frames for the timing line
+    opt.kernel = against;
+    if (!(s = renderer.Render(opt, *executor, &ref)).ok()) {
+      std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
+      return kExitBadInput;
+    }
+    opt.kernel = candidate;
+    if (!(s = renderer.Render(opt, *executor, &test)).ok()) {
+      std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
+      return kExitBadInput;
+    }
+    ref_ms = std::min(ref_ms, ref.stats.total_ms);
+    test_ms = std::min(test_ms, test.stats.total_ms);
+  }
+  std::int64_t ref_hits = 0, test_hits = 0, coverage = 0, far = 0, pixels_differ = 0;
+  int max_pixel = 0;
+  std::vector<double> pos, angle;
+  for (std::size_t p = 0; p < ref.hit.size(); ++p) {
+    ref_hits += ref.hit[p] != 0;
+    test_hits += test.hit[p] != 0;
+    int pd = 0;
+    for (int c = 0; c < 3; ++c) pd = std::max(pd, std::abs(int(ref.rgb[3 * p + c]) - int(test.rgb[3 * p + c])));
+    pixels_differ += pd > 0;
+    max_pixel = std::max(max_pixel, pd);
+    if ((ref.hit[p] != 0) != (test.hit[p] != 0)) {
+      ++coverage;
+      continue;
+    }
+    if (!ref.hit[p]) continue;
+    double d2 = 0, dot = 0;
+    for (int a = 0; a < 3; ++a) {
+      d2 += std::pow(double(ref.position[3 * p + a]) - test.position[3 * p + a], 2);
+      dot += double(ref.normal[3 * p + a]) * test.normal[3 * p + a];
+    }
+    pos.push_back(std::sqrt(d2));
+    far += pos.back() > 1e-4;
+    angle.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
+  }
+  double rms = 0;
+  for (double d : pos) rms += d * d;
+  rms = pos.empty() ? 0 : std::sqrt(rms / static_cast<double>(pos.size()));
+  const std::int64_t allowed = ref_hits / 2000 + 1;
+  const bool pass = coverage <= allowed && far <= allowed;
+  std::printf("verify: %s against %s on %s, %dx%d, iso %g (%s), %s filter, %s rays, %s\n", test.stats.kernel.c_str(),
+              ref.stats.kernel.c_str(), setup.volume.name().c_str(), ref.width, ref.height, opt.iso, setup.iso_source.c_str(),
+              std::string(FilterName(opt.filter)).c_str(), opt.rays == RayMode::kExact ? "exact" : "quantized",
+              opt.precision == Precision::kDouble ? "double" : "float");
+  std::printf("hit pixels:      %lld (reference) and %lld; coverage differs on %lld (%.4f%% of hits)\n",
+              static_cast<long long>(ref_hits), static_cast<long long>(test_hits), static_cast<long long>(coverage),
+              ref_hits ? 100.0 * static_cast<double>(coverage) / static_cast<double>(ref_hits) : 0.0);
+  std::printf("hit position:    max %.3g, p99 %.3g, rms %.3g voxel over %zu common hits; %lld beyond 1e-4\n",
+              pos.empty() ? 0.0 : *std::max_element(pos.begin(), pos.end()), Percentile(pos, 0.99), rms, pos.size(),
+              static_cast<long long>(far));
+  std::printf("normal:          max %.3g, p99 %.3g degrees\n", angle.empty() ? 0.0 : *std::max_element(angle.begin(), angle.end()),
+              Percentile(angle, 0.99));
+  std::printf("pixel value:     %lld pixels differ, by at most %d/255\n", static_cast<long long>(pixels_differ), max_pixel);
+  std::printf("frame time:      %s %.2f ms, %s %.2f ms (%.2fx), best of %d\n", ref.stats.kernel.c_str(), ref_ms,
+              test.stats.kernel.c_str(), test_ms, test_ms > 0 ? ref_ms / test_ms : 0.0, setup.frames);
+  std::printf("result:          %s (bounds: coverage and positions beyond 1e-4 voxel each on at most 0.05%% of hits + 1)\n",
+              pass ? "PASS" : "FAIL");
+  return pass ? kExitOk : kExitFailure;
+}
+
+}  // namespace pcube::cli
