@@ -125,6 +125,17 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
   }
 }
 
+TEST_F(CliTest, VerifyComparesSimdWithTheReference) {
+  const CliRun r = Pcube("verify ml:21 --size 64 --iso 0.45");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("against scalar"), std::string::npos);
+  EXPECT_NE(r.out.find("iso 0.45 (given)"), std::string::npos);
+  EXPECT_NE(r.out.find("coverage differs on"), std::string::npos);
+  EXPECT_NE(r.out.find("result:          PASS"), std::string::npos);
+  const CliRun bad = Pcube("verify ml:21 --size 64 --kernel nope");
+  EXPECT_EQ(bad.code, 2);
+}
+
 TEST_F(CliTest, InfoDescribesAVolume) {
   const CliRun r = Pcube("info ml:17");
   ASSERT_EQ(r.code, 0) << r.err;

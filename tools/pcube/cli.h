@@ -39,10 +39,11 @@ struct RenderSetup {
   std::string iso_source;
   int threads = 0, frames = 1;
 };
-Status BuildRenderSetup(const InputOptions& in, RenderSetup* out);
+// The options come from the variables AddRenderOptions bound; `app` is the parsed subcommand.
+Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out);
 
 int RunRender(const InputOptions& in, CLI::App* app);
-int RunVerify(const InputOptions& in, const std::string& against);
+int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against);
 void AddRenderOptions(CLI::App* app);
 int RunInfo(const InputOptions& in, bool targets);
 

@@ -17,7 +17,6 @@ namespace {
 
 struct RenderCli {
   double iso = 0;
-  CLI::Option* iso_option = nullptr;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
   std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct";
@@ -26,7 +25,6 @@ struct RenderCli {
   std::string out, aov, stats;
   std::string light, material, background;
   double depth_cue = 0;
-  CLI::Option* depth_cue_option = nullptr;
 } g;
 
 std::string Join(const std::array<double, 3>& v) {
@@ -53,7 +51,7 @@ std::vector<float> AovChannels(const Frame& f) {
 }  // namespace
 
 void AddRenderOptions(CLI::App* app) {
-  g.iso_option = app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
+  app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
   app->add_option("--size", g.size, "image size N or WxH")->capture_default_str();
   app->add_option("--dir", g.dir, "view direction x,y,z (world space)")->capture_default_str();
   app->add_option("--up", g.up, "image up vector x,y,z")->capture_default_str();
@@ -80,10 +78,10 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--light", g.light, "direction towards the light in camera space right,up,back");
   app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
   app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
-  g.depth_cue_option = app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
+  app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
 }
 
-Status BuildRenderSetup(const InputOptions& in, RenderSetup* out) {
+Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
   RenderOptions& opt = out->options;
   Status s = ParseSize(g.size, &opt.camera.width, &opt.camera.height);
   if (!s.ok()) return s;
@@ -92,7 +90,7 @@ Status BuildRenderSetup(const InputOptions& in, RenderSetup* out) {
   if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return s;
   if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return s;
   if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return s;
-  if (g.depth_cue_option->count() > 0) {
+  if (app.count("--depth-cue") > 0) {
     if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return Status::Error("--depth-cue: must be between 0 and 1");
     opt.shading.depth_cue = g.depth_cue;
   }
@@ -123,7 +121,7 @@ Status BuildRenderSetup(const InputOptions& in, RenderSetup* out) {
     return Status::Error("--out, --aov and --stats must name different files");
   }
   // Validate the volume-independent options before loading a (possibly large) volume.
-  const bool iso_given = g.iso_option->count() > 0;
+  const bool iso_given = app.count("--iso") > 0;
   opt.iso = iso_given ? g.iso : 0.0;
   if (!(s = ValidateOptions(opt)).ok()) return s;
 
@@ -145,13 +143,13 @@ Status BuildRenderSetup(const InputOptions& in, RenderSetup* out) {
   return Status();
 }
 
-int RunRender(const InputOptions& in, CLI::App*) {
+int RunRender(const InputOptions& in, CLI::App* app) {
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
     return kExitBadInput;
   };
   RenderSetup setup;
-  Status s = BuildRenderSetup(in, &setup);
+  Status s = BuildRenderSetup(in, *app, &setup);
   if (!s.ok()) return fail(s);
   RenderOptions& opt = setup.options;
   const std::string& iso_source = setup.iso_source;

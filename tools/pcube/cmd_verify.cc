@@ -20,9 +20,9 @@ double Percentile(std::vector<double> v, double q) {
 
 }  // namespace
 
-int RunVerify(const InputOptions& in, const std::string& against) {
+int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against) {
   RenderSetup setup;
-  Status s = BuildRenderSetup(in, &setup);
+  Status s = BuildRenderSetup(in, *app, &setup);
   if (!s.ok()) {
     std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
     return kExitBadInput;

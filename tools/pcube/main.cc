@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (render->parsed()) return RunRender(render_in, render);
-    if (verify->parsed()) return RunVerify(verify_in, against);
+    if (verify->parsed()) return RunVerify(verify_in, verify, against);
     return RunInfo(info_in, targets);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcube: internal error: %s\n", e.what());
