@@ -115,6 +115,14 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
   }
 }
 
+std::uint32_t MinMaxOctree::IsoCode(double iso) const {
+  if (!(iso > offset_)) return 0;
+  double c = std::ceil((iso - offset_) / scale_);
+  while (c > 0 && offset_ + scale_ * (c - 1) >= iso) c -= 1;
+  while (c <= 65535 && offset_ + scale_ * c < iso) c += 1;
+  return static_cast<std::uint32_t>(std::min(c, 65536.0));  // 65536: above every code
+}
+
 std::size_t MinMaxOctree::bytes() const {
   std::size_t b = sizeof(*this) + dims_.size() * (sizeof(dims_[0]) + sizeof(bricks_[0]));
   for (const auto& l : levels_) b += l.size() * sizeof(std::uint16_t);

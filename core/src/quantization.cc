@@ -19,12 +19,22 @@ HexagonBounds TemplateHexagon(const View& view) {
 }
 
 template <typename T>
-QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
-    : subdivisions_(subdivisions), hexagon_(TemplateHexagon(view)) {
+QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays, bool with_k) {
+  Build(view, subdivisions, rays, with_k);
+}
+
+template <typename T>
+void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool with_k) {
+  subdivisions_ = subdivisions;
+  hexagon_ = TemplateHexagon(view);
+  rays_.clear();
+  k_.clear();
+  entries_.clear();
   const HexagonBounds& h = hexagon_;
   // Precomputed rays: cell centres of a rays×rays grid over the hexagon's rectangle (Fig. 2b).
   const double step_a = (h.a_max - h.a_min) / rays, step_b = (h.b_max - h.b_min) / rays;
-  std::vector<std::int32_t> grid(static_cast<std::size_t>(rays) * rays, -1);
+  grid_.assign(static_cast<std::size_t>(rays) * rays, -1);
+  std::vector<std::int32_t>& grid = grid_;
   for (int rb = 0; rb < rays; ++rb)
     for (int ra = 0; ra < rays; ++ra) {
       const double ea = h.a_min + (ra + 0.5) * step_a, eb = h.b_min + (rb + 0.5) * step_b;
@@ -41,8 +51,10 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
       grid[static_cast<std::size_t>(rb) * rays + ra] = static_cast<std::int32_t>(rays_.size());
       rays_.push_back(r);
     }
-  k_.resize(rays_.size() * kKTableSize);
-  for (std::size_t r = 0; r < rays_.size(); ++r) RayKTable(rays_[r].segment, &k_[r * kKTableSize]);
+  if (with_k) {
+    k_.resize(rays_.size() * kKTableSize);
+    for (std::size_t r = 0; r < rays_.size(); ++r) RayKTable(rays_[r].segment, &k_[r * kKTableSize]);
+  }
 
   // Nearest precomputed ray that crosses the cube, for a pixel at offset (ea, eb).
   auto nearest = [&](double ea, double eb) -> std::int32_t {
@@ -74,6 +86,9 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays)
   double dilated[3];
   for (int i = 0; i < 3; ++i) dilated[i] = 0.5 + 0.5 * (std::fabs(view.du[i]) + std::fabs(view.dv[i])) / subdivisions;
   list_start_.resize(static_cast<std::size_t>(subdivisions) * subdivisions + 1);
+  // About the hexagon's rectangle's area per list (grown if a view needs more).
+  entries_.reserve(static_cast<std::size_t>(subdivisions) * subdivisions *
+                   static_cast<std::size_t>((h.a_max - h.a_min + 1) * (h.b_max - h.b_min + 1)));
   const int da_lo = static_cast<int>(std::floor(h.a_min)), da_hi = static_cast<int>(std::ceil(h.a_max)) + 1;
   const int db_lo = static_cast<int>(std::floor(h.b_min)), db_hi = static_cast<int>(std::ceil(h.b_max)) + 1;
   for (int qb = 0; qb < subdivisions; ++qb)

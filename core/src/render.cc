@@ -78,11 +78,20 @@ class FrameRenderer {
       cubes_[a] = CubeCount(opt.filter, volume.dims()[a]);
       flip_[a] = view.dir[a] < 0 ? 1 : 0;
     }
+    iso_code_ = octree.IsoCode(opt.iso);
+    PrepareLevels();
   }
 
   void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) {
     const auto t0 = Clock::now();
-    if (octree_.levels() > 0) Visit(octree_.levels() - 1, 0, 0, 0, tile, sc, st);
+    if (octree_.levels() > 0) {
+      // The root's full box: 2^(levels-1) cubes per axis from cube 0.
+      const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree_.levels() - 1)) - 1);
+      const Vec3 centre{half + offset_, half + offset_, half + offset_};
+      double ac, bc, tc;
+      view_.Project(centre, &ac, &bc, &tc);
+      Visit(octree_.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
+    }
     const auto t1 = Clock::now();
     Shade(tile);
     const auto t2 = Clock::now();
@@ -93,24 +102,23 @@ class FrameRenderer {
  private:
   // Front to back: children in binary order of their coordinates flipped by the sign of the view
   // direction on each axis (a linear extension of the order in which any ray meets them).
-  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) {
+  // Nodes are walked with the centre and footprint of their full (unclipped) box, 2^level cubes
+  // per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
+  // the parent's by per-level offsets (no projection per node).
+  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
+             Scratch<T>& sc, FrameStats& st) {
     const auto& d = octree_.LevelDims(level);
     if (x >= d[0] || y >= d[1] || z >= d[2]) return;
     if (tile.remaining == 0) return;
-    double lo, hi;
-    octree_.Bounds(level, x, y, z, &lo, &hi);
-    const double iso = opt_.iso;
-    // Cube range of this node.
-    const std::int64_t c0[3] = {x << level, y << level, z << level};
-    const std::int64_t c1[3] = {std::min(((x + 1) << level), cubes_[0]) - 1,
-                                std::min(((y + 1) << level), cubes_[1]) - 1,
-                                std::min(((z + 1) << level), cubes_[2]) - 1};
-    bool culled = hi < iso;
+    std::uint32_t lo, hi;
+    octree_.Codes(level, x, y, z, &lo, &hi);
+    bool culled = hi < iso_code_;
     // A node entirely at or above iso that does not touch the domain boundary is only reached
     // by rays that already hit in the cube before it (the field is continuous).
-    if (!culled && opt_.cull_inside && lo >= iso) {
+    if (!culled && opt_.cull_inside && lo >= iso_code_) {
+      const std::int64_t c[3] = {x, y, z};
       bool boundary = false;
-      for (int a = 0; a < 3; ++a) boundary |= c0[a] == 0 || c1[a] == cubes_[a] - 1;
+      for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) >= cubes_[a];
       culled = !boundary;
     }
     if (culled) {
@@ -118,18 +126,7 @@ class FrameRenderer {
       return;
     }
     // Projected footprint against the tile (half a pixel of margin for quantized centres).
-    Vec3 centre, half;
-    for (int a = 0; a < 3; ++a) {
-      centre[a] = 0.5 * static_cast<double>(c0[a] + c1[a]) + offset_;
-      half[a] = 0.5 * static_cast<double>(c1[a] - c0[a] + 1);
-    }
-    double ac, bc, tc;
-    view_.Project(centre, &ac, &bc, &tc);
-    double ea = 0.5, eb = 0.5;
-    for (int a = 0; a < 3; ++a) {
-      ea += std::fabs(view_.inverse[0][a]) * half[a];
-      eb += std::fabs(view_.inverse[1][a]) * half[a];
-    }
+    const double ea = extent_a_[level], eb = extent_b_[level];
     if (ac + ea < tile.x0 || ac - ea > tile.x1 - 1 || bc + eb < tile.y0 || bc - eb > tile.y1 - 1) {
       st.nodes_outside++;
       return;
@@ -142,20 +139,47 @@ class FrameRenderer {
       return;
     }
     if (level == 0) {
-      ProcessCube(x, y, z, tile, sc, st);
+      ProcessCube(x, y, z, ac, bc, tc, tile, sc, st);
       return;
     }
     st.nodes_visited++;
+    const double* off = child_offset_[level].data();
     for (int o = 0; o < 8; ++o) {
-      const int bx = (o & 1) ^ flip_[0], by = ((o >> 1) & 1) ^ flip_[1], bz = ((o >> 2) & 1) ^ flip_[2];
-      Visit(level - 1, 2 * x + bx, 2 * y + by, 2 * z + bz, tile, sc, st);
+      const int oct = ((o & 1) ^ flip_[0]) | ((((o >> 1) & 1) ^ flip_[1]) << 1) | ((((o >> 2) & 1) ^ flip_[2]) << 2);
+      Visit(level - 1, 2 * x + (oct & 1), 2 * y + ((oct >> 1) & 1), 2 * z + (oct >> 2), ac + off[3 * oct],
+            bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
     }
   }
 
-  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) {
+  // Per level: the footprint's half extents in pixels and the projected offsets from a node's
+  // centre to its children's (index (bz·4 + by·2 + bx)·3 + {a, b, t}).
+  void PrepareLevels() {
+    const int levels = octree_.levels();
+    extent_a_.resize(levels);
+    extent_b_.resize(levels);
+    child_offset_.resize(levels);
+    for (int l = 0; l < levels; ++l) {
+      const double half = 0.5 * static_cast<double>(std::int64_t{1} << l);
+      double ea = 0.5, eb = 0.5;
+      for (int a = 0; a < 3; ++a) {
+        ea += std::fabs(view_.inverse[0][a]) * half;
+        eb += std::fabs(view_.inverse[1][a]) * half;
+      }
+      extent_a_[l] = ea, extent_b_[l] = eb;
+      for (int oct = 0; oct < 8; ++oct) {
+        const double step = l > 0 ? 0.5 * static_cast<double>(std::int64_t{1} << (l - 1)) : 0;
+        const Vec3 delta{((oct & 1) ? step : -step), (((oct >> 1) & 1) ? step : -step), ((oct >> 2) ? step : -step)};
+        for (int r = 0; r < 3; ++r) {
+          child_offset_[l][3 * oct + r] =
+              view_.inverse[r][0] * delta[0] + view_.inverse[r][1] * delta[1] + view_.inverse[r][2] * delta[2];
+        }
+      }
+    }
+  }
+
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, Tile& tile,
+                   Scratch<T>& sc, FrameStats& st) {
     const Vec3 centre{static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_};
-    double ac, bc, tc;
-    view_.Project(centre, &ac, &bc, &tc);
     const int width = frame_.width;
     sc.pixel.clear();
     sc.segment.clear();
@@ -206,7 +230,10 @@ class FrameRenderer {
         }
     }
     const std::size_t n = sc.pixel.size();
-    if (n == 0) return;  // S is computed only for cubes that some pending ray crosses
+    if (n == 0) {  // S is computed only for cubes that some pending ray crosses
+      st.cubes_idle++;
+      return;
+    }
     st.cubes_visited++;
     st.ray_cube_pairs += static_cast<std::int64_t>(n);
     T support[kSupport], s[kSupport];
@@ -350,11 +377,14 @@ class FrameRenderer {
   FrameShader shader_;
   std::int64_t cubes_[3];
   int flip_[3];
+  std::uint32_t iso_code_ = 0;
+  std::vector<double> extent_a_, extent_b_;
+  std::vector<std::array<double, 24>> child_offset_;
 };
 
 template <typename T>
 Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, TileExecutor& executor,
-                  Frame& frame) {
+                  QuantizedRays<T>& tables, Frame& frame) {
   const auto start = Clock::now();
   auto made = MakeKernel<T>(opt.kernel);
   if (!made.ok()) return made.status();
@@ -373,11 +403,14 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   frame.position.resize(3 * pixels);
   frame.normal.resize(3 * pixels);
   frame.rgb.resize(3 * pixels);
-  std::optional<QuantizedRays<T>> qrays;
-  if (opt.rays == RayMode::kQuantized) qrays.emplace(frame.view, opt.subdivisions, opt.ray_table);
+  const QuantizedRays<T>* qrays = nullptr;
+  if (opt.rays == RayMode::kQuantized) {
+    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial);
+    qrays = &tables;
+  }
   const auto setup_end = Clock::now();
 
-  FrameRenderer<T> renderer(volume, octree, opt, frame.view, *kernel, qrays ? &*qrays : nullptr, frame);
+  FrameRenderer<T> renderer(volume, octree, opt, frame.view, *kernel, qrays, frame);
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   std::vector<FrameStats> tile_stats(static_cast<std::size_t>(tiles));
@@ -418,6 +451,7 @@ void FrameStats::Add(const FrameStats& o) {
   ray_cube_pairs += o.ray_cube_pairs;
   cubes_visited += o.cubes_visited;
   cubes_culled += o.cubes_culled;
+  cubes_idle += o.cubes_idle;
   nodes_visited += o.nodes_visited;
   nodes_culled += o.nodes_culled;
   nodes_outside += o.nodes_outside;
@@ -449,8 +483,10 @@ Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Fr
   Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
   const MinMaxOctree& octree = Octree(options.filter);
-  if (options.precision == Precision::kDouble) return RenderWith<double>(*volume_, octree, options, executor, *frame);
-  return RenderWith<float>(*volume_, octree, options, executor, *frame);
+  if (options.precision == Precision::kDouble) {
+    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, *frame);
+  }
+  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {

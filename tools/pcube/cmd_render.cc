@@ -211,6 +211,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0;
     j["cubes_visited"] = st.cubes_visited;
     j["cubes_culled"] = st.cubes_culled;
+    j["cubes_idle"] = st.cubes_idle;
     j["nodes_visited"] = st.nodes_visited;
     j["nodes_culled"] = st.nodes_culled;
     j["nodes_outside_tile"] = st.nodes_outside;

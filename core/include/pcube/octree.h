@@ -36,6 +36,15 @@ class MinMaxOctree {
     *lo = offset_ + scale_ * code[0];
     *hi = offset_ + scale_ * code[1];
   }
+  // The same bounds as codes: value = offset + scale·code. IsoCode(iso) is the smallest code
+  // whose value is ≥ iso, so `hi < iso` ⇔ `hi_code < IsoCode(iso)` and `lo ≥ iso` ⇔
+  // `lo_code ≥ IsoCode(iso)`: the traversal compares integers.
+  void Codes(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t* lo, std::uint32_t* hi) const {
+    const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
+    *lo = code[0];
+    *hi = code[1];
+  }
+  std::uint32_t IsoCode(double iso) const;
   std::size_t bytes() const;
 
  private:

@@ -34,7 +34,12 @@ class QuantizedRays {
     Segment<T> segment;  // local entry point and exit - entry
   };
 
-  QuantizedRays(const View& view, int subdivisions, int rays);
+  // with_k: also build the K tables (needed by Crossing::kPolynomial only).
+  QuantizedRays(const View& view, int subdivisions, int rays, bool with_k = true);
+  QuantizedRays() = default;
+  // Rebuilds the tables for another view in place, reusing the storage: a render loop then
+  // neither allocates nor page-faults per frame (which cost more than building the tables).
+  void Build(const View& view, int subdivisions, int rays, bool with_k);
 
   int subdivisions() const { return subdivisions_; }
   int ray_count() const { return static_cast<int>(rays_.size()); }
@@ -53,8 +58,9 @@ class QuantizedRays {
   const HexagonBounds& hexagon() const { return hexagon_; }
 
  private:
-  int subdivisions_;
+  int subdivisions_ = 0;
   HexagonBounds hexagon_;
+  std::vector<std::int32_t> grid_;  // precomputed-ray index per cell of the rectangle, -1: misses
   std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
   AlignedVector<T> k_;            // kKTableSize per ray, 64-byte aligned
   std::vector<PixelEntry> entries_;

@@ -13,6 +13,7 @@
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pcube/octree.h"
+#include "pcube/quantization.h"
 #include "pcube/shading.h"
 #include "pcube/status.h"
 #include "pcube/volume.h"
@@ -49,6 +50,7 @@ struct FrameStats {
   std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // leaves skipped by their bounds
+  std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
   std::int64_t nodes_culled = 0;     // nodes skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
@@ -88,7 +90,8 @@ class TileExecutor {
 };
 std::unique_ptr<TileExecutor> MakeSerialExecutor();
 
-// Holds a volume and its octree (built once per filter; isovalue-free).
+// Holds a volume and its octree (built once per filter; isovalue-free), and the per-frame
+// tables. Render calls on one Renderer must not overlap (frames are parallel inside).
 class Renderer {
  public:
   explicit Renderer(const Volume& volume);
@@ -105,6 +108,9 @@ class Renderer {
  private:
   const Volume* volume_;
   std::unique_ptr<MinMaxOctree> octree_[2];
+  // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
+  QuantizedRays<float> rays_float_;
+  QuantizedRays<double> rays_double_;
 };
 
 // Checks options that do not depend on the volume (iso finite, steps ≥ 1, ...).
