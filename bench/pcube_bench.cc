@@ -84,7 +84,6 @@ void Rates(benchmark::State& state, double items, double flops_per_item) {
   const double flops = items * flops_per_item;
   state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
   if (g_peak_flops > 0) state.counters["peak_fraction"] = benchmark::Counter(flops / g_peak_flops, benchmark::Counter::kIsRate);
-  state.counters["ns_per_item"] = benchmark::Counter(items * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void RegisterKernels() {
@@ -134,6 +133,16 @@ void RegisterKernels() {
       for (auto _ : state) {
         k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
         k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
+        benchmark::DoNotOptimize(in.tau.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
+    });
+    // The renderer's default: the same sampled crossing straight from eq. (1b), no C_n.
+    benchmark::RegisterBenchmark(("DirectCrossing/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        k->FirstCrossingsDirect(in.s.data(), in.seg.data(), kPairs, kSteps, in.tau.data(), nullptr);
         benchmark::DoNotOptimize(in.tau.data());
       }
       Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);

@@ -28,16 +28,20 @@ void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, 
     iz[a] = std::clamp<std::int64_t>(SupportStart(f, ck) + a, 0, d[2] - 1);
   }
   v.Visit([&](const auto* p) {
+    // Row starts of the support, then three (or two) samples per row: the clamped indices make
+    // border cubes repeat edge samples, as the field's definition asks.
     for (int c = 0; c < 3; ++c) {
       for (int b = 0; b < 3; ++b) {
-        for (int a = 0; a < 3; ++a) {
-          T value = 0;
-          if (a < w && b < w && c < w) {
-            // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
-            value = static_cast<T>(static_cast<double>(p[ix[a] + d[0] * (iy[b] + d[1] * iz[c])]) - iso);
-          }
-          out[a + 3 * b + 9 * c] = value;
+        T* row = out + 3 * b + 9 * c;
+        if (b >= w || c >= w) {
+          row[0] = row[1] = row[2] = 0;
+          continue;
         }
+        const auto* src = p + d[0] * (iy[b] + d[1] * iz[c]);
+        // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
+        row[0] = static_cast<T>(static_cast<double>(src[ix[0]]) - iso);
+        row[1] = static_cast<T>(static_cast<double>(src[ix[1]]) - iso);
+        row[2] = w == 3 ? static_cast<T>(static_cast<double>(src[ix[2]]) - iso) : T(0);
       }
     }
   });
