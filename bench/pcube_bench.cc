@@ -73,7 +73,7 @@ struct Inputs {
       RayKTable(sg, &k[r * kKTableSize]);
       kp.push_back(&k[r * kKTableSize]);
       for (int ijk = 0; ijk < kSupport; ++ijk)
-        for (int n = 0; n < kRayCoefficients; ++n) k_rows[r * 224 + n * 32 + ijk] = k[r * kKTableSize + ijk * kKColumns + n];
+        for (int n = 0; n < kRayCoefficients; ++n) k_rows[r * 224 + n * 32 + ijk] = KEntry(&k[r * kKTableSize], ijk, n);
       kp_rows.push_back(&k_rows[r * 224]);
     }
   }

@@ -4,9 +4,9 @@
 //
 //   CubeCoefficients     S = W·P (eq. 1b as a 27×27 matrix): vectors over the outputs o,
 //                        27 broadcasts of P_a, two accumulator chains.
-//   RayPolynomialsFromK  eq. (6) with the K table as 28 rows of 8 coefficients: vectors over
-//                        (ijk, n) flattened, so C_0..C_7 fall out of whole-vector FMAs with
-//                        the cube's S expanded once per call; four accumulator chains.
+//   RayPolynomialsFromK  eq. (6) with the K table as rows of 4 (degree ≤ 3) and 8 coefficients:
+//                        vectors over (row, n) flattened, so C_0..C_7 fall out of whole-vector
+//                        FMAs with the cube's S expanded once per call; six accumulator chains.
 //   RayPolynomialsFromSegments  exact rays: vectors over rays (S broadcast), contracting x,
 //                        then y, then z.
 //   FirstCrossings       eq. (3)–(4): vectors over the sample points t_n of one ray, Horner
@@ -62,55 +62,74 @@ void CubeCoefficientsImpl(Filter f, const T* HWY_RESTRICT support, T* HWY_RESTRI
 }
 
 // ---- C from the quantized K tables ---------------------------------------------------------
-// The table is 224 values (28 rows ijk × 8 coefficients n). With S8[ijk·8 + n] = S_ijk the
-// products S8·K over the flattened index give C_n as the sum of the entries with index ≡ n
-// (mod 8). For N ≥ 8 lanes every vector sees the same n in the same lane, so the four chains
-// are added as vectors and only N/8 values per n remain; for N < 8 chain q starts at index
-// q·N and the mapping still holds because 4N is a multiple of 8 (N = 2, 4).
+// The table (kernel.h) is part A, 20 rows × 4 coefficients, then part B, 10 rows × 8. With S
+// expanded the same way (S4/S8: S_ijk repeated in its row), the products over part A give
+// C_n as the sum of entries with index ≡ n (mod 4), over part B (mod 8). Chains: two for part
+// A and four for part B, in turn, so that every chain keeps one lane → n mapping (2N ≡ 0 mod 4
+// and 4N ≡ 0 mod 8 for N ≥ 2 lanes); HWY_SCALAR (N = 1) takes the plain loop.
 template <typename T>
 void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRICT k, std::size_t count,
                              T* HWY_RESTRICT c) {
   const hn::ScalableTag<T> d;
   const std::size_t n = hn::Lanes(d);
-  if (n == 1) {  // HWY_SCALAR: one lane, plain loop
+  if (n == 1) {  // HWY_SCALAR: one lane, plain loop over the rows
     for (std::size_t r = 0; r < count; ++r) {
-      for (int m = 0; m < kRayCoefficients; ++m) {
-        T acc = 0;
-        for (int ijk = 0; ijk < kSupport; ++ijk) acc += s[ijk] * k[r][ijk * kKColumns + m];
-        c[r * kRayCoefficients + m] = acc;
+      T acc[8] = {};
+      for (int ijk = 0; ijk < kSupport; ++ijk) {
+        const KRowPlace row = KRow(ijk);
+        for (int m = 0; m < row.width; ++m) acc[m] += s[ijk] * k[r][row.offset + m];
       }
+      std::memcpy(c + r * kRayCoefficients, acc, kRayCoefficients * sizeof(T));
     }
     return;
   }
-  HWY_ALIGN T s8[kKTableSize];
-  for (int ijk = 0; ijk < kKRows; ++ijk) {
-    for (int m = 0; m < kKColumns; ++m) s8[ijk * kKColumns + m] = ijk < kSupport ? s[ijk] : T(0);
+  HWY_ALIGN T sx[kKTableSize] = {};
+  for (int ijk = 0; ijk < kSupport; ++ijk) {
+    const KRowPlace row = KRow(ijk);
+    for (int m = 0; m < row.width; ++m) sx[row.offset + m] = s[ijk];
   }
-  const std::size_t chunks = kKTableSize / n;
+  const std::size_t chunks_a = kKPartA / n, chunks_b = (kKTableSize - kKPartA) / n;
   HWY_ALIGN T buf[4 * kMaxLanes<T>];
   for (std::size_t r = 0; r < count; ++r) {
     const T* HWY_RESTRICT kr = k[r];
-    auto a0 = hn::Zero(d), a1 = hn::Zero(d), a2 = hn::Zero(d), a3 = hn::Zero(d);
+    auto a0 = hn::Zero(d), a1 = hn::Zero(d);
     std::size_t j = 0;
-    for (; j + 4 <= chunks; j += 4) {
-      a0 = hn::MulAdd(hn::Load(d, s8 + (j + 0) * n), hn::LoadU(d, kr + (j + 0) * n), a0);
-      a1 = hn::MulAdd(hn::Load(d, s8 + (j + 1) * n), hn::LoadU(d, kr + (j + 1) * n), a1);
-      a2 = hn::MulAdd(hn::Load(d, s8 + (j + 2) * n), hn::LoadU(d, kr + (j + 2) * n), a2);
-      a3 = hn::MulAdd(hn::Load(d, s8 + (j + 3) * n), hn::LoadU(d, kr + (j + 3) * n), a3);
+    for (; j + 2 <= chunks_a; j += 2) {
+      a0 = hn::MulAdd(hn::Load(d, sx + j * n), hn::LoadU(d, kr + j * n), a0);
+      a1 = hn::MulAdd(hn::Load(d, sx + (j + 1) * n), hn::LoadU(d, kr + (j + 1) * n), a1);
     }
-    if (j < chunks) a0 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a0), ++j;
-    if (j < chunks) a1 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a1), ++j;
-    if (j < chunks) a2 = hn::MulAdd(hn::Load(d, s8 + j * n), hn::LoadU(d, kr + j * n), a2), ++j;
-    T out[kKColumns] = {};
-    if (n >= static_cast<std::size_t>(kKColumns)) {
-      hn::Store(hn::Add(hn::Add(a0, a1), hn::Add(a2, a3)), d, buf);
-      for (std::size_t l = 0; l < n; ++l) out[l % kKColumns] += buf[l];
+    if (j < chunks_a) a0 = hn::MulAdd(hn::Load(d, sx + j * n), hn::LoadU(d, kr + j * n), a0);
+    const T* HWY_RESTRICT sb = sx + kKPartA;
+    const T* HWY_RESTRICT kb = kr + kKPartA;
+    auto b0 = hn::Zero(d), b1 = hn::Zero(d), b2 = hn::Zero(d), b3 = hn::Zero(d);
+    j = 0;
+    for (; j + 4 <= chunks_b; j += 4) {
+      b0 = hn::MulAdd(hn::Load(d, sb + (j + 0) * n), hn::LoadU(d, kb + (j + 0) * n), b0);
+      b1 = hn::MulAdd(hn::Load(d, sb + (j + 1) * n), hn::LoadU(d, kb + (j + 1) * n), b1);
+      b2 = hn::MulAdd(hn::Load(d, sb + (j + 2) * n), hn::LoadU(d, kb + (j + 2) * n), b2);
+      b3 = hn::MulAdd(hn::Load(d, sb + (j + 3) * n), hn::LoadU(d, kb + (j + 3) * n), b3);
+    }
+    if (j < chunks_b) b0 = hn::MulAdd(hn::Load(d, sb + j * n), hn::LoadU(d, kb + j * n), b0), ++j;
+    if (j < chunks_b) b1 = hn::MulAdd(hn::Load(d, sb + j * n), hn::LoadU(d, kb + j * n), b1), ++j;
+    if (j < chunks_b) b2 = hn::MulAdd(hn::Load(d, sb + j * n), hn::LoadU(d, kb + j * n), b2), ++j;
+    T out[8] = {};
+    if (n % 4 == 0) {  // all A chains share the mapping n = lane mod 4
+      hn::Store(hn::Add(a0, a1), d, buf);
+      for (std::size_t l = 0; l < n; ++l) out[l % 4] += buf[l];
     } else {
       hn::Store(a0, d, buf);
       hn::Store(a1, d, buf + n);
-      hn::Store(a2, d, buf + 2 * n);
-      hn::Store(a3, d, buf + 3 * n);
-      for (std::size_t l = 0; l < 4 * n; ++l) out[l % kKColumns] += buf[l];
+      for (std::size_t l = 0; l < 2 * n; ++l) out[l % 4] += buf[l];
+    }
+    if (n % 8 == 0) {  // all B chains share the mapping n = lane mod 8
+      hn::Store(hn::Add(hn::Add(b0, b1), hn::Add(b2, b3)), d, buf);
+      for (std::size_t l = 0; l < n; ++l) out[l % 8] += buf[l];
+    } else {
+      hn::Store(b0, d, buf);
+      hn::Store(b1, d, buf + n);
+      hn::Store(b2, d, buf + 2 * n);
+      hn::Store(b3, d, buf + 3 * n);
+      for (std::size_t l = 0; l < 4 * n; ++l) out[l % 8] += buf[l];
     }
     std::memcpy(c + r * kRayCoefficients, out, kRayCoefficients * sizeof(T));
   }

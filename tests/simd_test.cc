@@ -134,7 +134,7 @@ void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
         RayKTable(abs_seg, kbar);
         for (int n = 0; n < kRayCoefficients; ++n) {
           double mag = 0;
-          for (int ijk = 0; ijk < kSupport; ++ijk) mag += std::fabs(double(s[ijk])) * kbar[ijk * kKColumns + n];
+          for (int ijk = 0; ijk < kSupport; ++ijk) mag += std::fabs(double(s[ijk])) * KEntry(kbar, ijk, n);
           const double ref = c_ref[r * kRayCoefficients + n];
           EXPECT_NEAR(c_k[r * kRayCoefficients + n], ref, 8 * Eps<T>() * mag + 1e-30) << "K path n=" << n << " count=" << count;
           EXPECT_NEAR(c_s[r * kRayCoefficients + n], ref, 32 * Eps<T>() * mag + 1e-30) << "segment path n=" << n << " r=" << r << " count=" << count << " e=" << segs[r].entry[0] << "," << segs[r].entry[1] << "," << segs[r].entry[2] << " d=" << segs[r].delta[0] << "," << segs[r].delta[1] << "," << segs[r].delta[2];

@@ -91,18 +91,24 @@ void RayKTable(const Segment<T>& seg, T* k) {
       for (int i = 0; i < 3; ++i) {
         const int ijk = i + 3 * j + 9 * kk;
         for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 5; ++b) k[ijk * kKColumns + a + b] += px[i][a] * yz[b];
+          for (int b = 0; b < 5; ++b) {
+            // Terms with a + b > i + j + kk vanish identically; the row stores n < width only.
+            if (a + b < KRow(ijk).width) k[KRow(ijk).offset + a + b] += px[i][a] * yz[b];
+          }
       }
     }
 }
 
 template <typename T>
 void RayPolynomialFromK(const T* s, const T* k, T* c) {
-  for (int n = 0; n < kRayCoefficients; ++n) {
-    T acc = 0;
-    for (int ijk = 0; ijk < kSupport; ++ijk) acc += s[ijk] * k[ijk * kKColumns + n];
-    c[n] = acc;
+  // Row by row: row ijk holds K_ijk0..K_ijk(width-1); C_n sums in ijk order as eq. (6) reads.
+  T acc[8] = {};
+  for (int ijk = 0; ijk < kSupport; ++ijk) {
+    const KRowPlace row = KRow(ijk);
+    const T* kr = k + row.offset;
+    for (int n = 0; n < row.width; ++n) acc[n] += s[ijk] * kr[n];
   }
+  for (int n = 0; n < kRayCoefficients; ++n) c[n] = acc[n];
 }
 
 template <typename T>

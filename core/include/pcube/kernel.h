@@ -4,15 +4,19 @@
 // Layouts (T = float or double):
 //   support, S:  27 values, slot i + 3j + 9k (x fastest), S_ijk the coefficient of x^i y^j z^k
 //                in cube-centred local coordinates (filter.h).
-//   K:           a quantized ray's table of kKTableSize = 28×8 values, K[ijk·8 + n] =
-//                coefficient of t^n in x(t)^i y(t)^j z(t)^k (eq. 6); row ijk = 27 and column
-//                n = 7 are zero padding, so that a kernel can treat the table as whole vectors
-//                of 8 coefficients (see simd/README.md for why this layout won). Tables are
-//                64-byte aligned.
+//   K:           a quantized ray's table of kKTableSize = 160 values: K_ijkn, the coefficient
+//                of t^n in x(t)^i y(t)^j z(t)^k (eq. 6), is zero for n > i+j+k, so the 17 rows
+//                of degree i+j+k ≤ 3 keep n = 0..3 (part A: 4 values each, in ijk order, then 3
+//                zero rows: 80 values) and the 10 rows of degree ≥ 4 keep n = 0..7 (part B: 8
+//                values each, n = 7 zero: 80 values). KRow(ijk) gives a row's place. Whole
+//                vectors of 4 or 8 coefficients, no reduction across lanes, 29% of the 27×7
+//                dense table's bytes fewer than padding every row to 8 (simd/README.md). Tables
+//                are 64-byte aligned.
 //   C:           7 coefficients per ray, C[r·7 + n], h(t) - iso = Σ C_n t^n on t ∈ [0,1] (eq. 3).
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -38,7 +42,30 @@ struct Point3 {
 
 // Sentinel for "no crossing in this segment".
 inline constexpr double kNoCrossing = -1.0;
-inline constexpr int kKRows = 28, kKColumns = 8, kKTableSize = kKRows * kKColumns;
+inline constexpr int kKPartA = 80, kKTableSize = 160;
+struct KRowPlace {
+  int offset;  // index of K_ijk0 in the table
+  int width;   // 4 (part A) or 8 (part B)
+};
+namespace detail {
+constexpr std::array<KRowPlace, kSupport> MakeKRows() {
+  std::array<KRowPlace, kSupport> rows{};
+  int a = 0, b = 0;
+  for (int ijk = 0; ijk < kSupport; ++ijk) {
+    const int deg = ijk % 3 + (ijk / 3) % 3 + ijk / 9;
+    rows[ijk] = deg <= 3 ? KRowPlace{4 * a++, 4} : KRowPlace{kKPartA + 8 * b++, 8};
+  }
+  return rows;
+}
+inline constexpr std::array<KRowPlace, kSupport> kKRows = MakeKRows();
+}  // namespace detail
+constexpr KRowPlace KRow(int ijk) { return detail::kKRows[ijk]; }
+// K_ijkn of a table (0 where the layout stores nothing).
+template <typename T>
+constexpr T KEntry(const T* k, int ijk, int n) {
+  const KRowPlace row = KRow(ijk);
+  return n < row.width ? k[row.offset + n] : T(0);
+}
 
 template <typename T>
 class CubeKernel {
