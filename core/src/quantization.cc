@@ -24,12 +24,11 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays, bo
 }
 
 template <typename T>
-void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool with_k) {
+void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows) {
   subdivisions_ = subdivisions;
   hexagon_ = TemplateHexagon(view);
   rays_.clear();
   k_.clear();
-  entries_.clear();
   const HexagonBounds& h = hexagon_;
   // Precomputed rays: cell centres of a rays×rays grid over the hexagon's rectangle (Fig. 2b).
   const double step_a = (h.a_max - h.a_min) / rays, step_b = (h.b_max - h.b_min) / rays;
@@ -85,15 +84,16 @@ void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool 
   // the first hit still wins.
   double dilated[3];
   for (int i = 0; i < 3; ++i) dilated[i] = 0.5 + 0.5 * (std::fabs(view.du[i]) + std::fabs(view.dv[i])) / subdivisions;
-  list_start_.resize(static_cast<std::size_t>(subdivisions) * subdivisions + 1);
-  // About the hexagon's rectangle's area per list (grown if a view needs more).
-  entries_.reserve(static_cast<std::size_t>(subdivisions) * subdivisions *
-                   static_cast<std::size_t>((h.a_max - h.a_min + 1) * (h.b_max - h.b_min + 1)));
+  list_start_.resize(static_cast<std::size_t>(subdivisions) * (subdivisions + 1));
+  rows_.resize(static_cast<std::size_t>(subdivisions));
   const int da_lo = static_cast<int>(std::floor(h.a_min)), da_hi = static_cast<int>(std::ceil(h.a_max)) + 1;
   const int db_lo = static_cast<int>(std::floor(h.b_min)), db_hi = static_cast<int>(std::ceil(h.b_max)) + 1;
-  for (int qb = 0; qb < subdivisions; ++qb)
+  auto build_row = [&](int qb) {
+    std::vector<PixelEntry>& row = rows_[static_cast<std::size_t>(qb)];
+    row.clear();
+    std::uint32_t* start = &list_start_[static_cast<std::size_t>(qb) * (subdivisions + 1)];
     for (int qa = 0; qa < subdivisions; ++qa) {
-      list_start_[static_cast<std::size_t>(qb) * subdivisions + qa] = static_cast<std::uint32_t>(entries_.size());
+      start[qa] = static_cast<std::uint32_t>(row.size());
       const double fa = (qa + 0.5) / subdivisions, fb = (qb + 0.5) / subdivisions;
       for (int db = db_lo; db <= db_hi; ++db)
         for (int da = da_lo; da <= da_hi; ++da) {
@@ -102,15 +102,23 @@ void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool 
           for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
           if (!BoxInterval(q, view.dir.data(), dilated, &s0, &s1)) continue;
           const std::int32_t r = nearest(ea, eb);
-          if (r >= 0) entries_.push_back({da, db, r});
+          if (r >= 0) row.push_back({da, db, r});
         }
     }
-  list_start_.back() = static_cast<std::uint32_t>(entries_.size());
+    start[subdivisions] = static_cast<std::uint32_t>(row.size());
+  };
+  if (parallel_rows) {
+    parallel_rows(subdivisions, build_row);
+  } else {
+    for (int qb = 0; qb < subdivisions; ++qb) build_row(qb);
+  }
 }
 
 template <typename T>
 std::size_t QuantizedRays<T>::bytes() const {
-  return rays_.size() * sizeof(Ray) + k_.size() * sizeof(T) + entries_.size() * sizeof(PixelEntry) +
+  std::size_t entries = 0;
+  for (const auto& row : rows_) entries += row.size();
+  return rays_.size() * sizeof(Ray) + k_.size() * sizeof(T) + entries * sizeof(PixelEntry) +
          list_start_.size() * sizeof(std::uint32_t);
 }
 

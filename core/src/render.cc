@@ -25,9 +25,10 @@ class SerialExecutor final : public TileExecutor {
   }
 };
 
-// Per-thread-slot buffers for one cube's batch of rays.
+// Per-thread-slot buffers for one cube's batch of rays; cache-line aligned so that two slots'
+// vector headers (written on every push_back) never share a line.
 template <typename T>
-struct Scratch {
+struct alignas(64) Scratch {
   std::vector<std::int32_t> pixel;     // pixel index in the frame
   std::vector<const T*> k;             // quantized: K table per ray
   std::vector<std::int32_t> ray;       // quantized: precomputed ray id
@@ -405,7 +406,10 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   frame.rgb.resize(3 * pixels);
   const QuantizedRays<T>* qrays = nullptr;
   if (opt.rays == RayMode::kQuantized) {
-    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial);
+    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial,
+                 [&executor](int count, const std::function<void(int)>& body) {
+                   executor.Run(count, [&body](int row, int) { body(row); });
+                 });
     qrays = &tables;
   }
   const auto setup_end = Clock::now();
@@ -426,7 +430,9 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     tile.words = (tile.x1 - tile.x0 + 63) / 64;
     sc.coverage.assign(static_cast<std::size_t>(tile.words) * (tile.y1 - tile.y0), 0);
     tile.coverage = sc.coverage.data();
-    renderer.RenderTile(tile, sc, tile_stats[static_cast<std::size_t>(index)]);
+    FrameStats local;  // counted on the task's own stack, stored once: no false sharing
+    renderer.RenderTile(tile, sc, local);
+    tile_stats[static_cast<std::size_t>(index)] = local;
   });
   FrameStats& st = frame.stats;
   for (const auto& ts : tile_stats) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "pcube/aligned.h"
@@ -39,7 +40,10 @@ class QuantizedRays {
   QuantizedRays() = default;
   // Rebuilds the tables for another view in place, reusing the storage: a render loop then
   // neither allocates nor page-faults per frame (which cost more than building the tables).
-  void Build(const View& view, int subdivisions, int rays, bool with_k);
+  // `parallel_rows(count, body)` may run body(row) for row = 0..count-1 concurrently (the rows
+  // of sub-positions are independent); the default runs them in order.
+  using RowRunner = std::function<void(int count, const std::function<void(int row)>& body)>;
+  void Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows = {});
 
   int subdivisions() const { return subdivisions_; }
   int ray_count() const { return static_cast<int>(rays_.size()); }
@@ -48,9 +52,10 @@ class QuantizedRays {
     int qa = static_cast<int>(fa * subdivisions_), qb = static_cast<int>(fb * subdivisions_);
     if (qa >= subdivisions_) qa = subdivisions_ - 1;
     if (qb >= subdivisions_) qb = subdivisions_ - 1;
-    const std::size_t list = static_cast<std::size_t>(qb) * subdivisions_ + qa;
-    *begin = entries_.data() + list_start_[list];
-    *end = entries_.data() + list_start_[list + 1];
+    const std::vector<PixelEntry>& row = rows_[qb];
+    const std::uint32_t* start = &list_start_[static_cast<std::size_t>(qb) * (subdivisions_ + 1) + qa];
+    *begin = row.data() + start[0];
+    *end = row.data() + start[1];
   }
   const Ray& ray(int r) const { return rays_[r]; }
   const T* K(int r) const { return k_.data() + static_cast<std::size_t>(r) * kKTableSize; }
@@ -63,8 +68,8 @@ class QuantizedRays {
   std::vector<std::int32_t> grid_;  // precomputed-ray index per cell of the rectangle, -1: misses
   std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
   AlignedVector<T> k_;            // kKTableSize per ray, 64-byte aligned
-  std::vector<PixelEntry> entries_;
-  std::vector<std::uint32_t> list_start_;  // subdivisions² + 1 offsets into entries_
+  std::vector<std::vector<PixelEntry>> rows_;  // per row qb of sub-positions, its lists in order
+  std::vector<std::uint32_t> list_start_;      // per row, subdivisions + 1 offsets into rows_[qb]
 };
 
 }  // namespace pcube
