@@ -258,6 +258,70 @@ void RegisterFrames() {
   }
 }
 
+// Thread scaling: the same frame with 1..N threads (N = this machine's cores), rows in that
+// order so that each row's `speedup` counter divides the 1-thread row's mean real time, measured
+// earlier in the same run, by its own. Tile size: the default (64).
+void RegisterScaling() {
+  struct Case {
+    std::string name, file;
+    double iso;
+    Vec3 dir, up;
+    int size;
+  };
+  const Case cases[] = {
+      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}, 512},
+      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, 512},
+      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, 768},
+  };
+  const int max_threads = DefaultThreadCount();
+  for (const Case& c : cases) {
+    std::shared_ptr<Volume> volume;
+    if (c.file.empty()) {
+      volume = std::make_shared<Volume>(MakeBuiltin(c.name).value());
+    } else {
+      auto v = ReadVolumeFile(DataDir() + "/" + c.file);
+      if (!v.ok()) {
+        std::fprintf(stderr, "pcube_bench: %s not available (%s); its scaling rows are skipped\n", c.name.c_str(),
+                     v.status().message().c_str());
+        continue;
+      }
+      volume = std::make_shared<Volume>(std::move(v).value());
+    }
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    auto one_thread_ms = std::make_shared<double>(0);
+    for (int threads = 1; threads <= max_threads; ++threads) {
+      const std::string name = "Scaling/" + c.name + "/" + std::to_string(c.size) + "/threads:" + std::to_string(threads);
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+        RenderOptions o;
+        o.iso = c.iso;
+        o.camera.dir = c.dir;
+        o.camera.up = c.up;
+        o.camera.width = o.camera.height = c.size;
+        auto executor = MakeTileExecutor(threads);
+        Frame frame;
+        double total_ms = 0;
+        for (auto _ : state) {
+          const auto t0 = std::chrono::steady_clock::now();
+          const Status st = renderer->Render(o, *executor, &frame);
+          total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          if (!st.ok()) {
+            state.SkipWithError(st.message().c_str());
+            return;
+          }
+        }
+        (void)volume;
+        const double mean = total_ms / static_cast<double>(state.iterations());
+        if (threads == 1) *one_thread_ms = mean;
+        if (*one_thread_ms > 0) state.counters["speedup"] = *one_thread_ms / mean;
+        state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
+        state.counters["mean_tile_ms"] = frame.stats.mean_tile_ms;
+        state.SetLabel(frame.stats.kernel);
+      })->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pcube
 
@@ -266,6 +330,7 @@ int main(int argc, char** argv) {
   pcube::MeasurePeak();
   pcube::RegisterKernels();
   pcube::RegisterFrames();
+  pcube::RegisterScaling();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;

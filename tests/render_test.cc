@@ -427,3 +427,50 @@ TEST(Render, DirectAndPolynomialCrossingsAgree) {
 
 }  // namespace
 }  // namespace pcube
+
+namespace pcube {
+namespace {
+
+void ExpectSameCounters(const FrameStats& a, const FrameStats& b, bool work_counters, const std::string& what) {
+  EXPECT_EQ(a.relevant_rays, b.relevant_rays) << what;
+  EXPECT_EQ(a.ray_cube_pairs, b.ray_cube_pairs) << what;
+  if (!work_counters) return;
+  EXPECT_EQ(a.cubes_visited, b.cubes_visited) << what;
+  EXPECT_EQ(a.cubes_culled, b.cubes_culled) << what;
+  EXPECT_EQ(a.cubes_idle, b.cubes_idle) << what;
+  EXPECT_EQ(a.nodes_visited, b.nodes_visited) << what;
+  EXPECT_EQ(a.nodes_culled, b.nodes_culled) << what;
+  EXPECT_EQ(a.nodes_outside, b.nodes_outside) << what;
+  EXPECT_EQ(a.nodes_occluded, b.nodes_occluded) << what;
+  EXPECT_EQ(a.tiles, b.tiles) << what;
+}
+
+TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
+  // All counters are the same for any thread count at a given tile size; the frame counters are
+  // the same for any tile size; per-tile counters add up to the frame's.
+  Result<Volume> blocks = MakeBuiltin("blocks:48");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  RenderOptions o = Options(100, 150, RayMode::kQuantized, Precision::kFloat);
+  const Frame reference = r.Render(o).value();
+  for (int tile : {16, 33, 64}) {
+    o.tile = tile;
+    Frame first;
+    ASSERT_TRUE(r.Render(o, *MakeTileExecutor(1), &first).ok());
+    ExpectSameCounters(reference.stats, first.stats, false, "tile " + std::to_string(tile));
+    FrameStats sum;
+    for (const auto& ts : first.tile_stats) sum.Add(ts);
+    sum.tiles = first.stats.tiles;
+    ExpectSameCounters(sum, first.stats, true, "tile sums, tile " + std::to_string(tile));
+    for (int threads : {2, 3, 8}) {
+      Frame f;
+      ASSERT_TRUE(r.Render(o, *MakeTileExecutor(threads), &f).ok());
+      ExpectSameCounters(first.stats, f.stats, true, std::to_string(threads) + " threads, tile " + std::to_string(tile));
+      EXPECT_GT(f.stats.max_tile_ms, 0);
+      EXPECT_LE(f.stats.mean_tile_ms, f.stats.max_tile_ms);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pcube

@@ -94,7 +94,7 @@ class FrameRenderer {
       Visit(octree_.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
     }
     const auto t1 = Clock::now();
-    Shade(tile);
+    st.relevant_rays += Shade(tile);
     const auto t2 = Clock::now();
     st.traverse_ms += Ms(t0, t1);
     st.shade_ms += Ms(t1, t2);
@@ -311,9 +311,11 @@ class FrameRenderer {
     return g;
   }
 
-  void Shade(const Tile& tile) {
+  // Shades the tile's pixels; returns how many have a hit (the tile's relevant rays).
+  std::int64_t Shade(const Tile& tile) {
     const auto& sp = view_.spacing;
     const unsigned char* bg = shader_.background();
+    std::int64_t hits = 0;
     for (int py = tile.y0; py < tile.y1; ++py)
       for (int px = tile.x0; px < tile.x1; ++px) {
         const std::size_t p = static_cast<std::size_t>(py) * frame_.width + px;
@@ -322,6 +324,7 @@ class FrameRenderer {
           rgb[0] = bg[0], rgb[1] = bg[1], rgb[2] = bg[2];
           continue;
         }
+        ++hits;
         // World-space gradient = index gradient / spacing; the outward normal points to lower values.
         Vec3 n{};
         double len = 0;
@@ -334,6 +337,7 @@ class FrameRenderer {
         CapNormal(frame_.hit[p], &n);
         shader_.ShadeHit(n, frame_.t[p], rgb);
       }
+    return hits;
   }
 
   // A ray that enters the domain where the field is already at or above the isovalue hits the
@@ -435,12 +439,13 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     tile_stats[static_cast<std::size_t>(index)] = local;
   });
   FrameStats& st = frame.stats;
+  frame.tile_stats = tile_stats;
   for (const auto& ts : tile_stats) {
     st.Add(ts);
     st.max_tile_ms = std::max(st.max_tile_ms, ts.traverse_ms + ts.shade_ms);
   }
   st.mean_tile_ms = tiles > 0 ? (st.traverse_ms + st.shade_ms) / tiles : 0;
-  for (std::size_t p = 0; p < pixels; ++p) st.relevant_rays += frame.hit[p] != 0;
+
   st.setup_ms = Ms(start, setup_end);
   st.table_bytes = qrays ? qrays->bytes() : 0;
   st.tiles = tiles;

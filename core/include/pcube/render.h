@@ -45,6 +45,10 @@ struct RenderOptions {
   ShadingParams shading;
 };
 
+// Counters come in two kinds. Frame counters — relevant_rays, ray_cube_pairs — depend only on
+// the view and the options. Work counters — cubes_* and nodes_* — count what the tiles did;
+// every tile walks the octree over its own footprint, so they depend on the tile size (never on
+// the thread count). Times are wall-clock: traverse_ms and shade_ms summed over tiles.
 struct FrameStats {
   std::int64_t relevant_rays = 0;    // pixels with a hit
   std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
@@ -79,6 +83,7 @@ struct Frame {
   std::vector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)
   std::vector<std::uint8_t> rgb; // 3 per pixel, sRGB
   FrameStats stats;
+  std::vector<FrameStats> tile_stats;  // per tile, row-major; their counters add up to stats'
 };
 
 // Runs `tiles` independent tile bodies; body(tile, thread_slot) with thread_slot < Slots().
