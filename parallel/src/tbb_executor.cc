@@ -5,6 +5,7 @@
 #include <tbb/task_arena.h>
 
 #include "pcube/parallel.h"
+#include "thread_executor.h"
 
 namespace pcube {
 namespace {
@@ -34,7 +35,11 @@ int DefaultThreadCount() { return tbb::this_task_arena::max_concurrency(); }
 std::unique_ptr<TileExecutor> MakeTileExecutor(int threads) {
   if (threads <= 0) threads = DefaultThreadCount();
   if (threads == 1) return MakeSerialExecutor();
+#ifdef PCUBE_THREADS_BACKEND
+  return MakeThreadExecutor(threads);  // sanitizer builds: see thread_executor.cc
+#else
   return std::make_unique<TbbExecutor>(threads);
+#endif
 }
 
 }  // namespace pcube
