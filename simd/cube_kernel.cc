@@ -194,28 +194,64 @@ void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* H
 }
 
 // ---- First crossing ------------------------------------------------------------------------
+// t_1..t_steps as in the reference (t_n = n·(1/steps), t_steps = 1), padded with 1 to whole
+// vectors: a padded lane repeats the last sample and can never be the first to cross.
+template <typename T>
+class SampleTable {
+ public:
+  SampleTable(int steps, std::size_t lanes)
+      : steps_(steps), padded_((static_cast<std::size_t>(steps) + lanes - 1) / lanes * lanes), dt_(T(1) / static_cast<T>(steps)) {
+    if (padded_ > kSmall) large_.resize(padded_);
+    T* t = data();
+    for (std::size_t i = 0; i < padded_; ++i) {
+      const std::size_t sample = i + 1;
+      t[i] = sample >= static_cast<std::size_t>(steps) ? T(1) : static_cast<T>(sample) * dt_;
+    }
+  }
+  T* data() { return padded_ > kSmall ? large_.data() : small_; }
+  const T* data() const { return padded_ > kSmall ? large_.data() : small_; }
+  std::size_t padded() const { return padded_; }
+  T dt() const { return dt_; }
+
+ private:
+  static constexpr std::size_t kSmall = 64;
+  int steps_;
+  std::size_t padded_;
+  T dt_;
+  HWY_ALIGN T small_[kSmall];
+  std::vector<T> large_;
+};
+
+// The first sample of one ray with h ≥ 0, vectors of samples at a time, and eq. (4) between it
+// and the sample before; h0 = h(0) < 0 is known. h_of(t) evaluates h - iso on a vector of t.
+template <class D, typename T, class HOf>
+HWY_INLINE void CrossingOfRay(D d, const SampleTable<T>& table, T h0, const HOf& h_of, T* tau, int* step) {
+  const std::size_t n = hn::Lanes(d);
+  const T* t = table.data();
+  HWY_ALIGN T h_lanes[kMaxLanes<T>];
+  T last_prev = h0;  // h at the sample before the current vector
+  for (std::size_t i = 0; i < table.padded(); i += n) {
+    const auto h = h_of(hn::LoadU(d, t + i));
+    hn::Store(h, d, h_lanes);
+    const intptr_t first = hn::FindFirstTrue(d, h >= hn::Zero(d));
+    if (first < 0) {
+      last_prev = h_lanes[n - 1];
+      continue;
+    }
+    const std::size_t sample = i + static_cast<std::size_t>(first) + 1;  // n in eq. (4)
+    const T prev = first == 0 ? last_prev : h_lanes[first - 1];
+    const T t0 = static_cast<T>(sample - 1) * table.dt();
+    *tau = t0 + (t[sample - 1] - t0) * (-prev / (h_lanes[first] - prev));
+    if (step) *step = static_cast<int>(sample);
+    return;
+  }
+}
+
 template <typename T>
 void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T* HWY_RESTRICT tau,
                         int* HWY_RESTRICT step) {
   const hn::ScalableTag<T> d;
-  const std::size_t n = hn::Lanes(d);
-  // t_1..t_steps as in the reference (t_n = n·(1/steps), t_steps = 1), padded with 1: a padded
-  // lane repeats the last sample and can never be the first to cross.
-  const std::size_t padded = (static_cast<std::size_t>(steps) + n - 1) / n * n;
-  const T dt = T(1) / static_cast<T>(steps);
-  HWY_ALIGN T small[64];
-  std::vector<T> large;
-  T* t = small;
-  if (padded > 64) {
-    large.resize(padded + kMaxLanes<T>);
-    t = large.data();
-  }
-  for (std::size_t i = 0; i < padded; ++i) {
-    const std::size_t sample = i + 1;
-    t[i] = sample >= static_cast<std::size_t>(steps) ? T(1) : static_cast<T>(sample) * dt;
-  }
-  HWY_ALIGN T h_lanes[kMaxLanes<T>];
-  const auto zero = hn::Zero(d);
+  const SampleTable<T> table(steps, hn::Lanes(d));
   for (std::size_t r = 0; r < count; ++r) {
     const T* cr = c + r * kRayCoefficients;
     tau[r] = static_cast<T>(kNoCrossing);
@@ -227,31 +263,15 @@ void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T
     }
     const auto c0 = hn::Set(d, cr[0]), c1 = hn::Set(d, cr[1]), c2 = hn::Set(d, cr[2]), c3 = hn::Set(d, cr[3]),
                c4 = hn::Set(d, cr[4]), c5 = hn::Set(d, cr[5]), c6 = hn::Set(d, cr[6]);
-    T last_prev = cr[0];  // h at the sample before this chunk
-    for (std::size_t i = 0; i < padded; i += n) {
-      const auto tv = (padded > 64) ? hn::LoadU(d, t + i) : hn::Load(d, t + i);
+    auto horner = [&](decltype(c0) tv) HWY_ATTR {  // eq. (3)
       auto h = hn::MulAdd(c6, tv, c5);
       h = hn::MulAdd(h, tv, c4);
       h = hn::MulAdd(h, tv, c3);
       h = hn::MulAdd(h, tv, c2);
       h = hn::MulAdd(h, tv, c1);
-      h = hn::MulAdd(h, tv, c0);
-      const auto hit = h >= zero;
-      hn::Store(h, d, h_lanes);
-      const intptr_t first = hn::FindFirstTrue(d, hit);
-      if (first < 0) {
-        last_prev = h_lanes[n - 1];
-        continue;
-      }
-      const std::size_t sample = i + static_cast<std::size_t>(first) + 1;  // n in eq. (4)
-      const T prev = first == 0 ? last_prev : h_lanes[first - 1];
-      const T hv = h_lanes[first];
-      const T t0 = static_cast<T>(sample - 1) * dt;
-      const T t1 = t[sample - 1];
-      tau[r] = t0 + (t1 - t0) * (-prev / (hv - prev));
-      if (step) step[r] = static_cast<int>(sample);
-      break;
-    }
+      return hn::MulAdd(h, tv, c0);
+    };
+    CrossingOfRay(d, table, cr[0], horner, tau + r, step ? step + r : nullptr);
   }
 }
 
@@ -263,24 +283,9 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
                               int steps, T* HWY_RESTRICT tau, int* HWY_RESTRICT step) {
   const hn::ScalableTag<T> d;
   using V = hn::Vec<decltype(d)>;
-  const std::size_t n = hn::Lanes(d);
-  const std::size_t padded = (static_cast<std::size_t>(steps) + n - 1) / n * n;
-  const T dt = T(1) / static_cast<T>(steps);
-  HWY_ALIGN T small[64];
-  std::vector<T> large;
-  T* t = small;
-  if (padded > 64) {
-    large.resize(padded);
-    t = large.data();
-  }
-  for (std::size_t i = 0; i < padded; ++i) {
-    const std::size_t sample = i + 1;
-    t[i] = sample >= static_cast<std::size_t>(steps) ? T(1) : static_cast<T>(sample) * dt;
-  }
+  const SampleTable<T> table(steps, hn::Lanes(d));
   V sv[kSupport];
   for (int a = 0; a < kSupport; ++a) sv[a] = hn::Set(d, s[a]);
-  HWY_ALIGN T h_lanes[kMaxLanes<T>];
-  const V zero = hn::Zero(d);
   auto field = [&](V x, V y, V z) HWY_ATTR {
     V b[3];
     for (int kz = 0; kz < 3; ++kz) {
@@ -299,30 +304,14 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
     if (step) step[r] = -1;
     const V ex = hn::Set(d, sg.entry[0]), ey = hn::Set(d, sg.entry[1]), ez = hn::Set(d, sg.entry[2]);
     const V dx = hn::Set(d, sg.delta[0]), dy = hn::Set(d, sg.delta[1]), dz = hn::Set(d, sg.delta[2]);
-    hn::Store(field(ex, ey, ez), d, h_lanes);
-    T last_prev = h_lanes[0];  // h(0): every lane evaluated the entry point
-    if (last_prev >= 0) {
+    const T h0 = hn::GetLane(field(ex, ey, ez));  // every lane evaluates the entry point
+    if (h0 >= 0) {
       tau[r] = 0;
       if (step) step[r] = 0;
       continue;
     }
-    for (std::size_t i = 0; i < padded; i += n) {
-      const V tv = padded > 64 ? hn::LoadU(d, t + i) : hn::Load(d, t + i);
-      const V h = field(hn::MulAdd(tv, dx, ex), hn::MulAdd(tv, dy, ey), hn::MulAdd(tv, dz, ez));
-      hn::Store(h, d, h_lanes);
-      const intptr_t first = hn::FindFirstTrue(d, h >= zero);
-      if (first < 0) {
-        last_prev = h_lanes[n - 1];
-        continue;
-      }
-      const std::size_t sample = i + static_cast<std::size_t>(first) + 1;
-      const T prev = first == 0 ? last_prev : h_lanes[first - 1];
-      const T hv = h_lanes[first];
-      const T t0 = static_cast<T>(sample - 1) * dt;
-      tau[r] = t0 + (t[sample - 1] - t0) * (-prev / (hv - prev));
-      if (step) step[r] = static_cast<int>(sample);
-      break;
-    }
+    auto along = [&](V tv) HWY_ATTR { return field(hn::MulAdd(tv, dx, ex), hn::MulAdd(tv, dy, ey), hn::MulAdd(tv, dz, ez)); };
+    CrossingOfRay(d, table, h0, along, tau + r, step ? step + r : nullptr);
   }
 }
 

@@ -141,36 +141,12 @@ T EvaluateRayPolynomial(const T* c, T t) {
   return h;
 }
 
-template <typename T>
-T FirstCrossingRef(const T* c, int steps, int* step) {
+// Eq. (3)–(4) for any way of evaluating h - iso at t: the samples t_n = n/steps (t_steps = 1),
+// the first n with h(t_n) ≥ 0, the linear refinement between t_{n-1} and t_n.
+template <typename T, typename H>
+T SampledCrossing(const H& h_at, int steps, int* step) {
   if (step) *step = -1;
-  T prev = c[0];  // h(0) - iso
-  if (prev >= 0) {
-    if (step) *step = 0;
-    return 0;
-  }
-  const T dt = T(1) / static_cast<T>(steps);
-  for (int n = 1; n <= steps; ++n) {
-    const T t = n == steps ? T(1) : static_cast<T>(n) * dt;
-    const T h = EvaluateRayPolynomial(c, t);
-    if (h >= 0) {
-      if (step) *step = n;
-      const T t0 = static_cast<T>(n - 1) * dt;
-      return t0 + (t - t0) * (-prev / (h - prev));  // eq. (4)
-    }
-    prev = h;
-  }
-  return static_cast<T>(kNoCrossing);
-}
-
-template <typename T>
-T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step) {
-  auto h_at = [&](T t) {
-    const T u[3] = {seg.entry[0] + t * seg.delta[0], seg.entry[1] + t * seg.delta[1], seg.entry[2] + t * seg.delta[2]};
-    return EvaluateMonomial(s, u);
-  };
-  if (step) *step = -1;
-  T prev = h_at(0);
+  T prev = h_at(T(0));
   if (prev >= 0) {
     if (step) *step = 0;
     return 0;
@@ -187,6 +163,22 @@ T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step
     prev = h;
   }
   return static_cast<T>(kNoCrossing);
+}
+
+template <typename T>
+T FirstCrossingRef(const T* c, int steps, int* step) {
+  // h(0) = C_0 exactly; the other samples by Horner (eq. 3).
+  return SampledCrossing<T>([c](T t) { return t == T(0) ? c[0] : EvaluateRayPolynomial(c, t); }, steps, step);
+}
+
+template <typename T>
+T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step) {
+  return SampledCrossing<T>(
+      [&](T t) {
+        const T u[3] = {seg.entry[0] + t * seg.delta[0], seg.entry[1] + t * seg.delta[1], seg.entry[2] + t * seg.delta[2]};
+        return EvaluateMonomial(s, u);
+      },
+      steps, step);
 }
 
 template <typename T>
