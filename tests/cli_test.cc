@@ -142,7 +142,7 @@ TEST_F(CliTest, InfoDescribesAVolume) {
   EXPECT_NE(r.out.find("17 x 17 x 17"), std::string::npos);
   EXPECT_NE(r.out.find("float32"), std::string::npos);
   EXPECT_NE(r.out.find("percentiles"), std::string::npos);
-  EXPECT_NE(r.out.find("octree (quadratic)"), std::string::npos);
+  EXPECT_NE(r.out.find("octree (quadratic, leaves of 4³ cubes)"), std::string::npos);
   const CliRun t = Pcube("info --targets");
   EXPECT_EQ(t.code, 0);
   EXPECT_NE(t.out.find("scalar"), std::string::npos);

@@ -12,8 +12,8 @@ namespace {
 
 // Checks that the field at random points of every cube lies inside the bounds of the cube's leaf
 // and of all its ancestors: culling by [lo, hi] can never drop a cube that holds the isovalue.
-void CheckBounds(const Volume& v, Filter f, std::uint32_t seed) {
-  const MinMaxOctree octree(v, f);
+void CheckBounds(const Volume& v, Filter f, std::uint32_t seed, int leaf_edge = 1) {
+  const MinMaxOctree octree(v, f, leaf_edge);
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   const auto& d = v.dims();
@@ -29,7 +29,8 @@ void CheckBounds(const Volume& v, Filter f, std::uint32_t seed) {
           const double h = EvaluateFieldDirect(v, f, p[0], p[1], p[2]);
           for (int level = 0; level < octree.levels(); ++level) {
             double lo, hi;
-            octree.Bounds(level, i >> level, j >> level, k >> level, &lo, &hi);
+            const std::int64_t e = leaf_edge;
+            octree.Bounds(level, (i / e) >> level, (j / e) >> level, (k / e) >> level, &lo, &hi);
             ASSERT_LE(lo, h + 1e-9 * std::max(1.0, std::fabs(h))) << "level " << level << " cube " << i << "," << j << "," << k;
             ASSERT_GE(hi, h - 1e-9 * std::max(1.0, std::fabs(h))) << "level " << level << " cube " << i << "," << j << "," << k;
           }
@@ -48,6 +49,22 @@ TEST(MinMaxOctree, BoundsNeverExcludeTheFieldOnRandomVolumes) {
     CheckBounds(test::RandomVolume({4, 4, 4}, SampleType::kFloat32, 0.1, 0.1000001, seed + 8), f, seed + 9);
     seed += 10;
   }
+}
+
+TEST(MinMaxOctree, BrickedLeavesBoundEveryCubeTheyHold) {
+  // Leaves of 2³, 4³ and 8³ cubes (grids not multiples of the brick, so edge bricks are cut).
+  std::uint32_t seed = 70;
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    for (int leaf : {2, 4, 8}) {
+      CheckBounds(test::RandomVolume({11, 9, 7}, SampleType::kUInt16, 0, 65535, seed), f, seed + 1, leaf);
+      CheckBounds(test::RandomVolume({10, 6, 13}, SampleType::kFloat32, -5, 5, seed + 2), f, seed + 3, leaf);
+      seed += 4;
+    }
+  }
+  // And a leaf of 4³ cubes takes 1/64 of the leaf storage.
+  const Volume v = test::RandomVolume({64, 64, 64}, SampleType::kUInt8, 0, 255, 80);
+  EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes() * 40, MinMaxOctree(v, Filter::kQuadratic, 1).bytes());
+  EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes(), v.byte_size() / 10);
 }
 
 TEST(MinMaxOctree, IntegerBoundsAreExactAndLevelsCoverTheGrid) {

@@ -474,3 +474,50 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
 
 }  // namespace
 }  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(Render, BrickedLeavesGiveTheSameImage) {
+  // Leaves of 1, 2, 4 and 8 cubes per edge: the cubes are still tested one by one against the
+  // bounds of their own support. With exact rays the frame is bitwise the same (a pixel's first
+  // hit does not depend on the order of cubes off its ray). Quantized rays can reach a pixel from
+  // two neighbouring cubes (dilated lists), and a brick visits its cubes in another valid
+  // front-to-back order than the octree, so there the first claim may differ by the
+  // quantization error: coverage on ≤ 0.2% of hits, positions within 0.05 voxel.
+  Result<Volume> blocks = MakeBuiltin("blocks:45");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+    RenderOptions o = Options(100, 110, rays, Precision::kFloat);
+    auto reference = r.Render(o);
+    ASSERT_TRUE(reference.ok());
+    for (int leaf : {2, 4, 8}) {
+      o.leaf_edge = leaf;
+      auto f = r.Render(o);
+      ASSERT_TRUE(f.ok());
+      if (rays == RayMode::kExact) {
+        EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf;
+        EXPECT_EQ(reference->stats.ray_cube_pairs, f->stats.ray_cube_pairs);
+        continue;
+      }
+      std::int64_t hits = 0, coverage = 0;
+      for (std::size_t p = 0; p < f->hit.size(); ++p) {
+        hits += reference->hit[p] != 0;
+        if ((reference->hit[p] != 0) != (f->hit[p] != 0)) {
+          ++coverage;
+          continue;
+        }
+        if (!f->hit[p]) continue;
+        for (int a = 0; a < 3; ++a) EXPECT_NEAR(reference->position[3 * p + a], f->position[3 * p + a], 0.05);
+      }
+      EXPECT_LE(coverage, hits / 500 + 1) << "leaf " << leaf;
+    }
+  }
+  RenderOptions bad;
+  bad.leaf_edge = 3;
+  EXPECT_NE(r.Render(bad).status().message().find("--leaf"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace pcube

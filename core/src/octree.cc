@@ -7,9 +7,12 @@
 
 namespace pcube {
 
-MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter) {
+MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) : filter_(filter), leaf_edge_(leaf_edge) {
   const auto& d = volume.dims();
   const std::array<std::int64_t, 3> cubes{CubeCount(filter, d[0]), CubeCount(filter, d[1]), CubeCount(filter, d[2])};
+  // Leaves: bricks of leaf_edge³ cubes (the last ones cut by the grid's edge).
+  const std::array<std::int64_t, 3> leaves{(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
+                                           (cubes[2] + leaf_edge - 1) / leaf_edge};
   const VoxelIndex n = volume.voxel_count();
   // Per-voxel values as double once; min/max over the support by three separable 1D passes
   // (each cube's support is voxels SupportStart..+width-1 per axis, clamped).
@@ -28,12 +31,13 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
   const bool integral = volume.type() != SampleType::kFloat32;
   scale_ = (integral && vmax - vmin <= 65535) ? 1.0 : (vmax > vmin ? (vmax - vmin) / 65535.0 : 1.0);
 
-  // Work array over cubes; for each axis in turn take min/max over the support window.
+  // Work array over leaves; for each axis in turn take min/max over the window of voxels that
+  // the supports of the leaf's cubes cover: leaf_edge - 1 + the support width.
   std::array<std::int64_t, 3> cur = d;
-  const int width = SupportWidth(filter);
+  const int width = SupportWidth(filter) + leaf_edge - 1;
   for (int axis = 0; axis < 3; ++axis) {
     std::array<std::int64_t, 3> next = cur;
-    next[axis] = cubes[axis];
+    next[axis] = leaves[axis];
     std::vector<float> nlo(static_cast<std::size_t>(next[0] * next[1] * next[2]));
     std::vector<float> nhi(nlo.size());
     for (std::int64_t z = 0; z < next[2]; ++z)
@@ -43,7 +47,7 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
           float mn = std::numeric_limits<float>::infinity(), mx = -mn;
           for (int w = 0; w < width; ++w) {
             std::int64_t s[3] = {x, y, z};
-            s[axis] = std::clamp<std::int64_t>(SupportStart(filter, c[axis]) + w, 0, cur[axis] - 1);
+            s[axis] = std::clamp<std::int64_t>(SupportStart(filter, c[axis] * leaf_edge) + w, 0, cur[axis] - 1);
             const std::int64_t src = s[0] + cur[0] * (s[1] + cur[1] * s[2]);
             mn = std::min(mn, lo[src]);
             mx = std::max(mx, hi[src]);
@@ -68,7 +72,7 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
     return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
   };
   // Level dimensions, brick grids and storage (padding slots hold the empty code pair).
-  dims_.push_back(cubes);
+  dims_.push_back(leaves);
   while (dims_.back()[0] > 1 || dims_.back()[1] > 1 || dims_.back()[2] > 1) {
     const auto c = dims_.back();
     dims_.push_back({(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2});
@@ -83,10 +87,10 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter) : filter_(filter
     for (std::size_t i = 0; i < storage.size(); i += 2) storage[i] = 65535, storage[i + 1] = 0;
     levels_.push_back(std::move(storage));
   }
-  for (std::int64_t z = 0; z < cubes[2]; ++z)
-    for (std::int64_t y = 0; y < cubes[1]; ++y)
-      for (std::int64_t x = 0; x < cubes[0]; ++x) {
-        const std::size_t i = static_cast<std::size_t>(x + cubes[0] * (y + cubes[1] * z));
+  for (std::int64_t z = 0; z < leaves[2]; ++z)
+    for (std::int64_t y = 0; y < leaves[1]; ++y)
+      for (std::int64_t x = 0; x < leaves[0]; ++x) {
+        const std::size_t i = static_cast<std::size_t>(x + leaves[0] * (y + leaves[1] * z));
         const std::int64_t slot = Slot(0, x, y, z);
         levels_[0][2 * slot] = code_lo(lo[i]);
         levels_[0][2 * slot + 1] = code_hi(hi[i]);

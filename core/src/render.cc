@@ -80,6 +80,12 @@ class FrameRenderer {
       flip_[a] = view.dir[a] < 0 ? 1 : 0;
     }
     iso_code_ = octree.IsoCode(opt.iso);
+    leaf_edge_ = octree.leaf_edge();
+    cube_extent_a_ = 0.5, cube_extent_b_ = 0.5;
+    for (int a = 0; a < 3; ++a) {
+      cube_extent_a_ += 0.5 * std::fabs(view.inverse[0][a]);
+      cube_extent_b_ += 0.5 * std::fabs(view.inverse[1][a]);
+    }
     PrepareLevels();
   }
 
@@ -87,7 +93,7 @@ class FrameRenderer {
     const auto t0 = Clock::now();
     if (octree_.levels() > 0) {
       // The root's full box: 2^(levels-1) cubes per axis from cube 0.
-      const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree_.levels() - 1)) - 1);
+      const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree_.levels() - 1)) * leaf_edge_ - 1);
       const Vec3 centre{half + offset_, half + offset_, half + offset_};
       double ac, bc, tc;
       view_.Project(centre, &ac, &bc, &tc);
@@ -119,11 +125,11 @@ class FrameRenderer {
     if (!culled && opt_.cull_inside && lo >= iso_code_) {
       const std::int64_t c[3] = {x, y, z};
       bool boundary = false;
-      for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) >= cubes_[a];
+      for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
       culled = !boundary;
     }
     if (culled) {
-      (level == 0 ? st.cubes_culled : st.nodes_culled)++;
+      st.nodes_culled++;
       return;
     }
     // Projected footprint against the tile (half a pixel of margin for quantized centres).
@@ -140,7 +146,7 @@ class FrameRenderer {
       return;
     }
     if (level == 0) {
-      ProcessCube(x, y, z, ac, bc, tc, tile, sc, st);
+      ProcessLeaf(x, y, z, ac, bc, tc, tile, sc, st);
       return;
     }
     st.nodes_visited++;
@@ -160,7 +166,7 @@ class FrameRenderer {
     extent_b_.resize(levels);
     child_offset_.resize(levels);
     for (int l = 0; l < levels; ++l) {
-      const double half = 0.5 * static_cast<double>(std::int64_t{1} << l);
+      const double half = 0.5 * static_cast<double>((std::int64_t{1} << l) * leaf_edge_);
       double ea = 0.5, eb = 0.5;
       for (int a = 0; a < 3; ++a) {
         ea += std::fabs(view_.inverse[0][a]) * half;
@@ -168,7 +174,7 @@ class FrameRenderer {
       }
       extent_a_[l] = ea, extent_b_[l] = eb;
       for (int oct = 0; oct < 8; ++oct) {
-        const double step = l > 0 ? 0.5 * static_cast<double>(std::int64_t{1} << (l - 1)) : 0;
+        const double step = l > 0 ? 0.5 * static_cast<double>((std::int64_t{1} << (l - 1)) * leaf_edge_) : 0;
         const Vec3 delta{((oct & 1) ? step : -step), (((oct >> 1) & 1) ? step : -step), ((oct >> 2) ? step : -step)};
         for (int r = 0; r < 3; ++r) {
           child_offset_[l][3 * oct + r] =
@@ -178,8 +184,71 @@ class FrameRenderer {
     }
   }
 
-  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, Tile& tile,
+  // The cubes of a leaf, front to back (each axis in the direction of the view), each tested
+  // on its own: footprint against the tile, occlusion, then the exact bounds of its gathered
+  // support (the leaf's bounds cover all its cubes; a cube's own 27 voxels are the cube's).
+  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
                    Scratch<T>& sc, FrameStats& st) {
+    const int e = leaf_edge_;
+    (void)ac, (void)bc, (void)tc;  // the leaf's centre served its footprint test in Visit
+    for (int kk = 0; kk < e; ++kk) {
+      const int k = flip_[2] ? e - 1 - kk : kk;
+      const std::int64_t ck = z * e + k;
+      if (ck >= cubes_[2]) continue;
+      for (int jj = 0; jj < e; ++jj) {
+        const int j = flip_[1] ? e - 1 - jj : jj;
+        const std::int64_t cj = y * e + j;
+        if (cj >= cubes_[1]) continue;
+        for (int ii = 0; ii < e; ++ii) {
+          const int i = flip_[0] ? e - 1 - ii : ii;
+          const std::int64_t ci = x * e + i;
+          if (ci >= cubes_[0]) continue;
+          // The cube centre's projection from its own index (not accumulated along the walk), so
+          // that a cube's arithmetic does not depend on the leaf size or the path to it.
+          double a, b, t;
+          view_.Project({static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_},
+                        &a, &b, &t);
+          const double ea = cube_extent_a_, eb = cube_extent_b_;
+          if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
+            st.nodes_outside++;
+            continue;
+          }
+          if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(a - ea)), static_cast<int>(std::floor(a + ea)),
+                                             static_cast<int>(std::ceil(b - eb)), static_cast<int>(std::floor(b + eb)))) {
+            st.nodes_occluded++;
+            continue;
+          }
+          if (e == 1) {  // the leaf's bounds are this cube's: gather only if a ray is pending
+            ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
+            continue;
+          }
+          T support[kSupport];
+          GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
+          T lo = support[0], hi = support[0];
+          const int w = SupportWidth(opt_.filter);
+          for (int c = 0; c < w; ++c)
+            for (int bb = 0; bb < w; ++bb)
+              for (int aa = 0; aa < w; ++aa) {
+                const T v = support[aa + 3 * bb + 9 * c];
+                lo = std::min(lo, v), hi = std::max(hi, v);
+              }
+          bool culled = hi < 0;  // support values are P - iso
+          if (!culled && opt_.cull_inside && lo >= 0) {
+            culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
+          }
+          if (culled) {
+            st.cubes_culled++;
+            continue;
+          }
+          ProcessCube(ci, cj, ck, a, b, t, support, tile, sc, st);
+        }
+      }
+    }
+  }
+
+  // `gathered`: the cube's support minus iso, or null to gather it here once a pending ray is found.
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
+                   const T* gathered, Tile& tile, Scratch<T>& sc, FrameStats& st) {
     const Vec3 centre{static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_};
     const int width = frame_.width;
     sc.pixel.clear();
@@ -237,8 +306,12 @@ class FrameRenderer {
     }
     st.cubes_visited++;
     st.ray_cube_pairs += static_cast<std::int64_t>(n);
-    T support[kSupport], s[kSupport];
-    GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
+    T own[kSupport], s[kSupport];
+    const T* support = gathered;
+    if (support == nullptr) {
+      GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, own);
+      support = own;
+    }
     kernel_.CubeCoefficients(opt_.filter, support, s);
     sc.tau.resize(n);
     if (opt_.crossing == Crossing::kDirect) {
@@ -383,6 +456,8 @@ class FrameRenderer {
   std::int64_t cubes_[3];
   int flip_[3];
   std::uint32_t iso_code_ = 0;
+  int leaf_edge_ = 1;
+  double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;
 };
@@ -479,21 +554,25 @@ Status ValidateOptions(const RenderOptions& o) {
   if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
   if (o.ray_table < 1 || o.ray_table > 4096) return Status::Error("--ray-table: must be between 1 and 4096");
   if (o.tile < 1 || o.tile > 16384) return Status::Error("--tile: must be between 1 and 16384");
+  if (o.leaf_edge != 1 && o.leaf_edge != 2 && o.leaf_edge != 4 && o.leaf_edge != 8) {
+    return Status::Error("--leaf: cubes per leaf edge must be 1, 2, 4 or 8");
+  }
   return Status();
 }
 
 Renderer::Renderer(const Volume& volume) : volume_(&volume) {}
 
-const MinMaxOctree& Renderer::Octree(Filter filter) {
-  auto& slot = octree_[filter == Filter::kQuadratic ? 0 : 1];
-  if (!slot) slot = std::make_unique<MinMaxOctree>(*volume_, filter);
-  return *slot;
+const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge) {
+  for (const auto& o : octrees_)
+    if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
+  octrees_.push_back(std::make_unique<MinMaxOctree>(*volume_, filter, leaf_edge));
+  return *octrees_.back();
 }
 
 Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Frame* frame) {
   Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
-  const MinMaxOctree& octree = Octree(options.filter);
+  const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
   if (options.precision == Precision::kDouble) {
     return RenderWith<double>(*volume_, octree, options, executor, rays_double_, *frame);
   }

@@ -41,9 +41,11 @@ int RunInfo(const InputOptions& in, bool targets) {
               s.percentiles[1], s.percentiles[2], s.percentiles[3], s.percentiles[4], s.percentiles[5], s.percentiles[6]);
   std::printf("otsu:        %g (default isovalue for files)\n", s.otsu);
   for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
-    const MinMaxOctree octree(v, f);
-    std::printf("octree (%s): %zu bytes, %d levels, %.2fx the volume\n", std::string(FilterName(f)).c_str(), octree.bytes(),
-                octree.levels(), static_cast<double>(octree.bytes()) / static_cast<double>(v.byte_size()));
+    for (int leaf : {4, 1}) {
+      const MinMaxOctree octree(v, f, leaf);
+      std::printf("octree (%s, leaves of %d³ cubes): %zu bytes, %d levels, %.3fx the volume\n", std::string(FilterName(f)).c_str(),
+                  leaf, octree.bytes(), octree.levels(), static_cast<double>(octree.bytes()) / static_cast<double>(v.byte_size()));
+    }
   }
   return kExitOk;
 }

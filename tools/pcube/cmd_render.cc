@@ -20,7 +20,7 @@ struct RenderCli {
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
   std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct";
-  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1;
+  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false;
   std::string out, aov, stats;
   std::string light, material, background;
@@ -69,6 +69,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--kernel", g.kernel, "kernel: " + KernelNames())->capture_default_str();
   app->add_option("--threads", g.threads, "worker threads (0: all cores)")->capture_default_str();
   app->add_option("--tile", g.tile, "tile edge in pixels")->capture_default_str();
+  app->add_option("--leaf", g.leaf, "octree leaves of N³ cubes: 1 (the paper's), 2, 4 or 8")->capture_default_str();
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
   app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
@@ -112,6 +113,7 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
   opt.ray_table = g.ray_table;
   opt.kernel = g.kernel;
   opt.tile = g.tile;
+  opt.leaf_edge = g.leaf;
   opt.cull_inside = !g.no_cull_inside;
   opt.occlusion = !g.no_occlusion;
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
@@ -156,7 +158,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   const Volume* volume = &setup.volume;
   auto executor = MakeTileExecutor(g.threads);
   Renderer renderer(*volume);
-  const std::size_t octree_bytes = renderer.Octree(opt.filter).bytes();
+  const std::size_t octree_bytes = renderer.Octree(opt.filter, opt.leaf_edge).bytes();
   std::vector<double> frames_ms;
   Frame frame;
   for (int i = 0; i < g.frames; ++i) {
@@ -230,7 +232,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
                     {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
                     {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
-                    {"tile", opt.tile}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
+                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
     const std::string text = j.dump(2) + "\n";
     if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
     std::printf("wrote %s\n", g.stats.c_str());

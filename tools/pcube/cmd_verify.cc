@@ -31,7 +31,7 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against)
   const std::string candidate = opt.kernel;
   auto executor = MakeTileExecutor(setup.threads);
   Renderer renderer(setup.volume);
-  renderer.Octree(opt.filter);
+  renderer.Octree(opt.filter, opt.leaf_edge);
   Frame ref, test;
   double ref_ms = 1e300, test_ms = 1e300;
   for (int i = 0; i < setup.frames; ++i) {  // best of --frames for the timing line

@@ -25,12 +25,15 @@ namespace pcube {
 class MinMaxOctree {
  public:
   MinMaxOctree() = default;
-  MinMaxOctree(const Volume& volume, Filter filter);
+  // leaf_edge: cubes per axis in a leaf (1 = the paper's one leaf per cube; 4 = bricks of 64
+  // cubes, 1/64 of the leaves, whose cubes the renderer then tests from their gathered supports).
+  MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1);
 
   Filter filter() const { return filter_; }
+  int leaf_edge() const { return leaf_edge_; }
   int levels() const { return static_cast<int>(levels_.size()); }
   const std::array<std::int64_t, 3>& LevelDims(int level) const { return dims_[level]; }
-  // Conservative value bounds of node (x,y,z) at `level` (0 = one cube).
+  // Conservative value bounds of node (x,y,z) at `level` (0 = one leaf of leaf_edge³ cubes).
   void Bounds(int level, std::int64_t x, std::int64_t y, std::int64_t z, double* lo, double* hi) const {
     const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
     *lo = offset_ + scale_ * code[0];
@@ -62,6 +65,7 @@ class MinMaxOctree {
   static std::int64_t Spread(std::int64_t v) { return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4); }
 
   Filter filter_ = Filter::kQuadratic;
+  int leaf_edge_ = 1;
   double offset_ = 0, scale_ = 1;
   std::vector<std::array<std::int64_t, 3>> dims_;    // nodes per axis at each level
   std::vector<std::array<std::int64_t, 3>> bricks_;  // bricks per axis at each level

@@ -41,6 +41,7 @@ struct RenderOptions {
   int tile = 64;           // tile edge in pixels
   bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
   bool occlusion = true;   // skip nodes and cubes whose footprint in the tile is all hit
+  int leaf_edge = 1;       // octree leaves of leaf_edge³ cubes (1: the paper's one per cube)
   CameraParams camera;
   ShadingParams shading;
 };
@@ -53,10 +54,10 @@ struct FrameStats {
   std::int64_t relevant_rays = 0;    // pixels with a hit
   std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
-  std::int64_t cubes_culled = 0;     // leaves skipped by their bounds
+  std::int64_t cubes_culled = 0;     // cubes skipped by the bounds of their own support
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
-  std::int64_t nodes_culled = 0;     // nodes skipped by their bounds
+  std::int64_t nodes_culled = 0;     // octree nodes (leaves included) skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
   std::int64_t nodes_occluded = 0;   // nodes (all levels, cubes included) whose footprint was all hit
   double setup_ms = 0;     // view, quantization tables, K
@@ -101,8 +102,8 @@ class Renderer {
  public:
   explicit Renderer(const Volume& volume);
   const Volume& volume() const { return *volume_; }
-  // The octree for a filter, built on first use.
-  const MinMaxOctree& Octree(Filter filter);
+  // The octree for a filter and leaf size, built on first use.
+  const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge);
   // Renders one frame into `frame`, reusing its buffers (no allocation or page faults when
   // the size is unchanged: render loops and benchmarks should keep one Frame). Fails with a
   // message naming the option for bad options; `frame` is then unspecified.
@@ -112,7 +113,7 @@ class Renderer {
 
  private:
   const Volume* volume_;
-  std::unique_ptr<MinMaxOctree> octree_[2];
+  std::vector<std::unique_ptr<MinMaxOctree>> octrees_;
   // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
   QuantizedRays<float> rays_float_;
   QuantizedRays<double> rays_double_;
