@@ -208,6 +208,10 @@ class FrameRenderer {
           double a, b, t;
           view_.Project({static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_},
                         &a, &b, &t);
+          if (e == 1) {  // Visit tested this leaf's footprint and bounds, which are the cube's
+            ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
+            continue;
+          }
           const double ea = cube_extent_a_, eb = cube_extent_b_;
           if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
             st.nodes_outside++;
@@ -216,10 +220,6 @@ class FrameRenderer {
           if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(a - ea)), static_cast<int>(std::floor(a + ea)),
                                              static_cast<int>(std::ceil(b - eb)), static_cast<int>(std::floor(b + eb)))) {
             st.nodes_occluded++;
-            continue;
-          }
-          if (e == 1) {  // the leaf's bounds are this cube's: gather only if a ray is pending
-            ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
             continue;
           }
           T support[kSupport];
