@@ -31,6 +31,7 @@
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
 #include "kernel_tables.h"
+#include "pcube/exact_roots.h"
 #include "pcube/kernel.h"
 #include "pcube/simd_kernels.h"
 
@@ -375,6 +376,10 @@ class HwyKernel final : public CubeKernel<T> {
   void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
                             int* step) const override {
     FirstCrossingsDirectImpl(s, seg, count, steps, tau, step);
+  }
+  void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
+    // The subdivision is data-dependent per ray; it runs as scalar code compiled for this target.
+    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossing(c + r * kRayCoefficients);
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     PointsImpl<T, true>(s, local, count, nullptr, grad);

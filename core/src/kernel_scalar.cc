@@ -1,6 +1,7 @@
 // The scalar reference kernel: plain loops over the paper's equations, in float or double.
 #include <memory>
 
+#include "pcube/exact_roots.h"
 #include "pcube/kernel.h"
 
 namespace pcube {
@@ -39,6 +40,9 @@ class ScalarKernel final : public CubeKernel<T> {
   void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
                             int* step) const override {
     for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingDirectRef(s, seg[r], steps, step ? step + r : nullptr);
+  }
+  void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
+    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossing(c + r * kRayCoefficients);
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     for (std::size_t r = 0; r < count; ++r) GradientMonomial(s, local[r].v, grad[r].v);

@@ -19,7 +19,7 @@ struct RenderCli {
   double iso = 0;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct";
+  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false;
   std::string out, aov, stats;
@@ -63,6 +63,8 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
   app->add_option("--crossing", g.crossing, "polynomial (C_n, then h(t): the paper) or direct (eq. 1b at the samples)")
       ->check(CLI::IsMember({"polynomial", "direct"}))->capture_default_str();
+  app->add_option("--roots", g.roots, "sampled (the paper's steps) or exact (Bernstein subdivision: misses no crossing)")
+      ->check(CLI::IsMember({"sampled", "exact"}))->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();
   app->add_option("--ray-table", g.ray_table, "precomputed rays per axis")->capture_default_str();
@@ -108,6 +110,7 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
   opt.rays = g.rays == "exact" ? RayMode::kExact : RayMode::kQuantized;
   opt.precision = g.precision == "double" ? Precision::kDouble : Precision::kFloat;
   opt.crossing = g.crossing == "polynomial" ? Crossing::kPolynomial : Crossing::kDirect;
+  opt.roots = g.roots == "exact" ? Roots::kExact : Roots::kSampled;
   opt.steps = g.steps;
   opt.subdivisions = g.subdivisions;
   opt.ray_table = g.ray_table;
@@ -196,7 +199,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     s = WriteNrrdFloat(g.aov, {8, frame.width, frame.height}, AovChannels(frame),
                        {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
                         {"pcube_ray_dir", Join(v.dir)}, {"pcube_iso", iso.str()}, {"pcube_filter", g.filter},
-                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)}, {"pcube_crossing", g.crossing},
+                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)}, {"pcube_crossing", g.crossing}, {"pcube_roots", g.roots},
                         {"pcube_precision", g.precision}});
     if (!s.ok()) return fail(s);
     std::printf("wrote %s\n", g.aov.c_str());
@@ -230,7 +233,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
                     {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
                     {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
-                    {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"steps", opt.steps},
+                    {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"roots", g.roots}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
                     {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
     const std::string text = j.dump(2) + "\n";

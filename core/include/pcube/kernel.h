@@ -99,6 +99,10 @@ class CubeKernel {
   virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau,
                                     int* step) const = 0;
 
+  // The exact first crossing of each polynomial (pcube/exact_roots.h): the first t ∈ [0,1]
+  // with h(t) ≥ iso, tangent touches included; kNoCrossing when there is none.
+  virtual void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const = 0;
+
   // Eq. (5): ∇h at local points (index units), and h itself (used for the trilinear filter's
   // interpolated central-difference normals).
   virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;

@@ -27,13 +27,18 @@ enum class Precision { kFloat, kDouble };
 // does; kDirect samples eq. (1b) at the same points without forming C_n. Same samples and
 // refinement, so the two differ by rounding only.
 enum class Crossing { kPolynomial, kDirect };
+// Sampled: the paper's N steps per cube with the linear refinement (eq. 4); it can miss a
+// surface that enters and leaves between two steps. Exact: the first crossing of the ray's
+// polynomial by Bernstein subdivision (pcube/exact_roots.h), which cannot.
+enum class Roots { kSampled, kExact };
 
 struct RenderOptions {
   double iso = 0.5;
   Filter filter = Filter::kQuadratic;
   RayMode rays = RayMode::kQuantized;
   Precision precision = Precision::kFloat;
-  Crossing crossing = Crossing::kDirect;
+  Crossing crossing = Crossing::kDirect;  // sampled roots only; exact roots always form C_n
+  Roots roots = Roots::kSampled;
   int steps = 16;          // samples per cube along each ray (paper: 16)
   int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)

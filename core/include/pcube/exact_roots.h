@@ -1,0 +1,129 @@
+// The exact first crossing of a ray's degree-6 polynomial (beyond the paper, which samples):
+// the first t in [0, 1] with h(t) - iso ≥ 0, found by a method that cannot miss a crossing.
+//
+//   1. Bernstein form on [0, 1]: b_k = Σ_{j≤k} (C(k,j)/C(6,j)) c_j (21 multiply-adds). h on an
+//      interval lies in the convex hull of its Bernstein coefficients, so
+//      max_k b_k < 0  ⇒  no crossing (the cheap bound that skips most pairs), and
+//      b_0 ≥ 0        ⇒  a hit at the interval's start.
+//   2. Otherwise split at the midpoint (de Casteljau, exact in the Bernstein basis) and search the
+//      left half first, so the first crossing is found first.
+//   3. An interval whose coefficients change sign once and end at or above zero holds exactly one
+//      crossing (the variation-diminishing property): there, safeguarded Newton on h (bisection
+//      when a step leaves the bracket) converges to |Δt| ≤ tol.
+//   4. An interval narrower than tol whose hull still reaches zero is a hit at its start: this is
+//      how tangent touches (h reaching iso without crossing) count as hits.
+// Accuracy: t within tol = 2⁻²⁰ (float) or 2⁻⁴⁰ (double) of a point where h = iso up to rounding;
+// in voxels, tol times the segment's length (≤ √3). Header-only so that every kernel (the scalar
+// reference in core, each Highway target in simd/) compiles the same algorithm.
+#pragma once
+
+#include <cmath>
+
+#include "pcube/filter.h"
+
+namespace pcube {
+
+template <typename T>
+struct ExactRootTolerance {
+  static constexpr T kT = sizeof(T) == 4 ? T(1.0 / (1 << 20)) : T(1.0 / (1LL << 40));
+};
+
+// Monomial coefficients c[0..6] on t ∈ [0,1] → Bernstein coefficients b[0..6].
+template <typename T>
+inline void MonomialToBernstein(const T* c, T* b) {
+  // (C(k,j)/C(6,j)) for j ≤ k ≤ 6.
+  static constexpr double kBinom[7] = {1, 6, 15, 20, 15, 6, 1};
+  static constexpr double kPascal[7][7] = {{1, 0, 0, 0, 0, 0, 0},    {1, 1, 0, 0, 0, 0, 0},     {1, 2, 1, 0, 0, 0, 0},
+                                           {1, 3, 3, 1, 0, 0, 0},    {1, 4, 6, 4, 1, 0, 0},     {1, 5, 10, 10, 5, 1, 0},
+                                           {1, 6, 15, 20, 15, 6, 1}};
+  for (int k = 0; k <= kRayDegree; ++k) {
+    T acc = 0;
+    for (int j = 0; j <= k; ++j) acc += static_cast<T>(kPascal[k][j] / kBinom[j]) * c[j];
+    b[k] = acc;
+  }
+}
+
+namespace detail {
+
+template <typename T>
+inline T Horner(const T* c, T t) {
+  T h = c[kRayDegree];
+  for (int n = kRayDegree - 1; n >= 0; --n) h = h * t + c[n];
+  return h;
+}
+template <typename T>
+inline T HornerDerivative(const T* c, T t) {
+  T d = static_cast<T>(kRayDegree) * c[kRayDegree];
+  for (int n = kRayDegree - 1; n >= 1; --n) d = d * t + static_cast<T>(n) * c[n];
+  return d;
+}
+
+// Safeguarded Newton on h in [lo, hi] with h(lo) < 0 ≤ h(hi) and exactly one crossing there:
+// every iterate narrows the bracket by its sign; a step that leaves the bracket bisects. Stops
+// when the bracket or the step is below tol; returns a point within tol of the crossing where
+// h ≥ 0 if one was evaluated, else the upper end of the bracket.
+template <typename T>
+inline T NewtonInBracket(const T* c, T lo, T hi, T tol) {
+  T t = T(0.5) * (lo + hi);
+  for (int it = 0; it < 200; ++it) {
+    const T h = Horner(c, t);
+    if (h >= 0) {
+      hi = t;
+    } else {
+      lo = t;
+    }
+    if (hi - lo <= tol) break;
+    const T d = HornerDerivative(c, t);
+    T next = d != 0 ? t - h / d : T(0.5) * (lo + hi);
+    if (!(next > lo && next < hi)) next = T(0.5) * (lo + hi);  // step left the bracket: bisect
+    if (std::fabs(next - t) <= T(0.5) * tol) {
+      // Converged: the crossing is within tol of t; report the side at or above iso.
+      const T up = std::fmin(hi, t + tol);
+      return Horner(c, next) >= 0 ? std::fmin(next, hi) : up;
+    }
+    t = next;
+  }
+  return hi;
+}
+
+// Leftmost crossing in [t0, t0 + w] with Bernstein coefficients b; returns -1 when none.
+template <typename T>
+inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int depth) {
+  T lo = b[0], hi = b[0];
+  int changes = 0;
+  for (int k = 1; k <= kRayDegree; ++k) {
+    lo = std::fmin(lo, b[k]);
+    hi = std::fmax(hi, b[k]);
+    changes += (b[k] >= 0) != (b[k - 1] >= 0);
+  }
+  if (hi < 0) return T(-1);   // hull below iso: no crossing here
+  if (b[0] >= 0) return t0;   // starts at or above iso
+  if (w <= tol || depth > 60) return t0;  // hull reaches iso on a tiny interval: a touch
+  if (changes == 1 && b[kRayDegree] >= 0) return NewtonInBracket(c, t0, t0 + w, tol);
+  // de Casteljau at the midpoint: left coefficients l, right coefficients r.
+  T l[kRayCoefficients], r[kRayCoefficients], tmp[kRayCoefficients];
+  for (int k = 0; k <= kRayDegree; ++k) tmp[k] = b[k];
+  for (int level = 0; level <= kRayDegree; ++level) {
+    l[level] = tmp[0];
+    r[kRayDegree - level] = tmp[kRayDegree - level];
+    for (int k = 0; k < kRayDegree - level; ++k) tmp[k] = T(0.5) * (tmp[k] + tmp[k + 1]);
+  }
+  const T half = T(0.5) * w;
+  const T left = FirstCrossingBernstein(c, l, t0, half, tol, depth + 1);
+  if (left >= 0) return left;
+  return FirstCrossingBernstein(c, r, t0 + half, half, tol, depth + 1);
+}
+
+}  // namespace detail
+
+// The first t ∈ [0,1] with h(t) - iso ≥ 0 for c = C_0..C_6 of h - iso, or kNoCrossing.
+template <typename T>
+inline T ExactFirstCrossing(const T* c) {
+  if (c[0] >= 0) return 0;
+  T b[kRayCoefficients];
+  MonomialToBernstein(c, b);
+  const T t = detail::FirstCrossingBernstein(c, b, T(0), T(1), ExactRootTolerance<T>::kT, 0);
+  return t >= 0 ? t : static_cast<T>(-1.0);
+}
+
+}  // namespace pcube
