@@ -316,7 +316,7 @@ class FrameRenderer {
     sc.tau.resize(n);
     if (opt_.roots == Roots::kExact) {
       sc.c.resize(n * kRayCoefficients);
-      if (qrays_ != nullptr) {
+      if (qrays_ != nullptr && UsesK()) {
         kernel_.RayPolynomialsFromK(s, sc.k.data(), n, sc.c.data());
       } else {
         kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
@@ -426,7 +426,7 @@ class FrameRenderer {
   // a solid), so it is shaded with the face's normal. The field's gradient lies nearly in the
   // face there and its sign against the view is decided by rounding, which made SIMD and scalar
   // shading differ on the whole cap. The AOV keeps the gradient.
-  bool UsesK() const { return opt_.roots == Roots::kExact || opt_.crossing == Crossing::kPolynomial; }
+  bool UsesK() const { return opt_.crossing == Crossing::kPolynomial; }
 
   // Frame::hit value of a hit at a cube's entry, at ray parameter t: 2 + axis when the pixel's
   // ray enters the domain there through the face perpendicular to that axis (a cap), else 1.
@@ -495,7 +495,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   frame.rgb.resize(3 * pixels);
   const QuantizedRays<T>* qrays = nullptr;
   if (opt.rays == RayMode::kQuantized) {
-    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.roots == Roots::kExact || opt.crossing == Crossing::kPolynomial,
+    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial,
                  [&executor](int count, const std::function<void(int)>& body) {
                    executor.Run(count, [&body](int row, int) { body(row); });
                  });

@@ -29,16 +29,33 @@ struct ExactRootTolerance {
 };
 
 // Monomial coefficients c[0..6] on t ∈ [0,1] → Bernstein coefficients b[0..6].
+namespace detail {
+// kToBernstein[k][j] = C(k,j) / C(6,j) for j ≤ k ≤ 6 (0 above the diagonal).
+template <typename T>
+struct BernsteinMatrix {
+  T m[7][7];
+};
+template <typename T>
+constexpr BernsteinMatrix<T> MakeBernsteinMatrix() {
+  BernsteinMatrix<T> out{};
+  double pascal[7][7] = {};
+  for (int k = 0; k < 7; ++k) {
+    pascal[k][0] = 1;
+    for (int j = 1; j <= k; ++j) pascal[k][j] = pascal[k - 1][j - 1] + (j < k ? pascal[k - 1][j] : 0);
+  }
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j <= k; ++j) out.m[k][j] = static_cast<T>(pascal[k][j] / pascal[6][j]);
+  return out;
+}
+template <typename T>
+inline constexpr BernsteinMatrix<T> kToBernstein = MakeBernsteinMatrix<T>();
+}  // namespace detail
+
 template <typename T>
 inline void MonomialToBernstein(const T* c, T* b) {
-  // (C(k,j)/C(6,j)) for j ≤ k ≤ 6.
-  static constexpr double kBinom[7] = {1, 6, 15, 20, 15, 6, 1};
-  static constexpr double kPascal[7][7] = {{1, 0, 0, 0, 0, 0, 0},    {1, 1, 0, 0, 0, 0, 0},     {1, 2, 1, 0, 0, 0, 0},
-                                           {1, 3, 3, 1, 0, 0, 0},    {1, 4, 6, 4, 1, 0, 0},     {1, 5, 10, 10, 5, 1, 0},
-                                           {1, 6, 15, 20, 15, 6, 1}};
   for (int k = 0; k <= kRayDegree; ++k) {
     T acc = 0;
-    for (int j = 0; j <= k; ++j) acc += static_cast<T>(kPascal[k][j] / kBinom[j]) * c[j];
+    for (int j = 0; j <= k; ++j) acc += detail::kToBernstein<T>.m[k][j] * c[j];
     b[k] = acc;
   }
 }
