@@ -223,6 +223,30 @@ void RegisterFrames() {
     }
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);  // built once per volume, outside the timed frames
+    // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel.
+    for (const char* roots : {"sampled", "exact"}) {
+      const std::string name = "Roots/" + scene.name + "/512/" + roots;
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+        RenderOptions o;
+        o.iso = scene.iso;
+        o.camera.dir = scene.dir;
+        o.camera.up = scene.up;
+        o.camera.width = o.camera.height = 512;
+        o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
+        auto executor = MakeTileExecutor(1);
+        Frame frame;
+        for (auto _ : state) {
+          const Status st = renderer->Render(o, *executor, &frame);
+          if (!st.ok()) {
+            state.SkipWithError(st.message().c_str());
+            return;
+          }
+        }
+        (void)volume;
+        state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
+        state.SetLabel(frame.stats.kernel);
+      })->UseRealTime()->Unit(benchmark::kMillisecond);
+    }
     for (int size : {256, 512}) {
       for (const char* kernel : {"scalar", "auto"}) {
         for (int threads : {1, 0}) {
