@@ -235,6 +235,7 @@ void RegisterFrames() {
         o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
         auto executor = MakeTileExecutor(1);
         Frame frame;
+        renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
         for (auto _ : state) {
           const Status st = renderer->Render(o, *executor, &frame);
           if (!st.ok()) {
@@ -261,6 +262,7 @@ void RegisterFrames() {
             o.kernel = kernel;
             auto executor = MakeTileExecutor(threads);
             Frame frame;
+            renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
             for (auto _ : state) {
               const Status s = renderer->Render(o, *executor, &frame);
               if (!s.ok()) {
@@ -324,6 +326,7 @@ void RegisterScaling() {
         o.camera.width = o.camera.height = c.size;
         auto executor = MakeTileExecutor(threads);
         Frame frame;
+        renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
         double total_ms = 0;
         for (auto _ : state) {
           const auto t0 = std::chrono::steady_clock::now();
