@@ -137,6 +137,18 @@ void RegisterKernels() {
       }
       Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
     });
+    // The same C_n + polynomial path with C_n by contraction of each ray's segment (the exact
+    // rays' path, and quantized rays' in exact-roots mode): needs full vectors of rays per cube.
+    benchmark::RegisterBenchmark(("CnFromSegmentsAndCrossing/" + l).c_str(), [choice](benchmark::State& state) {
+      Inputs in;
+      auto k = KernelFor(choice);
+      for (auto _ : state) {
+        k->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
+        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
+        benchmark::DoNotOptimize(in.tau.data());
+      }
+      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
+    });
     // The renderer's default: the same sampled crossing straight from eq. (1b), no C_n.
     benchmark::RegisterBenchmark(("DirectCrossing/" + l).c_str(), [choice](benchmark::State& state) {
       Inputs in;
