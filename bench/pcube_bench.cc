@@ -361,6 +361,128 @@ void RegisterScaling() {
   }
 }
 
+// The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
+// scene's up axis, from the front view of ../shared/data/README.md) and reports the mean, min
+// and max frame time in seconds, as the paper's columns, beside the paper's own numbers.
+// Settings "paper": the paper's parameters (16 steps, 64² sub-positions, 64² rays) run as the
+// paper does — scalar reference kernel, C_n then h(t). "pcube": the same parameters with the
+// best kernel and the direct crossing (same samples, same image up to rounding).
+// A missing dataset is replaced by a synthetic stand-in of the same size, labelled as such.
+void RegisterTables() {
+  struct PaperRow {
+    const char* scene;
+    const char* file;
+    double iso;
+    Vec3 dir, up;
+    double mean[3], min[3], max[3];  // at 256², 512², 768² (Table 1)
+    double relevant_k, total_k;      // Table 2 at 512² (thousands); 0 if not in it
+    double zoom;  // framing: the front view's relevant rays at 512² match Table 2's (the paper's
+                  // framing is not stated; pcube's default fits the bounding sphere, ~2.6× fewer)
+  };
+  const PaperRow rows[] = {
+      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1},
+       {0.61, 1.6, 2.9}, {0.51, 1.2, 2.2}, {0.76, 2, 3.8}, 158, 728, 1.62},
+      {"head-skull", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 90, {0, 1, 0}, {0, 0, -1},
+       {0.51, 1.0, 1.9}, {0.42, 0.8, 1.3}, {0.59, 1.3, 2.8}, 0, 0, 1.62},
+      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0},
+       {0.74, 1.7, 3.9}, {0.49, 1.1, 3.6}, {0.88, 2.1, 4.5}, 123, 901, 1.69},
+      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, {0.22, 0.8, 1.9}, {0.12, 0.4, 1.2}, {0.28, 1, 2.7}, 123, 972, 1.6},
+  };
+  const int sizes[3] = {256, 512, 768};
+  for (const PaperRow& row : rows) {
+    std::shared_ptr<Volume> volume;
+    std::string source = "built-in ml:41";
+    double iso = row.iso;
+    if (std::string(row.file).empty()) {
+      volume = std::make_shared<Volume>(MakeBuiltin("ml").value());
+    } else {
+      auto v = ReadVolumeFile(DataDir() + "/" + row.file);
+      if (v.ok()) {
+        volume = std::make_shared<Volume>(std::move(v).value());
+        source = row.file;
+      } else {
+        // Stand-in of the paper's size class: a smooth radial field, iso 0.5.
+        std::fprintf(stderr, "pcube_bench: %s not found (%s); Table rows use a synthetic stand-in\n", row.scene,
+                     v.status().message().c_str());
+        const std::array<std::int64_t, 3> dims = std::string(row.scene) == "brain" ? std::array<std::int64_t, 3>{256, 256, 109}
+                                                                                    : std::array<std::int64_t, 3>{256, 256, 197};
+        auto stand = std::make_shared<Volume>(dims, SampleType::kFloat32, std::array<double, 3>{1, 1, 1});
+        for (std::int64_t k = 0; k < dims[2]; ++k)
+          for (std::int64_t j = 0; j < dims[1]; ++j)
+            for (std::int64_t i = 0; i < dims[0]; ++i) {
+              const double hz = 0.5 * static_cast<double>(dims[2]);
+              const double x = (static_cast<double>(i) - 128.0) / 128, y = (static_cast<double>(j) - 128.0) / 128,
+                           z = (static_cast<double>(k) - hz) / hz;
+              stand->Set(i, j, k, 1 - std::sqrt(x * x + y * y + z * z));
+            }
+        volume = stand;
+        source = "synthetic stand-in (dataset not found)";
+        iso = 0.5;
+      }
+    }
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    for (int s = 0; s < 3; ++s) {
+      for (const char* settings : {"paper", "pcube"}) {
+        for (int threads : {1, 0}) {
+          const std::string name = std::string("Table1/") + row.scene + "/" + std::to_string(sizes[s]) + "/" + settings + "/" +
+                                   (threads == 1 ? "1thread" : "allthreads");
+          benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+            RenderOptions o;
+            o.iso = iso;
+            o.camera.dir = row.dir;
+            o.camera.up = row.up;
+            o.camera.width = o.camera.height = sizes[s];
+            o.camera.zoom = row.zoom;
+            if (std::string(settings) == "paper") {
+              o.kernel = "scalar";
+              o.crossing = Crossing::kPolynomial;
+            }
+            auto executor = MakeTileExecutor(threads);
+            Frame frame;
+            renderer->Render(o, *executor, &frame);  // warm-up
+            double sum = 0, lo = 1e300, hi = 0;
+            FrameStats front;
+            int frames = 0;
+            for (auto _ : state) {
+              for (int view = 0; view < 36; ++view) {
+                o.camera.azimuth_deg = 10.0 * view;
+                const auto t0 = std::chrono::steady_clock::now();
+                const Status st = renderer->Render(o, *executor, &frame);
+                const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                if (!st.ok()) {
+                  state.SkipWithError(st.message().c_str());
+                  return;
+                }
+                if (view == 0) front = frame.stats;
+                sum += sec, lo = std::min(lo, sec), hi = std::max(hi, sec), ++frames;
+              }
+            }
+            (void)volume;
+            state.counters["mean_s"] = sum / frames;
+            state.counters["min_s"] = lo;
+            state.counters["max_s"] = hi;
+            state.counters["paper_mean_s"] = row.mean[s];
+            state.counters["paper_min_s"] = row.min[s];
+            state.counters["paper_max_s"] = row.max[s];
+            state.counters["speedup_mean"] = row.mean[s] / (sum / frames);
+            state.counters["threads"] = front.threads;
+            state.counters["zoom"] = row.zoom;
+            // Table 2 (front view).
+            state.counters["relevant_rays"] = static_cast<double>(front.relevant_rays);
+            state.counters["ray_cube_pairs"] = static_cast<double>(front.ray_cube_pairs);
+            if (row.relevant_k > 0) {
+              state.counters["paper_relevant_rays"] = row.relevant_k * 1000;
+              state.counters["paper_ray_cube_pairs"] = row.total_k * 1000;
+            }
+            state.SetLabel(front.kernel + " | " + source);
+          })->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pcube
 
@@ -370,6 +492,7 @@ int main(int argc, char** argv) {
   pcube::RegisterKernels();
   pcube::RegisterFrames();
   pcube::RegisterScaling();
+  pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   return 0;
