@@ -4,3 +4,8 @@ add_executable(pcube_bench pcube_bench.cc)
 target_link_libraries(pcube_bench PRIVATE pcube::pcube benchmark::benchmark)
 # Default location of the shared real volumes (overridable at run time with PCUBE_DATA).
 target_compile_definitions(pcube_bench PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# pcube_sweep: run time against error (a plain program: one CSV line per setting, progress on stderr).
+add_executable(pcube_sweep pcube_sweep.cc)
+target_link_libraries(pcube_sweep PRIVATE pcube::pcube)
+target_compile_definitions(pcube_sweep PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

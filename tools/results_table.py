@@ -4,9 +4,10 @@ paper's Table 1, the speedup per row, Table 2's culling statistics, and the mach
 
     build/release/bin/pcube_bench --benchmark_filter=Table1 \\
         --benchmark_out=bench/table1.json --benchmark_out_format=json
-    python3 tools/results_table.py bench/table1.json bench/RESULTS.md
+    python3 tools/results_table.py bench/table1.json bench/RESULTS.md [bench/sweep.md bench/sweep_reading.md]
 
-Plain Python 3 (json only)."""
+With the last two: appends the run-time-against-error section (the hand-written reading, then the
+table tools/plot_sweep.py wrote). Plain Python 3 (json only)."""
 import json
 import platform
 import sys
@@ -24,8 +25,8 @@ def cpu_model():
 
 
 def main():
-    if len(sys.argv) != 3:
-        sys.exit("usage: results_table.py BENCH.json RESULTS.md")
+    if len(sys.argv) not in (3, 5):
+        sys.exit("usage: results_table.py BENCH.json RESULTS.md [SWEEP.md READING.md]")
     with open(sys.argv[1]) as f:
         data = json.load(f)
     ctx = data.get("context", {})
@@ -109,6 +110,10 @@ def main():
                "formed (the paper's \"total rays\"). Our head has 197 slices (the paper's 225) and our "
                "brain is 256×256×109 at 16 bits (the paper's 256×256×167 at 8 bits): see "
                "`../shared/data/README.md`.\n")
+    if len(sys.argv) == 5:
+        out.append("## Run time against error\n")
+        out.append(open(sys.argv[4]).read())
+        out.append(open(sys.argv[3]).read())
     with open(sys.argv[2], "w") as f:
         f.write("\n".join(out) + "\n")
 
