@@ -245,6 +245,7 @@ void RegisterFrames() {
         o.camera.up = scene.up;
         o.camera.width = o.camera.height = 512;
         o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
+        o.rays = RayMode::kQuantized;
         auto executor = MakeTileExecutor(1);
         Frame frame;
         renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
@@ -272,6 +273,7 @@ void RegisterFrames() {
             o.camera.up = scene.up;
             o.camera.width = o.camera.height = size;
             o.kernel = kernel;
+            o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
             auto executor = MakeTileExecutor(threads);
             Frame frame;
             renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
@@ -336,6 +338,7 @@ void RegisterScaling() {
         o.camera.dir = c.dir;
         o.camera.up = c.up;
         o.camera.width = o.camera.height = c.size;
+        o.rays = RayMode::kQuantized;  // as parallel/README.md's measurements
         auto executor = MakeTileExecutor(threads);
         Frame frame;
         renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
@@ -364,9 +367,10 @@ void RegisterScaling() {
 // The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
 // scene's up axis, from the front view of ../shared/data/README.md) and reports the mean, min
 // and max frame time in seconds, as the paper's columns, beside the paper's own numbers.
-// Settings "paper": the paper's parameters (16 steps, 64² sub-positions, 64² rays) run as the
-// paper does — scalar reference kernel, C_n then h(t). "pcube": the same parameters with the
-// best kernel and the direct crossing (same samples, same image up to rounding).
+// Settings "paper": the paper's parameters (16 steps, 64² sub-positions, 64² quantized rays) run
+// as the paper does — scalar reference kernel, C_n then h(t). "pcube": pcube's best settings —
+// 16 steps, exact rays (faster and more accurate than quantized ones here), the best kernel,
+// the direct crossing.
 // A missing dataset is replaced by a synthetic stand-in of the same size, labelled as such.
 void RegisterTables() {
   struct PaperRow {
@@ -437,6 +441,7 @@ void RegisterTables() {
             if (std::string(settings) == "paper") {
               o.kernel = "scalar";
               o.crossing = Crossing::kPolynomial;
+              o.rays = RayMode::kQuantized;
             }
             auto executor = MakeTileExecutor(threads);
             Frame frame;

@@ -64,7 +64,7 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(aov->dims(), (std::array<std::int64_t, 3>{8, 48, 40}));
   const std::string header = Slurp(Path("a.nrrd")).substr(0, 800);
   for (const char* key : {"pcube_ray_origin:=", "pcube_ray_du:=", "pcube_ray_dv:=", "pcube_ray_dir:=", "pcube_iso:=0.5",
-                          "pcube_filter:=quadratic", "pcube_rays:=quantized"}) {
+                          "pcube_filter:=quadratic", "pcube_rays:=exact"}) {
     EXPECT_NE(header.find(key), std::string::npos) << key;
   }
   int hits = 0;

@@ -331,6 +331,7 @@ TEST(SimdFrames, MarschnerLobbMatchesScalar) {
   o.camera.width = o.camera.height = 256;
   o.camera.elevation_deg = 30;
   o.camera.azimuth_deg = 20;
+  o.rays = RayMode::kQuantized;
   const Volume ml = MakeMarschnerLobb(41);
   CompareFrames(ml, o, "ml quantized");
   o.rays = RayMode::kExact;

@@ -19,7 +19,7 @@ struct RenderCli {
   double iso = 0;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "quantized", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
+  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false;
   std::string out, aov, stats;
@@ -59,7 +59,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--elevation", g.elevation, "tilt the view towards -up (degrees)");
   app->add_option("--zoom", g.zoom, "magnification (1: whole volume in view)")->capture_default_str();
   app->add_option("--filter", g.filter, "quadratic|trilinear")->check(CLI::IsMember({"quadratic", "trilinear"}))->capture_default_str();
-  app->add_option("--rays", g.rays, "quantized|exact")->check(CLI::IsMember({"quantized", "exact"}))->capture_default_str();
+  app->add_option("--rays", g.rays, "exact (each pixel's own ray) or quantized (the paper's precomputed rays)")->check(CLI::IsMember({"quantized", "exact"}))->capture_default_str();
   app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
   app->add_option("--crossing", g.crossing, "polynomial (C_n, then h(t): the paper) or direct (eq. 1b at the samples)")
       ->check(CLI::IsMember({"polynomial", "direct"}))->capture_default_str();

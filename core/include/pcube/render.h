@@ -35,7 +35,9 @@ enum class Roots { kSampled, kExact };
 struct RenderOptions {
   double iso = 0.5;
   Filter filter = Filter::kQuadratic;
-  RayMode rays = RayMode::kQuantized;
+  // Exact rays by default: measured both faster and ~50× more accurate than the paper's 64²
+  // quantized rays in pcube (bench/RESULTS.md, "Run time against error"); kQuantized is §4.2.
+  RayMode rays = RayMode::kExact;
   Precision precision = Precision::kFloat;
   Crossing crossing = Crossing::kDirect;  // sampled roots only; exact roots always form C_n
   Roots roots = Roots::kSampled;
