@@ -1,7 +1,7 @@
 # pcube_core: data types, filter math, scalar reference kernel, octree, camera, file formats.
 add_library(pcube_core STATIC
   src/volume.cc src/filter.cc src/kernel_scalar.cc src/kernel_registry.cc src/camera.cc src/octree.cc
-  src/quantization.cc src/shading.cc src/render.cc
+  src/quantization.cc src/shading.cc src/render.cc src/prefilter.cc
   src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc)
 add_library(pcube::core ALIAS pcube_core)
 set_target_properties(pcube_core PROPERTIES EXPORT_NAME core OUTPUT_NAME pcube_core)

@@ -38,6 +38,8 @@ struct RenderSetup {
   Volume volume;
   std::string iso_source;
   int threads = 0, frames = 1;
+  double prefilter_ms = 0;        // --prefilter: time and memory of the coefficient volume
+  std::size_t prefilter_bytes = 0;
 };
 // The options come from the variables AddRenderOptions bound; `app` is the parsed subcommand.
 Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out);

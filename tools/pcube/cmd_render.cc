@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "cli.h"
 #include "pcube/kernel.h"
 #include "pcube/parallel.h"
+#include "pcube/prefilter.h"
 #include "pcube/render.h"
 
 namespace pcube::cli {
@@ -21,7 +23,7 @@ struct RenderCli {
   double azimuth = 0, elevation = 0, zoom = 1;
   std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
-  bool no_cull_inside = false, no_occlusion = false;
+  bool no_cull_inside = false, no_occlusion = false, prefilter = false;
   std::string out, aov, stats;
   std::string light, material, background;
   double depth_cue = 0;
@@ -75,6 +77,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
   app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
+  app->add_flag("--prefilter", g.prefilter, "interpolating quadratic spline: prefilter the samples into B-spline coefficients");
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
   app->add_option("--stats", g.stats, "write the frame statistics (JSON)");
@@ -143,6 +146,14 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
       out->iso_source = "Otsu threshold; set --iso";
     }
   }
+  if (g.prefilter) {
+    if (opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
+    const auto t0 = std::chrono::steady_clock::now();
+    Volume coefficients = PrefilterQuadratic(out->volume);
+    out->prefilter_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    out->prefilter_bytes = coefficients.byte_size();
+    out->volume = std::move(coefficients);
+  }
   out->threads = g.threads;
   out->frames = g.frames;
   return Status();
@@ -178,6 +189,10 @@ int RunRender(const InputOptions& in, CLI::App* app) {
               volume->name().c_str(), static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
               std::string(SampleTypeName(volume->type())).c_str(), opt.iso, iso_source.c_str(), frame.width, frame.height,
               g.filter.c_str(), g.rays.c_str(), g.precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
+  if (g.prefilter) {
+    std::printf("prefilter: interpolating quadratic B-spline coefficients in %.1f ms, %zu bytes (float32)\n",
+                setup.prefilter_ms, setup.prefilter_bytes);
+  }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
               median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
   std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray), cubes visited %lld, culled %lld, octree %zu bytes\n",
@@ -235,7 +250,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
                     {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
                     {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"roots", g.roots}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
-                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
+                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", g.prefilter}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
     const std::string text = j.dump(2) + "\n";
     if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
     std::printf("wrote %s\n", g.stats.c_str());
