@@ -18,6 +18,7 @@
 
 #include "pcube/io.h"
 #include "pcube/parallel.h"
+#include "pcube/prefilter.h"
 #include "pcube/render.h"
 
 namespace pcube {
@@ -144,8 +145,8 @@ void CompareWithAnalytic(const Frame& f, const Frame& truth, double* mismatch, d
   *p99 = Percentile(pos, 0.99);
 }
 
-std::string Describe(const RenderOptions& o) {
-  return std::string(FilterName(o.filter)) + "," + std::to_string(o.steps) + "," +
+std::string Describe(const RenderOptions& o, const std::string& filter) {
+  return filter + "," + std::to_string(o.steps) + "," +
          (o.rays == RayMode::kExact ? std::string("exact") : std::to_string(o.ray_table) + "^2") + "," +
          (o.precision == Precision::kDouble ? "double" : "float") + "," + (o.roots == Roots::kExact ? "exact" : "sampled");
 }
@@ -192,11 +193,20 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "pcube_sweep: %s not found (%s); scene skipped\n", sc.name.c_str(), vol.status().message().c_str());
       continue;
     }
-    Renderer renderer(vol.value());
-    for (Filter filter : {Filter::kQuadratic, Filter::kTrilinear}) {
+    Renderer plain(vol.value());
+    const auto tp = std::chrono::steady_clock::now();
+    const Volume coefficients = PrefilterQuadratic(vol.value());
+    std::fprintf(stderr, "[%s] prefilter: %.1f ms, %zu bytes\n", sc.name.c_str(),
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count(),
+                 coefficients.byte_size());
+    Renderer prefiltered(coefficients);
+    for (const std::string variant : {"quadratic", "trilinear", "quadratic+prefilter"}) {
+      const Filter filter = variant == "trilinear" ? Filter::kTrilinear : Filter::kQuadratic;
+      Renderer& renderer = variant == "quadratic+prefilter" ? prefiltered : plain;
       RenderOptions base;
       base.iso = sc.iso;
       base.filter = filter;
+      base.rays = RayMode::kQuantized;  // the paper's settings are the base of the sweep
       base.camera.dir = sc.dir;
       base.camera.up = sc.up;
       base.camera.width = base.camera.height = size;
@@ -211,11 +221,13 @@ int main(int argc, char** argv) {
       if (sc.name == "ml") truth = AnalyticMarschnerLobb(ref, 41, sc.iso);
       std::vector<RenderOptions> settings;
       for (int steps : {2, 4, 8, 16, 32, 64}) {
+        if (variant == "quadratic+prefilter" && steps != 16) continue;  // the variant: paper settings
         RenderOptions o = base;
         o.steps = steps;
         settings.push_back(o);
       }
       for (int rays : {16, 32, 128}) {
+        if (variant == "quadratic+prefilter") break;
         RenderOptions o = base;
         o.ray_table = rays;
         o.subdivisions = rays;
@@ -233,8 +245,8 @@ int main(int argc, char** argv) {
       settings.push_back(ref_opt);
       for (std::size_t i = 0; i < settings.size(); ++i) {
         const RenderOptions& o = settings[i];
-        std::fprintf(stderr, "[%s %s %zu/%zu] %s\n", sc.name.c_str(), std::string(FilterName(filter)).c_str(), i + 1,
-                     settings.size(), Describe(o).c_str());
+        std::fprintf(stderr, "[%s %s %zu/%zu] %s\n", sc.name.c_str(), variant.c_str(), i + 1, settings.size(),
+                     Describe(o, variant).c_str());
         Frame f;
         std::vector<double> ms;
         for (int k = 0; k < frames + 1; ++k) {  // the first frame warms up
@@ -247,7 +259,7 @@ int main(int argc, char** argv) {
         if (sc.name == "ml") CompareWithAnalytic(f, truth, &am, &amed, &ap99);
         char analytic[96] = ",,";  // only Marschner–Lobb has an analytic surface
         if (sc.name == "ml") std::snprintf(analytic, sizeof(analytic), "%.6f,%.6g,%.6g", am, amed, ap99);
-        std::fprintf(csv, "%s,%s,%.4f,%.6f,%.6g,%.6g,%.6g,%.4f,%.2f,%s\n", sc.name.c_str(), Describe(o).c_str(),
+        std::fprintf(csv, "%s,%s,%.4f,%.6f,%.6g,%.6g,%.6g,%.4f,%.2f,%s\n", sc.name.c_str(), Describe(o, variant).c_str(),
                      Percentile(ms, 0.5), e.mismatch, e.rms, e.p99, e.max, e.normal_p99, e.psnr, analytic);
         std::fflush(csv);
       }

@@ -25,7 +25,7 @@ def main():
             scenes.append(r["scene"])
     fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.4), squeeze=False)
     for ax, scene in zip(axes[0], scenes):
-        for filt, marker in (("quadratic", "o"), ("trilinear", "s")):
+        for filt, marker in (("quadratic", "o"), ("trilinear", "s"), ("quadratic+prefilter", "^")):
             pts = [r for r in rows if r["scene"] == scene and r["filter"] == filt]
             xs = [float(r["median_ms"]) for r in pts]
             ys = [max(float(r["pos_p99"]), 1e-7) for r in pts]
