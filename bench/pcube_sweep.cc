@@ -115,6 +115,17 @@ Frame AnalyticMarschnerLobb(const Frame& like, int n, double iso) {
         out.hit[p] = 1;
         const Vec3 q = v.RayPoint(px, py, hi);
         for (int k = 0; k < 3; ++k) out.position[3 * p + k] = static_cast<float>(q[k]);
+        // The analytic normal: the function's gradient (central differences of 1e-4 voxel),
+        // normalized; index and [-1,1]³ coordinates differ by a uniform scale.
+        double g[3], len = 0;
+        for (int k = 0; k < 3; ++k) {
+          Vec3 a = q, b = q;
+          a[k] += 1e-4, b[k] -= 1e-4;
+          g[k] = field(a) - field(b);
+          len += g[k] * g[k];
+        }
+        len = std::sqrt(len);
+        for (int k = 0; k < 3; ++k) out.normal[3 * p + k] = static_cast<float>(len > 0 ? g[k] / len : 0);
         break;
       }
     }
@@ -124,9 +135,10 @@ Frame AnalyticMarschnerLobb(const Frame& like, int n, double iso) {
 // Position errors only (the analytic reference has no normals of ours to compare). Caps — rays
 // that enter the domain above iso — are left out on both sides: the filters' domains differ by
 // half a voxel at the faces, and a cap is the domain's face, not the isosurface.
-void CompareWithAnalytic(const Frame& f, const Frame& truth, double* mismatch, double* median, double* p99) {
+void CompareWithAnalytic(const Frame& f, const Frame& truth, double* mismatch, double* median, double* p99,
+                         double* normal_median) {
   std::int64_t m = 0, considered = 0;
-  std::vector<double> pos;
+  std::vector<double> pos, ang;
   for (std::size_t p = 0; p < f.hit.size(); ++p) {
     if (f.hit[p] >= 2 || truth.hit[p] >= 2) continue;
     ++considered;
@@ -136,10 +148,15 @@ void CompareWithAnalytic(const Frame& f, const Frame& truth, double* mismatch, d
       continue;
     }
     if (!a) continue;
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += std::pow(double(f.position[3 * p + k]) - truth.position[3 * p + k], 2);
+    double d2 = 0, dot = 0;
+    for (int k = 0; k < 3; ++k) {
+      d2 += std::pow(double(f.position[3 * p + k]) - truth.position[3 * p + k], 2);
+      dot += double(f.normal[3 * p + k]) * truth.normal[3 * p + k];
+    }
     pos.push_back(std::sqrt(d2));
+    ang.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
   }
+  *normal_median = Percentile(ang, 0.5);
   *mismatch = considered ? static_cast<double>(m) / static_cast<double>(considered) : 0;
   *median = Percentile(pos, 0.5);
   *p99 = Percentile(pos, 0.99);
@@ -185,7 +202,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::fprintf(csv, "scene,filter,steps,rays,precision,roots,median_ms,mismatch,pos_rms,pos_p99,pos_max,normal_p99_deg,psnr_db,"
-                    "analytic_mismatch,analytic_median,analytic_p99\n");
+                    "analytic_mismatch,analytic_median,analytic_p99,analytic_normal_median_deg\n");
   auto executor = MakeTileExecutor(1);
   for (const Scene& sc : scenes) {
     Result<Volume> vol = sc.file.empty() ? MakeBuiltin("ml") : ReadVolumeFile(sc.file);
@@ -255,10 +272,10 @@ int main(int argc, char** argv) {
           if (k > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         }
         const Errors e = Compare(f, ref);
-        double am = 0, amed = 0, ap99 = 0;
-        if (sc.name == "ml") CompareWithAnalytic(f, truth, &am, &amed, &ap99);
-        char analytic[96] = ",,";  // only Marschner–Lobb has an analytic surface
-        if (sc.name == "ml") std::snprintf(analytic, sizeof(analytic), "%.6f,%.6g,%.6g", am, amed, ap99);
+        double am = 0, amed = 0, ap99 = 0, anormal = 0;
+        if (sc.name == "ml") CompareWithAnalytic(f, truth, &am, &amed, &ap99, &anormal);
+        char analytic[128] = ",,,";  // only Marschner–Lobb has an analytic surface
+        if (sc.name == "ml") std::snprintf(analytic, sizeof(analytic), "%.6f,%.6g,%.6g,%.4g", am, amed, ap99, anormal);
         std::fprintf(csv, "%s,%s,%.4f,%.6f,%.6g,%.6g,%.6g,%.4f,%.2f,%s\n", sc.name.c_str(), Describe(o, variant).c_str(),
                      Percentile(ms, 0.5), e.mismatch, e.rms, e.p99, e.max, e.normal_p99, e.psnr, analytic);
         std::fflush(csv);

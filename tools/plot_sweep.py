@@ -53,13 +53,13 @@ def main():
     fig.savefig(sys.argv[2], dpi=110)
     with open(sys.argv[3], "w") as out:
         out.write("| scene | filter | steps | rays | precision | roots | median ms | coverage differs | "
-                  "position RMS / p99 / max (voxels) | normal p99 (°) | PSNR (dB) | vs analytic ML: mismatch, median, p99 |\n")
+                  "position RMS / p99 / max (voxels) | normal p99 (°) | PSNR (dB) | vs analytic ML: mismatch, median, p99 (voxels), normal median (°) |\n")
         out.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for r in rows:
             analytic = "—"
             if r["analytic_median"]:
                 analytic = (f"{100 * float(r['analytic_mismatch']):.2f}%, {float(r['analytic_median']):.3f}, "
-                            f"{float(r['analytic_p99']):.2f}")
+                            f"{float(r['analytic_p99']):.2f}, {float(r['analytic_normal_median_deg']):.2f}°")
             out.write(f"| {r['scene']} | {r['filter']} | {r['steps']} | {r['rays']} | {r['precision']} | {r['roots']} | "
                       f"{float(r['median_ms']):.1f} | {100 * float(r['mismatch']):.3f}% | "
                       f"{float(r['pos_rms']):.3g} / {float(r['pos_p99']):.3g} / {float(r['pos_max']):.3g} | "
