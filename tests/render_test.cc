@@ -408,20 +408,9 @@ TEST(Render, DirectAndPolynomialCrossingsAgree) {
     o.crossing = Crossing::kDirect;
     auto direct = r.Render(o);
     ASSERT_TRUE(poly.ok() && direct.ok());
-    std::int64_t hits = 0, coverage = 0, far = 0;
-    for (std::size_t p = 0; p < poly->hit.size(); ++p) {
-      hits += poly->hit[p] != 0;
-      if ((poly->hit[p] != 0) != (direct->hit[p] != 0)) {
-        ++coverage;
-        continue;
-      }
-      if (!poly->hit[p]) continue;
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += std::pow(double(poly->position[3 * p + a]) - direct->position[3 * p + a], 2);
-      far += std::sqrt(d2) > 1e-4;
-    }
-    EXPECT_LE(coverage, hits / 2000 + 1);
-    EXPECT_LE(far, hits / 2000 + 1);
+    const test::FrameDiff d = test::DiffFrames(poly.value(), direct.value(), 1e-4);
+    EXPECT_LE(d.coverage, d.hits / 2000 + 1);
+    EXPECT_LE(d.far, d.hits / 2000 + 1);
   }
 }
 

@@ -19,6 +19,7 @@
 #include "pcube/kernel.h"
 #include "pcube/render.h"
 #include "pcube/simd_kernels.h"
+#include "test_util.h"
 
 namespace pcube {
 namespace {
@@ -304,24 +305,10 @@ void CompareFrames(const Volume& v, RenderOptions o, const std::string& label) {
     o.kernel = t.name;
     auto f = r.Render(o);
     ASSERT_TRUE(f.ok());
-    std::int64_t hits = 0, coverage = 0, far = 0;
-    double worst = 0;
-    for (std::size_t p = 0; p < f->hit.size(); ++p) {
-      hits += ref->hit[p] != 0;
-      if ((ref->hit[p] != 0) != (f->hit[p] != 0)) {
-        ++coverage;
-        continue;
-      }
-      if (!ref->hit[p]) continue;
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) d2 += std::pow(double(ref->position[3 * p + a]) - f->position[3 * p + a], 2);
-      const double d = std::sqrt(d2);
-      if (d > 1e-4) ++far;
-      worst = std::max(worst, d);
-    }
-    EXPECT_LE(coverage, hits / 2000 + 1) << label << " " << t.name;
-    EXPECT_LE(far, hits / 2000 + 1) << label << " " << t.name << " worst " << worst;
-    EXPECT_LT(worst, 0.1) << label << " " << t.name;
+    const test::FrameDiff d = test::DiffFrames(ref.value(), f.value(), 1e-4);
+    EXPECT_LE(d.coverage, d.hits / 2000 + 1) << label << " " << t.name;
+    EXPECT_LE(d.far, d.hits / 2000 + 1) << label << " " << t.name << " worst " << d.worst;
+    EXPECT_LT(d.worst, 0.1) << label << " " << t.name;
   }
 }
 

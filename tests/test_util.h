@@ -5,6 +5,7 @@
 #include <random>
 #include <string>
 
+#include "pcube/render.h"
 #include "pcube/volume.h"
 
 namespace pcube::test {
@@ -20,6 +21,16 @@ inline Volume RandomVolume(std::array<std::int64_t, 3> dims, SampleType type, do
       for (std::int64_t i = 0; i < dims[0]; ++i) v.Set(i, j, k, u(rng));
   return v;
 }
+
+// How two frames differ: pixels whose hit/miss differs, and among pixels hit in both, how many
+// positions lie farther apart than `tol` (index units) and the largest distance.
+struct FrameDiff {
+  std::int64_t hits = 0;      // hit pixels of the first frame
+  std::int64_t coverage = 0;  // pixels hit in one frame only
+  std::int64_t far = 0;       // common hits farther apart than tol
+  double worst = 0;           // largest distance between common hits
+};
+FrameDiff DiffFrames(const Frame& a, const Frame& b, double tol);
 
 // A fresh empty folder under the system temp directory.
 std::string TempDir(const std::string& name);

@@ -132,19 +132,7 @@ class FrameRenderer {
       st.nodes_culled++;
       return;
     }
-    // Projected footprint against the tile (half a pixel of margin for quantized centres).
-    const double ea = extent_a_[level], eb = extent_b_[level];
-    if (ac + ea < tile.x0 || ac - ea > tile.x1 - 1 || bc + eb < tile.y0 || bc - eb > tile.y1 - 1) {
-      st.nodes_outside++;
-      return;
-    }
-    // Occlusion: the traversal order is front to back for every ray, so a pixel that already
-    // has a hit cannot get an earlier one from this node; if its whole footprint is hit, skip.
-    if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(ac - ea)), static_cast<int>(std::floor(ac + ea)),
-                                       static_cast<int>(std::ceil(bc - eb)), static_cast<int>(std::floor(bc + eb)))) {
-      st.nodes_occluded++;
-      return;
-    }
+    if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
     if (level == 0) {
       ProcessLeaf(x, y, z, ac, bc, tc, tile, sc, st);
       return;
@@ -156,6 +144,23 @@ class FrameRenderer {
       Visit(level - 1, 2 * x + (oct & 1), 2 * y + ((oct >> 1) & 1), 2 * z + (oct >> 2), ac + off[3 * oct],
             bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
     }
+  }
+
+  // Whether a node or cube centred at pixel (a, b) with footprint half extents (ea, eb) can be
+  // skipped: it projects outside the tile (half a pixel of margin covers quantized centres), or
+  // — the traversal being front to back for every ray, so a pixel with a hit cannot get an
+  // earlier one — its whole footprint in the tile is already hit.
+  bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
+    if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
+      st.nodes_outside++;
+      return true;
+    }
+    if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(a - ea)), static_cast<int>(std::floor(a + ea)),
+                                       static_cast<int>(std::ceil(b - eb)), static_cast<int>(std::floor(b + eb)))) {
+      st.nodes_occluded++;
+      return true;
+    }
+    return false;
   }
 
   // Per level: the footprint's half extents in pixels and the projected offsets from a node's
@@ -212,16 +217,7 @@ class FrameRenderer {
             ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
             continue;
           }
-          const double ea = cube_extent_a_, eb = cube_extent_b_;
-          if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
-            st.nodes_outside++;
-            continue;
-          }
-          if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(a - ea)), static_cast<int>(std::floor(a + ea)),
-                                             static_cast<int>(std::ceil(b - eb)), static_cast<int>(std::floor(b + eb)))) {
-            st.nodes_occluded++;
-            continue;
-          }
+          if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
           T support[kSupport];
           GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
           T lo = support[0], hi = support[0];
