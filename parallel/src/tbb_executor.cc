@@ -2,6 +2,7 @@
 // uses the scratch slot of its arena thread, so the hot path takes no locks.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include "pcube/parallel.h"
@@ -12,7 +13,15 @@ namespace {
 
 class TbbExecutor final : public TileExecutor {
  public:
-  explicit TbbExecutor(int threads) : arena_(threads), threads_(threads) {}
+  // The global_control caps oneTBB's workers at `threads` while this executor lives. Without it,
+  // 2-thread frames of the CT head alternated between 18 and 26–33 ms in a repeating pattern and
+  // each tile ran ~45% slower than alone (1.31× over 1 thread); with it they run 20–22 ms
+  // (1.96×, parallel/README.md). The cap is process-wide, which a program embedding pcube
+  // alongside its own oneTBB work should know.
+  explicit TbbExecutor(int threads)
+      : control_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads)),
+        arena_(threads),
+        threads_(threads) {}
   int Slots() const override { return threads_; }
   void Run(int tiles, const std::function<void(int, int)>& body) override {
     arena_.execute([&] {
@@ -24,6 +33,7 @@ class TbbExecutor final : public TileExecutor {
   }
 
  private:
+  tbb::global_control control_;
   tbb::task_arena arena_;
   int threads_;
 };
