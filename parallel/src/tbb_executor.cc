@@ -13,11 +13,10 @@ namespace {
 
 class TbbExecutor final : public TileExecutor {
  public:
-  // The global_control caps oneTBB's workers at `threads` while this executor lives. Without it,
-  // 2-thread frames of the CT head alternated between 18 and 26–33 ms in a repeating pattern and
-  // each tile ran ~45% slower than alone (1.31× over 1 thread); with it they run 20–22 ms
-  // (1.96×, parallel/README.md). The cap is process-wide, which a program embedding pcube
-  // alongside its own oneTBB work should know.
+  // The global_control caps oneTBB's workers at `threads` while this executor lives (process-
+  // wide, which a program embedding pcube alongside its own oneTBB work should know). With it the
+  // Scaling benchmark's CT-head rows went from 1.31× to 1.96× over one thread; single frames can
+  // still alternate between ~18 and ~27 ms (parallel/README.md), so that is not fully explained.
   explicit TbbExecutor(int threads)
       : control_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads)),
         arena_(threads),
