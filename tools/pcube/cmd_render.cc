@@ -195,10 +195,12 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
               median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
-  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray), cubes visited %lld, culled %lld, octree %zu bytes\n",
+  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray), cubes visited %lld, nodes and cubes culled %lld, "
+              "occluded %lld, octree %zu bytes\n",
               static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
               st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
-              static_cast<long long>(st.cubes_visited), static_cast<long long>(st.cubes_culled), octree_bytes);
+              static_cast<long long>(st.cubes_visited), static_cast<long long>(st.cubes_culled + st.nodes_culled),
+              static_cast<long long>(st.nodes_occluded), octree_bytes);
 
   if (!g.out.empty()) {
     if (!(s = WritePng(g.out, frame.width, frame.height, frame.rgb)).ok()) return fail(s);
