@@ -86,78 +86,58 @@ void Rates(benchmark::State& state, double items, double flops_per_item) {
   if (g_peak_flops > 0) state.counters["peak_fraction"] = benchmark::Counter(flops / g_peak_flops, benchmark::Counter::kIsRate);
 }
 
+// One kernel row: `items` units of work per iteration (pairs, or cubes for S), `body` timed,
+// `prepare` run once before timing.
+using KernelBody = void (*)(const CubeKernel<float>&, Inputs&);
+void RegisterKernelRow(const std::string& name, const Choice& choice, double items, double flops_per_item, KernelBody body,
+                       KernelBody prepare = nullptr) {
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    Inputs in;
+    auto k = KernelFor(choice);
+    if (prepare) prepare(*k, in);
+    for (auto _ : state) {
+      body(*k, in);
+      benchmark::DoNotOptimize(in.c.data());
+      benchmark::DoNotOptimize(in.tau.data());
+    }
+    Rates(state, items * static_cast<double>(state.iterations()), flops_per_item);
+  });
+}
+
 void RegisterKernels() {
   for (const Choice& choice : Choices()) {
     const std::string l = choice.label;
-    benchmark::RegisterBenchmark(("CubeCoefficients/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        for (std::size_t i = 0; i < 256; ++i) k->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
-        benchmark::DoNotOptimize(in.s.data());
-      }
-      Rates(state, 256.0 * static_cast<double>(state.iterations()), 2.0 * 3 * 27 * 3);  // separable form
+    const double pairs = static_cast<double>(kPairs);
+    RegisterKernelRow("CubeCoefficients/" + l, choice, 256, 2.0 * 3 * 27 * 3,  // separable form
+                      [](const CubeKernel<float>& k, Inputs& in) {
+                        for (std::size_t i = 0; i < 256; ++i) k.CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
+                        benchmark::DoNotOptimize(in.s.data());
+                      });
+    RegisterKernelRow("RayPolynomialsFromK/" + l, choice, pairs, kFlopsC, [](const CubeKernel<float>& k, Inputs& in) {
+      k.RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
     });
-    benchmark::RegisterBenchmark(("RayPolynomialsFromK/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
-        benchmark::DoNotOptimize(in.c.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC);
+    RegisterKernelRow("RayPolynomialsFromSegments/" + l, choice, pairs, kFlopsC, [](const CubeKernel<float>& k, Inputs& in) {
+      k.RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
     });
-    benchmark::RegisterBenchmark(("RayPolynomialsFromSegments/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        k->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
-        benchmark::DoNotOptimize(in.c.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC);
-    });
-    benchmark::RegisterBenchmark(("FirstCrossings16/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
-      for (auto _ : state) {
-        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
-        benchmark::DoNotOptimize(in.tau.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsCrossing);
-    });
+    RegisterKernelRow(
+        "FirstCrossings16/" + l, choice, pairs, kFlopsCrossing,
+        [](const CubeKernel<float>& k, Inputs& in) { k.FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr); },
+        [](const CubeKernel<float>& k, Inputs& in) { k.RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data()); });
     // The paper's hot path per (ray, cube) pair: C_n from the quantized K, then the crossing.
-    benchmark::RegisterBenchmark(("CnAndCrossing/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        k->RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
-        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
-        benchmark::DoNotOptimize(in.tau.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
+    RegisterKernelRow("CnAndCrossing/" + l, choice, pairs, kFlopsC + kFlopsCrossing, [](const CubeKernel<float>& k, Inputs& in) {
+      k.RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
+      k.FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
     });
     // The same C_n + polynomial path with C_n by contraction of each ray's segment (the exact
     // rays' path, and quantized rays' in exact-roots mode): needs full vectors of rays per cube.
-    benchmark::RegisterBenchmark(("CnFromSegmentsAndCrossing/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        k->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
-        k->FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
-        benchmark::DoNotOptimize(in.tau.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
-    });
+    RegisterKernelRow("CnFromSegmentsAndCrossing/" + l, choice, pairs, kFlopsC + kFlopsCrossing,
+                      [](const CubeKernel<float>& k, Inputs& in) {
+                        k.RayPolynomialsFromSegments(in.s.data(), in.seg.data(), kPairs, in.c.data());
+                        k.FirstCrossings(in.c.data(), kPairs, kSteps, in.tau.data(), nullptr);
+                      });
     // The renderer's default: the same sampled crossing straight from eq. (1b), no C_n.
-    benchmark::RegisterBenchmark(("DirectCrossing/" + l).c_str(), [choice](benchmark::State& state) {
-      Inputs in;
-      auto k = KernelFor(choice);
-      for (auto _ : state) {
-        k->FirstCrossingsDirect(in.s.data(), in.seg.data(), kPairs, kSteps, in.tau.data(), nullptr);
-        benchmark::DoNotOptimize(in.tau.data());
-      }
-      Rates(state, double(kPairs) * static_cast<double>(state.iterations()), kFlopsC + kFlopsCrossing);
+    RegisterKernelRow("DirectCrossing/" + l, choice, pairs, kFlopsC + kFlopsCrossing, [](const CubeKernel<float>& k, Inputs& in) {
+      k.FirstCrossingsDirect(in.s.data(), in.seg.data(), kPairs, kSteps, in.tau.data(), nullptr);
     });
     if (choice.bit != 0) {
       benchmark::RegisterBenchmark(("RayPolynomialsFromKRows/" + l).c_str(), [choice](benchmark::State& state) {
@@ -197,6 +177,17 @@ void MeasurePeak() {
   g_peak_flops = flops / seconds;
   benchmark::DoNotOptimize(sink);
   benchmark::AddCustomContext("fma_peak_gflops", std::to_string(g_peak_flops * 1e-9));
+}
+
+// Renders one frame into `frame`; on failure marks the row as skipped with the message and
+// returns false. Returns the frame's wall time in milliseconds through `ms` when given.
+bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor, Frame* frame,
+                  double* ms = nullptr) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status st = renderer.Render(o, executor, frame);
+  if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!st.ok()) state.SkipWithError(st.message().c_str());
+  return st.ok();
 }
 
 struct Scene {
@@ -250,11 +241,7 @@ void RegisterFrames() {
         Frame frame;
         renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
         for (auto _ : state) {
-          const Status st = renderer->Render(o, *executor, &frame);
-          if (!st.ok()) {
-            state.SkipWithError(st.message().c_str());
-            return;
-          }
+          if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
         }
         (void)volume;
         state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
@@ -278,11 +265,7 @@ void RegisterFrames() {
             Frame frame;
             renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
             for (auto _ : state) {
-              const Status s = renderer->Render(o, *executor, &frame);
-              if (!s.ok()) {
-                state.SkipWithError(s.message().c_str());
-                return;
-              }
+              if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
             }
             (void)volume;
             const FrameStats& last = frame.stats;
@@ -344,13 +327,9 @@ void RegisterScaling() {
         renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
         double total_ms = 0;
         for (auto _ : state) {
-          const auto t0 = std::chrono::steady_clock::now();
-          const Status st = renderer->Render(o, *executor, &frame);
-          total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-          if (!st.ok()) {
-            state.SkipWithError(st.message().c_str());
-            return;
-          }
+          double ms = 0;
+          if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
+          total_ms += ms;
         }
         (void)volume;
         const double mean = total_ms / static_cast<double>(state.iterations());
@@ -452,13 +431,9 @@ void RegisterTables() {
             for (auto _ : state) {
               for (int view = 0; view < 36; ++view) {
                 o.camera.azimuth_deg = 10.0 * view;
-                const auto t0 = std::chrono::steady_clock::now();
-                const Status st = renderer->Render(o, *executor, &frame);
-                const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                if (!st.ok()) {
-                  state.SkipWithError(st.message().c_str());
-                  return;
-                }
+                double ms = 0;
+                if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
+                const double sec = ms * 1e-3;
                 if (view == 0) front = frame.stats;
                 sum += sec, lo = std::min(lo, sec), hi = std::max(hi, sec), ++frames;
               }

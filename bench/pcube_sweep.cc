@@ -31,10 +31,10 @@ struct Scene {
 };
 
 struct Errors {
-  double mismatch = 0;  // share of pixels whose hit/miss differs
-  double rms = 0, p99 = 0, max = 0;  // hit position error, voxels, over pixels hit in both
-  double normal_p99 = 0;             // degrees
-  double psnr = 0;                   // dB, shaded images
+  double mismatch = 0;  // share of the compared pixels whose hit/miss differs
+  double rms = 0, median = 0, p99 = 0, max = 0;  // hit position error, voxels, over pixels hit in both
+  double normal_median = 0, normal_p99 = 0;      // degrees
+  double psnr = 0;                               // dB, shaded images (all pixels)
 };
 
 double Percentile(std::vector<double> v, double q) {
@@ -43,13 +43,18 @@ double Percentile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
-Errors Compare(const Frame& f, const Frame& ref) {
+// `skip_caps`: leave out pixels where either frame hit a cap (Frame::hit ≥ 2) — used against the
+// analytic surface, where the filters' domains differ by half a voxel at the faces and a cap is
+// the domain's face, not the isosurface.
+Errors Compare(const Frame& f, const Frame& ref, bool skip_caps) {
   Errors e;
-  std::int64_t mismatch = 0;
+  std::int64_t mismatch = 0, compared = 0;
   std::vector<double> pos, ang;
   double sq = 0;
   for (std::size_t p = 0; p < f.hit.size(); ++p) {
     for (int c = 0; c < 3; ++c) sq += std::pow(double(f.rgb[3 * p + c]) - double(ref.rgb[3 * p + c]), 2);
+    if (skip_caps && (f.hit[p] >= 2 || ref.hit[p] >= 2)) continue;
+    ++compared;
     const bool a = f.hit[p] != 0, b = ref.hit[p] != 0;
     if (a != b) {
       ++mismatch;
@@ -64,12 +69,14 @@ Errors Compare(const Frame& f, const Frame& ref) {
     pos.push_back(std::sqrt(d2));
     ang.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
   }
-  e.mismatch = static_cast<double>(mismatch) / static_cast<double>(f.hit.size());
+  e.mismatch = compared ? static_cast<double>(mismatch) / static_cast<double>(compared) : 0;
   double s = 0;
   for (double d : pos) s += d * d;
   e.rms = pos.empty() ? 0 : std::sqrt(s / static_cast<double>(pos.size()));
+  e.median = Percentile(pos, 0.5);
   e.p99 = Percentile(pos, 0.99);
   e.max = pos.empty() ? 0 : *std::max_element(pos.begin(), pos.end());
+  e.normal_median = Percentile(ang, 0.5);
   e.normal_p99 = Percentile(ang, 0.99);
   const double mse = sq / (3.0 * static_cast<double>(f.hit.size()));
   e.psnr = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99;
@@ -78,7 +85,7 @@ Errors Compare(const Frame& f, const Frame& ref) {
 
 // The analytic Marschner–Lobb isosurface along each pixel's ray (index coordinates of an N³
 // grid, sample i at -1 + 2i/(N-1)): a march of 1/200 voxel, then bisection. Returns a frame with
-// hit and position filled.
+// hit (2 where the ray enters above iso), position and the function's unit gradient filled.
 Frame AnalyticMarschnerLobb(const Frame& like, int n, double iso) {
   Frame out = like;
   const View& v = like.view;
@@ -130,36 +137,6 @@ Frame AnalyticMarschnerLobb(const Frame& like, int n, double iso) {
       }
     }
   return out;
-}
-
-// Position errors only (the analytic reference has no normals of ours to compare). Caps — rays
-// that enter the domain above iso — are left out on both sides: the filters' domains differ by
-// half a voxel at the faces, and a cap is the domain's face, not the isosurface.
-void CompareWithAnalytic(const Frame& f, const Frame& truth, double* mismatch, double* median, double* p99,
-                         double* normal_median) {
-  std::int64_t m = 0, considered = 0;
-  std::vector<double> pos, ang;
-  for (std::size_t p = 0; p < f.hit.size(); ++p) {
-    if (f.hit[p] >= 2 || truth.hit[p] >= 2) continue;
-    ++considered;
-    const bool a = f.hit[p] != 0, b = truth.hit[p] != 0;
-    if (a != b) {
-      ++m;
-      continue;
-    }
-    if (!a) continue;
-    double d2 = 0, dot = 0;
-    for (int k = 0; k < 3; ++k) {
-      d2 += std::pow(double(f.position[3 * p + k]) - truth.position[3 * p + k], 2);
-      dot += double(f.normal[3 * p + k]) * truth.normal[3 * p + k];
-    }
-    pos.push_back(std::sqrt(d2));
-    ang.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
-  }
-  *normal_median = Percentile(ang, 0.5);
-  *mismatch = considered ? static_cast<double>(m) / static_cast<double>(considered) : 0;
-  *median = Percentile(pos, 0.5);
-  *p99 = Percentile(pos, 0.99);
 }
 
 std::string Describe(const RenderOptions& o, const std::string& filter) {
@@ -271,11 +248,12 @@ int main(int argc, char** argv) {
           if (!renderer.Render(o, *executor, &f).ok()) return 1;
           if (k > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         }
-        const Errors e = Compare(f, ref);
-        double am = 0, amed = 0, ap99 = 0, anormal = 0;
-        if (sc.name == "ml") CompareWithAnalytic(f, truth, &am, &amed, &ap99, &anormal);
+        const Errors e = Compare(f, ref, false);
         char analytic[128] = ",,,";  // only Marschner–Lobb has an analytic surface
-        if (sc.name == "ml") std::snprintf(analytic, sizeof(analytic), "%.6f,%.6g,%.6g,%.4g", am, amed, ap99, anormal);
+        if (sc.name == "ml") {
+          const Errors a = Compare(f, truth, true);
+          std::snprintf(analytic, sizeof(analytic), "%.6f,%.6g,%.6g,%.4g", a.mismatch, a.median, a.p99, a.normal_median);
+        }
         std::fprintf(csv, "%s,%s,%.4f,%.6f,%.6g,%.6g,%.6g,%.4f,%.2f,%s\n", sc.name.c_str(), Describe(o, variant).c_str(),
                      Percentile(ms, 0.5), e.mismatch, e.rms, e.p99, e.max, e.normal_p99, e.psnr, analytic);
         std::fflush(csv);

@@ -134,7 +134,7 @@ class FrameRenderer {
     }
     if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
     if (level == 0) {
-      ProcessLeaf(x, y, z, ac, bc, tc, tile, sc, st);
+      ProcessLeaf(x, y, z, tile, sc, st);
       return;
     }
     st.nodes_visited++;
@@ -192,10 +192,8 @@ class FrameRenderer {
   // The cubes of a leaf, front to back (each axis in the direction of the view), each tested
   // on its own: footprint against the tile, occlusion, then the exact bounds of its gathered
   // support (the leaf's bounds cover all its cubes; a cube's own 27 voxels are the cube's).
-  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
-                   Scratch<T>& sc, FrameStats& st) {
+  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) {
     const int e = leaf_edge_;
-    (void)ac, (void)bc, (void)tc;  // the leaf's centre served its footprint test in Visit
     for (int kk = 0; kk < e; ++kk) {
       const int k = flip_[2] ? e - 1 - kk : kk;
       const std::int64_t ck = z * e + k;
