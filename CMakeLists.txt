@@ -7,6 +7,7 @@ project(pcube VERSION 0.1.0 DESCRIPTION "Parametric-cube isosurface renderer" LA
 option(PCUBE_BUILD_TOOLS "Build the pcube command-line program" ON)
 option(PCUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PCUBE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
+option(PCUBE_FUZZ "Build the libFuzzer programs (clang; preset fuzz)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -22,3 +22,8 @@ add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
+
+# Fuzz targets: the kept corpus and crashers replayed as tests (libFuzzer programs with PCUBE_FUZZ).
+if(TARGET pcube_cli_lib)
+  add_subdirectory(fuzz)
+endif()

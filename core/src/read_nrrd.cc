@@ -177,6 +177,12 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
       const std::string txt(stored.begin(), stored.end());
       std::istringstream in(txt);
       const std::uint64_t count = bytes / SampleBytes(type);
+      // Every sample takes at least one character and one separator: check that before
+      // allocating what the header claims.
+      if (stored.size() / 2 + 1 < count) {
+        Fail(data_path, "ascii data too short: " + std::to_string(stored.size()) + " bytes cannot hold the " +
+                            std::to_string(count) + " samples the header declares");
+      }
       raw.resize(bytes);
       Volume scratch({1, 1, 1}, type, {1, 1, 1});
       for (std::uint64_t i = 0; i < count; ++i) {

@@ -42,11 +42,15 @@ struct RenderSetup {
   std::size_t prefilter_bytes = 0;
 };
 // The options come from the variables AddRenderOptions bound; `app` is the parsed subcommand.
+// ParseRenderOptions checks and converts them without touching the input; BuildRenderSetup
+// does that, then loads the volume (and prefilters it with --prefilter).
+Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSetup* out);
 Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out);
 
 int RunRender(const InputOptions& in, CLI::App* app);
 int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against);
 void AddRenderOptions(CLI::App* app);
+void ResetRenderOptions();  // back to the defaults before a new parse
 int RunInfo(const InputOptions& in, bool targets);
 
 }  // namespace pcube::cli

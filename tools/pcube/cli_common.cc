@@ -2,6 +2,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <unistd.h>
+
 #include "cli.h"
 
 namespace pcube::cli {
@@ -65,6 +67,14 @@ Status CheckOutputPath(const std::string& option, const std::string& path, const
   const fs::path dir = fs::path(path).parent_path();
   if (!dir.empty() && !fs::is_directory(dir, ec)) {
     return Status::Error(option + " " + path + ": folder '" + dir.string() + "' does not exist");
+  }
+  // Checked before rendering so that an unwritable second output cannot leave the first one
+  // written and the run failed.
+  if (access(dir.empty() ? "." : dir.c_str(), W_OK | X_OK) != 0) {
+    return Status::Error(option + " " + path + ": folder '" + (dir.empty() ? std::string(".") : dir.string()) + "' is not writable");
+  }
+  if (fs::exists(path, ec) && access(path.c_str(), W_OK) != 0) {
+    return Status::Error(option + " " + path + ": existing file is not writable");
   }
   return Status();
 }

@@ -52,6 +52,8 @@ std::vector<float> AovChannels(const Frame& f) {
 
 }  // namespace
 
+void ResetRenderOptions() { g = RenderCli{}; }
+
 void AddRenderOptions(CLI::App* app) {
   app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
   app->add_option("--size", g.size, "image size N or WxH")->capture_default_str();
@@ -87,7 +89,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
 }
 
-Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
+Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
   RenderOptions& opt = out->options;
   Status s = ParseSize(g.size, &opt.camera.width, &opt.camera.height);
   if (!s.ok()) return s;
@@ -132,7 +134,16 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
   const bool iso_given = app.count("--iso") > 0;
   opt.iso = iso_given ? g.iso : 0.0;
   if (!(s = ValidateOptions(opt)).ok()) return s;
+  out->threads = g.threads;
+  out->frames = g.frames;
+  return Status();
+}
 
+Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
+  Status s = ParseRenderOptions(in, app, out);
+  if (!s.ok()) return s;
+  RenderOptions& opt = out->options;
+  const bool iso_given = app.count("--iso") > 0;
   auto volume = LoadInput(in);
   if (!volume.ok()) return volume.status();
   out->volume = std::move(volume).value();
@@ -154,8 +165,6 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
     out->prefilter_bytes = coefficients.byte_size();
     out->volume = std::move(coefficients);
   }
-  out->threads = g.threads;
-  out->frames = g.frames;
   return Status();
 }
 

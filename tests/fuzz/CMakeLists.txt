@@ -1,0 +1,35 @@
+# Fuzz targets (fuzz_targets.h). In every build: pcube_fuzz_replay runs the kept corpus and the
+# crashers found so far as ctest cases. With PCUBE_FUZZ=ON (preset `fuzz`, clang): one libFuzzer
+# program per target, pcube_fuzz_<target>. README "Fuzzing" says how to run them.
+add_library(pcube_fuzz_targets STATIC fuzz_readers.cc fuzz_command_line.cc)
+target_link_libraries(pcube_fuzz_targets PUBLIC pcube::pcube pcube_cli_lib)
+
+set(PCUBE_FUZZ_TARGETS nrrd:FuzzNrrd metaimage:FuzzMetaImage raw:FuzzRaw command_line:FuzzCommandLine)
+
+add_executable(pcube_fuzz_replay corpus_replay.cc)
+target_link_libraries(pcube_fuzz_replay PRIVATE pcube_fuzz_targets)
+foreach(entry IN LISTS PCUBE_FUZZ_TARGETS)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 name)
+  set(paths ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/crashers/${name})
+    list(APPEND paths ${CMAKE_CURRENT_SOURCE_DIR}/crashers/${name})
+  endif()
+  add_test(NAME fuzz_corpus_${name} COMMAND pcube_fuzz_replay ${name} ${paths})
+  set_tests_properties(fuzz_corpus_${name} PROPERTIES TIMEOUT 120)
+endforeach()
+
+if(PCUBE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PCUBE_FUZZ needs clang (libFuzzer): use the preset `fuzz`")
+  endif()
+  foreach(entry IN LISTS PCUBE_FUZZ_TARGETS)
+    string(REPLACE ":" ";" parts ${entry})
+    list(GET parts 0 name)
+    list(GET parts 1 function)
+    add_executable(pcube_fuzz_${name} libfuzzer_entry.cc)
+    target_compile_definitions(pcube_fuzz_${name} PRIVATE PCUBE_FUZZ_TARGET=${function})
+    target_link_libraries(pcube_fuzz_${name} PRIVATE pcube_fuzz_targets)
+    target_link_options(pcube_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -1,0 +1,56 @@
+// Building, parsing and dispatching the pcube command line (see command_line.h).
+#include "command_line.h"
+
+#include <cstdio>
+#include <exception>
+
+namespace pcube::cli {
+
+std::unique_ptr<CommandLine> MakeCommandLine() {
+  auto cl = std::make_unique<CommandLine>();
+  CLI::App& app = cl->app;
+  app.require_subcommand(1);
+  ResetRenderOptions();
+  cl->render = app.add_subcommand("render", "render an isosurface");
+  cl->render_in.Add(cl->render);
+  AddRenderOptions(cl->render);
+  cl->verify = app.add_subcommand("verify", "render with the scalar reference and a SIMD kernel (--kernel) and compare");
+  cl->verify_in.Add(cl->verify);
+  AddRenderOptions(cl->verify);
+  cl->verify->add_option("--against", cl->against, "reference kernel")->capture_default_str();
+  cl->info = app.add_subcommand("info", "describe a volume");
+  cl->info_in.Add(cl->info);
+  cl->info->add_flag("--targets", cl->targets, "list the compiled and supported kernels");
+  return cl;
+}
+
+std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const* argv) {
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string command = argv[1];
+    if (command != "render" && command != "info" && command != "verify") {
+      std::fprintf(stderr, "pcube: unknown command '%s' (choose render, verify or info; see 'pcube --help')\n", argv[1]);
+      return kExitBadInput;
+    }
+  }
+  try {
+    cl.app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return cl.app.exit(e);  // --help
+    std::fprintf(stderr, "pcube: %s\n(run 'pcube --help' or 'pcube render --help')\n", e.what());
+    return kExitBadInput;
+  }
+  return std::nullopt;
+}
+
+int RunCommandLine(CommandLine& cl) {
+  try {
+    if (cl.render->parsed()) return RunRender(cl.render_in, cl.render);
+    if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify, cl.against);
+    return RunInfo(cl.info_in, cl.targets);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pcube: internal error: %s\n", e.what());
+    return kExitFailure;
+  }
+}
+
+}  // namespace pcube::cli

@@ -1,0 +1,33 @@
+// The pcube program's command line as an object: built, parsed and run by main(), and parsed
+// (without running) by the command-line fuzzer (tests/fuzz). One instance per parse, so nothing
+// a previous parse set leaks into the next.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "cli.h"
+
+namespace pcube::cli {
+
+struct CommandLine {
+  CLI::App app{"pcube: isosurfaces of volume data with parametric cubes (Mora, Jessel, Caubet 2001)"};
+  InputOptions render_in, verify_in, info_in;
+  std::string against = "scalar";
+  bool targets = false;
+  CLI::App* render = nullptr;
+  CLI::App* verify = nullptr;
+  CLI::App* info = nullptr;
+};
+
+// The subcommands render, verify and info with all their options (render options reset to
+// their defaults).
+std::unique_ptr<CommandLine> MakeCommandLine();
+// Parses argv. Returns an exit code when the program should stop here (help printed: 0; bad
+// usage, message on stderr: 2), nothing when a subcommand is ready to run.
+std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const* argv);
+// Runs the parsed subcommand; internal errors become exit code 1 with a message.
+int RunCommandLine(CommandLine& cl);
+
+}  // namespace pcube::cli
