@@ -27,7 +27,7 @@ Vec3 Rotate(const Vec3& v, const Vec3& k, double angle) {
 Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   if (!Finite(cam.dir) || Norm(cam.dir) == 0) return Status::Error("--dir: the view direction must be a non-zero finite vector");
   if (!Finite(cam.up) || Norm(cam.up) == 0) return Status::Error("--up: the up vector must be a non-zero finite vector");
-  if (!(cam.zoom > 0) || !std::isfinite(cam.zoom)) return Status::Error("--zoom: must be a positive number");
+  if (!(cam.zoom > 0) || !(cam.zoom <= 1e6)) return Status::Error("--zoom: must be a positive number up to 1e6");
   if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384) {
     return Status::Error("--size: image width and height must be between 1 and 16384, got " +
                          std::to_string(cam.width) + "x" + std::to_string(cam.height));

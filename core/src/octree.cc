@@ -72,18 +72,9 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
     return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
   };
   // Level dimensions, brick grids and storage (padding slots hold the empty code pair).
-  dims_.push_back(leaves);
-  while (dims_.back()[0] > 1 || dims_.back()[1] > 1 || dims_.back()[2] > 1) {
-    const auto c = dims_.back();
-    dims_.push_back({(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2});
-  }
-  for (std::size_t level = 0; level < dims_.size(); ++level) {
-    const int b = static_cast<int>(level) < kBrickLevels ? kBrickLevels - static_cast<int>(level) : 0;
-    const std::int64_t edge = std::int64_t{1} << b;
-    std::array<std::int64_t, 3> g{};
-    for (int a = 0; a < 3; ++a) g[a] = (dims_[level][a] + edge - 1) / edge;
-    bricks_.push_back(g);
-    std::vector<std::uint16_t> storage(static_cast<std::size_t>(2 * g[0] * g[1] * g[2] * edge * edge * edge));
+  layout_ = Plan(cubes, leaf_edge);
+  for (std::int64_t slots : layout_.slots) {
+    std::vector<std::uint16_t> storage(static_cast<std::size_t>(2 * slots));
     for (std::size_t i = 0; i < storage.size(); i += 2) storage[i] = 65535, storage[i + 1] = 0;
     levels_.push_back(std::move(storage));
   }
@@ -96,9 +87,9 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
         levels_[0][2 * slot + 1] = code_hi(hi[i]);
       }
   // Coarser levels: each node bounds its up to 8 children.
-  for (std::size_t level = 1; level < dims_.size(); ++level) {
-    const auto& c = dims_[level - 1];
-    const auto& p = dims_[level];
+  for (std::size_t level = 1; level < layout_.dims.size(); ++level) {
+    const auto& c = layout_.dims[level - 1];
+    const auto& p = layout_.dims[level];
     for (std::int64_t z = 0; z < p[2]; ++z)
       for (std::int64_t y = 0; y < p[1]; ++y)
         for (std::int64_t x = 0; x < p[0]; ++x) {
@@ -119,6 +110,25 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
   }
 }
 
+MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes, int leaf_edge) {
+  Layout l;
+  l.dims.push_back({(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
+                    (cubes[2] + leaf_edge - 1) / leaf_edge});
+  while (l.dims.back()[0] > 1 || l.dims.back()[1] > 1 || l.dims.back()[2] > 1) {
+    const auto c = l.dims.back();
+    l.dims.push_back({(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2});
+  }
+  for (std::size_t level = 0; level < l.dims.size(); ++level) {
+    const int b = static_cast<int>(level) < kBrickLevels ? kBrickLevels - static_cast<int>(level) : 0;
+    const std::int64_t edge = std::int64_t{1} << b;
+    std::array<std::int64_t, 3> g{};
+    for (int a = 0; a < 3; ++a) g[a] = (l.dims[level][a] + edge - 1) / edge;
+    l.bricks.push_back(g);
+    l.slots.push_back(g[0] * g[1] * g[2] * edge * edge * edge);
+  }
+  return l;
+}
+
 std::uint32_t MinMaxOctree::IsoCode(double iso) const {
   if (!(iso > offset_)) return 0;
   double c = std::ceil((iso - offset_) / scale_);
@@ -128,7 +138,7 @@ std::uint32_t MinMaxOctree::IsoCode(double iso) const {
 }
 
 std::size_t MinMaxOctree::bytes() const {
-  std::size_t b = sizeof(*this) + dims_.size() * (sizeof(dims_[0]) + sizeof(bricks_[0]));
+  std::size_t b = sizeof(*this) + layout_.dims.size() * (sizeof(layout_.dims[0]) + sizeof(layout_.bricks[0]) + sizeof(layout_.slots[0]));
   for (const auto& l : levels_) b += l.size() * sizeof(std::uint16_t);
   return b;
 }

@@ -155,8 +155,11 @@ class FrameRenderer {
       st.nodes_outside++;
       return true;
     }
-    if (opt_.occlusion && tile.Covered(static_cast<int>(std::ceil(a - ea)), static_cast<int>(std::floor(a + ea)),
-                                       static_cast<int>(std::ceil(b - eb)), static_cast<int>(std::floor(b + eb)))) {
+    // Clamped to the tile before the conversion: zoomed in, a node's footprint can span more
+    // pixels than an int holds.
+    auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
+    if (opt_.occlusion && tile.Covered(pixel(std::ceil(a - ea), tile.x0, tile.x1), pixel(std::floor(a + ea), tile.x0 - 1, tile.x1),
+                                       pixel(std::ceil(b - eb), tile.y0, tile.y1), pixel(std::floor(b + eb), tile.y0 - 1, tile.y1))) {
       st.nodes_occluded++;
       return true;
     }

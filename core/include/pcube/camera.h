@@ -51,7 +51,7 @@ struct View {
 };
 
 // Fails (message names the option) for a zero or non-finite direction, an up parallel to it,
-// zoom ≤ 0, or image sizes outside 1..16384.
+// zoom outside (0, 1e6], or image sizes outside 1..16384.
 Result<View> MakeView(const Volume& volume, const CameraParams& camera);
 
 // Ray q + s·d against the box [-h, h] per axis (h = ½: the cube in local coordinates): the

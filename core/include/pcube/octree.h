@@ -32,7 +32,7 @@ class MinMaxOctree {
   Filter filter() const { return filter_; }
   int leaf_edge() const { return leaf_edge_; }
   int levels() const { return static_cast<int>(levels_.size()); }
-  const std::array<std::int64_t, 3>& LevelDims(int level) const { return dims_[level]; }
+  const std::array<std::int64_t, 3>& LevelDims(int level) const { return layout_.dims[level]; }
   // Conservative value bounds of node (x,y,z) at `level` (0 = one leaf of leaf_edge³ cubes).
   void Bounds(int level, std::int64_t x, std::int64_t y, std::int64_t z, double* lo, double* hi) const {
     const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
@@ -50,16 +50,29 @@ class MinMaxOctree {
   std::uint32_t IsoCode(double iso) const;
   std::size_t bytes() const;
 
- private:
+  // The storage plan of a grid of `cubes` per axis, without allocating it (all 64-bit: tested
+  // at 2048³ and beyond): nodes per axis, bricks per axis and storage slots at each level.
+  struct Layout {
+    std::vector<std::array<std::int64_t, 3>> dims;
+    std::vector<std::array<std::int64_t, 3>> bricks;
+    std::vector<std::int64_t> slots;
+  };
+  static Layout Plan(const std::array<std::int64_t, 3>& cubes, int leaf_edge);
   static constexpr int kBrickLevels = 3;
-  // Storage slot of node (x,y,z) at `level`: brick index · 8^b + Morton code inside the brick,
-  // with bricks of 2^b nodes per axis, b = kBrickLevels - level (b = 0 above the bricked levels).
-  std::int64_t Slot(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
+  // Storage slot of node (x,y,z) at `level` whose level has `bricks` per axis: brick index ·
+  // 8^b + Morton code inside the brick, with bricks of 2^b nodes per axis, b = kBrickLevels -
+  // level (b = 0 above the bricked levels).
+  static std::int64_t Slot(const std::array<std::int64_t, 3>& bricks, int level, std::int64_t x, std::int64_t y,
+                           std::int64_t z) {
     const int b = level < kBrickLevels ? kBrickLevels - level : 0;
-    const auto& g = bricks_[level];
-    const std::int64_t brick = (x >> b) + g[0] * ((y >> b) + g[1] * (z >> b));
+    const std::int64_t brick = (x >> b) + bricks[0] * ((y >> b) + bricks[1] * (z >> b));
     const std::int64_t m = (std::int64_t{1} << b) - 1;
     return (brick << (3 * b)) | (Spread(x & m) | (Spread(y & m) << 1) | (Spread(z & m) << 2));
+  }
+
+ private:
+  std::int64_t Slot(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return Slot(layout_.bricks[level], level, x, y, z);
   }
   // Bits 0..2 of v moved to bits 0, 3, 6.
   static std::int64_t Spread(std::int64_t v) { return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4); }
@@ -67,8 +80,7 @@ class MinMaxOctree {
   Filter filter_ = Filter::kQuadratic;
   int leaf_edge_ = 1;
   double offset_ = 0, scale_ = 1;
-  std::vector<std::array<std::int64_t, 3>> dims_;    // nodes per axis at each level
-  std::vector<std::array<std::int64_t, 3>> bricks_;  // bricks per axis at each level
+  Layout layout_;
   std::vector<std::vector<std::uint16_t>> levels_;
 };
 

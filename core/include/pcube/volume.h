@@ -23,6 +23,10 @@ bool ParseSampleType(std::string_view name, SampleType* type);
 
 // Index of a voxel in the linear array; 64-bit so that 2048³ volumes cannot overflow.
 using VoxelIndex = std::int64_t;
+// i + X·(j + Y·k) for a grid of dims {X, Y, Z}, x fastest, in 64-bit arithmetic.
+constexpr VoxelIndex LinearIndex(const std::array<std::int64_t, 3>& dims, std::int64_t i, std::int64_t j, std::int64_t k) {
+  return i + dims[0] * (j + dims[1] * k);
+}
 
 class Volume {
  public:
@@ -40,9 +44,7 @@ class Volume {
   void set_name(std::string name) { name_ = std::move(name); }
   void set_spacing(std::array<double, 3> s) { spacing_ = s; }
 
-  VoxelIndex Index(std::int64_t i, std::int64_t j, std::int64_t k) const {
-    return i + dims_[0] * (j + dims_[1] * k);
-  }
+  VoxelIndex Index(std::int64_t i, std::int64_t j, std::int64_t k) const { return LinearIndex(dims_, i, j, k); }
   // Sample value as double (slow path: tests, statistics, readers).
   double At(std::int64_t i, std::int64_t j, std::int64_t k) const { return AtIndex(Index(i, j, k)); }
   double AtIndex(VoxelIndex index) const;
