@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages pcube needs (idempotent; silent when everything is present).
-# Used by tools/quickstart.sh; safe to run on its own.
+# Used by tools/quickstart.sh; safe to run on its own. `--fuzz` adds clang and its libFuzzer
+# runtime for the preset `fuzz` (tools/fuzz.sh).
 set -euo pipefail
 
 packages=(
@@ -12,6 +13,9 @@ packages=(
   nlohmann-json3-dev             # statistics JSON (written by the CLI, read by the tests)
   libcli11-dev                   # command-line parsing of the pcube program
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-14-dev)  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
+fi
 
 missing=()
 for p in "${packages[@]}"; do
