@@ -272,6 +272,65 @@ TEST(Stress, ConstantVolumesHitEverywhereOrNowhere) {
   }
 }
 
+TEST(Property, FastPathsAgreeWithTheDoubleReferenceOnRandomScenes) {
+  // Seeded random scenes (type, size, range, isovalue, view direction): the float fast path
+  // (best SIMD target) against the double scalar reference, both with exact rays and roots.
+  // A pixel may differ in hit/miss only if the ray's largest h − iso (double march) lies in the
+  // band ±δ, δ = 1e-3 R; common hits agree within 1e-4 voxel.
+  std::mt19937 rng(2026);
+  constexpr SampleType kTypes[] = {SampleType::kUInt8, SampleType::kUInt16, SampleType::kInt16, SampleType::kFloat32};
+  std::uniform_int_distribution<int> size(6, 14), type(0, 3);
+  std::normal_distribution<double> normal(0, 1);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int differing = 0, common = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const SampleType t = kTypes[type(rng)];
+    const double lo = t == SampleType::kInt16 ? -30000 : t == SampleType::kFloat32 ? -1 : 0;
+    const double hi = t == SampleType::kUInt8 ? 255 : t == SampleType::kFloat32 ? 1 : 30000;
+    const std::array<std::int64_t, 3> dims{size(rng), size(rng), size(rng)};
+    Volume v = SmoothVolume(dims, t, lo, hi, static_cast<std::uint32_t>(rng()));
+    std::vector<double> values;
+    for (VoxelIndex i = 0; i < v.voxel_count(); ++i) values.push_back(v.AtIndex(i));
+    std::sort(values.begin(), values.end());
+    double iso = values[static_cast<std::size_t>((0.2 + 0.6 * unit(rng)) * static_cast<double>(values.size() - 1))];
+    if (trial % 3 != 0) iso += 0.37 * (hi - lo) / 255;  // else exactly a voxel's value
+    Vec3 dir{normal(rng), normal(rng), normal(rng)};
+    if (trial % 4 == 1) dir = {0, 0, 1};  // along an axis: rays in cube faces
+    const Scene scene{"random", std::move(v), iso, {dir}};
+    const auto [vlo, vhi] = Range(scene.volume);
+    const double delta = 1e-3 * std::max(vhi - vlo, 1e-6);
+    Renderer renderer(scene.volume);
+    RenderOptions o;
+    o.iso = iso;
+    o.roots = Roots::kExact;
+    o.camera.width = o.camera.height = 28;
+    o.camera.dir = dir;
+    o.camera.up = std::fabs(dir[2]) > 0.9 * std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+    o.precision = Precision::kDouble;
+    o.kernel = "scalar";
+    auto ref = renderer.Render(o);
+    o.precision = Precision::kFloat;
+    o.kernel = "auto";
+    auto fast = renderer.Render(o);
+    ASSERT_TRUE(ref.ok() && fast.ok());
+    for (int py = 0; py < 28; ++py)
+      for (int px = 0; px < 28; ++px) {
+        const std::size_t p = static_cast<std::size_t>(py) * 28 + px;
+        if ((ref->hit[p] != 0) != (fast->hit[p] != 0)) {
+          ++differing;
+          const MarchResult m = March(scene.volume, Filter::kQuadratic, ref->view, px, py, iso, delta);
+          EXPECT_LE(std::fabs(m.max_g), delta) << "trial " << trial << " pixel " << px << "," << py;
+          continue;
+        }
+        if (!ref->hit[p]) continue;
+        ++common;
+        for (int a = 0; a < 3; ++a) EXPECT_NEAR(fast->position[3 * p + a], ref->position[3 * p + a], 1e-4) << "trial " << trial;
+      }
+  }
+  EXPECT_GT(common, 1000);
+  EXPECT_LE(differing, common / 1000 + 2);
+}
+
 template <typename T>
 void CheckDegenerateSegments(const CubeKernel<T>& k) {
   // Zero-length segments (a ray touching a cube at one point: h is constant along it), and
