@@ -2,9 +2,11 @@
 // option or file, outputs (PNG, AOV NRRD, stats JSON), and no partial or clobbered files.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -93,6 +95,14 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
 TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
   std::ofstream(Path("keep.png")) << "precious";
   std::ofstream(Path("bad.nrrd")) << "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 4 4\nendian: little\nencoding: raw\n\nshort";
+  {
+    std::ofstream nan(Path("nan.nrrd"), std::ios::binary);
+    nan << "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 1 1\nendian: little\nencoding: raw\n\n";
+    const float samples[2] = {0.f, std::numeric_limits<float>::quiet_NaN()};
+    nan.write(reinterpret_cast<const char*>(samples), sizeof(samples));
+  }
+  std::ofstream(Path("huge.nrrd")) << "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\nx";
+  std::ofstream(Path("double.nrrd")) << "NRRD0004\ntype: double\ndimension: 3\nsizes: 1 1 1\nendian: little\nencoding: raw\n\n12345678";
   const std::string out = " --out " + Path("keep.png") + " --stats " + Path("s.json");
   const struct {
     std::string args, message;
@@ -115,14 +125,44 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"frobnicate", "frobnicate"},
       {"info " + Path("nothere.mhd"), "nothere.mhd"},
       {"render --dims 4,4 " + Path("bad.nrrd"), "--dims"},
+      {"render --zoom 1e9" + out, "--zoom"},
+      {"render --zoom 0" + out, "--zoom"},
+      {"render --size 0x5" + out, "--size"},
+      {"render --iso inf" + out, "--iso"},
+      {"render --steps 0" + out, "--steps"},
+      {"render --leaf 3" + out, "--leaf"},
+      {"render " + Path("nan.nrrd") + out, "nan.nrrd: NaN sample at voxel (1, 0, 0)"},
+      {"render " + Path("huge.nrrd") + out, "huge.nrrd: sizes 100000 100000 100000 are too large"},
+      {"render " + Path("double.nrrd") + out, "unsupported type 'double'"},
+      {"render --out " + Path("keep.png") + " --stats " + Path("keep.png"), "different files"},
+      {"render --out " + dir_, "is a directory"},
   };
   for (const auto& c : cases) {
     const CliRun r = Pcube(c.args);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\nstderr: " << r.err;
     EXPECT_EQ(Slurp(Path("keep.png")), "precious") << c.args;
-    EXPECT_EQ(Outputs(), (std::vector<std::string>{"bad.nrrd", "keep.png"})) << c.args;
+    EXPECT_EQ(Outputs(), (std::vector<std::string>{"bad.nrrd", "double.nrrd", "huge.nrrd", "keep.png", "nan.nrrd"})) << c.args;
   }
+}
+
+TEST_F(CliTest, UnwritableOutputsAreRefusedBeforeRendering) {
+  // A second output that cannot be written must not leave the first one behind. Root may write
+  // anywhere, so there the check cannot be exercised.
+  if (geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not apply";
+  fs::create_directory(Path("locked"));
+  fs::permissions(Path("locked"), fs::perms::owner_read | fs::perms::owner_exec);
+  std::ofstream(Path("readonly.json")) << "{}";
+  fs::permissions(Path("readonly.json"), fs::perms::owner_read);
+  const CliRun a = Pcube("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("locked/s.json"));
+  EXPECT_EQ(a.code, 2);
+  EXPECT_NE(a.err.find("is not writable"), std::string::npos) << a.err;
+  const CliRun b = Pcube("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("readonly.json"));
+  EXPECT_EQ(b.code, 2);
+  EXPECT_NE(b.err.find("existing file is not writable"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(Path("a.png")));
+  EXPECT_EQ(Slurp(Path("readonly.json")), "{}");
+  fs::permissions(Path("locked"), fs::perms::owner_all);
 }
 
 TEST_F(CliTest, VerifyComparesSimdWithTheReference) {

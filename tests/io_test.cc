@@ -180,6 +180,36 @@ TEST_F(ReaderTest, NrrdErrorsNameTheFileAndTheProblem) {
   ExpectError(ReadNrrd(dir_), dir_, "not a regular file");
 }
 
+TEST_F(ReaderTest, HugeDeclaredSizesFailBeforeAnyAllocation) {
+  // 2³³ declared voxels (8 GiB at 8 bits, 16 GiB at 16) against a few bytes of data: every
+  // encoding must notice the shortfall from the file's real size first. Had a reader allocated
+  // what the header claims, this test would take gigabytes or fail with "out of memory".
+  const std::string sizes = "sizes: 2048 2048 2048\n";
+  auto header = [&](const std::string& type, const std::string& enc) {
+    return "NRRD0004\ntype: " + type + "\ndimension: 3\n" + sizes + "endian: little\nencoding: " + enc + "\n\n";
+  };
+  const std::vector<std::uint8_t> tiny(64, 1);
+  struct Case {
+    std::string name, text;
+    std::vector<std::uint8_t> data;
+    std::string problem;
+  } cases[] = {
+      {"raw.nrrd", header("uchar", "raw"), tiny, "truncated data"},
+      {"ascii.nrrd", header("ushort", "ascii"), Bytes("1 2 3 4 5 6 7 8"), "ascii data too short"},
+      {"gzip.nrrd", header("ushort", "gzip"), Deflate(tiny, 31), "truncated data: decompressed 64 bytes"},
+      {"skip.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\n" + sizes + "encoding: raw\nbyte skip: -1\n\n", tiny, "truncated data"},
+      {"local.mha", "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_USHORT\nElementDataFile = LOCAL\n", tiny,
+       "truncated data"},
+      {"zlib.mha", "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n",
+       Deflate(tiny, 15), "truncated data"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = Path(c.name);
+    WriteFile(path, Bytes(c.text), c.data);
+    ExpectError(ReadVolumeFile(path), path, c.problem);
+  }
+}
+
 TEST_F(ReaderTest, MetaImageLocalDetachedCompressedBigEndian) {
   const std::string common = "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSpacing = 0.5 0.5 2\n";
   WriteFile(Path("a.mha"), Bytes(common + "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n"), Samples(SampleType::kUInt8, false));
