@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -281,6 +282,77 @@ void RegisterFrames() {
   }
 }
 
+// What each skip saves (issue: every skip has a switch and a row): one thread, 512², exact rays,
+// 16 sampled steps. Each scene's first row keeps every skip on; a row that turns one off reports
+// `skip_speedup` = its mean time ÷ the time with the skip on, measured earlier in the same run
+// (the `all` row, or for the Bernstein bound the `bound-on` row with the same kernel).
+void RegisterSkips() {
+  const Scene scenes[] = {
+      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
+      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}},
+      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
+  };
+  struct Variant {
+    const char* name;
+    const char* baseline;  // the row whose time is the skip's "on" time
+    void (*set)(RenderOptions&);
+  };
+  const Variant variants[] = {
+      {"all", nullptr, [](RenderOptions&) {}},
+      {"no-occlusion", "all", [](RenderOptions& o) { o.occlusion = false; }},
+      {"no-cull-inside", "all", [](RenderOptions& o) { o.cull_inside = false; }},
+      {"leaf4", "all", [](RenderOptions& o) { o.leaf_edge = 4; }},
+      {"bound-on-simd", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }},
+      {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }},
+      {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn, o.kernel = "scalar"; }},
+      {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff, o.kernel = "scalar"; }},
+  };
+  for (const Scene& scene : scenes) {
+    std::shared_ptr<Volume> volume;
+    if (scene.file.empty()) {
+      volume = std::make_shared<Volume>(MakeBuiltin(scene.name).value());
+    } else {
+      auto v = ReadVolumeFile(DataDir() + "/" + scene.file);
+      if (!v.ok()) {
+        std::fprintf(stderr, "pcube_bench: %s not available (%s); its skip rows are skipped\n", scene.name.c_str(),
+                     v.status().message().c_str());
+        continue;
+      }
+      volume = std::make_shared<Volume>(std::move(v).value());
+    }
+    auto renderer = std::make_shared<Renderer>(*volume);
+    auto times = std::make_shared<std::map<std::string, double>>();
+    for (const Variant& variant : variants) {
+      const std::string name = "Skips/" + scene.name + "/512/" + variant.name;
+      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+        RenderOptions o;
+        o.iso = scene.iso;
+        o.camera.dir = scene.dir;
+        o.camera.up = scene.up;
+        o.camera.width = o.camera.height = 512;
+        variant.set(o);
+        auto executor = MakeTileExecutor(1);
+        Frame frame;
+        renderer->Render(o, *executor, &frame);  // warm-up (builds the octree of this leaf size)
+        double total_ms = 0;
+        for (auto _ : state) {
+          double ms = 0;
+          if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
+          total_ms += ms;
+        }
+        (void)volume;
+        const double mean = total_ms / static_cast<double>(state.iterations());
+        (*times)[variant.name] = mean;
+        if (variant.baseline && times->count(variant.baseline)) state.counters["skip_speedup"] = mean / times->at(variant.baseline);
+        state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+        state.counters["pairs_bounded"] = static_cast<double>(frame.stats.pairs_bounded);
+        state.counters["nodes_occluded"] = static_cast<double>(frame.stats.nodes_occluded);
+        state.SetLabel(frame.stats.kernel);
+      })->UseRealTime()->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
 // Thread scaling: the same frame with 1..N threads (N = this machine's cores), rows in that
 // order so that each row's `speedup` counter divides the 1-thread row's mean real time, measured
 // earlier in the same run, by its own. Tile size: the default (64).
@@ -472,6 +544,7 @@ int main(int argc, char** argv) {
   pcube::RegisterKernels();
   pcube::RegisterFrames();
   pcube::RegisterScaling();
+  pcube::RegisterSkips();
   pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

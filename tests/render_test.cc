@@ -395,6 +395,51 @@ TEST(Render, OcclusionSkipsWorkButNotPixels) {
   }
 }
 
+TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
+  // Sampled roots with and without deciding pairs by their Bernstein range first. With the
+  // polynomial crossing the samples are the same Horner values, so the frame is bitwise the
+  // same; with the direct crossing the entry test moves from eq. (1b) at the entry to C_0, so
+  // only pixels within rounding of the isovalue at an entry may differ (≤ 0.05% of hits,
+  // positions within 1e-4 voxel).
+  const Volume ml = MakeMarschnerLobb(41);
+  Result<Volume> blocks = MakeBuiltin("blocks:40");
+  ASSERT_TRUE(blocks.ok());
+  for (const Volume* v : {&ml, static_cast<const Volume*>(&blocks.value())}) {
+    Renderer r(*v);
+    for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+      for (Crossing crossing : {Crossing::kPolynomial, Crossing::kDirect}) {
+        RenderOptions o = Options(v == &ml ? 0.5 : 100, 120, rays, Precision::kFloat);
+        o.crossing = crossing;
+        o.bound_skip = BoundSkip::kOn;
+        auto on = r.Render(o);
+        o.bound_skip = BoundSkip::kOff;
+        auto off = r.Render(o);
+        ASSERT_TRUE(on.ok() && off.ok());
+        EXPECT_GT(on->stats.pairs_bounded, on->stats.ray_cube_pairs / 2);  // most pairs need no sampling
+        EXPECT_EQ(off->stats.pairs_bounded, 0);
+        if (crossing == Crossing::kPolynomial) {
+          EXPECT_TRUE(SameFrame(on.value(), off.value()));
+          EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
+        } else {
+          const test::FrameDiff d = test::DiffFrames(on.value(), off.value(), 1e-4);
+          EXPECT_LE(d.coverage, d.hits / 2000 + 1);
+          EXPECT_LE(d.far, d.hits / 2000 + 1);
+        }
+      }
+    }
+  }
+  // kAuto: on for the scalar reference, off for a SIMD kernel.
+  Renderer r(ml);
+  RenderOptions o = Options(0.5, 64, RayMode::kExact, Precision::kFloat);
+  o.kernel = "scalar";
+  auto scalar = r.Render(o);
+  o.kernel = "auto";
+  auto simd = r.Render(o);
+  ASSERT_TRUE(scalar.ok() && simd.ok());
+  EXPECT_GT(scalar->stats.pairs_bounded, 0);
+  if (simd->stats.kernel != "scalar") EXPECT_EQ(simd->stats.pairs_bounded, 0);
+}
+
 TEST(Render, DirectAndPolynomialCrossingsAgree) {
   // Eq. (1b) sampled directly and C_n then eq. (3): the same samples, so the same image up to
   // rounding (coverage on ≤ 0.05% of hit pixels, positions within 1e-4 voxel elsewhere).

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <optional>
 
+#include "pcube/exact_roots.h"
 #include "pcube/kernel.h"
 #include "pcube/quantization.h"
 
@@ -35,6 +37,9 @@ struct alignas(64) Scratch {
   std::vector<Segment<T>> segment;     // exact: own segment
   std::vector<double> s0, s1;          // exact: parameter interval relative to the centre's t
   std::vector<T> c, tau;
+  std::vector<std::uint32_t> pending;       // bound skip: pairs left to sample
+  std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)
+  std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   std::vector<std::uint64_t> coverage;
 };
 
@@ -81,6 +86,7 @@ class FrameRenderer {
     }
     iso_code_ = octree.IsoCode(opt.iso);
     leaf_edge_ = octree.leaf_edge();
+    bound_skip_ = opt.bound_skip == BoundSkip::kOn || (opt.bound_skip == BoundSkip::kAuto && kernel.Name() == "scalar");
     cube_extent_a_ = 0.5, cube_extent_b_ = 0.5;
     for (int a = 0; a < 3; ++a) {
       cube_extent_a_ += 0.5 * std::fabs(view.inverse[0][a]);
@@ -319,6 +325,8 @@ class FrameRenderer {
         kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
       }
       kernel_.ExactFirstCrossings(sc.c.data(), n, sc.tau.data());
+    } else if (bound_skip_) {
+      BoundedSampledCrossings(s, n, sc, st);
     } else if (opt_.crossing == Crossing::kDirect) {
       kernel_.FirstCrossingsDirect(s, sc.segment.data(), n, opt_.steps, sc.tau.data(), nullptr);
     } else {
@@ -361,6 +369,53 @@ class FrameRenderer {
       }
       tile.remaining--;
     }
+  }
+
+  // Sampled first crossings with the Bernstein bound first: h(t) on [0, 1] lies in the hull of
+  // its Bernstein coefficients b_0..b_6 (b_0 = C_0 = h(0), b_6 = h(1)), so max b < 0 (by more
+  // than rounding) means no sample can reach the isovalue, and b_0 ≥ 0 is the entry hit eq. (4)
+  // would return; only the other pairs are sampled, in one compacted batch.
+  void BoundedSampledCrossings(const T* s, std::size_t n, Scratch<T>& sc, FrameStats& st) {
+    sc.c.resize(n * kRayCoefficients);
+    if (qrays_ != nullptr && UsesK()) {
+      kernel_.RayPolynomialsFromK(s, sc.k.data(), n, sc.c.data());
+    } else {
+      kernel_.RayPolynomialsFromSegments(s, sc.segment.data(), n, sc.c.data());
+    }
+    sc.pending.clear();
+    for (std::size_t r = 0; r < n; ++r) {
+      const T* c = &sc.c[r * kRayCoefficients];
+      if (c[0] >= 0) {
+        sc.tau[r] = 0;
+        continue;
+      }
+      T b[kRayCoefficients], magnitude = 0;
+      MonomialToBernstein(c, b);
+      for (int i = 0; i < kRayCoefficients; ++i) magnitude += std::fabs(c[i]);
+      // Rounding margin: the conversion errs by ≤ 7ε Σ|C_n| and Horner at a sample by ≤ 14ε
+      // Σ|C_n|, so below −32ε Σ|C_n| no computed sample can reach 0 either: the decision is
+      // the one sampling would make, and ties within rounding of the isovalue are sampled.
+      if (*std::max_element(b, b + kRayCoefficients) < -32 * std::numeric_limits<T>::epsilon() * magnitude) {
+        sc.tau[r] = static_cast<T>(kNoCrossing);
+        continue;
+      }
+      sc.pending.push_back(static_cast<std::uint32_t>(r));
+    }
+    const std::size_t m = sc.pending.size();
+    st.pairs_bounded += static_cast<std::int64_t>(n - m);
+    if (m == 0) return;
+    sc.pending_tau.resize(m);
+    if (opt_.crossing == Crossing::kDirect) {
+      sc.pending_segment.resize(m);
+      for (std::size_t i = 0; i < m; ++i) sc.pending_segment[i] = sc.segment[sc.pending[i]];
+      kernel_.FirstCrossingsDirect(s, sc.pending_segment.data(), m, opt_.steps, sc.pending_tau.data(), nullptr);
+    } else {
+      sc.pending_c.resize(m * kRayCoefficients);
+      for (std::size_t i = 0; i < m; ++i)
+        std::copy_n(&sc.c[sc.pending[i] * kRayCoefficients], kRayCoefficients, &sc.pending_c[i * kRayCoefficients]);
+      kernel_.FirstCrossings(sc.pending_c.data(), m, opt_.steps, sc.pending_tau.data(), nullptr);
+    }
+    for (std::size_t i = 0; i < m; ++i) sc.tau[sc.pending[i]] = sc.pending_tau[i];
   }
 
   // ∇h in index space: analytic (eq. 5) for the quadratic filter; for trilinear, the trilinear
@@ -464,6 +519,7 @@ class FrameRenderer {
   int flip_[3];
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
+  bool bound_skip_ = false;  // sampled roots: the Bernstein bound decides pairs first
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;
@@ -542,6 +598,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
 void FrameStats::Add(const FrameStats& o) {
   relevant_rays += o.relevant_rays;
   ray_cube_pairs += o.ray_cube_pairs;
+  pairs_bounded += o.pairs_bounded;
   cubes_visited += o.cubes_visited;
   cubes_culled += o.cubes_culled;
   cubes_idle += o.cubes_idle;

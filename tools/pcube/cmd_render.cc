@@ -24,6 +24,7 @@ struct RenderCli {
   std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false, prefilter = false;
+  std::string bound_skip = "auto";
   std::string out, aov, stats;
   std::string light, material, background;
   double depth_cue = 0;
@@ -79,6 +80,8 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
   app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
+  app->add_option("--bound-skip", g.bound_skip, "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
   app->add_flag("--prefilter", g.prefilter, "interpolating quadratic spline: prefilter the samples into B-spline coefficients");
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
@@ -124,6 +127,7 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   opt.leaf_edge = g.leaf;
   opt.cull_inside = !g.no_cull_inside;
   opt.occlusion = !g.no_occlusion;
+  opt.bound_skip = g.bound_skip == "on" ? BoundSkip::kOn : g.bound_skip == "off" ? BoundSkip::kOff : BoundSkip::kAuto;
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
     if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return s;
   }
@@ -204,10 +208,11 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
               median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
-  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray), cubes visited %lld, nodes and cubes culled %lld, "
-              "occluded %lld, octree %zu bytes\n",
+  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound), cubes visited %lld, "
+              "nodes and cubes culled %lld, occluded %lld, octree %zu bytes\n",
               static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
               st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
+              static_cast<long long>(st.pairs_bounded),
               static_cast<long long>(st.cubes_visited), static_cast<long long>(st.cubes_culled + st.nodes_culled),
               static_cast<long long>(st.nodes_occluded), octree_bytes);
 
@@ -239,6 +244,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["median_ms"] = median;
     j["relevant_rays"] = st.relevant_rays;
     j["ray_cube_pairs"] = st.ray_cube_pairs;
+    j["pairs_bounded"] = st.pairs_bounded;
     j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0;
     j["cubes_visited"] = st.cubes_visited;
     j["cubes_culled"] = st.cubes_culled;
@@ -261,7 +267,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
                     {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
                     {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"roots", g.roots}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
-                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", g.prefilter}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"frames", g.frames}};
+                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", g.prefilter}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"bound_skip", g.bound_skip}, {"frames", g.frames}};
     const std::string text = j.dump(2) + "\n";
     if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
     std::printf("wrote %s\n", g.stats.c_str());

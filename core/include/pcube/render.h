@@ -31,6 +31,7 @@ enum class Crossing { kPolynomial, kDirect };
 // surface that enters and leaves between two steps. Exact: the first crossing of the ray's
 // polynomial by Bernstein subdivision (pcube/exact_roots.h), which cannot.
 enum class Roots { kSampled, kExact };
+enum class BoundSkip { kAuto, kOn, kOff };
 
 struct RenderOptions {
   double iso = 0.5;
@@ -48,18 +49,25 @@ struct RenderOptions {
   int tile = 64;           // tile edge in pixels
   bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
   bool occlusion = true;   // skip nodes and cubes whose footprint in the tile is all hit
+  // Sampled roots: form C_n first and decide each pair from the range of its Bernstein
+  // coefficients (h lies in their hull on [0, 1]): all < 0 → no crossing, b_0 = h(0) ≥ 0 → hit
+  // at entry; only the remaining pairs are sampled. (Exact roots always do this.) kAuto: on for
+  // the scalar kernel, where it saves 44% of the CT head's frame, off for the SIMD kernels,
+  // whose 8 ns per sampled pair it cannot beat (README "What each skip saves").
+  BoundSkip bound_skip = BoundSkip::kAuto;
   int leaf_edge = 1;       // octree leaves of leaf_edge³ cubes (1: the paper's one per cube)
   CameraParams camera;
   ShadingParams shading;
 };
 
-// Counters come in two kinds. Frame counters — relevant_rays, ray_cube_pairs — depend only on
+// Counters come in two kinds. Frame counters — relevant_rays, ray_cube_pairs, pairs_bounded — depend only on
 // the view and the options. Work counters — cubes_* and nodes_* — count what the tiles did;
 // every tile walks the octree over its own footprint, so they depend on the tile size (never on
 // the thread count). Times are wall-clock: traverse_ms and shade_ms summed over tiles.
 struct FrameStats {
   std::int64_t relevant_rays = 0;    // pixels with a hit
   std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
+  std::int64_t pairs_bounded = 0;    // sampled roots: pairs the Bernstein bound decided unsampled
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // cubes skipped by the bounds of their own support
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
