@@ -27,3 +27,11 @@ set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 if(TARGET pcube_cli_lib)
   add_subdirectory(fuzz)
 endif()
+
+# tools/results_table.py (bench JSON → bench/RESULTS.md) against a bench file with known numbers.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME results_table_script COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/results_table_test.py)
+else()
+  message(WARNING "python3 not found: the results_table_script test is left out (tools/setup.sh installs python3)")
+endif()

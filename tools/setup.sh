@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libbenchmark-dev  # GoogleTest suite, Google Benchmark programs
   nlohmann-json3-dev             # statistics JSON (written by the CLI, read by the tests)
   libcli11-dev                   # command-line parsing of the pcube program
+  python3                        # tools/results_table.py and its test (standard library only)
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(clang libclang-rt-14-dev)  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
