@@ -202,6 +202,19 @@ std::string DataDir() {
   return env ? env : PCUBE_DEFAULT_DATA;
 }
 
+// The scene's volume: a built-in (empty `file`) or a file under DataDir(); null with a note on
+// stderr naming the rows (`rows`) that are then skipped.
+std::shared_ptr<Volume> LoadSceneVolume(const std::string& name, const std::string& file, const char* rows) {
+  if (file.empty()) return std::make_shared<Volume>(MakeBuiltin(name).value());
+  auto v = ReadVolumeFile(DataDir() + "/" + file);
+  if (!v.ok()) {
+    std::fprintf(stderr, "pcube_bench: %s not available (%s); its %s rows are skipped\n", name.c_str(),
+                 v.status().message().c_str(), rows);
+    return nullptr;
+  }
+  return std::make_shared<Volume>(std::move(v).value());
+}
+
 // One frame of each scene at the paper's settings (16 steps, 64² sub-positions, 64² rays), per
 // kernel ("scalar" reference or "auto" = the best target) and thread count (1 or all).
 void RegisterFrames() {
@@ -212,19 +225,8 @@ void RegisterFrames() {
       {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
   };
   for (const Scene& scene : scenes) {
-    std::shared_ptr<Volume> volume;
-    if (scene.file.empty()) {
-      volume = std::make_shared<Volume>(MakeBuiltin(scene.name).value());
-    } else {
-      const std::string path = DataDir() + "/" + scene.file;
-      auto v = ReadVolumeFile(path);
-      if (!v.ok()) {
-        std::fprintf(stderr, "pcube_bench: %s not available (%s); its frame rows are skipped\n", scene.name.c_str(),
-                     v.status().message().c_str());
-        continue;
-      }
-      volume = std::make_shared<Volume>(std::move(v).value());
-    }
+    auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
+    if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);  // built once per volume, outside the timed frames
     // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel.
@@ -308,18 +310,8 @@ void RegisterSkips() {
       {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff, o.kernel = "scalar"; }},
   };
   for (const Scene& scene : scenes) {
-    std::shared_ptr<Volume> volume;
-    if (scene.file.empty()) {
-      volume = std::make_shared<Volume>(MakeBuiltin(scene.name).value());
-    } else {
-      auto v = ReadVolumeFile(DataDir() + "/" + scene.file);
-      if (!v.ok()) {
-        std::fprintf(stderr, "pcube_bench: %s not available (%s); its skip rows are skipped\n", scene.name.c_str(),
-                     v.status().message().c_str());
-        continue;
-      }
-      volume = std::make_shared<Volume>(std::move(v).value());
-    }
+    auto volume = LoadSceneVolume(scene.name, scene.file, "skip");
+    if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     auto times = std::make_shared<std::map<std::string, double>>();
     for (const Variant& variant : variants) {
@@ -370,18 +362,8 @@ void RegisterScaling() {
   };
   const int max_threads = DefaultThreadCount();
   for (const Case& c : cases) {
-    std::shared_ptr<Volume> volume;
-    if (c.file.empty()) {
-      volume = std::make_shared<Volume>(MakeBuiltin(c.name).value());
-    } else {
-      auto v = ReadVolumeFile(DataDir() + "/" + c.file);
-      if (!v.ok()) {
-        std::fprintf(stderr, "pcube_bench: %s not available (%s); its scaling rows are skipped\n", c.name.c_str(),
-                     v.status().message().c_str());
-        continue;
-      }
-      volume = std::make_shared<Volume>(std::move(v).value());
-    }
+    auto volume = LoadSceneVolume(c.name, c.file, "scaling");
+    if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);
     auto one_thread_ms = std::make_shared<double>(0);

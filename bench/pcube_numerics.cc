@@ -277,42 +277,6 @@ FrameErrors FrameStudy(const Case& cs) {
   return fe;
 }
 
-// Smooth synthetic data of a given type and range (random samples, three box-filter passes).
-Volume Smooth(std::array<std::int64_t, 3> dims, SampleType type, double lo, double hi, std::uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  const std::size_t n = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
-  std::vector<double> a(n);
-  for (double& x : a) x = u(rng);
-  for (int pass = 0; pass < 3; ++pass)
-    for (int axis = 0; axis < 3; ++axis) {
-      std::vector<double> b(n);
-      const std::int64_t stride = axis == 0 ? 1 : axis == 1 ? dims[0] : dims[0] * dims[1];
-      for (std::int64_t k = 0; k < dims[2]; ++k)
-        for (std::int64_t j = 0; j < dims[1]; ++j)
-          for (std::int64_t i = 0; i < dims[0]; ++i) {
-            const std::int64_t c[3] = {i, j, k};
-            const std::int64_t idx = LinearIndex(dims, i, j, k);
-            double sum = a[static_cast<std::size_t>(idx)];
-            if (c[axis] > 0) sum += a[static_cast<std::size_t>(idx - stride)];
-            else sum += a[static_cast<std::size_t>(idx)];
-            if (c[axis] + 1 < dims[axis]) sum += a[static_cast<std::size_t>(idx + stride)];
-            else sum += a[static_cast<std::size_t>(idx)];
-            b[static_cast<std::size_t>(idx)] = sum / 3;
-          }
-      a.swap(b);
-    }
-  const auto [mn, mx] = std::minmax_element(a.begin(), a.end());
-  Volume v(dims, type, {1, 1, 1});
-  for (std::int64_t k = 0; k < dims[2]; ++k)
-    for (std::int64_t j = 0; j < dims[1]; ++j)
-      for (std::int64_t i = 0; i < dims[0]; ++i) {
-        const double x = lo + (hi - lo) * (a[static_cast<std::size_t>(LinearIndex(dims, i, j, k))] - *mn) / (*mx - *mn);
-        v.Set(i, j, k, type == SampleType::kFloat32 ? x : std::round(x));
-      }
-  return v;
-}
-
 double Percentile(const Volume& v, double q) {
   std::vector<double> s;
   for (VoxelIndex i = 0; i < v.voxel_count(); ++i) s.push_back(v.AtIndex(i));
@@ -334,7 +298,7 @@ std::vector<Case> Cases() {
   } else {
     std::fprintf(stderr, "pcube_numerics: MR brain not found (%s); its rows are left out\n", brain.status().message().c_str());
   }
-  Volume s16 = Smooth({48, 48, 48}, SampleType::kUInt16, 0, 65535, 5);
+  Volume s16 = MakeSmoothNoise({48, 48, 48}, SampleType::kUInt16, 0, 65535, 5);
   const double p50 = Percentile(s16, 0.5), p995 = Percentile(s16, 0.995), p005 = Percentile(s16, 0.005);
   Volume s16b = s16, s16c = s16;
   cases.push_back({"synthetic 16-bit, full range, iso at the median", std::move(s16), p50 + 0.5});

@@ -47,39 +47,8 @@ const std::vector<Vec3> kAllDirs = {{1, 0, 0},  {0, 1, 0},  {0, 0, 1},   {0, 0, 
                                     {1, -1, 0}, {1, 1, 1},  {-1, 1, -1}, {0.31, 0.83, 0.47}};
 const std::vector<Vec3> kFewDirs = {{0, 1, 0}, {1, 1, 0}, {1, 1, 1}};
 
-// Random samples smoothed by three box passes, then mapped onto [lo, hi] and rounded for
-// integer types: smooth enough that a 1/32-voxel march resolves it, with real curvature.
 Volume SmoothVolume(std::array<std::int64_t, 3> dims, SampleType type, double lo, double hi, std::uint32_t seed) {
-  Volume raw = test::RandomVolume(dims, SampleType::kFloat32, 0, 1, seed);
-  std::vector<double> a(static_cast<std::size_t>(raw.voxel_count()));
-  for (std::size_t i = 0; i < a.size(); ++i) a[i] = raw.AtIndex(static_cast<VoxelIndex>(i));
-  for (int pass = 0; pass < 3; ++pass)
-    for (int axis = 0; axis < 3; ++axis) {
-      std::vector<double> b(a.size());
-      for (std::int64_t k = 0; k < dims[2]; ++k)
-        for (std::int64_t j = 0; j < dims[1]; ++j)
-          for (std::int64_t i = 0; i < dims[0]; ++i) {
-            std::int64_t c[3] = {i, j, k};
-            double sum = 0;
-            for (int d = -1; d <= 1; ++d) {
-              std::int64_t q[3] = {i, j, k};
-              q[axis] = std::clamp<std::int64_t>(c[axis] + d, 0, dims[axis] - 1);
-              sum += a[static_cast<std::size_t>(LinearIndex(dims, q[0], q[1], q[2]))];
-            }
-            b[static_cast<std::size_t>(LinearIndex(dims, i, j, k))] = sum / 3;
-          }
-      a.swap(b);
-    }
-  const auto [mn, mx] = std::minmax_element(a.begin(), a.end());
-  Volume v(dims, type, {1, 1, 1});
-  for (std::int64_t k = 0; k < dims[2]; ++k)
-    for (std::int64_t j = 0; j < dims[1]; ++j)
-      for (std::int64_t i = 0; i < dims[0]; ++i) {
-        const double x = (a[static_cast<std::size_t>(LinearIndex(dims, i, j, k))] - *mn) / (*mx - *mn);
-        const double s = lo + x * (hi - lo);
-        v.Set(i, j, k, type == SampleType::kFloat32 ? s : std::round(s));
-      }
-  return v;
+  return MakeSmoothNoise(dims, type, lo, hi, seed);
 }
 
 std::pair<double, double> Range(const Volume& v) {

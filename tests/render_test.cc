@@ -437,7 +437,9 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
   auto simd = r.Render(o);
   ASSERT_TRUE(scalar.ok() && simd.ok());
   EXPECT_GT(scalar->stats.pairs_bounded, 0);
-  if (simd->stats.kernel != "scalar") EXPECT_EQ(simd->stats.pairs_bounded, 0);
+  if (simd->stats.kernel != "scalar") {
+    EXPECT_EQ(simd->stats.pairs_bounded, 0);
+  }
 }
 
 TEST(Render, DirectAndPolynomialCrossingsAgree) {

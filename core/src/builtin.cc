@@ -1,6 +1,9 @@
 // Built-in synthetic volumes: Marschner–Lobb, a block scene with flat plateaus and sharp edges,
 // and a smooth radial field.
 #include <cmath>
+#include <vector>
+#include <random>
+#include <algorithm>
 #include <cstdlib>
 
 #include "pcube/io.h"
@@ -100,6 +103,45 @@ Result<Volume> MakeBuiltin(const std::string& name) {
         v.Set(i, j, k, value);
       }
   v.set_name("blocks:" + std::to_string(n));
+  return v;
+}
+
+Volume MakeSmoothNoise(const std::array<std::int64_t, 3>& dims, SampleType type, double lo, double hi,
+                       std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  const std::size_t n = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  std::vector<double> a(n);
+  for (double& x : a) x = u(rng);
+  // Three passes of a 3-tap box filter per axis (clamped at the edges): a smooth field with
+  // curvature everywhere, resolved by a march of a few dozen steps per voxel.
+  for (int pass = 0; pass < 3; ++pass)
+    for (int axis = 0; axis < 3; ++axis) {
+      std::vector<double> b(n);
+      for (std::int64_t k = 0; k < dims[2]; ++k)
+        for (std::int64_t j = 0; j < dims[1]; ++j)
+          for (std::int64_t i = 0; i < dims[0]; ++i) {
+            std::int64_t c[3] = {i, j, k};
+            double sum = 0;
+            for (int d = -1; d <= 1; ++d) {
+              std::int64_t q[3] = {i, j, k};
+              q[axis] = std::clamp<std::int64_t>(c[axis] + d, 0, dims[axis] - 1);
+              sum += a[static_cast<std::size_t>(LinearIndex(dims, q[0], q[1], q[2]))];
+            }
+            b[static_cast<std::size_t>(LinearIndex(dims, i, j, k))] = sum / 3;
+          }
+      a.swap(b);
+    }
+  const auto [mn, mx] = std::minmax_element(a.begin(), a.end());
+  const double span = *mx > *mn ? *mx - *mn : 1.0;
+  Volume v(dims, type, {1, 1, 1});
+  for (std::int64_t k = 0; k < dims[2]; ++k)
+    for (std::int64_t j = 0; j < dims[1]; ++j)
+      for (std::int64_t i = 0; i < dims[0]; ++i) {
+        const double x = lo + (hi - lo) * (a[static_cast<std::size_t>(LinearIndex(dims, i, j, k))] - *mn) / span;
+        v.Set(i, j, k, type == SampleType::kFloat32 ? x : std::round(x));
+      }
+  v.set_name("smooth noise (seed " + std::to_string(seed) + ")");
   return v;
 }
 
