@@ -191,6 +191,20 @@ bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptio
   return st.ok();
 }
 
+// A warm-up frame (buffers, tables, workers and octrees exist before timing), then the timed
+// loop; returns the mean frame time in ms, or a negative value when a frame failed (row skipped).
+double MeanFrameMs(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor,
+                   Frame* frame) {
+  renderer.Render(o, executor, frame);
+  double total_ms = 0;
+  for (auto _ : state) {
+    double ms = 0;
+    if (!RenderOrSkip(state, renderer, o, executor, frame, &ms)) return -1;
+    total_ms += ms;
+  }
+  return total_ms / static_cast<double>(state.iterations());
+}
+
 struct Scene {
   std::string name, file;  // file empty: built-in `name`
   double iso;
@@ -325,15 +339,9 @@ void RegisterSkips() {
         variant.set(o);
         auto executor = MakeTileExecutor(1);
         Frame frame;
-        renderer->Render(o, *executor, &frame);  // warm-up (builds the octree of this leaf size)
-        double total_ms = 0;
-        for (auto _ : state) {
-          double ms = 0;
-          if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
-          total_ms += ms;
-        }
+        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
+        if (mean < 0) return;
         (void)volume;
-        const double mean = total_ms / static_cast<double>(state.iterations());
         (*times)[variant.name] = mean;
         if (variant.baseline && times->count(variant.baseline)) state.counters["skip_speedup"] = mean / times->at(variant.baseline);
         state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
@@ -378,15 +386,9 @@ void RegisterScaling() {
         o.rays = RayMode::kQuantized;  // as parallel/README.md's measurements
         auto executor = MakeTileExecutor(threads);
         Frame frame;
-        renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
-        double total_ms = 0;
-        for (auto _ : state) {
-          double ms = 0;
-          if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
-          total_ms += ms;
-        }
+        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
+        if (mean < 0) return;
         (void)volume;
-        const double mean = total_ms / static_cast<double>(state.iterations());
         if (threads == 1) *one_thread_ms = mean;
         if (*one_thread_ms > 0) state.counters["speedup"] = *one_thread_ms / mean;
         state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
