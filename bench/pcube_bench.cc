@@ -211,6 +211,16 @@ struct Scene {
   Vec3 dir, up;
 };
 
+// The scene's view at size² with every other option at its default.
+RenderOptions SceneOptions(const Scene& scene, int size) {
+  RenderOptions o;
+  o.iso = scene.iso;
+  o.camera.dir = scene.dir;
+  o.camera.up = scene.up;
+  o.camera.width = o.camera.height = size;
+  return o;
+}
+
 std::string DataDir() {
   const char* env = std::getenv("PCUBE_DATA");
   return env ? env : PCUBE_DEFAULT_DATA;
@@ -247,11 +257,7 @@ void RegisterFrames() {
     for (const char* roots : {"sampled", "exact"}) {
       const std::string name = "Roots/" + scene.name + "/512/" + roots;
       benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-        RenderOptions o;
-        o.iso = scene.iso;
-        o.camera.dir = scene.dir;
-        o.camera.up = scene.up;
-        o.camera.width = o.camera.height = 512;
+        RenderOptions o = SceneOptions(scene, 512);
         o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
         o.rays = RayMode::kQuantized;
         auto executor = MakeTileExecutor(1);
@@ -271,11 +277,7 @@ void RegisterFrames() {
           const std::string name = "Frame/" + scene.name + "/" + std::to_string(size) + "/" + kernel + "/" +
                                    (threads == 1 ? std::string("1thread") : std::string("allthreads"));
           benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-            RenderOptions o;
-            o.iso = scene.iso;
-            o.camera.dir = scene.dir;
-            o.camera.up = scene.up;
-            o.camera.width = o.camera.height = size;
+            RenderOptions o = SceneOptions(scene, size);
             o.kernel = kernel;
             o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
             auto executor = MakeTileExecutor(threads);
@@ -331,11 +333,7 @@ void RegisterSkips() {
     for (const Variant& variant : variants) {
       const std::string name = "Skips/" + scene.name + "/512/" + variant.name;
       benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-        RenderOptions o;
-        o.iso = scene.iso;
-        o.camera.dir = scene.dir;
-        o.camera.up = scene.up;
-        o.camera.width = o.camera.height = 512;
+        RenderOptions o = SceneOptions(scene, 512);
         variant.set(o);
         auto executor = MakeTileExecutor(1);
         Frame frame;
