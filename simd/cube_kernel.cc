@@ -139,11 +139,10 @@ void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRI
 // ---- C from exact segments -----------------------------------------------------------------
 // Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
 // with x(t) = e + d·t and its square expanded per lane.
-template <typename T>
-void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
-                                    T* HWY_RESTRICT c) {
-  const hn::ScalableTag<T> d;
-  using V = hn::Vec<decltype(d)>;
+template <class D, typename T>
+HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg,
+                                               std::size_t count, T* HWY_RESTRICT c) {
+  using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[6][kMaxLanes<T>];
   HWY_ALIGN T out[kRayCoefficients][kMaxLanes<T>];
@@ -191,6 +190,21 @@ void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* H
     for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, out[m]);
     for (std::size_t l = 0; l < live; ++l)
       for (int m = 0; m < kRayCoefficients; ++m) c[(r0 + l) * kRayCoefficients + m] = out[m][l];
+  }
+}
+
+// A cube holds 1.4 pending rays on average (CT head, 512²): a batch that fills a quarter of a
+// full vector runs on 4-lane vectors, which cost less per instruction than full-width ones
+// (AVX-512 executes a 512-bit FMA as two 256-bit halves on this CPU) and need fewer lane copies.
+template <typename T>
+void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                                    T* HWY_RESTRICT c) {
+  const hn::ScalableTag<T> full;
+  const hn::CappedTag<T, 4> quarter;
+  if (count <= 4 && hn::Lanes(full) > 4) {
+    RayPolynomialsFromSegmentsWith(quarter, s, seg, count, c);
+  } else {
+    RayPolynomialsFromSegmentsWith(full, s, seg, count, c);
   }
 }
 
@@ -319,11 +333,10 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
 // ---- Gradient and value at points ----------------------------------------------------------
 // Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
 // the same over y and z.
-template <typename T, bool kGradient>
-void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count, T* HWY_RESTRICT value,
-                Point3<T>* HWY_RESTRICT grad) {
-  const hn::ScalableTag<T> d;
-  using V = hn::Vec<decltype(d)>;
+template <bool kGradient, class D, typename T>
+HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
+                           T* HWY_RESTRICT value, Point3<T>* HWY_RESTRICT grad) {
+  using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[3][kMaxLanes<T>];
   HWY_ALIGN T out[3][kMaxLanes<T>];
@@ -356,6 +369,19 @@ void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std:
       hn::Store(hn::MulAdd(hn::MulAdd(b[2], z, b[1]), z, b[0]), d, out[0]);
       for (std::size_t l = 0; l < live; ++l) value[r0 + l] = out[0][l];
     }
+  }
+}
+
+// The renderer asks for one point per hit: 4-lane vectors then, as for the ray polynomials.
+template <typename T, bool kGradient>
+void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count, T* HWY_RESTRICT value,
+                Point3<T>* HWY_RESTRICT grad) {
+  const hn::ScalableTag<T> full;
+  const hn::CappedTag<T, 4> quarter;
+  if (count <= 4 && hn::Lanes(full) > 4) {
+    PointsWith<kGradient>(quarter, s, pts, count, value, grad);
+  } else {
+    PointsWith<kGradient>(full, s, pts, count, value, grad);
   }
 }
 

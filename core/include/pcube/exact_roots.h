@@ -108,9 +108,9 @@ template <typename T>
 inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int depth) {
   T lo = b[0], hi = b[0];
   int changes = 0;
-  for (int k = 1; k <= kRayDegree; ++k) {
-    lo = std::fmin(lo, b[k]);
-    hi = std::fmax(hi, b[k]);
+  for (int k = 1; k <= kRayDegree; ++k) {  // plain comparisons: b holds no NaN, and std::fmin is a call
+    lo = b[k] < lo ? b[k] : lo;
+    hi = b[k] > hi ? b[k] : hi;
     changes += (b[k] >= 0) != (b[k - 1] >= 0);
   }
   if (hi < 0) return T(-1);   // hull below iso: no crossing here
