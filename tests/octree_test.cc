@@ -67,15 +67,80 @@ TEST(MinMaxOctree, BrickedLeavesBoundEveryCubeTheyHold) {
   EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes(), v.byte_size() / 10);
 }
 
+TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
+  // The leaf bound is the range of the cube's Bézier net: conservative (checked above on random
+  // volumes) and reached at some corner of the cube, where the patch meets its net — so no
+  // tighter per-cube interval bound exists for the maximum or minimum attained at corners. On
+  // random data the net's range is also strictly inside the support's range for most cubes.
+  const Volume v = test::RandomVolume({8, 7, 6}, SampleType::kUInt16, 0, 65535, 91);
+  const MinMaxOctree octree(v, Filter::kQuadratic);
+  int tighter = 0, cubes = 0;
+  for (std::int64_t k = 0; k < 6; ++k)
+    for (std::int64_t j = 0; j < 7; ++j)
+      for (std::int64_t i = 0; i < 8; ++i) {
+        double lo, hi;
+        octree.Bounds(0, i, j, k, &lo, &hi);
+        double smin = 1e300, smax = -1e300, cmin = 1e300, cmax = -1e300;
+        for (int c = -1; c <= 1; ++c)
+          for (int b = -1; b <= 1; ++b)
+            for (int a = -1; a <= 1; ++a) {
+              const double s = v.AtClamped(i + a, j + b, k + c);
+              smin = std::min(smin, s), smax = std::max(smax, s);
+            }
+        for (int c = 0; c < 8; ++c) {  // the field at the 8 corners lies inside the bound
+          const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) + ((c & 1) ? 0.5 : -0.5),
+                                               double(j) + ((c & 2) ? 0.5 : -0.5), double(k) + ((c & 4) ? 0.5 : -0.5));
+          cmin = std::min(cmin, h), cmax = std::max(cmax, h);
+        }
+        EXPECT_LE(lo, cmin + 1e-9);
+        EXPECT_GE(hi, cmax - 1e-9);
+        EXPECT_GE(lo, smin);
+        EXPECT_LE(hi, smax);
+        tighter += hi < smax || lo > smin;
+        ++cubes;
+      }
+  EXPECT_GT(tighter, cubes * 9 / 10);
+}
+
+TEST(MinMaxOctree, LeafBoundsEqualTheControlNetOfEachSupport) {
+  // The octree computes the nets row by row; ControlNetRange (filter.h) from a gathered support.
+  // Both must give every leaf the same codes, for both filters and every sample type.
+  std::uint32_t seed = 120;
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    for (SampleType t : {SampleType::kUInt8, SampleType::kUInt16, SampleType::kInt16, SampleType::kFloat32}) {
+      const Volume v = test::RandomVolume({7, 6, 5}, t, t == SampleType::kInt16 ? -3000 : 0, 3000, seed++);
+      const MinMaxOctree octree(v, f);
+      for (std::int64_t k = 0; k < CubeCount(f, 5); ++k)
+        for (std::int64_t j = 0; j < CubeCount(f, 6); ++j)
+          for (std::int64_t i = 0; i < CubeCount(f, 7); ++i) {
+            double support[kSupport], lo, hi;
+            GatherSupport(v, f, i, j, k, 0.0, support);
+            ControlNetRange(f, support, &lo, &hi);
+            std::uint32_t clo, chi;
+            octree.Codes(0, i, j, k, &clo, &chi);
+            EXPECT_EQ(clo, octree.LowCode(lo)) << i << "," << j << "," << k;
+            EXPECT_EQ(chi, octree.HighCode(hi)) << i << "," << j << "," << k;
+          }
+    }
+  }
+}
+
 TEST(MinMaxOctree, IntegerBoundsAreExactAndLevelsCoverTheGrid) {
   Volume v({10, 3, 1}, SampleType::kUInt16, {1, 1, 1});
   v.Set(4, 1, 0, 4000);
   const MinMaxOctree octree(v, Filter::kQuadratic);
   double lo, hi;
-  octree.Bounds(0, 3, 0, 0, &lo, &hi);  // cube 3's support holds voxel 4
+  // Cube 3's support holds voxel (4, 1, 0) diagonally: its control net's largest point is
+  // (P3 + P4)/2 along x times (P0 + P1)/2 along y, 4000/4 = 1000 — which is also the field's
+  // value at the cube's corner (3.5, 0.5, z): the bound is exact. The paper's support bound
+  // would say 4000.
+  octree.Bounds(0, 3, 0, 0, &lo, &hi);
   EXPECT_EQ(lo, 0);
+  EXPECT_EQ(hi, 1000);
+  EXPECT_DOUBLE_EQ(EvaluateFieldDirect(v, Filter::kQuadratic, 3.5, 0.5, 0.0), 1000.0);
+  octree.Bounds(0, 4, 1, 0, &lo, &hi);  // the voxel's own cube: its net holds P4 itself
   EXPECT_EQ(hi, 4000);
-  octree.Bounds(0, 6, 0, 0, &lo, &hi);  // cube 6's support (5..7) does not
+  octree.Bounds(0, 6, 0, 0, &lo, &hi);  // cube 6's support (5..7) does not hold it
   EXPECT_EQ(hi, 0);
   EXPECT_EQ(octree.LevelDims(0)[0], 10);
   EXPECT_EQ(octree.LevelDims(octree.levels() - 1), (std::array<std::int64_t, 3>{1, 1, 1}));

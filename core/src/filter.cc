@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pcube {
 
@@ -46,6 +47,40 @@ void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, 
     }
   });
 }
+
+template <typename T>
+void ControlNetRange(Filter f, const T* support, T* lo, T* hi) {
+  if (f == Filter::kTrilinear) {
+    *lo = *hi = support[0];
+    for (int c = 0; c < 2; ++c)
+      for (int b = 0; b < 2; ++b)
+        for (int a = 0; a < 2; ++a) {
+          const T v = support[a + 3 * b + 9 * c];
+          *lo = std::min(*lo, v), *hi = std::max(*hi, v);
+        }
+    return;
+  }
+  // One axis at a time: (P0 + P1)/2, P1, (P1 + P2)/2 along x, then y, then z.
+  T x[kSupport], y[kSupport];
+  for (int r = 0; r < 9; ++r) {
+    const T* p = support + 3 * r;
+    x[3 * r] = T(0.5) * (p[0] + p[1]), x[3 * r + 1] = p[1], x[3 * r + 2] = T(0.5) * (p[1] + p[2]);
+  }
+  for (int c = 0; c < 3; ++c)
+    for (int a = 0; a < 3; ++a) {
+      const T* p = x + a + 9 * c;
+      y[a + 9 * c] = T(0.5) * (p[0] + p[3]), y[a + 3 + 9 * c] = p[3], y[a + 6 + 9 * c] = T(0.5) * (p[3] + p[6]);
+    }
+  *lo = std::numeric_limits<T>::infinity(), *hi = -std::numeric_limits<T>::infinity();
+  for (int ab = 0; ab < 9; ++ab) {
+    const T* p = y + ab;
+    const T z[3] = {T(0.5) * (p[0] + p[9]), p[9], T(0.5) * (p[9] + p[18])};
+    for (T v : z) *lo = std::min(*lo, v), *hi = std::max(*hi, v);
+  }
+}
+
+template void ControlNetRange<float>(Filter, const float*, float*, float*);
+template void ControlNetRange<double>(Filter, const double*, double*, double*);
 
 template void GatherSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, float*);
 template void GatherSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, double*);

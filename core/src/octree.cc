@@ -7,70 +7,132 @@
 
 namespace pcube {
 
+namespace {
+
+// Range of the Bézier control net of every cube of one row (fixed j, k), in double (the row
+// form of ControlNetRange in filter.h, which the tests check it against): the tensor
+// patch of a cube lies in the convex hull of its net, so [min, max] of the net bounds the field
+// on the cube — exactly at the corners, where the patch meets its net, and tighter than the
+// support's [min, max] everywhere else. Quadratic filter: per axis the cube's 1D Bézier points
+// are ((P(c-1) + P(c))/2, P(c), (P(c) + P(c+1))/2), indices clamped like the field's; the net is
+// their tensor product (27 values, each an average of up to 8 voxels). Trilinear: the net is
+// the cell's 8 corner voxels.
+template <typename S>
+void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filter, std::int64_t j, std::int64_t k,
+                   std::int64_t cubes_x, std::vector<double>* lo, std::vector<double>* hi,
+                   std::vector<double>* scratch) {
+  const std::int64_t nx = d[0];
+  auto row = [&](std::int64_t y, std::int64_t z) {
+    y = std::clamp<std::int64_t>(y, 0, d[1] - 1);
+    z = std::clamp<std::int64_t>(z, 0, d[2] - 1);
+    return p + nx * (y + d[1] * z);
+  };
+  lo->assign(static_cast<std::size_t>(cubes_x), std::numeric_limits<double>::infinity());
+  hi->assign(static_cast<std::size_t>(cubes_x), -std::numeric_limits<double>::infinity());
+  if (filter == Filter::kTrilinear) {
+    for (std::int64_t dz = 0; dz < 2; ++dz)
+      for (std::int64_t dy = 0; dy < 2; ++dy) {
+        const S* r = row(j + dy, k + dz);
+        for (std::int64_t i = 0; i < cubes_x; ++i)
+          for (std::int64_t dx = 0; dx < 2; ++dx) {
+            const double v = static_cast<double>(r[i + dx]);
+            (*lo)[i] = std::min((*lo)[i], v), (*hi)[i] = std::max((*hi)[i], v);
+          }
+      }
+    return;
+  }
+  // x: the three Bézier points per cube of the 9 voxel rows (y, z) ∈ {j-1, j, j+1} × {k-1, k, k+1}.
+  scratch->resize(static_cast<std::size_t>(27 * cubes_x));
+  auto x_net = [&](int dy, int dz, int a) { return scratch->data() + ((dz * 3 + dy) * 3 + a) * cubes_x; };
+  for (int dz = 0; dz < 3; ++dz)
+    for (int dy = 0; dy < 3; ++dy) {
+      const S* r = row(j + dy - 1, k + dz - 1);
+      double* xl = x_net(dy, dz, 0);
+      double* xm = x_net(dy, dz, 1);
+      double* xr = x_net(dy, dz, 2);
+      for (std::int64_t i = 0; i < cubes_x; ++i) {
+        const double left = static_cast<double>(r[i > 0 ? i - 1 : 0]), mid = static_cast<double>(r[i]);
+        const double right = static_cast<double>(r[i + 1 < nx ? i + 1 : nx - 1]);
+        xl[i] = 0.5 * (left + mid), xm[i] = mid, xr[i] = 0.5 * (mid + right);
+      }
+    }
+  // y then z, folding every net value into the range.
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c)
+        for (std::int64_t i = 0; i < cubes_x; ++i) {
+          double yz[3];
+          for (int dz = 0; dz < 3; ++dz) {
+            const double y0 = x_net(0, dz, a)[i], y1 = x_net(1, dz, a)[i], y2 = x_net(2, dz, a)[i];
+            yz[dz] = b == 0 ? 0.5 * (y0 + y1) : b == 1 ? y1 : 0.5 * (y1 + y2);
+          }
+          const double v = c == 0 ? 0.5 * (yz[0] + yz[1]) : c == 1 ? yz[1] : 0.5 * (yz[1] + yz[2]);
+          (*lo)[i] = std::min((*lo)[i], v), (*hi)[i] = std::max((*hi)[i], v);
+        }
+}
+
+}  // namespace
+
 MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) : filter_(filter), leaf_edge_(leaf_edge) {
   const auto& d = volume.dims();
   const std::array<std::int64_t, 3> cubes{CubeCount(filter, d[0]), CubeCount(filter, d[1]), CubeCount(filter, d[2])};
-  // Leaves: bricks of leaf_edge³ cubes (the last ones cut by the grid's edge).
-  const std::array<std::int64_t, 3> leaves{(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
-                                           (cubes[2] + leaf_edge - 1) / leaf_edge};
   const VoxelIndex n = volume.voxel_count();
-  // Per-voxel values as double once; min/max over the support by three separable 1D passes
-  // (each cube's support is voxels SupportStart..+width-1 per axis, clamped).
-  std::vector<float> lo(static_cast<std::size_t>(n)), hi(static_cast<std::size_t>(n));
-  volume.Visit([&](const auto* p) {
-    for (VoxelIndex i = 0; i < n; ++i) lo[i] = hi[i] = static_cast<float>(p[i]);
-  });
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
-  for (VoxelIndex i = 0; i < n; ++i) {
-    vmin = std::min<double>(vmin, lo[i]);
-    vmax = std::max<double>(vmax, hi[i]);
-  }
+  volume.Visit([&](const auto* p) {
+    for (VoxelIndex i = 0; i < n; ++i) {
+      vmin = std::min<double>(vmin, static_cast<double>(p[i]));
+      vmax = std::max<double>(vmax, static_cast<double>(p[i]));
+    }
+  });
   if (n == 0) vmin = vmax = 0;
   // Code space: exact (scale 1) when the data are integers spanning ≤ 65535, else 65535 steps.
   offset_ = vmin;
   const bool integral = volume.type() != SampleType::kFloat32;
   scale_ = (integral && vmax - vmin <= 65535) ? 1.0 : (vmax > vmin ? (vmax - vmin) / 65535.0 : 1.0);
-
-  // Work array over leaves; for each axis in turn take min/max over the window of voxels that
-  // the supports of the leaf's cubes cover: leaf_edge - 1 + the support width.
-  std::array<std::int64_t, 3> cur = d;
-  const int width = SupportWidth(filter) + leaf_edge - 1;
-  for (int axis = 0; axis < 3; ++axis) {
+  // Per-cube codes of the control net's range, one row of cubes at a time.
+  std::vector<std::uint16_t> lo(static_cast<std::size_t>(cubes[0] * cubes[1] * cubes[2]));
+  std::vector<std::uint16_t> hi(lo.size());
+  {
+    std::vector<double> row_lo, row_hi, scratch;
+    volume.Visit([&](const auto* p) {
+      for (std::int64_t k = 0; k < cubes[2]; ++k)
+        for (std::int64_t j = 0; j < cubes[1]; ++j) {
+          NetRangeOfRow(p, d, filter, j, k, cubes[0], &row_lo, &row_hi, &scratch);
+          const std::size_t base = static_cast<std::size_t>(LinearIndex(cubes, 0, j, k));
+          for (std::int64_t i = 0; i < cubes[0]; ++i) {
+            lo[base + static_cast<std::size_t>(i)] = LowCode(row_lo[i]);
+            hi[base + static_cast<std::size_t>(i)] = HighCode(row_hi[i]);
+          }
+        }
+    });
+  }
+  // Leaves of leaf_edge³ cubes: min / max over each brick, one axis at a time (the last bricks
+  // cut by the grid's edge).
+  const std::array<std::int64_t, 3> leaves{(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
+                                           (cubes[2] + leaf_edge - 1) / leaf_edge};
+  std::array<std::int64_t, 3> cur = cubes;
+  for (int axis = 0; axis < 3 && leaf_edge > 1; ++axis) {
     std::array<std::int64_t, 3> next = cur;
     next[axis] = leaves[axis];
-    std::vector<float> nlo(static_cast<std::size_t>(next[0] * next[1] * next[2]));
-    std::vector<float> nhi(nlo.size());
+    std::vector<std::uint16_t> nlo(static_cast<std::size_t>(next[0] * next[1] * next[2])), nhi(nlo.size());
     for (std::int64_t z = 0; z < next[2]; ++z)
       for (std::int64_t y = 0; y < next[1]; ++y)
         for (std::int64_t x = 0; x < next[0]; ++x) {
-          std::int64_t c[3] = {x, y, z};
-          float mn = std::numeric_limits<float>::infinity(), mx = -mn;
-          for (int w = 0; w < width; ++w) {
-            std::int64_t s[3] = {x, y, z};
-            s[axis] = std::clamp<std::int64_t>(SupportStart(filter, c[axis] * leaf_edge) + w, 0, cur[axis] - 1);
-            const std::int64_t src = s[0] + cur[0] * (s[1] + cur[1] * s[2]);
-            mn = std::min(mn, lo[src]);
-            mx = std::max(mx, hi[src]);
+          std::uint16_t mn = 65535, mx = 0;
+          for (int w = 0; w < leaf_edge; ++w) {
+            std::int64_t s3[3] = {x, y, z};
+            s3[axis] = s3[axis] * leaf_edge + w;
+            if (s3[axis] >= cur[axis]) break;
+            const auto src = static_cast<std::size_t>(LinearIndex(cur, s3[0], s3[1], s3[2]));
+            mn = std::min(mn, lo[src]), mx = std::max(mx, hi[src]);
           }
-          const std::int64_t dst = x + next[0] * (y + next[1] * z);
-          nlo[dst] = mn;
-          nhi[dst] = mx;
+          const auto dst = static_cast<std::size_t>(LinearIndex(next, x, y, z));
+          nlo[dst] = mn, nhi[dst] = mx;
         }
     lo.swap(nlo);
     hi.swap(nhi);
     cur = next;
   }
-  // Level 0 codes, rounded outward so that decoded bounds always enclose the true ones.
-  auto code_lo = [&](double v) {
-    double c = std::floor((v - offset_) / scale_);
-    while (c > 0 && offset_ + scale_ * c > v) c -= 1;
-    return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
-  };
-  auto code_hi = [&](double v) {
-    double c = std::ceil((v - offset_) / scale_);
-    while (c < 65535 && offset_ + scale_ * c < v) c += 1;
-    return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
-  };
   // Level dimensions, brick grids and storage (padding slots hold the empty code pair).
   layout_ = Plan(cubes, leaf_edge);
   for (std::int64_t slots : layout_.slots) {
@@ -83,8 +145,8 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
       for (std::int64_t x = 0; x < leaves[0]; ++x) {
         const std::size_t i = static_cast<std::size_t>(x + leaves[0] * (y + leaves[1] * z));
         const std::int64_t slot = Slot(0, x, y, z);
-        levels_[0][2 * slot] = code_lo(lo[i]);
-        levels_[0][2 * slot + 1] = code_hi(hi[i]);
+        levels_[0][2 * slot] = lo[i];
+        levels_[0][2 * slot + 1] = hi[i];
       }
   // Coarser levels: each node bounds its up to 8 children.
   for (std::size_t level = 1; level < layout_.dims.size(); ++level) {
@@ -127,6 +189,18 @@ MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes
     l.slots.push_back(g[0] * g[1] * g[2] * edge * edge * edge);
   }
   return l;
+}
+
+std::uint16_t MinMaxOctree::LowCode(double v) const {
+  double c = std::floor((v - offset_) / scale_);
+  while (c > 0 && offset_ + scale_ * c > v) c -= 1;
+  return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
+}
+
+std::uint16_t MinMaxOctree::HighCode(double v) const {
+  double c = std::ceil((v - offset_) / scale_);
+  while (c < 65535 && offset_ + scale_ * c < v) c += 1;
+  return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
 }
 
 std::uint32_t MinMaxOctree::IsoCode(double iso) const {

@@ -126,9 +126,12 @@ class FrameRenderer {
     std::uint32_t lo, hi;
     octree_.Codes(level, x, y, z, &lo, &hi);
     bool culled = hi < iso_code_;
-    // A node entirely at or above iso that does not touch the domain boundary is only reached
-    // by rays that already hit in the cube before it (the field is continuous).
-    if (!culled && opt_.cull_inside && lo >= iso_code_) {
+    // A node entirely above iso that does not touch the domain boundary is only reached by rays
+    // that already hit in the cube before it (the field is continuous). "Above" by at least one
+    // code step: where the bound equals iso (the control net reaches its minimum at a corner,
+    // e.g. (0 + 200)/2 = 100 = iso), the cube before would meet iso exactly at their common
+    // face, and rounding must not decide whether that ray hits there or far behind.
+    if (!culled && opt_.cull_inside && lo > iso_code_) {
       const std::int64_t c[3] = {x, y, z};
       bool boundary = false;
       for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
@@ -225,18 +228,15 @@ class FrameRenderer {
             continue;
           }
           if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
-          T support[kSupport];
+          T support[kSupport], lo, hi;
           GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
-          T lo = support[0], hi = support[0];
-          const int w = SupportWidth(opt_.filter);
-          for (int c = 0; c < w; ++c)
-            for (int bb = 0; bb < w; ++bb)
-              for (int aa = 0; aa < w; ++aa) {
-                const T v = support[aa + 3 * bb + 9 * c];
-                lo = std::min(lo, v), hi = std::max(hi, v);
-              }
-          bool culled = hi < 0;  // support values are P - iso
-          if (!culled && opt_.cull_inside && lo >= 0) {
+          // The cube's own bound, by the same rule and codes as a leaf of one cube, so that every
+          // leaf size culls exactly the same cubes: its control net's range (of P - iso).
+          ControlNetRange(opt_.filter, support, &lo, &hi);
+          const std::uint32_t lo_code = octree_.LowCode(static_cast<double>(lo) + opt_.iso);
+          const std::uint32_t hi_code = octree_.HighCode(static_cast<double>(hi) + opt_.iso);
+          bool culled = hi_code < iso_code_;
+          if (!culled && opt_.cull_inside && lo_code > iso_code_) {
             culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
           }
           if (culled) {

@@ -52,6 +52,12 @@ template <typename T>
 void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
                    double iso, T* out);
 
+// Range of a cube's Bézier control net from its gathered support (slot a + 3b + 9c): the field
+// on the cube lies in [lo, hi] (a tensor Bézier patch lies in its net's hull; see octree.h). Quadratic:
+// per axis the net points are ((P0 + P1)/2, P1, (P1 + P2)/2); trilinear: the 8 corners.
+template <typename T>
+void ControlNetRange(Filter f, const T* support, T* lo, T* hi);
+
 // Reference evaluation of the field straight from the samples (eq. 1a, three 1D passes), at an
 // index-space point inside the domain. The oracle for the monomial and ray-polynomial paths.
 double EvaluateFieldDirect(const Volume& v, Filter f, double x, double y, double z);

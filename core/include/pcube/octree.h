@@ -1,7 +1,13 @@
-// Min-max octree (paper §4.3). Leaves bound the whole support of each cube (27 voxels for the
-// quadratic filter, 8 for trilinear); since the filter weights are non-negative and sum to 1 the
-// field inside a cube lies within its leaf's [min, max], so culling is exact and conservative.
-// It is built once per volume and filter: changing the isovalue needs no rebuild.
+// Min-max octree (paper §4.3). The paper's leaves bound the whole support of each cube (27
+// voxels for the quadratic filter, 8 for trilinear): with non-negative weights summing to 1 the
+// field inside a cube lies within their [min, max]. pcube's leaves hold a tighter bound that is
+// just as conservative: the range of the cube's Bézier control net (the field on a cube is a
+// tensor Bézier patch, which lies in the convex hull of its net). For the quadratic filter the
+// net's points are averages of neighbouring voxels ((P(c−1)+P(c))/2, P(c), (P(c)+P(c+1))/2 per
+// axis), so a lone bright voxel bounds its neighbours' cubes by 1/2, 1/4 or 1/8 of its value
+// instead of all of it; for trilinear the net is the 8 corners (the same bound as the paper's).
+// The bound is reached at the cube's corners, where the patch meets its net. It is built once
+// per volume and filter: changing the isovalue needs no rebuild.
 //
 // Storage: a pyramid of levels (level 0 = cubes, each level halves every axis, rounding up), so
 // children need no pointers. Bounds are 16-bit codes of the volume's value range, min rounded
@@ -48,6 +54,10 @@ class MinMaxOctree {
     *hi = code[1];
   }
   std::uint32_t IsoCode(double iso) const;
+  // The codes a leaf bound [lo, hi] is stored with: the largest code whose value is ≤ lo and the
+  // smallest whose value is ≥ hi (so decoded bounds always enclose the true ones).
+  std::uint16_t LowCode(double lo) const;
+  std::uint16_t HighCode(double hi) const;
   std::size_t bytes() const;
 
   // The storage plan of a grid of `cubes` per axis, without allocating it (all 64-bit: tested
