@@ -86,6 +86,11 @@ class FrameRenderer {
     }
     iso_code_ = octree.IsoCode(opt.iso);
     leaf_edge_ = octree.leaf_edge();
+    // A leaf's codes cull where hi_code < iso_code and count as inside where lo_code > iso_code;
+    // for a cube's own net range (of P - iso) the same decisions are these two thresholds.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    cull_below_ = iso_code_ == 0 ? -kInf : iso_code_ > 65535 ? kInf : octree.CodeValue(iso_code_ - 1) - opt.iso;
+    inside_from_ = iso_code_ >= 65535 ? kInf : octree.CodeValue(iso_code_ + 1) - opt.iso;
     bound_skip_ = opt.bound_skip == BoundSkip::kOn || (opt.bound_skip == BoundSkip::kAuto && kernel.Name() == "scalar");
     cube_extent_a_ = 0.5, cube_extent_b_ = 0.5;
     for (int a = 0; a < 3; ++a) {
@@ -232,11 +237,18 @@ class FrameRenderer {
           GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
           // The cube's own bound, by the same rule and codes as a leaf of one cube, so that every
           // leaf size culls exactly the same cubes: its control net's range (of P - iso).
-          ControlNetRange(opt_.filter, support, &lo, &hi);
-          const std::uint32_t lo_code = octree_.LowCode(static_cast<double>(lo) + opt_.iso);
-          const std::uint32_t hi_code = octree_.HighCode(static_cast<double>(hi) + opt_.iso);
-          bool culled = hi_code < iso_code_;
-          if (!culled && opt_.cull_inside && lo_code > iso_code_) {
+          // The support's range first: it contains the net's, so whatever it culls the net culls
+          // too, and it costs a third as much; the net decides the rest.
+          lo = hi = support[0];
+          const int w = SupportWidth(opt_.filter);
+          for (int c = 0; c < w; ++c)
+            for (int bb = 0; bb < w; ++bb)
+              for (int aa = 0; aa < w; ++aa) lo = std::min(lo, support[aa + 3 * bb + 9 * c]), hi = std::max(hi, support[aa + 3 * bb + 9 * c]);
+          const bool support_decides = static_cast<double>(hi) <= cull_below_ ||
+                                       (opt_.cull_inside && static_cast<double>(lo) >= inside_from_);
+          if (!support_decides) ControlNetRange(opt_.filter, support, &lo, &hi);
+          bool culled = static_cast<double>(hi) <= cull_below_;
+          if (!culled && opt_.cull_inside && static_cast<double>(lo) >= inside_from_) {
             culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
           }
           if (culled) {
@@ -520,6 +532,7 @@ class FrameRenderer {
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
   bool bound_skip_ = false;  // sampled roots: the Bernstein bound decides pairs first
+  double cull_below_ = 0, inside_from_ = 0;  // bricked leaves: a cube's net range against iso
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

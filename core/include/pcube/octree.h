@@ -58,6 +58,7 @@ class MinMaxOctree {
   // smallest whose value is ≥ hi (so decoded bounds always enclose the true ones).
   std::uint16_t LowCode(double lo) const;
   std::uint16_t HighCode(double hi) const;
+  double CodeValue(std::uint32_t code) const { return offset_ + scale_ * code; }
   std::size_t bytes() const;
 
   // The storage plan of a grid of `cubes` per axis, without allocating it (all 64-bit: tested
