@@ -14,3 +14,8 @@ target_compile_definitions(pcube_sweep PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOU
 add_executable(pcube_numerics pcube_numerics.cc)
 target_link_libraries(pcube_numerics PRIVATE pcube::pcube)
 target_compile_definitions(pcube_numerics PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# pcube_resampled: the filters on every other voxel of the CT head against the full head's surface.
+add_executable(pcube_resampled pcube_resampled.cc)
+target_link_libraries(pcube_resampled PRIVATE pcube::pcube)
+target_compile_definitions(pcube_resampled PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
