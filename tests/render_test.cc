@@ -11,6 +11,7 @@
 
 #include "pcube/io.h"
 #include "pcube/parallel.h"
+#include "pcube/quantization.h"
 #include "pcube/render.h"
 #include "test_util.h"
 
@@ -440,6 +441,41 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
   if (simd->stats.kernel != "scalar") {
     EXPECT_EQ(simd->stats.pairs_bounded, 0);
   }
+}
+
+TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
+  // The tables depend on du, dv, dir and the three sizes: the same orientation and zoom reuse
+  // them (even from another origin), anything else rebuilds, and a renderer that reused its
+  // tables draws the same frame as a fresh one.
+  const Volume ml = MakeMarschnerLobb(21);
+  RenderOptions o = Options(0.5, 64, RayMode::kQuantized, Precision::kFloat);
+  auto view = MakeView(ml, o.camera);
+  ASSERT_TRUE(view.ok());
+  QuantizedRays<float> tables;
+  EXPECT_TRUE(tables.Build(view.value(), 16, 16, false));
+  EXPECT_FALSE(tables.Build(view.value(), 16, 16, false));
+  View moved = view.value();
+  moved.origin[0] += 3.25;  // origin only: same tables
+  EXPECT_FALSE(tables.Build(moved, 16, 16, false));
+  EXPECT_TRUE(tables.Build(view.value(), 16, 16, true));   // K tables wanted now
+  EXPECT_TRUE(tables.Build(view.value(), 32, 16, true));   // sub-positions
+  EXPECT_TRUE(tables.Build(view.value(), 32, 8, true));    // ray table
+  RenderOptions zoomed = o;
+  zoomed.camera.zoom = 1.5;
+  auto zoomed_view = MakeView(ml, zoomed.camera);
+  ASSERT_TRUE(zoomed_view.ok());
+  EXPECT_TRUE(tables.Build(zoomed_view.value(), 32, 8, true));
+
+  Renderer reused(ml);
+  ASSERT_TRUE(reused.Render(o).ok());
+  auto again = reused.Render(o);          // reuses the tables
+  ASSERT_TRUE(reused.Render(zoomed).ok());  // rebuilds
+  auto back = reused.Render(o);           // rebuilds for the first view
+  Renderer fresh(ml);
+  auto expect = fresh.Render(o);
+  ASSERT_TRUE(again.ok() && back.ok() && expect.ok());
+  EXPECT_TRUE(SameFrame(again.value(), expect.value()));
+  EXPECT_TRUE(SameFrame(back.value(), expect.value()));
 }
 
 TEST(Render, DirectAndPolynomialCrossingsAgree) {

@@ -24,7 +24,10 @@ QuantizedRays<T>::QuantizedRays(const View& view, int subdivisions, int rays, bo
 }
 
 template <typename T>
-void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows) {
+bool QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows) {
+  const Key key{view.du, view.dv, view.dir, subdivisions, rays, with_k};
+  if (built_ && *built_ == key) return false;
+  built_.reset();  // a failure part-way must not leave the key of the old tables behind
   subdivisions_ = subdivisions;
   hexagon_ = TemplateHexagon(view);
   rays_.clear();
@@ -112,6 +115,8 @@ void QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool 
   } else {
     for (int qb = 0; qb < subdivisions; ++qb) build_row(qb);
   }
+  built_ = key;
+  return true;
 }
 
 template <typename T>

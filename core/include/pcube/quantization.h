@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "pcube/aligned.h"
@@ -43,7 +44,11 @@ class QuantizedRays {
   // `parallel_rows(count, body)` may run body(row) for row = 0..count-1 concurrently (the rows
   // of sub-positions are independent); the default runs them in order.
   using RowRunner = std::function<void(int count, const std::function<void(int row)>& body)>;
-  void Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows = {});
+  // The tables depend only on the view's orientation and scale (du, dv, dir: not its origin)
+  // and on the three sizes; Build returns at once when they are the same as last time, so a
+  // re-rendered view (another isovalue, other shading, the next frame of a still camera) pays
+  // no setup. Returns whether it rebuilt.
+  bool Build(const View& view, int subdivisions, int rays, bool with_k, const RowRunner& parallel_rows = {});
 
   int subdivisions() const { return subdivisions_; }
   int ray_count() const { return static_cast<int>(rays_.size()); }
@@ -65,6 +70,13 @@ class QuantizedRays {
  private:
   int subdivisions_ = 0;
   HexagonBounds hexagon_;
+  struct Key {
+    Vec3 du, dv, dir;
+    int subdivisions = 0, rays = 0;
+    bool with_k = false;
+    bool operator==(const Key&) const = default;
+  };
+  std::optional<Key> built_;  // what the tables were last built for
   std::vector<std::int32_t> grid_;  // precomputed-ray index per cell of the rectangle, -1: misses
   std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
   AlignedVector<T> k_;            // kKTableSize per ray, 64-byte aligned
