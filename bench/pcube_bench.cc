@@ -320,6 +320,7 @@ void RegisterSkips() {
       {"no-occlusion", "all", [](RenderOptions& o) { o.occlusion = false; }},
       {"no-cull-inside", "all", [](RenderOptions& o) { o.cull_inside = false; }},
       {"leaf4", "all", [](RenderOptions& o) { o.leaf_edge = 4; }},
+      {"eager-coefficients", "all", [](RenderOptions& o) { o.lazy_coefficients = false; }},
       {"bound-on-simd", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }},
       {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }},
       {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn, o.kernel = "scalar"; }},

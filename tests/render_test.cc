@@ -478,6 +478,27 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
   EXPECT_TRUE(SameFrame(back.value(), expect.value()));
 }
 
+TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
+  // S is computed lazily: cubes reached with no pending ray in their footprint are counted idle
+  // and skipped. Computing S for them too changes nothing in the image.
+  Result<Volume> blocks = MakeBuiltin("blocks:40");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  for (int leaf : {1, 4}) {
+    RenderOptions o = Options(100, 100, RayMode::kExact, Precision::kFloat);
+    o.leaf_edge = leaf;
+    auto lazy = r.Render(o);
+    o.lazy_coefficients = false;
+    auto eager = r.Render(o);
+    ASSERT_TRUE(lazy.ok() && eager.ok());
+    EXPECT_TRUE(SameFrame(lazy.value(), eager.value()));
+    EXPECT_GT(lazy->stats.cubes_idle, 0);
+    EXPECT_EQ(lazy->stats.cubes_eager, 0);
+    EXPECT_EQ(eager->stats.cubes_eager, eager->stats.cubes_idle);
+    EXPECT_EQ(eager->stats.cubes_visited, lazy->stats.cubes_visited);
+  }
+}
+
 TEST(Render, DirectAndPolynomialCrossingsAgree) {
   // Eq. (1b) sampled directly and C_n then eq. (3): the same samples, so the same image up to
   // rounding (coverage on ≤ 0.05% of hit pixels, positions within 1e-4 voxel elsewhere).

@@ -41,6 +41,7 @@ struct alignas(64) Scratch {
   std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)
   std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   std::vector<std::uint64_t> coverage;
+  T sink = 0;  // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 
 // A tile of the frame and the bitmap of its pixels that already have a hit (one bit per pixel,
@@ -317,6 +318,17 @@ class FrameRenderer {
     const std::size_t n = sc.pixel.size();
     if (n == 0) {  // S is computed only for cubes that some pending ray crosses
       st.cubes_idle++;
+      if (!opt_.lazy_coefficients) {  // the comparison switch: the paper's S for every cube reached
+        T own[kSupport], s[kSupport];
+        const T* support = gathered;
+        if (support == nullptr) {
+          GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, own);
+          support = own;
+        }
+        kernel_.CubeCoefficients(opt_.filter, support, s);
+        st.cubes_eager++;
+        sc.sink += s[0];
+      }
       return;
     }
     st.cubes_visited++;
@@ -612,6 +624,7 @@ void FrameStats::Add(const FrameStats& o) {
   relevant_rays += o.relevant_rays;
   ray_cube_pairs += o.ray_cube_pairs;
   pairs_bounded += o.pairs_bounded;
+  cubes_eager += o.cubes_eager;
   cubes_visited += o.cubes_visited;
   cubes_culled += o.cubes_culled;
   cubes_idle += o.cubes_idle;

@@ -23,7 +23,7 @@ struct RenderCli {
   double azimuth = 0, elevation = 0, zoom = 1;
   std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
-  bool no_cull_inside = false, no_occlusion = false, prefilter = false;
+  bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false, prefilter = false;
   std::string bound_skip = "auto";
   std::string out, aov, stats;
   std::string light, material, background;
@@ -80,6 +80,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
   app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
+  app->add_flag("--eager-coefficients", g.eager_coefficients, "compute S for every cube reached, not only for cubes with a pending ray");
   app->add_option("--bound-skip", g.bound_skip, "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
       ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
   app->add_flag("--prefilter", g.prefilter, "interpolating quadratic spline: prefilter the samples into B-spline coefficients");
@@ -127,6 +128,7 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   opt.leaf_edge = g.leaf;
   opt.cull_inside = !g.no_cull_inside;
   opt.occlusion = !g.no_occlusion;
+  opt.lazy_coefficients = !g.eager_coefficients;
   opt.bound_skip = g.bound_skip == "on" ? BoundSkip::kOn : g.bound_skip == "off" ? BoundSkip::kOff : BoundSkip::kAuto;
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
     if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return s;
@@ -249,6 +251,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["cubes_visited"] = st.cubes_visited;
     j["cubes_culled"] = st.cubes_culled;
     j["cubes_idle"] = st.cubes_idle;
+    j["cubes_eager"] = st.cubes_eager;
     j["nodes_visited"] = st.nodes_visited;
     j["nodes_culled"] = st.nodes_culled;
     j["nodes_outside_tile"] = st.nodes_outside;

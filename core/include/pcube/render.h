@@ -55,6 +55,10 @@ struct RenderOptions {
   // the scalar kernel, where it saves 44% of the CT head's frame, off for the SIMD kernels,
   // whose 8 ns per sampled pair it cannot beat (README "What each skip saves").
   BoundSkip bound_skip = BoundSkip::kAuto;
+  // S of a cube is computed only once a pending ray is found in its footprint (and then shared
+  // by all its rays). false: also for every cube reached without one, as a walk that computes S
+  // on entry would (counted in cubes_eager) — the switch that measures this skip.
+  bool lazy_coefficients = true;
   int leaf_edge = 1;       // octree leaves of leaf_edge³ cubes (1: the paper's one per cube)
   CameraParams camera;
   ShadingParams shading;
@@ -71,6 +75,7 @@ struct FrameStats {
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // cubes skipped by the bounds of their own support
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
+  std::int64_t cubes_eager = 0;      // of those, S computed anyway (lazy_coefficients = false)
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
   std::int64_t nodes_culled = 0;     // octree nodes (leaves included) skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
