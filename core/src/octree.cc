@@ -41,34 +41,46 @@ void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filt
       }
     return;
   }
-  // x: the three Bézier points per cube of the 9 voxel rows (y, z) ∈ {j-1, j, j+1} × {k-1, k, k+1}.
-  scratch->resize(static_cast<std::size_t>(27 * cubes_x));
-  auto x_net = [&](int dy, int dz, int a) { return scratch->data() + ((dz * 3 + dy) * 3 + a) * cubes_x; };
+  // x: the three Bézier points per cube of the 9 voxel rows (y, z) ∈ {j-1, j, j+1} × {k-1, k, k+1};
+  // then y and z, each a branch-free loop over the row's cubes (the compiler vectorizes them).
+  const std::size_t n = static_cast<std::size_t>(cubes_x);
+  scratch->resize(54 * n);
+  double* xs = scratch->data();       // x points: [dz][dy][a], 27 rows of n
+  double* ys = scratch->data() + 27 * n;  // y points: [dz][a][b], 27 rows of n
   for (int dz = 0; dz < 3; ++dz)
     for (int dy = 0; dy < 3; ++dy) {
       const S* r = row(j + dy - 1, k + dz - 1);
-      double* xl = x_net(dy, dz, 0);
-      double* xm = x_net(dy, dz, 1);
-      double* xr = x_net(dy, dz, 2);
-      for (std::int64_t i = 0; i < cubes_x; ++i) {
+      double* xl = xs + ((dz * 3 + dy) * 3 + 0) * n;
+      double* xm = xl + n;
+      double* xr = xm + n;
+      for (std::size_t i = 0; i < n; ++i) {
         const double left = static_cast<double>(r[i > 0 ? i - 1 : 0]), mid = static_cast<double>(r[i]);
-        const double right = static_cast<double>(r[i + 1 < nx ? i + 1 : nx - 1]);
+        const double right = static_cast<double>(r[static_cast<std::int64_t>(i) + 1 < nx ? i + 1 : static_cast<std::size_t>(nx - 1)]);
         xl[i] = 0.5 * (left + mid), xm[i] = mid, xr[i] = 0.5 * (mid + right);
       }
     }
-  // y then z, folding every net value into the range.
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 3; ++c)
-        for (std::int64_t i = 0; i < cubes_x; ++i) {
-          double yz[3];
-          for (int dz = 0; dz < 3; ++dz) {
-            const double y0 = x_net(0, dz, a)[i], y1 = x_net(1, dz, a)[i], y2 = x_net(2, dz, a)[i];
-            yz[dz] = b == 0 ? 0.5 * (y0 + y1) : b == 1 ? y1 : 0.5 * (y1 + y2);
-          }
-          const double v = c == 0 ? 0.5 * (yz[0] + yz[1]) : c == 1 ? yz[1] : 0.5 * (yz[1] + yz[2]);
-          (*lo)[i] = std::min((*lo)[i], v), (*hi)[i] = std::max((*hi)[i], v);
-        }
+  for (int dz = 0; dz < 3; ++dz)
+    for (int a = 0; a < 3; ++a) {
+      const double* y0 = xs + ((dz * 3 + 0) * 3 + a) * n;
+      const double* y1 = xs + ((dz * 3 + 1) * 3 + a) * n;
+      const double* y2 = xs + ((dz * 3 + 2) * 3 + a) * n;
+      double* out = ys + ((dz * 3 + a) * 3) * n;
+      for (std::size_t i = 0; i < n; ++i) {
+        out[i] = 0.5 * (y0[i] + y1[i]), out[n + i] = y1[i], out[2 * n + i] = 0.5 * (y1[i] + y2[i]);
+      }
+    }
+  double* l = lo->data();
+  double* h = hi->data();
+  for (int ab = 0; ab < 9; ++ab) {
+    const double* z0 = ys + (0 * 9 + ab) * n;
+    const double* z1 = ys + (1 * 9 + ab) * n;
+    const double* z2 = ys + (2 * 9 + ab) * n;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v0 = 0.5 * (z0[i] + z1[i]), v1 = z1[i], v2 = 0.5 * (z1[i] + z2[i]);
+      l[i] = std::min(l[i], std::min(v0, std::min(v1, v2)));
+      h[i] = std::max(h[i], std::max(v0, std::max(v1, v2)));
+    }
+  }
 }
 
 }  // namespace
