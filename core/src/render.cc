@@ -316,16 +316,21 @@ class FrameRenderer {
         }
     }
     const std::size_t n = sc.pixel.size();
+    // Eq. (1b) from the gathered support (gathered here when the caller had none).
+    T s[kSupport];
+    auto coefficients = [&] {
+      T own[kSupport];
+      const T* support = gathered;
+      if (support == nullptr) {
+        GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, own);
+        support = own;
+      }
+      kernel_.CubeCoefficients(opt_.filter, support, s);
+    };
     if (n == 0) {  // S is computed only for cubes that some pending ray crosses
       st.cubes_idle++;
-      if (!opt_.lazy_coefficients) {  // the comparison switch: the paper's S for every cube reached
-        T own[kSupport], s[kSupport];
-        const T* support = gathered;
-        if (support == nullptr) {
-          GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, own);
-          support = own;
-        }
-        kernel_.CubeCoefficients(opt_.filter, support, s);
+      if (!opt_.lazy_coefficients) {  // the comparison switch: S for every cube reached
+        coefficients();
         st.cubes_eager++;
         sc.sink += s[0];
       }
@@ -333,13 +338,7 @@ class FrameRenderer {
     }
     st.cubes_visited++;
     st.ray_cube_pairs += static_cast<std::int64_t>(n);
-    T own[kSupport], s[kSupport];
-    const T* support = gathered;
-    if (support == nullptr) {
-      GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, own);
-      support = own;
-    }
-    kernel_.CubeCoefficients(opt_.filter, support, s);
+    coefficients();
     sc.tau.resize(n);
     if (opt_.roots == Roots::kExact) {
       sc.c.resize(n * kRayCoefficients);
