@@ -79,9 +79,13 @@ inline T HornerDerivative(const T* c, T t) {
 // every iterate narrows the bracket by its sign; a step that leaves the bracket bisects. Stops
 // when the bracket or the step is below tol; returns a point within tol of the crossing where
 // h ≥ 0 if one was evaluated, else the upper end of the bracket.
+// h_lo < 0 ≤ h_hi are h at the bracket's ends (the first and last Bernstein coefficients of the
+// interval, known for free): the secant through them starts Newton close to the root, which
+// saves about half the iterations of starting at the midpoint.
 template <typename T>
-inline T NewtonInBracket(const T* c, T lo, T hi, T tol) {
-  T t = T(0.5) * (lo + hi);
+inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi) {
+  T t = h_hi > h_lo ? lo + (hi - lo) * (-h_lo / (h_hi - h_lo)) : T(0.5) * (lo + hi);
+  if (!(t > lo && t < hi)) t = T(0.5) * (lo + hi);
   for (int it = 0; it < 200; ++it) {
     const T h = Horner(c, t);
     if (h >= 0) {
@@ -116,7 +120,7 @@ inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int de
   if (hi < 0) return T(-1);   // hull below iso: no crossing here
   if (b[0] >= 0) return t0;   // starts at or above iso
   if (w <= tol || depth > 60) return t0;  // hull reaches iso on a tiny interval: a touch
-  if (changes == 1 && b[kRayDegree] >= 0) return NewtonInBracket(c, t0, t0 + w, tol);
+  if (changes == 1 && b[kRayDegree] >= 0) return NewtonInBracket(c, t0, t0 + w, tol, b[0], b[kRayDegree]);
   // de Casteljau at the midpoint: left coefficients l, right coefficients r.
   T l[kRayCoefficients], r[kRayCoefficients], tmp[kRayCoefficients];
   for (int k = 0; k <= kRayDegree; ++k) tmp[k] = b[k];
