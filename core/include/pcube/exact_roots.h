@@ -110,10 +110,9 @@ inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi) {
 // Leftmost crossing in [t0, t0 + w] with Bernstein coefficients b; returns -1 when none.
 template <typename T>
 inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int depth) {
-  T lo = b[0], hi = b[0];
+  T hi = b[0];
   int changes = 0;
-  for (int k = 1; k <= kRayDegree; ++k) {  // plain comparisons: b holds no NaN, and std::fmin is a call
-    lo = b[k] < lo ? b[k] : lo;
+  for (int k = 1; k <= kRayDegree; ++k) {  // a plain comparison: b holds no NaN, and std::fmax is a call
     hi = b[k] > hi ? b[k] : hi;
     changes += (b[k] >= 0) != (b[k - 1] >= 0);
   }
