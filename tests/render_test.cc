@@ -573,7 +573,7 @@ namespace {
 
 TEST(Render, BrickedLeavesGiveTheSameImage) {
   // Leaves of 1, 2, 4 and 8 cubes per edge: the cubes are still tested one by one against the
-  // bounds of their own support. With exact rays the frame is bitwise the same (a pixel's first
+  // range of their own control net, by the same rule as a one-cube leaf. With exact rays the frame is bitwise the same (a pixel's first
   // hit does not depend on the order of cubes off its ray). Quantized rays can reach a pixel from
   // two neighbouring cubes (dilated lists), and a brick visits its cubes in another valid
   // front-to-back order than the octree, so there the first claim may differ by the

@@ -32,7 +32,8 @@ class MinMaxOctree {
  public:
   MinMaxOctree() = default;
   // leaf_edge: cubes per axis in a leaf (1 = the paper's one leaf per cube; 4 = bricks of 64
-  // cubes, 1/64 of the leaves, whose cubes the renderer then tests from their gathered supports).
+  // cubes, 1/64 of the leaves, whose cubes the renderer then tests one by one against the control
+  // net of their gathered supports, with these codes' thresholds).
   MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1);
 
   Filter filter() const { return filter_; }

@@ -73,7 +73,7 @@ struct FrameStats {
   std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
   std::int64_t pairs_bounded = 0;    // sampled roots: pairs the Bernstein bound decided unsampled
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
-  std::int64_t cubes_culled = 0;     // cubes skipped by the bounds of their own support
+  std::int64_t cubes_culled = 0;     // cubes of bricked leaves skipped by their own control net
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
   std::int64_t cubes_eager = 0;      // of those, S computed anyway (lazy_coefficients = false)
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
