@@ -253,23 +253,30 @@ void RegisterFrames() {
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);  // built once per volume, outside the timed frames
-    // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel.
-    for (const char* roots : {"sampled", "exact"}) {
-      const std::string name = "Roots/" + scene.name + "/512/" + roots;
-      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-        RenderOptions o = SceneOptions(scene, 512);
-        o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
-        o.rays = RayMode::kQuantized;
-        auto executor = MakeTileExecutor(1);
-        Frame frame;
-        renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
-        for (auto _ : state) {
-          if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
-        }
-        (void)volume;
-        state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
-        state.SetLabel(frame.stats.kernel);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+    // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel;
+    // Marschner–Lobb also from above (the sweep's view), where rays graze the ripples' crests
+    // and a third of the pairs cross: the case that costs exact mode the most.
+    std::vector<Scene> root_views = {scene};
+    if (scene.name == "ml") root_views.push_back({"ml-above", "", 0.5, {0, 0.5, -1}, {0, 1, 0}});
+    for (const Scene& view : root_views) {
+      for (const char* roots : {"sampled", "exact"}) {
+        const std::string name = "Roots/" + view.name + "/512/" + roots;
+        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+          RenderOptions o = SceneOptions(view, 512);
+          o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
+          o.rays = RayMode::kQuantized;
+          auto executor = MakeTileExecutor(1);
+          Frame frame;
+          renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
+          for (auto _ : state) {
+            if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
+          }
+          (void)volume;
+          state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
+          state.counters["ray_cube_pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+          state.SetLabel(frame.stats.kernel);
+        })->UseRealTime()->Unit(benchmark::kMillisecond);
+      }
     }
     for (int size : {256, 512}) {
       for (const char* kernel : {"scalar", "auto"}) {

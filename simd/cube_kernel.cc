@@ -12,6 +12,9 @@
 //   FirstCrossings       eq. (3)–(4): vectors over the sample points t_n of one ray, Horner
 //                        with broadcast C_n, first lane with h ≥ 0.
 //   FirstCrossingsDirect the same crossing from eq. (1b) at u(t_n), vectors over samples.
+//   ExactFirstCrossings  pcube/exact_roots.h: vectors over rays to classify by the Bernstein
+//                        hull, then safeguarded Newton in lanes over the dense batch of pairs
+//                        with one sign change; the rare rest take the scalar subdivision.
 //   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis.
 
 // Sizeless vector types (SVE, RVV) cannot live in arrays, which these kernels use; pcube
@@ -385,6 +388,165 @@ void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std:
   }
 }
 
+// ---- Exact first crossing (pcube/exact_roots.h) -------------------------------------------
+// The scalar algorithm decides almost every pair at its first level: c_0 ≥ 0 is a hit at entry,
+// a hull below zero is none, and one sign change with b_6 ≥ 0 brackets exactly one crossing on
+// [0, 1], which safeguarded Newton finds. Only that Newton is expensive (a latency chain of two
+// Horner evaluations and a division per step, 4–6 steps), so it runs in lanes, one candidate
+// pair per lane:
+//   1. Classify, vectors over the batch's rays: Bernstein coefficients (21 FMAs), the decisions
+//      above; candidates are compressed into a dense SoA batch so that the Newton lanes are full
+//      (ML seen from above: 36 rays per cube, a third of them crossing). Pairs with several
+//      sign changes (about 1% of the undecided) take the scalar subdivision of exact_roots.h.
+//   2. Newton in lanes, each lane the scalar NewtonInBracket step for step (the secant start,
+//      bracket update, bisection when a step leaves the bracket, the same stopping rules), until
+//      every lane has stopped. Results agree with the scalar reference within the tolerance.
+template <typename T>
+struct NewtonCandidates {
+  static constexpr std::size_t kBlock = 64;  // rays classified per pass (stack scratch, no heap)
+  static constexpr std::size_t kCapacity = kBlock + kMaxLanes<T>;
+  HWY_ALIGN T c[kRayCoefficients][kCapacity];
+  HWY_ALIGN T b0[kCapacity];
+  HWY_ALIGN T b6[kCapacity];
+  HWY_ALIGN T ray[kCapacity];  // index within the block, exact in T
+  std::size_t size = 0;
+};
+
+template <class D, typename T>
+HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau,
+                                  NewtonCandidates<T>& cand) {
+  using V = hn::Vec<D>;
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[kRayCoefficients][kMaxLanes<T>];
+  HWY_ALIGN T out[kMaxLanes<T>];
+  HWY_ALIGN T scalar_lanes[kMaxLanes<T>];
+  const V zero = hn::Zero(d);
+  for (std::size_t r0 = 0; r0 < count; r0 += n) {
+    const std::size_t live = std::min(n, count - r0);
+    for (std::size_t l = 0; l < n; ++l)
+      for (int m = 0; m < kRayCoefficients; ++m)  // padded lanes enter above iso: decided, never stored
+        lanes[m][l] = l < live ? c[(r0 + l) * kRayCoefficients + m] : T(m == 0 ? 1 : 0);
+    V cv[kRayCoefficients], b[kRayCoefficients];
+    for (int m = 0; m < kRayCoefficients; ++m) cv[m] = hn::Load(d, lanes[m]);
+    for (int k = 0; k <= kRayDegree; ++k) {
+      V acc = hn::Mul(hn::Set(d, detail::kToBernstein<T>.m[k][0]), cv[0]);
+      for (int j = 1; j <= k; ++j) acc = hn::MulAdd(hn::Set(d, detail::kToBernstein<T>.m[k][j]), cv[j], acc);
+      b[k] = acc;
+    }
+    // The scalar test's comparisons, lane by lane (NaN behaves as there).
+    V hi = b[0];
+    auto down = hn::Lt(zero, zero);  // all false: a coefficient ≥ 0 followed by one < 0
+    for (int k = 1; k <= kRayDegree; ++k) {
+      hi = hn::IfThenElse(hn::Gt(b[k], hi), b[k], hi);
+      down = hn::Or(down, hn::And(hn::Ge(b[k - 1], zero), hn::Lt(b[k], zero)));
+    }
+    const auto enters = hn::Ge(cv[0], zero);
+    const auto reaches = hn::Not(hn::Lt(hi, zero));
+    // b_0 < 0 ≤ b_6 with no downward change: exactly one sign change (changes = 1 + 2·downs).
+    const auto newton = hn::AndNot(enters, hn::AndNot(down, hn::Ge(b[kRayDegree], zero)));
+    const auto subdivide = hn::AndNot(enters, hn::AndNot(newton, reaches));
+    hn::Store(hn::IfThenElse(enters, zero, hn::Set(d, static_cast<T>(kNoCrossing))), d, out);
+    for (std::size_t l = 0; l < live; ++l) tau[r0 + l] = out[l];
+    const std::size_t at = cand.size;
+    for (int m = 0; m < kRayCoefficients; ++m) hn::CompressStore(cv[m], newton, d, cand.c[m] + at);
+    hn::CompressStore(b[0], newton, d, cand.b0 + at);
+    hn::CompressStore(b[kRayDegree], newton, d, cand.b6 + at);
+    cand.size += hn::CompressStore(hn::Iota(d, static_cast<T>(r0)), newton, d, cand.ray + at);
+    if (!hn::AllFalse(d, subdivide)) {
+      hn::Store(hn::IfThenElseZero(subdivide, hn::Set(d, T(1))), d, scalar_lanes);
+      for (std::size_t l = 0; l < live; ++l)
+        if (scalar_lanes[l] != 0) tau[r0 + l] = ExactFirstCrossing(c + (r0 + l) * kRayCoefficients);
+    }
+  }
+}
+
+template <class D, typename T>
+HWY_INLINE void NewtonLanesWith(D d, const NewtonCandidates<T>& cand, T* HWY_RESTRICT tau) {
+  using V = hn::Vec<D>;
+  const std::size_t n = hn::Lanes(d);
+  const V zero = hn::Zero(d), one = hn::Set(d, T(1)), half = hn::Set(d, T(0.5));
+  const V tol = hn::Set(d, ExactRootTolerance<T>::kT), half_tol = hn::Set(d, T(0.5) * ExactRootTolerance<T>::kT);
+  HWY_ALIGN T out[kMaxLanes<T>];
+  for (std::size_t i0 = 0; i0 < cand.size; i0 += n) {
+    V c[kRayCoefficients], dc[kRayDegree];  // dc[m-1] = m·c_m, the derivative's coefficients
+    for (int m = 0; m < kRayCoefficients; ++m) c[m] = hn::Load(d, cand.c[m] + i0);
+    for (int m = 1; m <= kRayDegree; ++m) dc[m - 1] = hn::Mul(hn::Set(d, static_cast<T>(m)), c[m]);
+    auto horner = [&](V t) HWY_ATTR {
+      V h = hn::MulAdd(c[6], t, c[5]);
+      for (int m = 4; m >= 0; --m) h = hn::MulAdd(h, t, c[m]);
+      return h;
+    };
+    auto slope = [&](V t) HWY_ATTR {
+      V s = hn::MulAdd(dc[5], t, dc[4]);
+      for (int m = 3; m >= 0; --m) s = hn::MulAdd(s, t, dc[m]);
+      return s;
+    };
+    V lo = zero, hi = one;
+    const V h_lo = hn::Load(d, cand.b0 + i0), h_hi = hn::Load(d, cand.b6 + i0);
+    // The secant through (lo, h_lo), (hi, h_hi) on [0, 1], as NewtonInBracket starts.
+    V t = hn::Add(lo, hn::Mul(hn::Sub(hi, lo), hn::Div(hn::Neg(h_lo), hn::Sub(h_hi, h_lo))));
+    V mid = hn::Mul(half, hn::Add(lo, hi));
+    t = hn::IfThenElse(hn::Gt(h_hi, h_lo), t, mid);
+    t = hn::IfThenElse(hn::And(hn::Gt(t, lo), hn::Lt(t, hi)), t, mid);
+    auto active = hn::FirstN(d, std::min(n, cand.size - i0));
+    V result = hi;
+    for (int it = 0; it < 200 && !hn::AllFalse(d, active); ++it) {
+      const V h = horner(t), s = slope(t);
+      const auto up = hn::Ge(h, zero);
+      hi = hn::IfThenElse(up, t, hi);
+      lo = hn::IfThenElse(up, lo, t);
+      const auto narrow = hn::And(active, hn::Le(hn::Sub(hi, lo), tol));
+      result = hn::IfThenElse(narrow, hi, result);
+      active = hn::AndNot(narrow, active);
+      mid = hn::Mul(half, hn::Add(lo, hi));
+      V next = hn::IfThenElse(hn::Ne(s, zero), hn::Sub(t, hn::Div(h, s)), mid);
+      // Converged before the bracket test, as in NewtonInBracket (a step that rounds to t is
+      // the bracket's end and must not count as leaving it).
+      const auto converged = hn::And(
+          active, hn::And(hn::Le(hn::Abs(hn::Sub(next, t)), half_tol), hn::And(hn::Ge(next, lo), hn::Le(next, hi))));
+      if (!hn::AllFalse(d, converged)) {
+        // Within tol of the crossing: report the side at or above iso.
+        const V at_next = hn::Min(next, hi), above = hn::Min(hi, hn::Add(t, tol));
+        result = hn::IfThenElse(converged, hn::IfThenElse(hn::Ge(horner(next), zero), at_next, above), result);
+        active = hn::AndNot(converged, active);
+      }
+      t = hn::IfThenElse(hn::And(hn::Gt(next, lo), hn::Lt(next, hi)), next, mid);
+    }
+    hn::Store(hn::IfThenElse(active, hi, result), d, out);  // out of steps: the bracket's upper end
+    const std::size_t live = std::min(n, cand.size - i0);
+    for (std::size_t l = 0; l < live; ++l) tau[static_cast<std::size_t>(cand.ray[i0 + l])] = out[l];
+  }
+}
+
+// Batches of ≤ 4 (a front view holds 1.4 rays per cube) and ≤ 8 run on narrower vectors.
+template <typename T, class F>
+HWY_INLINE void WithWidthFor(std::size_t count, const F& f) {
+  const hn::ScalableTag<T> full;
+  if (count <= 4 && hn::Lanes(full) > 4) {
+    f(hn::CappedTag<T, 4>());
+  } else if (count <= 8 && hn::Lanes(full) > 8) {
+    f(hn::CappedTag<T, 8>());
+  } else {
+    f(full);
+  }
+}
+
+template <typename T>
+void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau) {
+  NewtonCandidates<T> cand;
+  for (std::size_t b0 = 0; b0 < count; b0 += NewtonCandidates<T>::kBlock) {
+    const std::size_t block = std::min(NewtonCandidates<T>::kBlock, count - b0);
+    cand.size = 0;
+    WithWidthFor<T>(block, [&](auto d) HWY_ATTR { ClassifyExactWith(d, c + b0 * kRayCoefficients, block, tau + b0, cand); });
+    if (cand.size == 0) continue;
+    for (std::size_t i = cand.size; i < cand.size + kMaxLanes<T>; ++i) {  // whole vectors, benign values
+      for (int m = 0; m < kRayCoefficients; ++m) cand.c[m][i] = 0;
+      cand.b0[i] = -1, cand.b6[i] = 1, cand.ray[i] = 0;
+    }
+    WithWidthFor<T>(cand.size, [&](auto d) HWY_ATTR { NewtonLanesWith(d, cand, tau + b0); });
+  }
+}
+
 template <typename T>
 class HwyKernel final : public CubeKernel<T> {
  public:
@@ -404,8 +566,7 @@ class HwyKernel final : public CubeKernel<T> {
     FirstCrossingsDirectImpl(s, seg, count, steps, tau, step);
   }
   void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
-    // The subdivision is data-dependent per ray; it runs as scalar code compiled for this target.
-    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossing(c + r * kRayCoefficients);
+    ExactFirstCrossingsImpl(c, count, tau);
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     PointsImpl<T, true>(s, local, count, nullptr, grad);

@@ -15,6 +15,7 @@
 
 #include "pcube/aligned.h"
 #include "pcube/camera.h"
+#include "pcube/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/render.h"
@@ -206,6 +207,79 @@ void CheckCrossings(const CubeKernel<T>& k, std::size_t lanes) {
   }
 }
 
+// Exact first crossings: the kernel classifies in lanes and runs Newton in lanes over the pairs
+// with one sign change, so batches of every size around the vector width mix all the paths:
+// entry hits, hulls below iso, one crossing, several crossings and tangent touches (which take
+// the scalar subdivision), roots at t = 0⁺ and t = 1, 16-bit magnitudes. Against the reference:
+// the same decision (hit or not) wherever h's maximum on [0, 1] is not within rounding of iso,
+// and crossings within 4·tol in t, or, where both are within rounding of a touch, h(τ) ≈ 0.
+template <typename T>
+void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(44);
+  std::uniform_real_distribution<double> u(-1, 1), root(0.01, 0.99);
+  auto make = [&](int kind) {
+    std::vector<T> p(kRayCoefficients, T(0));
+    const double r = root(rng), scale = kind >= 10 ? 30000.0 : 1.0;
+    switch (kind % 10) {
+      case 0: for (auto& x : p) x = static_cast<T>(u(rng) * scale); break;
+      case 1: p[0] = static_cast<T>(-r * scale), p[1] = static_cast<T>(scale); break;            // one root at r
+      case 2: p[0] = static_cast<T>(std::fabs(u(rng)) * scale), p[3] = static_cast<T>(u(rng)); break;  // enters above
+      case 3: p[0] = static_cast<T>(-0.5 * scale), p[4] = static_cast<T>(0.1 * scale); break;    // never reaches
+      case 4: p[0] = T(-0.25), p[1] = T(1), p[2] = T(-1); break;                                  // touch at 0.5
+      case 5: {  // (t − 0.2)(0.6 − t)(1 + t²): crosses up at 0.2, down at 0.6
+        const double q[3] = {-0.12, 0.8, -1.0};
+        const double w[3] = {1, 0, 1};
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) p[i + j] += static_cast<T>(q[i] * w[j] * scale);
+        break;
+      }
+      case 6: p[0] = static_cast<T>(-scale), p[1] = static_cast<T>(scale); break;  // root at t = 1
+      case 7: p[0] = T(-0.5), p[6] = T(1); break;                                  // t⁶ = ½: a flat start
+      case 8: p[0] = T(-1e-6), p[1] = T(1); break;                                  // root just after 0
+      default: for (int i = 0; i < kRayCoefficients; ++i) p[i] = static_cast<T>((i == 0 ? -std::fabs(u(rng)) : u(rng)) * scale);
+    }
+    return p;
+  };
+  const double tol = static_cast<double>(ExactRootTolerance<T>::kT);
+  const std::size_t counts[] = {1, 3, 4, 5, 8, 9, lanes > 1 ? lanes - 1 : 2, lanes, lanes + 1, 3 * lanes + 1, 64, 65, 130};
+  int crossings = 0;
+  for (std::size_t count : counts) {
+    std::vector<T> c;
+    for (std::size_t r = 0; r < count; ++r) {
+      const auto p = make(static_cast<int>(rng() % 20));
+      c.insert(c.end(), p.begin(), p.end());
+    }
+    std::vector<T> tau_ref(count), tau(count, T(-7));
+    MakeScalarKernel<T>()->ExactFirstCrossings(c.data(), count, tau_ref.data());
+    k.ExactFirstCrossings(c.data(), count, tau.data());
+    for (std::size_t r = 0; r < count; ++r) {
+      const T* cr = &c[r * kRayCoefficients];
+      auto h = [&](double t) {
+        double v = 0;
+        for (int m = kRayCoefficients - 1; m >= 0; --m) v = v * t + static_cast<double>(cr[m]);
+        return v;
+      };
+      double mag = 0, max_h = -1e300;
+      for (int m = 0; m < kRayCoefficients; ++m) mag += std::fabs(static_cast<double>(cr[m]));
+      for (int i = 0; i <= 4096; ++i) max_h = std::max(max_h, h(i / 4096.0));
+      const double band = 64 * Eps<T>() * mag;
+      ASSERT_TRUE(tau[r] == T(kNoCrossing) || (tau[r] >= 0 && tau[r] <= 1)) << "r=" << r << " count=" << count << " tau=" << tau[r];
+      if ((tau[r] >= 0) != (tau_ref[r] >= 0)) {
+        EXPECT_LE(std::fabs(max_h), band) << "only one kernel crossed, r=" << r << " count=" << count;
+        continue;
+      }
+      if (tau[r] < 0) continue;
+      ++crossings;
+      const double dt = std::fabs(static_cast<double>(tau[r]) - static_cast<double>(tau_ref[r]));
+      if (dt > 4 * tol) {
+        EXPECT_LE(std::fabs(h(tau[r])), band) << "r=" << r << " count=" << count << " tau " << tau[r] << " vs " << tau_ref[r];
+        EXPECT_LE(std::fabs(h(tau_ref[r])), band) << "r=" << r << " count=" << count;
+      }
+    }
+  }
+  EXPECT_GT(crossings, 100);
+}
+
 template <typename T>
 void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(43);
@@ -255,6 +329,11 @@ TEST_P(SimdKernel, RayPolynomialsMatchTheReference) {
 TEST_P(SimdKernel, FirstCrossingsTakeTheSameStep) {
   CheckCrossings<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
   CheckCrossings<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST_P(SimdKernel, ExactFirstCrossingsMatchTheReference) {
+  CheckExactCrossings<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckExactCrossings<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
 }
 
 TEST_P(SimdKernel, GradientsAndValuesMatchTheReference) {

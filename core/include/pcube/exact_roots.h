@@ -96,12 +96,16 @@ inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi) {
     if (hi - lo <= tol) break;
     const T d = HornerDerivative(c, t);
     T next = d != 0 ? t - h / d : T(0.5) * (lo + hi);
-    if (!(next > lo && next < hi)) next = T(0.5) * (lo + hi);  // step left the bracket: bisect
-    if (std::fabs(next - t) <= T(0.5) * tol) {
-      // Converged: the crossing is within tol of t; report the side at or above iso.
+    // Converged: the step is below tol/2 and stays in the closed bracket; the crossing is within
+    // tol of t, so report the side at or above iso. This test comes before the bracket test:
+    // near the root the step often rounds to t itself, which is the bracket's end just moved
+    // there, and treating that as a step out of the bracket would bisect away from the root
+    // (which once made float Newton take 16–25 steps instead of 3–5).
+    if (std::fabs(next - t) <= T(0.5) * tol && next >= lo && next <= hi) {
       const T up = std::fmin(hi, t + tol);
       return Horner(c, next) >= 0 ? std::fmin(next, hi) : up;
     }
+    if (!(next > lo && next < hi)) next = T(0.5) * (lo + hi);  // step left the bracket: bisect
     t = next;
   }
   return hi;
