@@ -67,6 +67,38 @@ TEST(ExactRoots, FindsTheFirstCrossingOfConstructedPolynomials) {
   EXPECT_NEAR(ExactFirstCrossing(nf), 0.3f, 4.0f / (1 << 20));
 }
 
+// Newton in a bracket with one crossing converges in a few steps in float, also when the step
+// near the root rounds to t itself (which once counted as leaving the bracket and bisected away:
+// 16–25 steps on the CT head's quadratics, whose coefficients are in the tens). Quadratics and
+// cubics with one root in (0, 1) at the magnitudes of 8-bit data minus an isovalue.
+TEST(ExactRoots, NewtonConvergesInAFewStepsInFloat) {
+  std::mt19937 rng(92);
+  std::uniform_real_distribution<double> root(0.02, 0.98), scale(0.01, 30), bend(-0.4, 0.4);
+  const float tol = ExactRootTolerance<float>::kT;
+  int worst = 0, total = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const double r = root(rng), k = scale(rng), a = bend(rng), b = trial % 2 ? bend(rng) : 0.0;
+    // k (t − r)(1 + a t + b t²): one root at r in [0, 1] (1 + a t + b t² > 0 there).
+    const auto cd = FromRoots({r}, k);
+    double c2[7] = {};
+    for (int i = 0; i < 2; ++i) {
+      c2[i] += cd[i];
+      c2[i + 1] += a * cd[i];
+      c2[i + 2] += b * cd[i];
+    }
+    float c[7], bern[7];
+    for (int i = 0; i < 7; ++i) c[i] = static_cast<float>(c2[i]);
+    MonomialToBernstein(c, bern);
+    int steps = 0;
+    const float t = detail::NewtonInBracket(c, 0.0f, 1.0f, tol, bern[0], bern[6], &steps);
+    EXPECT_NEAR(t, r, 2 * tol + 1e-6 * r) << "trial " << trial;
+    worst = std::max(worst, steps);
+    total += steps;
+  }
+  EXPECT_LE(worst, 8);
+  EXPECT_LE(total, 2000 * 5);
+}
+
 TEST(ExactRoots, RandomPolynomialsAgreeWithAFineScan) {
   // The first sign change found by scanning 200 000 points is never before the exact answer by
   // more than the scan step, and never missed.

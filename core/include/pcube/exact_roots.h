@@ -82,11 +82,13 @@ inline T HornerDerivative(const T* c, T t) {
 // h_lo < 0 ≤ h_hi are h at the bracket's ends (the first and last Bernstein coefficients of the
 // interval, known for free): the secant through them starts Newton close to the root, which
 // saves about half the iterations of starting at the midpoint.
+// `evaluations`, when given, counts the iterations (for the test that Newton converges fast).
 template <typename T>
-inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi) {
+inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi, int* evaluations = nullptr) {
   T t = h_hi > h_lo ? lo + (hi - lo) * (-h_lo / (h_hi - h_lo)) : T(0.5) * (lo + hi);
   if (!(t > lo && t < hi)) t = T(0.5) * (lo + hi);
   for (int it = 0; it < 200; ++it) {
+    if (evaluations) ++*evaluations;
     const T h = Horner(c, t);
     if (h >= 0) {
       hi = t;
