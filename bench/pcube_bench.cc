@@ -352,7 +352,7 @@ void RegisterSkips() {
         if (variant.baseline && times->count(variant.baseline)) state.counters["skip_speedup"] = mean / times->at(variant.baseline);
         state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
         state.counters["pairs_bounded"] = static_cast<double>(frame.stats.pairs_bounded);
-        state.counters["nodes_occluded"] = static_cast<double>(frame.stats.nodes_occluded);
+        state.counters["nodes_occluded"] = static_cast<double>(frame.stats.work.nodes_occluded);
         state.SetLabel(frame.stats.kernel);
       })->UseRealTime()->Unit(benchmark::kMillisecond);
     }

@@ -80,7 +80,7 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   }
   EXPECT_GT(hits, 100);
   const auto j = nlohmann::json::parse(Slurp(Path("a.json")));
-  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "cubes_visited", "octree_bytes",
+  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "work", "octree_bytes",
                           "kernel", "threads", "options"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
@@ -89,6 +89,8 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(j["kernel"], "scalar");
   EXPECT_EQ(j["threads"], 1);
   EXPECT_EQ(j["options"]["steps"], 8);
+  EXPECT_GT(j["work"]["cubes_visited"].get<long long>(), 0);
+  EXPECT_GE(j["work"]["nodes_visited"].get<long long>(), j["work"]["cubes_visited"].get<long long>() / 8);
   EXPECT_EQ(Outputs(), (std::vector<std::string>{"a.json", "a.nrrd", "a.png"}));  // no temporaries left
 }
 

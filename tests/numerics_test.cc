@@ -237,7 +237,7 @@ TEST(Stress, ConstantVolumesHitEverywhereOrNowhere) {
     auto above = renderer.Render(o);
     ASSERT_TRUE(above.ok());
     EXPECT_EQ(above->stats.relevant_rays, 0);
-    EXPECT_EQ(above->stats.cubes_visited, 0);
+    EXPECT_EQ(above->stats.work.cubes_visited, 0);
   }
 }
 

@@ -296,16 +296,16 @@ TEST(Render, StatisticsAreConsistent) {
   for (auto h : frame->hit) hits += h != 0;
   EXPECT_EQ(s.relevant_rays, hits);
   EXPECT_GE(s.ray_cube_pairs, s.relevant_rays);
-  EXPECT_GT(s.cubes_visited, 0);
-  EXPECT_GT(s.cubes_culled + s.nodes_culled, 0);
-  EXPECT_LE(s.cubes_visited, ml.voxel_count());
+  EXPECT_GT(s.work.cubes_visited, 0);
+  EXPECT_GT(s.work.cubes_culled + s.work.nodes_culled, 0);
+  EXPECT_LE(s.work.cubes_visited, ml.voxel_count());
   EXPECT_EQ(s.kernel, "scalar");
   // A higher isovalue than the maximum culls everything at the root.
   o.iso = 2.0;
   frame = r.Render(o);
   ASSERT_TRUE(frame.ok());
   EXPECT_EQ(frame->stats.ray_cube_pairs, 0);
-  EXPECT_EQ(frame->stats.nodes_culled, frame->stats.tiles);  // each tile culls the root
+  EXPECT_EQ(frame->stats.work.nodes_culled, frame->stats.tiles);  // each tile culls the root
 }
 
 TEST(Render, InsideCullingDoesNotChangeTheImage) {
@@ -391,8 +391,8 @@ TEST(Render, OcclusionSkipsWorkButNotPixels) {
     ASSERT_TRUE(on.ok() && off.ok());
     EXPECT_TRUE(SameFrame(on.value(), off.value()));
     EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
-    EXPECT_GT(on->stats.nodes_occluded, 0);
-    EXPECT_EQ(off->stats.nodes_occluded, 0);
+    EXPECT_GT(on->stats.work.nodes_occluded, 0);
+    EXPECT_EQ(off->stats.work.nodes_occluded, 0);
   }
 }
 
@@ -492,10 +492,10 @@ TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
     auto eager = r.Render(o);
     ASSERT_TRUE(lazy.ok() && eager.ok());
     EXPECT_TRUE(SameFrame(lazy.value(), eager.value()));
-    EXPECT_GT(lazy->stats.cubes_idle, 0);
-    EXPECT_EQ(lazy->stats.cubes_eager, 0);
-    EXPECT_EQ(eager->stats.cubes_eager, eager->stats.cubes_idle);
-    EXPECT_EQ(eager->stats.cubes_visited, lazy->stats.cubes_visited);
+    EXPECT_GT(lazy->stats.work.cubes_idle, 0);
+    EXPECT_EQ(lazy->stats.work.cubes_eager, 0);
+    EXPECT_EQ(eager->stats.work.cubes_eager, eager->stats.work.cubes_idle);
+    EXPECT_EQ(eager->stats.work.cubes_visited, lazy->stats.work.cubes_visited);
   }
 }
 
@@ -524,29 +524,36 @@ TEST(Render, DirectAndPolynomialCrossingsAgree) {
 namespace pcube {
 namespace {
 
-void ExpectSameCounters(const FrameStats& a, const FrameStats& b, bool work_counters, const std::string& what) {
+// The frame's counters always; with `work`, also what the tiles did (TraversalWork), which is
+// the same for any thread count but depends on the tile size.
+void ExpectSameCounters(const FrameStats& a, const FrameStats& b, bool work, const std::string& what) {
   EXPECT_EQ(a.relevant_rays, b.relevant_rays) << what;
   EXPECT_EQ(a.ray_cube_pairs, b.ray_cube_pairs) << what;
-  if (!work_counters) return;
-  EXPECT_EQ(a.cubes_visited, b.cubes_visited) << what;
-  EXPECT_EQ(a.cubes_culled, b.cubes_culled) << what;
-  EXPECT_EQ(a.cubes_idle, b.cubes_idle) << what;
-  EXPECT_EQ(a.nodes_visited, b.nodes_visited) << what;
-  EXPECT_EQ(a.nodes_culled, b.nodes_culled) << what;
-  EXPECT_EQ(a.nodes_outside, b.nodes_outside) << what;
-  EXPECT_EQ(a.nodes_occluded, b.nodes_occluded) << what;
+  EXPECT_EQ(a.pairs_bounded, b.pairs_bounded) << what;
+  if (!work) return;
+  EXPECT_EQ(a.work.cubes_visited, b.work.cubes_visited) << what;
+  EXPECT_EQ(a.work.cubes_culled, b.work.cubes_culled) << what;
+  EXPECT_EQ(a.work.cubes_idle, b.work.cubes_idle) << what;
+  EXPECT_EQ(a.work.nodes_visited, b.work.nodes_visited) << what;
+  EXPECT_EQ(a.work.nodes_culled, b.work.nodes_culled) << what;
+  EXPECT_EQ(a.work.nodes_outside, b.work.nodes_outside) << what;
+  EXPECT_EQ(a.work.nodes_occluded, b.work.nodes_occluded) << what;
   EXPECT_EQ(a.tiles, b.tiles) << what;
 }
 
 TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
-  // All counters are the same for any thread count at a given tile size; the frame counters are
-  // the same for any tile size; per-tile counters add up to the frame's.
+  // The frame's counters are the same for any tile size and thread count; the work counters are
+  // the same for any thread count at a given tile size; per-tile counters and work add up to the
+  // frame's. The Bernstein bound is on so that pairs_bounded counts something.
   Result<Volume> blocks = MakeBuiltin("blocks:48");
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
   RenderOptions o = Options(100, 150, RayMode::kQuantized, Precision::kFloat);
+  o.bound_skip = BoundSkip::kOn;
   const Frame reference = r.Render(o).value();
-  for (int tile : {16, 33, 64}) {
+  EXPECT_GT(reference.stats.pairs_bounded, 0);
+  EXPECT_GT(reference.stats.relevant_rays, 0);
+  for (int tile : {16, 33, 64, 150}) {
     o.tile = tile;
     Frame first;
     ASSERT_TRUE(r.Render(o, *MakeTileExecutor(1), &first).ok());

@@ -144,7 +144,7 @@ class FrameRenderer {
       culled = !boundary;
     }
     if (culled) {
-      st.nodes_culled++;
+      st.work.nodes_culled++;
       return;
     }
     if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
@@ -152,7 +152,7 @@ class FrameRenderer {
       ProcessLeaf(x, y, z, tile, sc, st);
       return;
     }
-    st.nodes_visited++;
+    st.work.nodes_visited++;
     const double* off = child_offset_[level].data();
     for (int o = 0; o < 8; ++o) {
       const int oct = ((o & 1) ^ flip_[0]) | ((((o >> 1) & 1) ^ flip_[1]) << 1) | ((((o >> 2) & 1) ^ flip_[2]) << 2);
@@ -167,7 +167,7 @@ class FrameRenderer {
   // earlier one — its whole footprint in the tile is already hit.
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
     if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
-      st.nodes_outside++;
+      st.work.nodes_outside++;
       return true;
     }
     // Clamped to the tile before the conversion: zoomed in, a node's footprint can span more
@@ -175,7 +175,7 @@ class FrameRenderer {
     auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
     if (opt_.occlusion && tile.Covered(pixel(std::ceil(a - ea), tile.x0, tile.x1), pixel(std::floor(a + ea), tile.x0 - 1, tile.x1),
                                        pixel(std::ceil(b - eb), tile.y0, tile.y1), pixel(std::floor(b + eb), tile.y0 - 1, tile.y1))) {
-      st.nodes_occluded++;
+      st.work.nodes_occluded++;
       return true;
     }
     return false;
@@ -253,7 +253,7 @@ class FrameRenderer {
             culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
           }
           if (culled) {
-            st.cubes_culled++;
+            st.work.cubes_culled++;
             continue;
           }
           ProcessCube(ci, cj, ck, a, b, t, support, tile, sc, st);
@@ -328,15 +328,15 @@ class FrameRenderer {
       kernel_.CubeCoefficients(opt_.filter, support, s);
     };
     if (n == 0) {  // S is computed only for cubes that some pending ray crosses
-      st.cubes_idle++;
+      st.work.cubes_idle++;
       if (!opt_.lazy_coefficients) {  // the comparison switch: S for every cube reached
         coefficients();
-        st.cubes_eager++;
+        st.work.cubes_eager++;
         sc.sink += s[0];
       }
       return;
     }
-    st.cubes_visited++;
+    st.work.cubes_visited++;
     st.ray_cube_pairs += static_cast<std::int64_t>(n);
     coefficients();
     sc.tau.resize(n);
@@ -619,10 +619,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
 
 }  // namespace
 
-void FrameStats::Add(const FrameStats& o) {
-  relevant_rays += o.relevant_rays;
-  ray_cube_pairs += o.ray_cube_pairs;
-  pairs_bounded += o.pairs_bounded;
+void TraversalWork::Add(const TraversalWork& o) {
   cubes_eager += o.cubes_eager;
   cubes_visited += o.cubes_visited;
   cubes_culled += o.cubes_culled;
@@ -631,6 +628,13 @@ void FrameStats::Add(const FrameStats& o) {
   nodes_culled += o.nodes_culled;
   nodes_outside += o.nodes_outside;
   nodes_occluded += o.nodes_occluded;
+}
+
+void FrameStats::Add(const FrameStats& o) {
+  relevant_rays += o.relevant_rays;
+  ray_cube_pairs += o.ray_cube_pairs;
+  pairs_bounded += o.pairs_bounded;
+  work.Add(o.work);
   traverse_ms += o.traverse_ms;
   shade_ms += o.shade_ms;
 }

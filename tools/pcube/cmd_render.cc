@@ -210,13 +210,13 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
               median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
-  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound), cubes visited %lld, "
-              "nodes and cubes culled %lld, occluded %lld, octree %zu bytes\n",
+  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
+              "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",
               static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
               st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
-              static_cast<long long>(st.pairs_bounded),
-              static_cast<long long>(st.cubes_visited), static_cast<long long>(st.cubes_culled + st.nodes_culled),
-              static_cast<long long>(st.nodes_occluded), octree_bytes);
+              static_cast<long long>(st.pairs_bounded), st.tiles,
+              static_cast<long long>(st.work.cubes_visited), static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled),
+              static_cast<long long>(st.work.nodes_occluded), octree_bytes);
 
   if (!g.out.empty()) {
     if (!(s = WritePng(g.out, frame.width, frame.height, frame.rgb)).ok()) return fail(s);
@@ -248,14 +248,11 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["ray_cube_pairs"] = st.ray_cube_pairs;
     j["pairs_bounded"] = st.pairs_bounded;
     j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0;
-    j["cubes_visited"] = st.cubes_visited;
-    j["cubes_culled"] = st.cubes_culled;
-    j["cubes_idle"] = st.cubes_idle;
-    j["cubes_eager"] = st.cubes_eager;
-    j["nodes_visited"] = st.nodes_visited;
-    j["nodes_culled"] = st.nodes_culled;
-    j["nodes_outside_tile"] = st.nodes_outside;
-    j["nodes_occluded"] = st.nodes_occluded;
+    // What the tiles did: depends on the tile size (render.h, TraversalWork), unlike the counters above.
+    j["work"] = {{"cubes_visited", st.work.cubes_visited}, {"cubes_culled", st.work.cubes_culled},
+                 {"cubes_idle", st.work.cubes_idle},       {"cubes_eager", st.work.cubes_eager},
+                 {"nodes_visited", st.work.nodes_visited}, {"nodes_culled", st.work.nodes_culled},
+                 {"nodes_outside_tile", st.work.nodes_outside}, {"nodes_occluded", st.work.nodes_occluded}};
     j["octree_bytes"] = octree_bytes;
     j["volume_bytes"] = volume->byte_size();
     j["table_bytes"] = st.table_bytes;

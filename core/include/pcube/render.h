@@ -64,14 +64,11 @@ struct RenderOptions {
   ShadingParams shading;
 };
 
-// Counters come in two kinds. Frame counters — relevant_rays, ray_cube_pairs, pairs_bounded — depend only on
-// the view and the options. Work counters — cubes_* and nodes_* — count what the tiles did;
-// every tile walks the octree over its own footprint, so they depend on the tile size (never on
-// the thread count). Times are wall-clock: traverse_ms and shade_ms summed over tiles.
-struct FrameStats {
-  std::int64_t relevant_rays = 0;    // pixels with a hit
-  std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
-  std::int64_t pairs_bounded = 0;    // sampled roots: pairs the Bernstein bound decided unsampled
+// The work the tiles did to find the frame. Every tile walks the octree over its own part of the
+// image, so a node or cube that projects into several tiles is entered — and its S computed — by
+// each of them: like the tile times, these depend on the tile size (and are identical for any
+// thread count, tested). They are reported as work, apart from the frame's statistics.
+struct TraversalWork {
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // cubes of bricked leaves skipped by their own control net
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
@@ -80,6 +77,19 @@ struct FrameStats {
   std::int64_t nodes_culled = 0;     // octree nodes (leaves included) skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile
   std::int64_t nodes_occluded = 0;   // nodes (all levels, cubes included) whose footprint was all hit
+  void Add(const TraversalWork& tile);
+};
+
+// A frame's statistics. The counters (relevant_rays, ray_cube_pairs, pairs_bounded) depend only
+// on the view and the options: bitwise identical for any thread count and any tile size (each
+// (pixel, cube) pair belongs to exactly one tile), and Frame::tile_stats add up to them. `work`
+// says what the tiles did (above); the times are wall-clock, traverse_ms and shade_ms summed over
+// the tiles, max/mean_tile_ms the load balance.
+struct FrameStats {
+  std::int64_t relevant_rays = 0;    // pixels with a hit
+  std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
+  std::int64_t pairs_bounded = 0;    // sampled roots: pairs the Bernstein bound decided unsampled
+  TraversalWork work;
   double setup_ms = 0;     // view, quantization tables, K
   double traverse_ms = 0;  // octree walk, S, C, crossings, normals (summed over tiles)
   double shade_ms = 0;
@@ -89,7 +99,7 @@ struct FrameStats {
   int tiles = 0;
   int threads = 1;
   std::string kernel;
-  void Add(const FrameStats& tile);  // sums the counters (not the wall times)
+  void Add(const FrameStats& tile);  // sums the counters, the work and the tile times (not the frame times)
 };
 
 // Per-pixel outputs, row-major (y down). Positions and normals in index coordinates. t,
