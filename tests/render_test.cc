@@ -541,6 +541,23 @@ void ExpectSameCounters(const FrameStats& a, const FrameStats& b, bool work, con
   EXPECT_EQ(a.tiles, b.tiles) << what;
 }
 
+TEST(Render, FrameBuffersStartOnCacheLines) {
+  // With 64-pixel tiles and a width that is a multiple of 64, every tile's row segment of every
+  // buffer (1, 3, 4 or 12 bytes per pixel) starts and ends on a cache line when the buffer does:
+  // parallel tiles then never write to one line (no false sharing on the frame buffer).
+  Result<Volume> ml = MakeBuiltin("ml:17");
+  ASSERT_TRUE(ml.ok());
+  Renderer r(ml.value());
+  Frame f;
+  ASSERT_TRUE(r.Render(Options(0.5, 128, RayMode::kExact), *MakeTileExecutor(2), &f).ok());
+  const auto line = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 64; };
+  EXPECT_EQ(line(f.hit.data()), 0u);
+  EXPECT_EQ(line(f.t.data()), 0u);
+  EXPECT_EQ(line(f.position.data()), 0u);
+  EXPECT_EQ(line(f.normal.data()), 0u);
+  EXPECT_EQ(line(f.rgb.data()), 0u);
+}
+
 TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
   // The frame's counters are the same for any tile size and thread count; the work counters are
   // the same for any thread count at a given tile size; per-tile counters and work add up to the

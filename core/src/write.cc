@@ -46,8 +46,8 @@ void PngAppend(png_structp png, png_bytep data, png_size_t length) {
 void PngFlush(png_structp) {}
 }  // namespace
 
-Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-  if (width < 1 || height < 1 || rgb.size() != static_cast<std::size_t>(width) * height * 3) {
+Status WritePng(const std::string& path, int width, int height, const std::uint8_t* rgb, std::size_t size) {
+  if (width < 1 || height < 1 || rgb == nullptr || size != static_cast<std::size_t>(width) * height * 3) {
     return Status::Error(path + ": image buffer does not match its size");
   }
   std::vector<std::uint8_t> encoded;
@@ -64,7 +64,7 @@ Status WritePng(const std::string& path, int width, int height, const std::vecto
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
-    png_write_row(png, const_cast<png_bytep>(rgb.data() + static_cast<std::size_t>(y) * width * 3));
+    png_write_row(png, const_cast<png_bytep>(rgb + static_cast<std::size_t>(y) * width * 3));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);

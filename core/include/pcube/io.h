@@ -59,8 +59,12 @@ Volume MakeMarschnerLobb(int n);
 // never leaves a partial output and never truncates an existing file.
 Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 
-// 8-bit RGB PNG (libpng), rows top to bottom.
-Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb);
+// 8-bit RGB PNG (libpng), rows top to bottom: `size` = 3·width·height bytes at `rgb`.
+Status WritePng(const std::string& path, int width, int height, const std::uint8_t* rgb, std::size_t size);
+template <class Allocator>  // any std::vector of bytes (Frame::rgb is cache-line aligned)
+Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t, Allocator>& rgb) {
+  return WritePng(path, width, height, rgb.data(), rgb.size());
+}
 
 // Float NRRD with the given sizes (fastest first) and key/value lines, little-endian raw.
 Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pcube/aligned.h"
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pcube/octree.h"
@@ -102,17 +103,19 @@ struct FrameStats {
   void Add(const FrameStats& tile);  // sums the counters, the work and the tile times (not the frame times)
 };
 
-// Per-pixel outputs, row-major (y down). Positions and normals in index coordinates. t,
+// Per-pixel outputs, row-major (y down), each buffer starting on a cache line: with an image
+// width and tile edge that are multiples of 64 (the default tile), no two tiles write to the same
+// cache line of any buffer, so parallel tiles never falsely share one. Positions and normals in index coordinates. t,
 // position and normal are defined where hit is 1 (elsewhere they hold whatever a reused frame
 // had); rgb is defined everywhere.
 struct Frame {
   int width = 0, height = 0;
   View view;
-  std::vector<std::uint8_t> hit;  // 0 miss, 1 crossing, 2/3/4 cap: entered at or above iso through a domain face ⊥ x/y/z
-  std::vector<float> t;          // ray parameter of the hit (units of view.dir)
-  std::vector<float> position;   // 3 per pixel
-  std::vector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)
-  std::vector<std::uint8_t> rgb; // 3 per pixel, sRGB
+  AlignedVector<std::uint8_t> hit;  // 0 miss, 1 crossing, 2/3/4 cap: entered at or above iso through a domain face ⊥ x/y/z
+  AlignedVector<float> t;          // ray parameter of the hit (units of view.dir)
+  AlignedVector<float> position;   // 3 per pixel
+  AlignedVector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)
+  AlignedVector<std::uint8_t> rgb; // 3 per pixel, sRGB
   FrameStats stats;
   std::vector<FrameStats> tile_stats;  // per tile, row-major; their counters add up to stats'
 };
