@@ -354,20 +354,29 @@ TEST(Shading, FrameShaderAgreesWithTheExactFormulaWithinOneStep) {
   cam.dir = {0.2, 1, -0.3};
   auto view = MakeView(v, cam);
   ASSERT_TRUE(view.ok());
-  ShadingParams p;
-  FrameShader shader(p, view.value());
-  std::mt19937 rng(60);
-  std::normal_distribution<double> nd(0, 1);
-  std::uniform_real_distribution<double> ut(view->t_near, view->t_far);
-  for (int i = 0; i < 20000; ++i) {
-    Vec3 n{nd(rng), nd(rng), nd(rng)};
-    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    for (double& x : n) x /= len;
-    const double t = ut(rng);
-    unsigned char fast[3];
-    shader.ShadeHit(n, t, fast);
-    const auto exact = Shade(p, view.value(), n, t);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(int(fast[c]), int(ToSrgb8(exact[c])), 1);
+  // Shininess 24, 5, 24 again on one thread: the cached power table follows each change.
+  for (double shininess : {24.0, 5.0, 24.0, 80.0}) {
+    ShadingParams p;
+    p.shininess = shininess;
+    FrameShader shader(p, view.value());
+    std::mt19937 rng(60);
+    std::normal_distribution<double> nd(0, 1);
+    std::uniform_real_distribution<double> ut(view->t_near, view->t_far);
+    int specular = 0;
+    for (int i = 0; i < 20000; ++i) {
+      Vec3 n{nd(rng), nd(rng), nd(rng)};
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (double& x : n) x /= len;
+      const double t = ut(rng);
+      unsigned char fast[3];
+      shader.ShadeHit(n, t, fast);
+      const auto exact = Shade(p, view.value(), n, t);
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(int(fast[c]), int(ToSrgb8(exact[c])), 1) << "shininess " << shininess;
+      ShadingParams matte = p;
+      matte.specular = 0;
+      specular += ToSrgb8(exact[0]) - ToSrgb8(Shade(matte, view.value(), n, t)[0]) > 2;
+    }
+    EXPECT_GT(specular, 50) << "the specular term must matter for the check to see the power table";
   }
 }
 

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 namespace pcube {
 
@@ -50,9 +52,27 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
   for (int i = 0; i < 3; ++i) half_[i] = hl > 0 ? h[i] / hl : 0;
   t_near_ = view.t_near;
   inv_depth_ = 1 / std::max(1e-12, view.t_far - view.t_near);
-  for (int i = 0; i <= kSrgbTable; ++i) srgb_[i] = ToSrgb8((i + 0.5) / kSrgbTable);
-  srgb_[0] = ToSrgb8(0);
-  for (int i = 0; i <= kPowTable + 1; ++i) pow_[i] = static_cast<float>(std::pow(std::min(1.0, double(i) / kPowTable), p.shininess));
+  // The tables cost 60 µs to build (5 000 pow calls), serial work at the start of every frame
+  // (2% of a 3 ms two-thread frame): the sRGB table is built once, the power table once per
+  // shininess and thread.
+  static const std::array<unsigned char, kSrgbTable + 1> srgb = [] {
+    std::array<unsigned char, kSrgbTable + 1> table{};
+    for (int i = 0; i <= kSrgbTable; ++i) table[i] = ToSrgb8((i + 0.5) / kSrgbTable);
+    table[0] = ToSrgb8(0);
+    return table;
+  }();
+  srgb_ = srgb.data();
+  struct PowTable {
+    double shininess = std::numeric_limits<double>::quiet_NaN();
+    float value[kPowTable + 2];
+  };
+  thread_local PowTable powers;
+  if (!(powers.shininess == p.shininess)) {
+    for (int i = 0; i <= kPowTable + 1; ++i)
+      powers.value[i] = static_cast<float>(std::pow(std::min(1.0, double(i) / kPowTable), p.shininess));
+    powers.shininess = p.shininess;
+  }
+  std::memcpy(pow_, powers.value, sizeof(pow_));
   for (int i = 0; i < 3; ++i) background_[i] = ToSrgb8(p.background[i]);
 }
 

@@ -37,8 +37,8 @@ class FrameShader {
   Vec3 light_{}, view_{}, half_{};
   double t_near_ = 0, inv_depth_ = 0;
   unsigned char background_[3];
-  unsigned char srgb_[kSrgbTable + 1];
-  float pow_[kPowTable + 2];
+  const unsigned char* srgb_;  // the sRGB curve, one table per process (it has no parameters)
+  float pow_[kPowTable + 2];   // x^shininess, rebuilt only when the shininess changes (per thread)
 };
 
 }  // namespace pcube
