@@ -102,6 +102,47 @@ TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
   EXPECT_GT(tighter, cubes * 9 / 10);
 }
 
+TEST(MinMaxOctree, HalvedNetsAreTighterThanTheNetAndStillHoldTheField) {
+  // The leaves bound each cube by the nets of its eight half-size sub-cubes (filter.h,
+  // kHalvedNet): inside the range of the cube's own 27-point net, strictly inside it for many
+  // cubes of random data, and never excluding the field (9³ points per cube, double).
+  const Volume v = test::RandomVolume({9, 8, 7}, SampleType::kUInt16, 0, 65535, 93);
+  const MinMaxOctree octree(v, Filter::kQuadratic);
+  int tighter = 0, cubes = 0;
+  for (std::int64_t k = 0; k < 7; ++k)
+    for (std::int64_t j = 0; j < 8; ++j)
+      for (std::int64_t i = 0; i < 9; ++i) {
+        double lo, hi;
+        octree.Bounds(0, i, j, k, &lo, &hi);
+        // The 27-point net, from its definition: ((P(c-1)+P(c))/2, P(c), (P(c)+P(c+1))/2) per axis.
+        double nlo = 1e300, nhi = -1e300;
+        const double wt[3][3] = {{0.5, 0.5, 0}, {0, 1, 0}, {0, 0.5, 0.5}};
+        for (int qz = 0; qz < 3; ++qz)
+          for (int qy = 0; qy < 3; ++qy)
+            for (int qx = 0; qx < 3; ++qx) {
+              double p = 0;
+              for (int c = 0; c < 3; ++c)
+                for (int b = 0; b < 3; ++b)
+                  for (int a = 0; a < 3; ++a)
+                    p += wt[qx][a] * wt[qy][b] * wt[qz][c] * v.AtClamped(i + a - 1, j + b - 1, k + c - 1);
+              nlo = std::min(nlo, p), nhi = std::max(nhi, p);
+            }
+        EXPECT_GE(lo, std::floor(nlo));
+        EXPECT_LE(hi, std::ceil(nhi));
+        tighter += hi < std::floor(nhi) || lo > std::ceil(nlo);
+        ++cubes;
+        for (int c = 0; c <= 8; ++c)
+          for (int b = 0; b <= 8; ++b)
+            for (int a = 0; a <= 8; ++a) {
+              const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) - 0.5 + a / 8.0,
+                                                   double(j) - 0.5 + b / 8.0, double(k) - 0.5 + c / 8.0);
+              EXPECT_GE(h, lo - 1e-6) << i << "," << j << "," << k;
+              EXPECT_LE(h, hi + 1e-6) << i << "," << j << "," << k;
+            }
+      }
+  EXPECT_GT(tighter, cubes / 2);
+}
+
 TEST(MinMaxOctree, LeafBoundsEqualTheControlNetOfEachSupport) {
   // The octree computes the nets row by row; ControlNetRange (filter.h) from a gathered support.
   // Both must give every leaf the same codes, for both filters and every sample type.
@@ -138,8 +179,12 @@ TEST(MinMaxOctree, IntegerBoundsAreExactAndLevelsCoverTheGrid) {
   EXPECT_EQ(lo, 0);
   EXPECT_EQ(hi, 1000);
   EXPECT_DOUBLE_EQ(EvaluateFieldDirect(v, Filter::kQuadratic, 3.5, 0.5, 0.0), 1000.0);
-  octree.Bounds(0, 4, 1, 0, &lo, &hi);  // the voxel's own cube: its net holds P4 itself
-  EXPECT_EQ(hi, 4000);
+  // The voxel's own cube: the 27-point net holds P4 itself (4000); the halved net's largest
+  // point is the patch at the cube's middle, (6/8)² · 4000 = 2250 (z is one clamped slice):
+  // the field's maximum there, so this bound is exact too.
+  octree.Bounds(0, 4, 1, 0, &lo, &hi);
+  EXPECT_EQ(hi, 2250);
+  EXPECT_DOUBLE_EQ(EvaluateFieldDirect(v, Filter::kQuadratic, 4.0, 1.0, 0.0), 2250.0);
   octree.Bounds(0, 6, 0, 0, &lo, &hi);  // cube 6's support (5..7) does not hold it
   EXPECT_EQ(hi, 0);
   EXPECT_EQ(octree.LevelDims(0)[0], 10);

@@ -60,22 +60,28 @@ void ControlNetRange(Filter f, const T* support, T* lo, T* hi) {
         }
     return;
   }
-  // One axis at a time: (P0 + P1)/2, P1, (P1 + P2)/2 along x, then y, then z.
-  T x[kSupport], y[kSupport];
-  for (int r = 0; r < 9; ++r) {
+  // One axis at a time: the halved net's points (kHalvedNet) along x, then y, then z.
+  constexpr int q_n = kHalvedNetPoints;
+  T x[9 * q_n], y[3 * q_n * q_n];
+  for (int r = 0; r < 9; ++r) {  // r = b + 3c
     const T* p = support + 3 * r;
-    x[3 * r] = T(0.5) * (p[0] + p[1]), x[3 * r + 1] = p[1], x[3 * r + 2] = T(0.5) * (p[1] + p[2]);
+    for (int q = 0; q < q_n; ++q)
+      x[q_n * r + q] = T(kHalvedNet[q][0]) * p[0] + T(kHalvedNet[q][1]) * p[1] + T(kHalvedNet[q][2]) * p[2];
   }
   for (int c = 0; c < 3; ++c)
-    for (int a = 0; a < 3; ++a) {
-      const T* p = x + a + 9 * c;
-      y[a + 9 * c] = T(0.5) * (p[0] + p[3]), y[a + 3 + 9 * c] = p[3], y[a + 6 + 9 * c] = T(0.5) * (p[3] + p[6]);
+    for (int a = 0; a < q_n; ++a) {
+      const T* p = x + a + 3 * q_n * c;  // rows b = 0, 1, 2 at stride q_n
+      for (int q = 0; q < q_n; ++q)
+        y[a + q_n * q + q_n * q_n * c] =
+            T(kHalvedNet[q][0]) * p[0] + T(kHalvedNet[q][1]) * p[q_n] + T(kHalvedNet[q][2]) * p[2 * q_n];
     }
   *lo = std::numeric_limits<T>::infinity(), *hi = -std::numeric_limits<T>::infinity();
-  for (int ab = 0; ab < 9; ++ab) {
-    const T* p = y + ab;
-    const T z[3] = {T(0.5) * (p[0] + p[9]), p[9], T(0.5) * (p[9] + p[18])};
-    for (T v : z) *lo = std::min(*lo, v), *hi = std::max(*hi, v);
+  for (int ab = 0; ab < q_n * q_n; ++ab) {
+    const T* p = y + ab;  // rows c = 0, 1, 2 at stride q_n²
+    for (int q = 0; q < q_n; ++q) {
+      const T v = T(kHalvedNet[q][0]) * p[0] + T(kHalvedNet[q][1]) * p[q_n * q_n] + T(kHalvedNet[q][2]) * p[2 * q_n * q_n];
+      *lo = std::min(*lo, v), *hi = std::max(*hi, v);
+    }
   }
 }
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace pcube {
 
@@ -41,46 +42,59 @@ void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filt
       }
     return;
   }
-  // x: the three Bézier points per cube of the 9 voxel rows (y, z) ∈ {j-1, j, j+1} × {k-1, k, k+1};
-  // then y and z, each a branch-free loop over the row's cubes (the compiler vectorizes them).
+  // x: the halved net's points per cube (kHalvedNet, filter.h) of the 9 voxel rows
+  // (y, z) ∈ {j-1, j, j+1} × {k-1, k, k+1}; then y and z, each a branch-free loop over the row's
+  // cubes (the compiler vectorizes them). 4³ = 64 points per cube. Integer samples (≤ 16 bits)
+  // times the dyadic weights need ≤ 22 bits, so float is exact for them (twice the lanes);
+  // float32 samples are combined in double.
+  using C = std::conditional_t<std::is_same_v<S, float>, double, float>;
+  constexpr int q_n = kHalvedNetPoints;
+  C w[q_n][3];
+  for (int q = 0; q < q_n; ++q)
+    for (int t = 0; t < 3; ++t) w[q][t] = static_cast<C>(kHalvedNet[q][t]);
   const std::size_t n = static_cast<std::size_t>(cubes_x);
-  scratch->resize(54 * n);
-  double* xs = scratch->data();       // x points: [dz][dy][a], 27 rows of n
-  double* ys = scratch->data() + 27 * n;  // y points: [dz][a][b], 27 rows of n
+  static_assert(kHalvedNetPoints == 4, "the z pass below names the four points");
+  scratch->resize((((9 + 3 * q_n) * q_n + 2) * n * sizeof(C) + sizeof(double) - 1) / sizeof(double));
+  C* xs = reinterpret_cast<C*>(scratch->data());  // x points: [dz][dy][a], 9·q_n rows of n
+  C* ys = xs + 9 * q_n * n;                       // y points: [dz][a][b], 3·q_n² rows of n
   for (int dz = 0; dz < 3; ++dz)
     for (int dy = 0; dy < 3; ++dy) {
       const S* r = row(j + dy - 1, k + dz - 1);
-      double* xl = xs + ((dz * 3 + dy) * 3 + 0) * n;
-      double* xm = xl + n;
-      double* xr = xm + n;
+      C* x0 = xs + ((dz * 3 + dy) * q_n) * n;
       for (std::size_t i = 0; i < n; ++i) {
-        const double left = static_cast<double>(r[i > 0 ? i - 1 : 0]), mid = static_cast<double>(r[i]);
-        const double right = static_cast<double>(r[static_cast<std::int64_t>(i) + 1 < nx ? i + 1 : static_cast<std::size_t>(nx - 1)]);
-        xl[i] = 0.5 * (left + mid), xm[i] = mid, xr[i] = 0.5 * (mid + right);
+        const C left = static_cast<C>(r[i > 0 ? i - 1 : 0]), mid = static_cast<C>(r[i]);
+        const C right = static_cast<C>(r[static_cast<std::int64_t>(i) + 1 < nx ? i + 1 : static_cast<std::size_t>(nx - 1)]);
+        for (int q = 0; q < q_n; ++q) x0[q * n + i] = w[q][0] * left + w[q][1] * mid + w[q][2] * right;
       }
     }
   for (int dz = 0; dz < 3; ++dz)
-    for (int a = 0; a < 3; ++a) {
-      const double* y0 = xs + ((dz * 3 + 0) * 3 + a) * n;
-      const double* y1 = xs + ((dz * 3 + 1) * 3 + a) * n;
-      const double* y2 = xs + ((dz * 3 + 2) * 3 + a) * n;
-      double* out = ys + ((dz * 3 + a) * 3) * n;
-      for (std::size_t i = 0; i < n; ++i) {
-        out[i] = 0.5 * (y0[i] + y1[i]), out[n + i] = y1[i], out[2 * n + i] = 0.5 * (y1[i] + y2[i]);
-      }
+    for (int a = 0; a < q_n; ++a) {
+      const C* y0 = xs + ((dz * 3 + 0) * q_n + a) * n;
+      const C* y1 = xs + ((dz * 3 + 1) * q_n + a) * n;
+      const C* y2 = xs + ((dz * 3 + 2) * q_n + a) * n;
+      C* out = ys + ((dz * q_n + a) * q_n) * n;
+      for (int q = 0; q < q_n; ++q)
+        for (std::size_t i = 0; i < n; ++i) out[q * n + i] = w[q][0] * y0[i] + w[q][1] * y1[i] + w[q][2] * y2[i];
     }
-  double* l = lo->data();
-  double* h = hi->data();
-  for (int ab = 0; ab < 9; ++ab) {
-    const double* z0 = ys + (0 * 9 + ab) * n;
-    const double* z1 = ys + (1 * 9 + ab) * n;
-    const double* z2 = ys + (2 * 9 + ab) * n;
+  C* mn = ys + 3 * q_n * q_n * n;  // running range of each cube's points
+  C* mx = mn + n;
+  for (std::size_t i = 0; i < n; ++i) mn[i] = std::numeric_limits<C>::infinity(), mx[i] = -std::numeric_limits<C>::infinity();
+  for (int ab = 0; ab < q_n * q_n; ++ab) {
+    const C* z0 = ys + (0 * q_n * q_n + ab) * n;
+    const C* z1 = ys + (1 * q_n * q_n + ab) * n;
+    const C* z2 = ys + (2 * q_n * q_n + ab) * n;
     for (std::size_t i = 0; i < n; ++i) {
-      const double v0 = 0.5 * (z0[i] + z1[i]), v1 = z1[i], v2 = 0.5 * (z1[i] + z2[i]);
-      l[i] = std::min(l[i], std::min(v0, std::min(v1, v2)));
-      h[i] = std::max(h[i], std::max(v0, std::max(v1, v2)));
+      const C v0 = w[0][0] * z0[i] + w[0][1] * z1[i] + w[0][2] * z2[i];
+      const C v1 = w[1][0] * z0[i] + w[1][1] * z1[i] + w[1][2] * z2[i];
+      const C v2 = w[2][0] * z0[i] + w[2][1] * z1[i] + w[2][2] * z2[i];
+      const C v3 = w[3][0] * z0[i] + w[3][1] * z1[i] + w[3][2] * z2[i];
+      mn[i] = std::min(mn[i], std::min(std::min(v0, v1), std::min(v2, v3)));
+      mx[i] = std::max(mx[i], std::max(std::max(v0, v1), std::max(v2, v3)));
     }
   }
+  double* l = lo->data();
+  double* h = hi->data();
+  for (std::size_t i = 0; i < n; ++i) l[i] = static_cast<double>(mn[i]), h[i] = static_cast<double>(mx[i]);
 }
 
 }  // namespace

@@ -53,10 +53,21 @@ void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, 
                    double iso, T* out);
 
 // Range of a cube's Bézier control net from its gathered support (slot a + 3b + 9c): the field
-// on the cube lies in [lo, hi] (a tensor Bézier patch lies in its net's hull; see octree.h). Quadratic:
-// per axis the net points are ((P0 + P1)/2, P1, (P1 + P2)/2); trilinear: the 8 corners.
+// on the cube lies in [lo, hi] (a tensor Bézier patch lies in its net's hull; see octree.h).
+// Quadratic: per axis the net points are ((P0 + P1)/2, P1, (P1 + P2)/2), subdivided once at the
+// cube's middle (de Casteljau): the nets of the cube's eight half-size sub-cubes, whose range is
+// tighter than the 27-point net's (the hull's excess over the patch shrinks 4× per halving) and
+// just as conservative. Trilinear: the 8 corners.
 template <typename T>
 void ControlNetRange(Filter f, const T* support, T* lo, T* hi);
+
+// The halved net along one axis as weights of the support samples (P0, P1, P2): the left half's
+// points (P0+P1)/2, (P0+3P1)/4, (P0+6P1+P2)/8 and the right half's (P0+6P1+P2)/8, (3P1+P2)/4,
+// (P1+P2)/2. The shared middle point (the patch at the cube's middle) is the average of its two
+// neighbours, in every axis of the tensor product, so it never widens the range: the four
+// points here are all the range needs (4³ = 64 per cube). Dyadic: exact in binary floating point.
+inline constexpr int kHalvedNetPoints = 4;
+inline constexpr double kHalvedNet[kHalvedNetPoints][3] = {{0.5, 0.5, 0}, {0.25, 0.75, 0}, {0, 0.75, 0.25}, {0, 0.5, 0.5}};
 
 // Reference evaluation of the field straight from the samples (eq. 1a, three 1D passes), at an
 // index-space point inside the domain. The oracle for the monomial and ray-polynomial paths.

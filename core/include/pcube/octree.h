@@ -6,8 +6,11 @@
 // net's points are averages of neighbouring voxels ((P(c−1)+P(c))/2, P(c), (P(c)+P(c+1))/2 per
 // axis), so a lone bright voxel bounds its neighbours' cubes by 1/2, 1/4 or 1/8 of its value
 // instead of all of it; for trilinear the net is the 8 corners (the same bound as the paper's).
-// The bound is reached at the cube's corners, where the patch meets its net. It is built once
-// per volume and filter: changing the isovalue needs no rebuild.
+// The quadratic net is subdivided once at the cube's middle (de Casteljau, kHalvedNet in
+// filter.h): the range of the eight half-size sub-cubes' nets, 4³ distinct points, is still
+// conservative and reached at the corners, and its excess over the patch is a quarter of the
+// whole net's — it halves the pairs of the prefiltered volumes, whose coefficients ring. It is
+// built once per volume and filter: changing the isovalue needs no rebuild.
 //
 // Storage: a pyramid of levels (level 0 = cubes, each level halves every axis, rounding up), so
 // children need no pointers. Bounds are 16-bit codes of the volume's value range, min rounded
