@@ -44,12 +44,8 @@ struct Case {
   Vec3 dir{0, 1, 0}, up{0, 0, 1};
 };
 
-// Angle between unit vectors as 2·asin(|a − b|/2): unlike acos(a·b) it keeps its precision
-// for tiny angles (acos near 1 cannot resolve less than ~1e-8 rad, or 3e-4 rad for floats).
-double AngleDegrees(const double* a, const double* b) {
-  const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-  return 2 * std::asin(std::min(1.0, d / 2)) * 180 / kPi;
-}
+// Angle between unit vectors (pcube/camera.h's AngleDegrees: accurate for tiny angles).
+double AngleDegrees(const double* a, const double* b) { return pcube::AngleDegrees({a[0], a[1], a[2]}, {b[0], b[1], b[2]}); }
 
 // Quantiles of |errors|.
 struct Spread {

@@ -97,9 +97,7 @@ void Measure(const Frame& f, const Reference& ref, double iso, Row* row) {
     dist.push_back(std::fabs(h) / len);
     // The frame's normal is the index-space gradient of the coarse field: the fine gradient has
     // the same direction (isotropic spacing), and the outward normal points against it.
-    double diff = 0;
-    for (int a = 0; a < 3; ++a) diff += std::pow(f.normal[3 * p + a] - g[a] / len, 2);
-    angle.push_back(2 * std::asin(std::min(1.0, std::sqrt(diff) / 2)) * 180 / std::acos(-1.0));
+    angle.push_back(AngleDegrees({f.normal[3 * p], f.normal[3 * p + 1], f.normal[3 * p + 2]}, {g[0] / len, g[1] / len, g[2] / len}));
   }
   row->median = Percentile(dist, 0.5);
   row->p99 = Percentile(dist, 0.99);

@@ -61,13 +61,14 @@ Errors Compare(const Frame& f, const Frame& ref, bool skip_caps) {
       continue;
     }
     if (!a) continue;
-    double d2 = 0, dot = 0;
+    double d2 = 0;
+    Vec3 nf, nr;
     for (int k = 0; k < 3; ++k) {
       d2 += std::pow(double(f.position[3 * p + k]) - ref.position[3 * p + k], 2);
-      dot += double(f.normal[3 * p + k]) * ref.normal[3 * p + k];
+      nf[k] = f.normal[3 * p + k], nr[k] = ref.normal[3 * p + k];
     }
     pos.push_back(std::sqrt(d2));
-    ang.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
+    ang.push_back(AngleDegrees(nf, nr));
   }
   e.mismatch = compared ? static_cast<double>(mismatch) / static_cast<double>(compared) : 0;
   double s = 0;

@@ -347,6 +347,19 @@ TEST(Render, RejectsBadOptionsWithMessages) {
 namespace pcube {
 namespace {
 
+TEST(Camera, AngleDegreesResolvesTinyAngles) {
+  // 2·asin(|a − b|/2): a rotation by 1e-7 rad reads as such (acos(a·b) would say 0 or 0.02°
+  // once the vectors went through float), right angles and opposite vectors exactly.
+  const double eps = 1e-7;
+  EXPECT_NEAR(AngleDegrees({1, 0, 0}, {std::cos(eps), std::sin(eps), 0}), eps * 180 / M_PI, 1e-12);
+  EXPECT_NEAR(AngleDegrees({1, 0, 0}, {0, 1, 0}), 90.0, 1e-12);
+  EXPECT_NEAR(AngleDegrees({0, 0, 1}, {0, 0, -1}), 180.0, 1e-12);
+  const Vec3 n{0.3, -0.4, std::sqrt(1 - 0.25)};
+  const Vec3 nf{double(float(n[0])), double(float(n[1])), double(float(n[2]))};  // as stored in a Frame
+  EXPECT_LT(AngleDegrees(n, nf), 1e-5);
+  EXPECT_EQ(AngleDegrees(n, n), 0.0);
+}
+
 TEST(Shading, FrameShaderAgreesWithTheExactFormulaWithinOneStep) {
   // The table-driven shader against Shade + ToSrgb8 over random normals and depths.
   const Volume v = MakeMarschnerLobb(9);

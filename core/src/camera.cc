@@ -91,4 +91,9 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   return v;
 }
 
+double AngleDegrees(const Vec3& a, const Vec3& b) {
+  const double d = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+  return 2 * std::asin(std::min(1.0, d / 2)) * 180 / std::acos(-1.0);
+}
+
 }  // namespace pcube

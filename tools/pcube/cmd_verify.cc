@@ -63,14 +63,15 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against)
       continue;
     }
     if (!ref.hit[p]) continue;
-    double d2 = 0, dot = 0;
+    double d2 = 0;
+    Vec3 nr, nt;
     for (int a = 0; a < 3; ++a) {
       d2 += std::pow(double(ref.position[3 * p + a]) - test.position[3 * p + a], 2);
-      dot += double(ref.normal[3 * p + a]) * test.normal[3 * p + a];
+      nr[a] = ref.normal[3 * p + a], nt[a] = test.normal[3 * p + a];
     }
     pos.push_back(std::sqrt(d2));
     far += pos.back() > 1e-4;
-    angle.push_back(std::acos(std::clamp(dot, -1.0, 1.0)) * 180 / std::acos(-1.0));
+    angle.push_back(AngleDegrees(nr, nt));
   }
   double rms = 0;
   for (double d : pos) rms += d * d;

@@ -14,6 +14,11 @@ namespace pcube {
 
 using Vec3 = std::array<double, 3>;
 
+// Angle in degrees between unit vectors, as 2·asin(|a − b|/2): accurate down to rounding for
+// tiny angles, where acos(a·b) cannot resolve less than ~1e-8 rad — or 3e-4 rad (0.02°) for
+// vectors stored in float, which made identical normals differ by 0.02° in `pcube verify`.
+double AngleDegrees(const Vec3& a, const Vec3& b);
+
 struct CameraParams {
   Vec3 dir{0, 1, 0};  // where the camera looks (world space)
   Vec3 up{0, 0, 1};   // image up
