@@ -67,6 +67,19 @@ TEST(MinMaxOctree, BrickedLeavesBoundEveryCubeTheyHold) {
   EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes(), v.byte_size() / 10);
 }
 
+// fn(i, j, k, lo, hi) for every cube's leaf bound (one-cube leaves).
+template <class F>
+void ForEachLeafBound(const MinMaxOctree& octree, const F& fn) {
+  const auto dims = octree.LevelDims(0);
+  for (std::int64_t k = 0; k < dims[2]; ++k)
+    for (std::int64_t j = 0; j < dims[1]; ++j)
+      for (std::int64_t i = 0; i < dims[0]; ++i) {
+        double lo, hi;
+        octree.Bounds(0, i, j, k, &lo, &hi);
+        fn(i, j, k, lo, hi);
+      }
+}
+
 TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
   // The leaf bound is the range of the cube's Bézier net: conservative (checked above on random
   // volumes) and reached at some corner of the cube, where the patch meets its net — so no
@@ -75,11 +88,7 @@ TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
   const Volume v = test::RandomVolume({8, 7, 6}, SampleType::kUInt16, 0, 65535, 91);
   const MinMaxOctree octree(v, Filter::kQuadratic);
   int tighter = 0, cubes = 0;
-  for (std::int64_t k = 0; k < 6; ++k)
-    for (std::int64_t j = 0; j < 7; ++j)
-      for (std::int64_t i = 0; i < 8; ++i) {
-        double lo, hi;
-        octree.Bounds(0, i, j, k, &lo, &hi);
+  ForEachLeafBound(octree, [&](std::int64_t i, std::int64_t j, std::int64_t k, double lo, double hi) {
         double smin = 1e300, smax = -1e300, cmin = 1e300, cmax = -1e300;
         for (int c = -1; c <= 1; ++c)
           for (int b = -1; b <= 1; ++b)
@@ -98,7 +107,7 @@ TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
         EXPECT_LE(hi, smax);
         tighter += hi < smax || lo > smin;
         ++cubes;
-      }
+      });
   EXPECT_GT(tighter, cubes * 9 / 10);
 }
 
@@ -109,11 +118,7 @@ TEST(MinMaxOctree, HalvedNetsAreTighterThanTheNetAndStillHoldTheField) {
   const Volume v = test::RandomVolume({9, 8, 7}, SampleType::kUInt16, 0, 65535, 93);
   const MinMaxOctree octree(v, Filter::kQuadratic);
   int tighter = 0, cubes = 0;
-  for (std::int64_t k = 0; k < 7; ++k)
-    for (std::int64_t j = 0; j < 8; ++j)
-      for (std::int64_t i = 0; i < 9; ++i) {
-        double lo, hi;
-        octree.Bounds(0, i, j, k, &lo, &hi);
+  ForEachLeafBound(octree, [&](std::int64_t i, std::int64_t j, std::int64_t k, double lo, double hi) {
         // The 27-point net, from its definition: ((P(c-1)+P(c))/2, P(c), (P(c)+P(c+1))/2) per axis.
         double nlo = 1e300, nhi = -1e300;
         const double wt[3][3] = {{0.5, 0.5, 0}, {0, 1, 0}, {0, 0.5, 0.5}};
@@ -139,7 +144,7 @@ TEST(MinMaxOctree, HalvedNetsAreTighterThanTheNetAndStillHoldTheField) {
               EXPECT_GE(h, lo - 1e-6) << i << "," << j << "," << k;
               EXPECT_LE(h, hi + 1e-6) << i << "," << j << "," << k;
             }
-      }
+      });
   EXPECT_GT(tighter, cubes / 2);
 }
 
