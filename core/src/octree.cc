@@ -10,14 +10,14 @@ namespace pcube {
 
 namespace {
 
-// Range of the Bézier control net of every cube of one row (fixed j, k), in double (the row
-// form of ControlNetRange in filter.h, which the tests check it against): the tensor
-// patch of a cube lies in the convex hull of its net, so [min, max] of the net bounds the field
-// on the cube — exactly at the corners, where the patch meets its net, and tighter than the
-// support's [min, max] everywhere else. Quadratic filter: per axis the cube's 1D Bézier points
-// are ((P(c-1) + P(c))/2, P(c), (P(c) + P(c+1))/2), indices clamped like the field's; the net is
-// their tensor product (27 values, each an average of up to 8 voxels). Trilinear: the net is
-// the cell's 8 corner voxels.
+// Range of the Bézier control nets of every cube of one row (fixed j, k) — the row form of
+// ControlNetRange in filter.h, which the tests check it against: the tensor patch of a cube lies
+// in the convex hull of its net, so [min, max] of the net bounds the field on the cube, exactly
+// at the corners, where the patch meets its net. Quadratic filter: per axis the cube's 1D Bézier
+// points are ((P(c-1) + P(c))/2, P(c), (P(c) + P(c+1))/2), indices clamped like the field's,
+// halved at the cube's middle into the nets of its two halves (kHalvedNet: 4 points that
+// matter per axis, 64 per cube), which bound the patch tighter still. Trilinear: the net is the
+// cell's 8 corner voxels.
 template <typename S>
 void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filter, std::int64_t j, std::int64_t k,
                    std::int64_t cubes_x, std::vector<double>* lo, std::vector<double>* hi,
