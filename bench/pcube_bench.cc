@@ -6,6 +6,7 @@
 // one is reported and its rows are skipped.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <map>
@@ -18,6 +19,7 @@
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/parallel.h"
+#include "pcube/prefilter.h"
 #include "pcube/render.h"
 #include "pcube/simd_bench.h"
 #include "pcube/simd_kernels.h"
@@ -405,6 +407,71 @@ void RegisterScaling() {
   }
 }
 
+// Two ways of rendering a scene, A and B, frame for frame in turn inside one timed iteration:
+// on a shared machine whose speed drifts within seconds, consecutive rows can disagree by more
+// than the difference measured, while alternating frames see the same conditions. Counters:
+// a_ms and b_ms (medians over the iterations) and ratio (median of the per-iteration b/a).
+struct Way {
+  std::shared_ptr<Renderer> renderer;
+  RenderOptions options;
+  int threads;
+  std::shared_ptr<const Volume> volume;  // the renderer's volume, kept alive with the row
+};
+void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bool speedup = false) {
+  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
+    Frame fa, fb;
+    a.renderer->Render(a.options, *ea, &fa);  // warm-up: buffers, tables and workers exist
+    b.renderer->Render(b.options, *eb, &fb);
+    std::vector<double> ta, tb, ratio, inverse;
+    for (auto _ : state) {
+      double ma = 0, mb = 0;
+      if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma)) return;
+      if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb)) return;
+      ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    state.counters["a_ms"] = median(ta);
+    state.counters["b_ms"] = median(tb);
+    state.counters["ratio"] = median(ratio);
+    if (speedup) state.counters["speedup"] = median(inverse);
+    state.SetLabel(fb.stats.kernel);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
+}
+
+// Alternating rows (512², one thread unless named, exact rays, pcube's defaults):
+//   Alternating/prefilter/<scene>: A the samples, B --prefilter's coefficients (ratio: the
+//     prefilter's frame cost, issue 8's "same frame time");
+//   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
+//     speedup; `speedup` = 1/ratio is reported too).
+void RegisterAlternatingRows() {
+  const Scene scenes[] = {
+      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
+      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}},
+      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
+  };
+  for (const Scene& scene : scenes) {
+    auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
+    if (!volume) continue;
+    auto plain = std::make_shared<Renderer>(*volume);
+    auto coefficients = std::make_shared<Volume>(PrefilterQuadratic(*volume));
+    auto prefiltered = std::make_shared<Renderer>(*coefficients);
+    plain->Octree(Filter::kQuadratic);
+    prefiltered->Octree(Filter::kQuadratic);
+    const RenderOptions o = SceneOptions(scene, 512);
+    RegisterAlternating("Alternating/prefilter/" + scene.name, {plain, o, 1, volume}, {prefiltered, o, 1, coefficients});
+    if (scene.name == "brain") continue;
+    for (int size : scene.name == "ml" ? std::vector<int>{512, 768} : std::vector<int>{512}) {
+      const RenderOptions os = SceneOptions(scene, size);
+      RegisterAlternating("Alternating/threads/" + scene.name + "/" + std::to_string(size), {plain, os, 1, volume},
+                          {plain, os, DefaultThreadCount(), volume}, true);
+    }
+  }
+}
+
 // The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
 // scene's up axis, from the front view of ../shared/data/README.md) and reports the mean, min
 // and max frame time in seconds, as the paper's columns, beside the paper's own numbers.
@@ -535,6 +602,7 @@ int main(int argc, char** argv) {
   pcube::RegisterFrames();
   pcube::RegisterScaling();
   pcube::RegisterSkips();
+  pcube::RegisterAlternatingRows();
   pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
