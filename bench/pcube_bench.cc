@@ -13,6 +13,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "pcube/aligned.h"
@@ -423,12 +424,14 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
     Frame fa, fb;
     a.renderer->Render(a.options, *ea, &fa);  // warm-up: buffers, tables and workers exist
     b.renderer->Render(b.options, *eb, &fb);
-    std::vector<double> ta, tb, ratio, inverse;
+    std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
     for (auto _ : state) {
       double ma = 0, mb = 0;
       if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma)) return;
       if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb)) return;
       ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
+      tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
+      tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
     }
     auto median = [](std::vector<double> v) {
       std::sort(v.begin(), v.end());
@@ -438,6 +441,9 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
     state.counters["b_ms"] = median(tb);
     state.counters["ratio"] = median(ratio);
     if (speedup) state.counters["speedup"] = median(inverse);
+    // The tiles' own time summed over the frame (traversal + shading, without the serial part).
+    state.counters["a_tiles_ms"] = median(tiles_a);
+    state.counters["b_tiles_ms"] = median(tiles_b);
     state.SetLabel(fb.stats.kernel);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
@@ -470,6 +476,49 @@ void RegisterAlternatingRows() {
                           {plain, os, DefaultThreadCount(), volume}, true);
     }
   }
+}
+
+// Twins/<scene>/512: two independent one-thread frames at once, each on its own thread with
+// its own renderer (16 frames each per iteration), against one of them alone in the same
+// iteration. twins_ms / alone_ms says what running two cores at once costs this machine by
+// itself (shared caches, memory, clocks); a 2-thread frame whose tiles together take longer
+// than that (Alternating/threads: busy time) loses the rest in how the frame is shared.
+void RegisterTwins() {
+  const Scene scene{"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}};
+  auto volume = LoadSceneVolume(scene.name, scene.file, "twins");
+  if (!volume || DefaultThreadCount() < 2) return;
+  auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
+  first->Octree(Filter::kQuadratic);
+  second->Octree(Filter::kQuadratic);
+  benchmark::RegisterBenchmark("Twins/ml/512", [=](benchmark::State& state) {
+    const RenderOptions o = SceneOptions(scene, 512);
+    constexpr int kFrames = 16;
+    auto frames = [&](Renderer& r, std::vector<double>* ms) {
+      auto executor = MakeTileExecutor(1);
+      Frame f;
+      r.Render(o, *executor, &f);
+      for (int i = 0; i < kFrames; ++i) {
+        r.Render(o, *executor, &f);
+        ms->push_back(f.stats.traverse_ms + f.stats.shade_ms);
+      }
+    };
+    std::vector<double> alone, twins;
+    for (auto _ : state) {
+      frames(*first, &alone);
+      std::vector<double> other;
+      std::thread partner([&] { frames(*second, &other); });
+      frames(*first, &twins);
+      partner.join();
+    }
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    (void)volume;
+    state.counters["alone_ms"] = median(alone);
+    state.counters["twins_ms"] = median(twins);
+    state.counters["ratio"] = median(twins) / median(alone);
+  })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
 // The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
@@ -603,6 +652,7 @@ int main(int argc, char** argv) {
   pcube::RegisterScaling();
   pcube::RegisterSkips();
   pcube::RegisterAlternatingRows();
+  pcube::RegisterTwins();
   pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -103,6 +103,13 @@ class FrameRenderer {
 
   void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) {
     const auto t0 = Clock::now();
+    // The tile clears its own hit flags (every pixel belongs to one tile, and a tile reads only
+    // its own): cleared by the frame's thread instead, every line of the buffer would start the
+    // frame in that thread's cache and move to the tile's.
+    for (int y = tile.y0; y < tile.y1; ++y) {
+      std::uint8_t* row = frame_.hit.data() + static_cast<std::size_t>(y) * frame_.width;
+      std::fill(row + tile.x0, row + tile.x1, std::uint8_t{0});
+    }
     if (octree_.levels() > 0) {
       // The root's full box: 2^(levels-1) cubes per axis from cube 0.
       const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree_.levels() - 1)) * leaf_edge_ - 1);
@@ -565,7 +572,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
   // Only the hit flags must start cleared: t, position, normal and rgb are written for every
   // hit (and rgb for every pixel) before they are read; misses get zeros in the AOV writer.
-  frame.hit.assign(pixels, 0);
+  frame.hit.resize(pixels);  // cleared by the tiles (RenderTile)
   frame.t.resize(pixels);
   frame.position.resize(3 * pixels);
   frame.normal.resize(3 * pixels);
