@@ -214,6 +214,12 @@ struct Scene {
   Vec3 dir, up;
 };
 
+// The scenes' front views (../shared/data/README.md), shared by the rows below.
+const Scene kMl{"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}};
+const Scene kHeadFace{"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}};
+const Scene kHeadSkull{"head-skull", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 90, {0, 1, 0}, {0, 0, -1}};
+const Scene kBrain{"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}};
+
 // The scene's view at size² with every other option at its default.
 RenderOptions SceneOptions(const Scene& scene, int size) {
   RenderOptions o;
@@ -245,12 +251,7 @@ std::shared_ptr<Volume> LoadSceneVolume(const std::string& name, const std::stri
 // One frame of each scene at the paper's settings (16 steps, 64² sub-positions, 64² rays), per
 // kernel ("scalar" reference or "auto" = the best target) and thread count (1 or all).
 void RegisterFrames() {
-  const Scene scenes[] = {
-      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
-      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}},
-      {"head-skull", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 90, {0, 1, 0}, {0, 0, -1}},
-      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
-  };
+  const Scene scenes[] = {kMl, kHeadFace, kHeadSkull, kBrain};
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
     if (!volume) continue;
@@ -315,11 +316,7 @@ void RegisterFrames() {
 // `skip_speedup` = its mean time ÷ the time with the skip on, measured earlier in the same run
 // (the `all` row, or for the Bernstein bound the `bound-on` row with the same kernel).
 void RegisterSkips() {
-  const Scene scenes[] = {
-      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
-      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}},
-      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
-  };
+  const Scene scenes[] = {kMl, kHeadFace, kBrain};
   struct Variant {
     const char* name;
     const char* baseline;  // the row whose time is the skip's "on" time
@@ -454,11 +451,7 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
 //     speedup; `speedup` = 1/ratio is reported too).
 void RegisterAlternatingRows() {
-  const Scene scenes[] = {
-      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}},
-      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}},
-      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0}},
-  };
+  const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
@@ -484,7 +477,7 @@ void RegisterAlternatingRows() {
 // itself (shared caches, memory, clocks); a 2-thread frame whose tiles together take longer
 // than that (Alternating/threads: busy time) loses the rest in how the frame is shared.
 void RegisterTwins() {
-  const Scene scene{"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}};
+  const Scene& scene = kMl;
   auto volume = LoadSceneVolume(scene.name, scene.file, "twins");
   if (!volume || DefaultThreadCount() < 2) return;
   auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
