@@ -448,6 +448,8 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 // Alternating rows (512², one thread unless named, exact rays, pcube's defaults):
 //   Alternating/prefilter/<scene>: A the samples, B --prefilter's coefficients (ratio: the
 //     prefilter's frame cost, issue 8's "same frame time");
+//   Alternating/float32/<scene> (integer scans): A the samples, B the same values stored as
+//     float32 (ratio: what the coefficients' type alone costs);
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
 //     speedup; `speedup` = 1/ratio is reported too).
 void RegisterAlternatingRows() {
@@ -462,6 +464,17 @@ void RegisterAlternatingRows() {
     prefiltered->Octree(Filter::kQuadratic);
     const RenderOptions o = SceneOptions(scene, 512);
     RegisterAlternating("Alternating/prefilter/" + scene.name, {plain, o, 1, volume}, {prefiltered, o, 1, coefficients});
+    if (volume->type() != SampleType::kFloat32) {
+      // The same samples stored as float32: how much of the prefilter's cost is its type.
+      auto as_float = std::make_shared<Volume>(volume->dims(), SampleType::kFloat32, volume->spacing());
+      const auto& d = volume->dims();
+      for (std::int64_t k = 0; k < d[2]; ++k)
+        for (std::int64_t j = 0; j < d[1]; ++j)
+          for (std::int64_t i = 0; i < d[0]; ++i) as_float->Set(i, j, k, volume->At(i, j, k));
+      auto float_renderer = std::make_shared<Renderer>(*as_float);
+      float_renderer->Octree(Filter::kQuadratic);
+      RegisterAlternating("Alternating/float32/" + scene.name, {plain, o, 1, volume}, {float_renderer, o, 1, as_float});
+    }
     if (scene.name == "brain") continue;
     for (int size : scene.name == "ml" ? std::vector<int>{512, 768} : std::vector<int>{512}) {
       const RenderOptions os = SceneOptions(scene, size);

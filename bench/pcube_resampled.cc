@@ -1,12 +1,18 @@
-// pcube_resampled: the reconstruction filters on a real volume against a finer sampling of the
-// same object. The CT head (8-bit, 256×256×197) is the fine reference; every other voxel of it
-// (128×128×99, spacing 2) is what a coarser scan would have recorded. Each filter renders the
-// coarse volume (quadratic B-spline — the paper's —, trilinear, and the interpolating quadratic
-// spline of --prefilter), and each hit is measured against the isosurface of the fine volume:
-//   distance ≈ |f(p) − iso| / |∇f(p)|  (first order, in fine voxels),
-// normal error = angle between the hit's normal and ∇f(p), with f reconstructed from the fine
-// samples by the interpolating spline (the smooth reference) and, as a check that the ranking does
-// not come from that choice, by trilinear interpolation. Prints a Markdown table.
+// pcube_resampled: the reconstruction filters on a real volume, where no analytic surface exists.
+// Each filter — the paper's quadratic B-spline, trilinear, and the interpolating quadratic spline
+// of --prefilter — renders the CT head (8-bit, 256×256×197), and each hit is measured against a
+// reference isosurface:
+//   distance ≈ |f(p) − iso| / |∇f(p)|  (first order, in the reference's voxels),
+//   normal error = angle between the hit's normal and ∇f(p).
+// 1. Against a finer scan: the filters render a coarse scan (spacing 2: every other voxel, the
+//    ¼ ½ ¼ average, or — band-limited — the head smoothed by a Gaussian of σ fine voxels and then
+//    every other voxel) and f is the fine volume it was taken from, reconstructed by the
+//    interpolating quadratic, trilinear and the interpolating cubic spline (three references, so
+//    that the ranking is seen not to come from the reference's filter).
+// 2. Against the samples' own band-limited reading: the filters render the head as recorded and f
+//    is the interpolating cubic B-spline of the same samples (what a finely resampled volume
+//    converges to under that reconstruction, evaluated exactly).
+// Prints Markdown tables (bench/resampled.md).
 //
 //   pcube_resampled [--size N] [--frames N] [--iso V]      (PCUBE_DATA: folder of the shared volumes)
 #include <algorithm>
@@ -14,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -58,9 +65,137 @@ Volume Subsample(const Volume& fine, bool average) {
   return out;
 }
 
+// The fine volume smoothed by a Gaussian of standard deviation sigma (fine voxels), separable,
+// truncated at 4σ, clamped at the border, in float32 (no rounding). Sampled every other voxel it
+// is a band-limited object scanned at twice the spacing: what is left of the error is the
+// reconstruction filter's, not detail that the coarse grid cannot hold.
+Volume GaussianSmoothed(const Volume& in, double sigma) {
+  const auto d = in.dims();
+  const int radius = static_cast<int>(std::ceil(4 * sigma));
+  std::vector<double> w(2 * radius + 1);
+  double total = 0;
+  for (int r = -radius; r <= radius; ++r) total += w[r + radius] = std::exp(-0.5 * r * r / (sigma * sigma));
+  for (double& x : w) x /= total;
+  Volume a(d, SampleType::kFloat32, in.spacing()), b(d, SampleType::kFloat32, in.spacing());
+  for (std::int64_t k = 0; k < d[2]; ++k)
+    for (std::int64_t j = 0; j < d[1]; ++j)
+      for (std::int64_t i = 0; i < d[0]; ++i) a.Set(i, j, k, in.At(i, j, k));
+  for (int axis = 0; axis < 3; ++axis) {
+    const Volume& src = axis == 1 ? b : a;
+    Volume& dst = axis == 1 ? a : b;
+    for (std::int64_t k = 0; k < d[2]; ++k)
+      for (std::int64_t j = 0; j < d[1]; ++j)
+        for (std::int64_t i = 0; i < d[0]; ++i) {
+          double sum = 0;
+          for (int r = -radius; r <= radius; ++r)
+            sum += w[r + radius] * src.AtClamped(i + (axis == 0) * r, j + (axis == 1) * r, k + (axis == 2) * r);
+          dst.Set(i, j, k, sum);
+        }
+  }
+  return b;  // x into b, y into a, z into b
+}
+
+// The interpolating cubic B-spline of a volume's samples, clamped at the border like the
+// renderer's fields: coefficients c solve (c[i−1] + 4 c[i] + c[i+1]) / 6 = P[i] along each axis
+// (tridiagonal, solved exactly per line), and the field at x is Σ c[i] β3(x − i). One order above
+// every filter measured here and interpolating: the reference for "the surface the samples
+// describe" when no finer scan exists (a band-limited reading of the samples, evaluated exactly
+// rather than resampled onto a finer grid). Only this tool needs it, so it lives here.
+class CubicSplineField {
+ public:
+  explicit CubicSplineField(const Volume& v) : d_(v.dims()), c_(static_cast<std::size_t>(d_[0] * d_[1] * d_[2])) {
+    for (std::int64_t k = 0; k < d_[2]; ++k)
+      for (std::int64_t j = 0; j < d_[1]; ++j)
+        for (std::int64_t i = 0; i < d_[0]; ++i) c_[Index(i, j, k)] = static_cast<float>(v.At(i, j, k));
+    const std::int64_t stride[3] = {1, d_[0], d_[0] * d_[1]};
+    std::vector<double> line, diag;
+    for (int axis = 0; axis < 3; ++axis) {
+      const std::int64_t n = d_[axis];
+      const int u = axis == 0 ? 1 : 0, w = axis == 2 ? 1 : 2;  // the two other axes
+      for (std::int64_t b = 0; b < d_[w]; ++b)
+        for (std::int64_t a = 0; a < d_[u]; ++a) {
+          const std::int64_t base = a * stride[u] + b * stride[w];
+          line.assign(static_cast<std::size_t>(n), 0);
+          for (std::int64_t i = 0; i < n; ++i) line[i] = c_[static_cast<std::size_t>(base + i * stride[axis])];
+          Solve(&line, &diag);
+          for (std::int64_t i = 0; i < n; ++i) c_[static_cast<std::size_t>(base + i * stride[axis])] = static_cast<float>(line[i]);
+        }
+    }
+  }
+  double operator()(double x, double y, double z) const {
+    const double p[3] = {x, y, z};
+    std::int64_t at[3][4];
+    double wt[3][4];
+    for (int a = 0; a < 3; ++a) {
+      const double f = std::floor(p[a]), t = p[a] - f;
+      const double s = 1 - t;
+      wt[a][0] = s * s * s / 6;
+      wt[a][1] = (3 * t * t * t - 6 * t * t + 4) / 6;
+      wt[a][2] = (-3 * t * t * t + 3 * t * t + 3 * t + 1) / 6;
+      wt[a][3] = t * t * t / 6;
+      for (int m = 0; m < 4; ++m) at[a][m] = std::clamp(static_cast<std::int64_t>(f) - 1 + m, std::int64_t{0}, d_[a] - 1);
+    }
+    double sum = 0;
+    for (int k = 0; k < 4; ++k)
+      for (int j = 0; j < 4; ++j) {
+        double row = 0;
+        for (int i = 0; i < 4; ++i) row += wt[0][i] * c_[Index(at[0][i], at[1][j], at[2][k])];
+        sum += wt[1][j] * wt[2][k] * row;
+      }
+    return sum;
+  }
+  const std::array<std::int64_t, 3>& dims() const { return d_; }
+
+ private:
+  std::size_t Index(std::int64_t i, std::int64_t j, std::int64_t k) const {
+    return static_cast<std::size_t>(i + d_[0] * (j + d_[1] * k));
+  }
+  // (c[i−1] + 4 c[i] + c[i+1]) / 6 = P[i], with c[−1] = c[0] and c[n] = c[n−1]: forward
+  // elimination and back substitution (Thomas), in place.
+  static void Solve(std::vector<double>* pv, std::vector<double>* dv) {
+    std::vector<double>& p = *pv;
+    std::vector<double>& d = *dv;
+    const std::size_t n = p.size();
+    if (n == 1) return;  // c = P
+    d.assign(n, 0);
+    for (double& x : p) x *= 6;
+    // Rows: (5, 1) first, (1, 4, 1) inside, (1, 5) last.
+    d[0] = 5;
+    for (std::size_t i = 1; i < n; ++i) {
+      const double m = 1 / d[i - 1];
+      d[i] = (i + 1 == n ? 5 : 4) - m;
+      p[i] -= m * p[i - 1];
+    }
+    p[n - 1] /= d[n - 1];
+    for (std::size_t i = n - 1; i-- > 0;) p[i] = (p[i] - p[i + 1]) / d[i];
+  }
+
+  std::array<std::int64_t, 3> d_;
+  std::vector<float> c_;
+};
+
+// Self-check of a cubic reference: it must pass through the samples it was built from (to the
+// float32 coefficients' rounding), at 4096 voxels spread over the volume.
+bool PassesThroughSamples(const CubicSplineField& cubic, const Volume& v) {
+  const auto& d = v.dims();
+  double worst = 0, range = 0;
+  for (std::int64_t n = 0; n < 4096; ++n) {
+    const std::int64_t i = (n * 7919) % d[0], j = (n * 104729) % d[1], k = (n * 1299709) % d[2];
+    worst = std::max(worst, std::fabs(cubic(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)) - v.At(i, j, k)));
+    range = std::max(range, std::fabs(v.At(i, j, k)));
+  }
+  if (worst <= 1e-5 * std::max(range, 1.0)) return true;
+  std::fprintf(stderr, "pcube_resampled: the cubic reference misses the samples by %g; not measuring\n", worst);
+  return false;
+}
+
+// A reference surface: the isovalue of a field over index space [lo, hi_n] per axis, where
+// `scale` maps the frame's index coordinates into the field's (2 for a coarse scan of it).
 struct Reference {
-  const Volume* samples;  // the fine volume, or its interpolating-spline coefficients
-  Filter filter;
+  std::function<double(double, double, double)> field;
+  std::array<std::int64_t, 3> dims;
+  double low;             // the field's domain: [low, dims − 1 + (−low)] per axis
+  double scale;
   const char* name;
 };
 
@@ -72,23 +207,20 @@ struct Row {
 // Distance and normal error of every hit (caps left out) against the reference's isosurface.
 void Measure(const Frame& f, const Reference& ref, double iso, Row* row) {
   std::vector<double> dist, angle;
-  const auto& d = ref.samples->dims();
   for (std::size_t p = 0; p < f.hit.size(); ++p) {
     if (f.hit[p] != 1) continue;
     ++row->hits;
-    // Coarse index → fine index: x_fine = 2 · x_coarse.
     double q[3];
-    for (int a = 0; a < 3; ++a) q[a] = 2.0 * f.position[3 * p + a];
+    for (int a = 0; a < 3; ++a) q[a] = ref.scale * f.position[3 * p + a];
     bool inside = true;
-    for (int a = 0; a < 3; ++a) inside &= q[a] >= DomainLow(ref.filter) + 1e-3 && q[a] <= DomainHigh(ref.filter, d[a]) - 1e-3;
+    for (int a = 0; a < 3; ++a) inside &= q[a] >= ref.low + 1e-3 && q[a] <= static_cast<double>(ref.dims[a] - 1) - ref.low - 1e-3;
     if (!inside) continue;
-    const double h = EvaluateFieldDirect(*ref.samples, ref.filter, q[0], q[1], q[2]) - iso;
+    const double h = ref.field(q[0], q[1], q[2]) - iso;
     double g[3], len = 0;
     for (int a = 0; a < 3; ++a) {
       double u[3] = {q[0], q[1], q[2]}, v[3] = {q[0], q[1], q[2]};
       u[a] += 1e-3, v[a] -= 1e-3;
-      g[a] = (EvaluateFieldDirect(*ref.samples, ref.filter, u[0], u[1], u[2]) -
-              EvaluateFieldDirect(*ref.samples, ref.filter, v[0], v[1], v[2])) / 2e-3;
+      g[a] = (ref.field(u[0], u[1], u[2]) - ref.field(v[0], v[1], v[2])) / 2e-3;
       len += g[a] * g[a];
     }
     len = std::sqrt(len);
@@ -103,6 +235,13 @@ void Measure(const Frame& f, const Reference& ref, double iso, Row* row) {
   row->p99 = Percentile(dist, 0.99);
   row->normal_median = Percentile(angle, 0.5);
   row->normal_p99 = Percentile(angle, 0.99);
+}
+
+// A sampled volume as a reference: its field under one of the renderer's filters.
+Reference SampledReference(const Volume& v, Filter filter, double scale, const char* name) {
+  const Volume* vp = &v;
+  return {[vp, filter](double x, double y, double z) { return EvaluateFieldDirect(*vp, filter, x, y, z); }, v.dims(),
+          DomainLow(filter), scale, name};
 }
 
 }  // namespace
@@ -133,55 +272,110 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pcube_resampled: the CT head was not found (%s); nothing to measure\n", fine.status().message().c_str());
     return 1;
   }
-  const Volume fine_coefficients = PrefilterQuadratic(fine.value());
-  const Reference refs[] = {{&fine_coefficients, Filter::kQuadratic, "fine, interpolating spline"},
-                            {&fine.value(), Filter::kTrilinear, "fine, trilinear"}};
-  std::printf("CT head (`unc-cthead-paperlike`, iso %g): coarse volume = half the resolution (spacing 2), %d² front view "
-              "(dir 0,1,0, up 0,0,-1), exact rays and roots, one thread, median of %d frames. Distance from each hit to the "
-              "fine volume's isosurface, in fine voxels (|f − iso| / |∇f|), and normal error.\n\n",
-              iso, size, frames);
-  std::printf("| coarse scan | filter on the coarse volume | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   auto executor = MakeTileExecutor(1);
-  struct Variant {
-    const char* name;
-    const Volume* volume;
-    Filter filter;
-    const char* scan;
-  };
-  std::vector<Variant> variants;
-  const Volume point = Subsample(fine.value(), false), point_coefficients = PrefilterQuadratic(point);
-  const Volume box = Subsample(fine.value(), true), box_coefficients = PrefilterQuadratic(box);
-  for (const auto& [scan, vol, coefficients] : {std::tuple{"every other voxel", &point, &point_coefficients},
-                                                std::tuple{"¼ ½ ¼ average", &box, &box_coefficients}}) {
-    variants.push_back({"quadratic B-spline (paper)", vol, Filter::kQuadratic, scan});
-    variants.push_back({"trilinear", vol, Filter::kTrilinear, scan});
-    variants.push_back({"interpolating quadratic (--prefilter)", coefficients, Filter::kQuadratic, scan});
-  }
-  for (const Variant& v : variants) {
-    Renderer renderer(*v.volume);
+  // Renders `volume` under `filter` `frames` times after a warm-up (which builds the octree);
+  // returns the last frame and the median time.
+  auto render = [&](const Volume& volume, Filter filter, Frame* f, double* ms) {
+    Renderer renderer(volume);
     RenderOptions o;
     o.iso = iso;
-    o.filter = v.filter;
+    o.filter = filter;
     o.roots = Roots::kExact;
     o.camera.dir = {0, 1, 0};
     o.camera.up = {0, 0, -1};
     o.camera.width = o.camera.height = size;
-    Frame f;
-    std::vector<double> ms;
-    for (int k = 0; k <= frames; ++k) {  // the first frame warms up (and builds the octree)
+    std::vector<double> times;
+    for (int k = 0; k <= frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      if (!renderer.Render(o, *executor, &f).ok()) return 1;
-      if (k > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      if (!renderer.Render(o, *executor, f).ok()) return false;
+      if (k > 0) times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
-    for (const Reference& ref : refs) {
-      std::fprintf(stderr, "[%s against %s]\n", v.name, ref.name);
-      Row row;
-      row.ms = Percentile(ms, 0.5);
-      Measure(f, ref, iso, &row);
-      std::printf("| %s | %s | %.1f | %s | %lld | %.3f | %.3f | %.2f | %.2f |\n", v.scan, v.name, row.ms, ref.name,
-                  static_cast<long long>(row.hits), row.median, row.p99, row.normal_median, row.normal_p99);
+    *ms = Percentile(times, 0.5);
+    return true;
+  };
+  struct Variant {
+    const char* name;
+    const Volume* volume;
+    Filter filter;
+  };
+  auto print_rows = [&](const std::string& scan, const Variant (&variants)[3], const std::vector<Reference>& refs) {
+    for (const Variant& v : variants) {
+      Frame f;
+      double ms = 0;
+      if (!render(*v.volume, v.filter, &f, &ms)) return false;
+      for (const Reference& ref : refs) {
+        std::fprintf(stderr, "[%s: %s against %s]\n", scan.c_str(), v.name, ref.name);
+        Row row;
+        row.ms = ms;
+        Measure(f, ref, iso, &row);
+        std::printf("| %s | %s | %.1f | %s | %lld | %.3f | %.3f | %.2f | %.2f |\n", scan.c_str(), v.name, row.ms, ref.name,
+                    static_cast<long long>(row.hits), row.median, row.p99, row.normal_median, row.normal_p99);
+      }
     }
+    return true;
+  };
+  constexpr const char* kPaper = "quadratic B-spline (paper)";
+  constexpr const char* kTrilinear = "trilinear";
+  constexpr const char* kInterpolating = "interpolating quadratic (--prefilter)";
+
+  // 1. Against a finer scan. The coarse scans: every other voxel, the ¼ ½ ¼ average, and
+  // band-limited ones (the head smoothed, then every other voxel), measured against the fine
+  // volume they were taken from (the smoothed head for the band-limited ones: the smoothing is
+  // part of the object there, and what is left is the filters' error, not detail the coarse grid
+  // cannot hold). One scan at a time, so that only one set of references is in memory.
+  std::printf("CT head (`unc-cthead-paperlike`, iso %g), %d² front view (dir 0,1,0, up 0,0,-1), exact rays and roots, "
+              "one thread, median of %d frames (frame times of one run, one after another: a noisy machine ranks them "
+              "only roughly; `pcube_bench --benchmark_filter=Alternating/prefilter` measures the prefilter's cost).\n\n"
+              "**Against a finer scan.** The coarse volume has half the resolution (spacing 2). Distance from each hit to "
+              "the fine volume's isosurface, in fine voxels (|f − iso| / |∇f|, f the fine volume's field under the "
+              "reference filter), and normal error. The band-limited scans are measured against the smoothed fine "
+              "volume they were sampled from.\n\n",
+              iso, size, frames);
+  std::printf("| coarse scan | filter on the coarse volume | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (int scan = 0; scan < 6; ++scan) {
+    static constexpr double kSigma[6] = {0, 0, 0.75, 1.0, 1.5, 2.0};
+    std::string name = scan == 0 ? "every other voxel" : scan == 1 ? "¼ ½ ¼ average" : "";
+    Volume smooth;
+    if (scan >= 2) {
+      char band[96];
+      std::snprintf(band, sizeof band, "band-limited: Gaussian σ = %g fine voxel, then every other voxel", kSigma[scan]);
+      name = band;
+      smooth = GaussianSmoothed(fine.value(), kSigma[scan]);
+    }
+    const Volume& reference = scan >= 2 ? smooth : fine.value();
+    const Volume coarse = Subsample(reference, scan == 1), coefficients = PrefilterQuadratic(coarse);
+    const Volume reference_coefficients = PrefilterQuadratic(reference);
+    const CubicSplineField cubic(reference);
+    if (!PassesThroughSamples(cubic, reference)) return 1;
+    const std::vector<Reference> refs = {
+        SampledReference(reference_coefficients, Filter::kQuadratic, 2, "fine, interpolating quadratic"),
+        SampledReference(reference, Filter::kTrilinear, 2, "fine, trilinear"),
+        {std::cref(cubic), cubic.dims(), 0, 2, "fine, interpolating cubic"}};
+    const Variant variants[3] = {{kPaper, &coarse, Filter::kQuadratic},
+                                 {kTrilinear, &coarse, Filter::kTrilinear},
+                                 {kInterpolating, &coefficients, Filter::kQuadratic}};
+    if (!print_rows(name, variants, refs)) return 1;
+  }
+
+  // 2. Against the samples' own band-limited reading. The head as recorded, rendered by each
+  // filter, and each hit measured against the isosurface of the interpolating cubic B-spline of
+  // the same samples — the reference a finely resampled volume would approach, evaluated
+  // exactly — in voxels.
+  std::printf("\n**Against the samples' interpolating cubic spline.** The head at its own resolution, rendered by each "
+              "filter; distance from each hit to the isosurface of the interpolating cubic B-spline of the same samples "
+              "(the surface a finely resampled volume converges to under that reconstruction), in voxels.\n\n");
+  std::printf("| volume | filter | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  {
+    const Volume coefficients = PrefilterQuadratic(fine.value());
+    const CubicSplineField cubic(fine.value());
+    if (!PassesThroughSamples(cubic, fine.value())) return 1;
+    const std::vector<Reference> refs = {{std::cref(cubic), cubic.dims(), 0, 1, "same samples, interpolating cubic"}};
+    const Variant variants[3] = {{kPaper, &fine.value(), Filter::kQuadratic},
+                                 {kTrilinear, &fine.value(), Filter::kTrilinear},
+                                 {kInterpolating, &coefficients, Filter::kQuadratic}};
+    if (!print_rows("head as recorded", variants, refs)) return 1;
   }
   return 0;
 }
