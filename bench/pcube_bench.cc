@@ -360,43 +360,35 @@ void RegisterSkips() {
 }
 
 // Thread scaling: the same frame with 1..N threads (N = this machine's cores), rows in that
-// order so that each row's `speedup` counter divides the 1-thread row's mean real time, measured
-// earlier in the same run, by its own. Tile size: the default (64).
+// order so that each row's `speedup` counter divides the 1-thread row's time, measured earlier in
+// the same run, by its own: the median over the 1-thread row's repetitions of their mean frame
+// times (one slow repetition does not move it) over this repetition's mean. Tile size: the
+// default (64). Quantized rays, as parallel/README.md's measurements.
 void RegisterScaling() {
-  struct Case {
-    std::string name, file;
-    double iso;
-    Vec3 dir, up;
-    int size;
-  };
-  const Case cases[] = {
-      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1}, 512},
-      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, 512},
-      {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, 768},
-  };
+  const std::pair<const Scene*, int> cases[] = {{&kHeadFace, 512}, {&kMl, 512}, {&kMl, 768}};
   const int max_threads = DefaultThreadCount();
-  for (const Case& c : cases) {
-    auto volume = LoadSceneVolume(c.name, c.file, "scaling");
+  for (const auto& [scene, size] : cases) {
+    auto volume = LoadSceneVolume(scene->name, scene->file, "scaling");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->Octree(Filter::kQuadratic);
-    auto one_thread_ms = std::make_shared<double>(0);
+    auto one_thread_ms = std::make_shared<std::vector<double>>();  // the 1-thread row's repetitions
     for (int threads = 1; threads <= max_threads; ++threads) {
-      const std::string name = "Scaling/" + c.name + "/" + std::to_string(c.size) + "/threads:" + std::to_string(threads);
-      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-        RenderOptions o;
-        o.iso = c.iso;
-        o.camera.dir = c.dir;
-        o.camera.up = c.up;
-        o.camera.width = o.camera.height = c.size;
-        o.rays = RayMode::kQuantized;  // as parallel/README.md's measurements
+      const std::string name = "Scaling/" + scene->name + "/" + std::to_string(size) + "/threads:" + std::to_string(threads);
+      benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
+        RenderOptions o = SceneOptions(*scene, size);
+        o.rays = RayMode::kQuantized;
         auto executor = MakeTileExecutor(threads);
         Frame frame;
         const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
         if (mean < 0) return;
         (void)volume;
-        if (threads == 1) *one_thread_ms = mean;
-        if (*one_thread_ms > 0) state.counters["speedup"] = *one_thread_ms / mean;
+        if (threads == 1) one_thread_ms->push_back(mean);
+        if (!one_thread_ms->empty()) {
+          std::vector<double> v = *one_thread_ms;
+          std::sort(v.begin(), v.end());
+          state.counters["speedup"] = v[v.size() / 2] / mean;
+        }
         state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
         state.counters["mean_tile_ms"] = frame.stats.mean_tile_ms;
         state.SetLabel(frame.stats.kernel);
