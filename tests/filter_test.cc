@@ -2,6 +2,7 @@
 // and the monomial coefficients S_ijk (eq. 1b) against direct evaluation (eq. 1a).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -177,6 +178,29 @@ TEST(CubeCoefficients, FieldStaysWithinSupportRange) {
     const double h = EvaluateFieldDirect(v, Filter::kQuadratic, x, y, z);
     EXPECT_GE(h, lo - 1e-9);
     EXPECT_LE(h, hi + 1e-9);
+  }
+}
+
+TEST(Filter, CornerGradientsAreTheCentralDifferencesAtTheCellCorners) {
+  // The trilinear normals' one gather of 4³ samples gives exactly CentralDifference at each of
+  // the cell's 8 corners, for every sample type, for every cell of the grid (whose corners'
+  // neighbours are clamped at every edge).
+  for (SampleType type : {SampleType::kUInt8, SampleType::kUInt16, SampleType::kInt16, SampleType::kFloat32}) {
+    const double lo = type == SampleType::kInt16 ? -30000 : 0, hi = type == SampleType::kUInt8 ? 255 : 30000;
+    const Volume v = test::RandomVolume({5, 4, 3}, type, lo, hi, 31);
+    for (std::int64_t k = 0; k < 2; ++k)
+      for (std::int64_t j = 0; j < 3; ++j)
+        for (std::int64_t i = 0; i < 4; ++i) {
+          std::array<double, 3> g[8];
+          CornerGradients(v, i, j, k, g);
+          for (int c = 0; c < 2; ++c)
+            for (int b = 0; b < 2; ++b)
+              for (int a = 0; a < 2; ++a) {
+                const auto want = CentralDifference(v, i + a, j + b, k + c);
+                for (int axis = 0; axis < 3; ++axis)
+                  ASSERT_EQ(g[a + 2 * b + 4 * c][axis], want[axis]) << "cell " << i << "," << j << "," << k << " corner " << a << b << c;
+              }
+        }
   }
 }
 

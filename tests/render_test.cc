@@ -79,6 +79,46 @@ TEST(Render, ExactRayHitsLieOnTheIsosurface) {
   }
 }
 
+TEST(Render, TrilinearNormalsInterpolateTheCornerGradients) {
+  // For the trilinear filter the normal is the trilinear interpolation, at the hit, of the
+  // central-difference gradients at its cell's 8 corners (the paper's ray-casting comparison),
+  // normalized: checked at every crossing against CentralDifference evaluated here.
+  const Volume v = test::RandomVolume({9, 8, 7}, SampleType::kUInt8, 0, 255, 57);
+  Renderer r(v);
+  for (Precision prec : {Precision::kDouble, Precision::kFloat}) {
+    RenderOptions o = Options(128, 64, RayMode::kExact, prec);
+    o.filter = Filter::kTrilinear;
+    auto frame = r.Render(o);
+    ASSERT_TRUE(frame.ok()) << frame.status().message();
+    const Frame& f = frame.value();
+    int checked = 0;
+    for (std::size_t p = 0; p < f.hit.size(); ++p) {
+      if (f.hit[p] != 1) continue;  // caps have the face's normal
+      const float* x = &f.position[3 * p];
+      std::int64_t c[3];
+      double w[3][2];
+      for (int a = 0; a < 3; ++a) {
+        c[a] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(x[a])), 0, v.dims()[a] - 2);
+        const double u = x[a] - static_cast<double>(c[a]);
+        w[a][0] = 1 - u, w[a][1] = u;
+      }
+      Vec3 g{0, 0, 0};
+      for (int k = 0; k < 2; ++k)
+        for (int j = 0; j < 2; ++j)
+          for (int i = 0; i < 2; ++i) {
+            const auto cd = CentralDifference(v, c[0] + i, c[1] + j, c[2] + k);
+            for (int a = 0; a < 3; ++a) g[a] += w[0][i] * w[1][j] * w[2][k] * cd[a];
+          }
+      const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+      if (len < 1) continue;  // a flat spot: its direction is ill-conditioned
+      const Vec3 n{f.normal[3 * p], f.normal[3 * p + 1], f.normal[3 * p + 2]};
+      EXPECT_LT(AngleDegrees(n, {g[0] / len, g[1] / len, g[2] / len}), 1e-2) << "pixel " << p;
+      ++checked;
+    }
+    EXPECT_GT(checked, 500);
+  }
+}
+
 TEST(Render, LinearFieldRendersItsPlaneExactly) {
   // The quadratic spline reproduces linear fields, so with exact rays the hits lie on the plane
   // x + 2y + 3z = iso to rounding, in float as well as double.

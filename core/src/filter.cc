@@ -129,4 +129,28 @@ std::array<double, 3> CentralDifference(const Volume& v, std::int64_t i, std::in
           0.5 * (v.AtClamped(i, j, k + 1) - v.AtClamped(i, j, k - 1))};
 }
 
+void CornerGradients(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k, std::array<double, 3> out[8]) {
+  const auto& d = v.dims();
+  // Clamped grid positions i−1 … i+2 per axis, and the 4³ block of samples (x fastest).
+  std::int64_t at[3][4];
+  const std::int64_t base[3] = {i, j, k};
+  for (int a = 0; a < 3; ++a)
+    for (int m = 0; m < 4; ++m) at[a][m] = std::clamp<std::int64_t>(base[a] - 1 + m, 0, d[a] - 1);
+  double block[4][4][4];  // [z][y][x]
+  v.Visit([&](const auto* samples) {
+    for (int z = 0; z < 4; ++z)
+      for (int y = 0; y < 4; ++y) {
+        const auto* row = samples + LinearIndex(d, 0, at[1][y], at[2][z]);
+        for (int x = 0; x < 4; ++x) block[z][y][x] = static_cast<double>(row[at[0][x]]);
+      }
+  });
+  for (int c = 0; c < 2; ++c)
+    for (int b = 0; b < 2; ++b)
+      for (int a = 0; a < 2; ++a) {
+        const int x = a + 1, y = b + 1, z = c + 1;
+        out[a + 2 * b + 4 * c] = {0.5 * (block[z][y][x + 1] - block[z][y][x - 1]), 0.5 * (block[z][y + 1][x] - block[z][y - 1][x]),
+                                  0.5 * (block[z + 1][y][x] - block[z - 1][y][x])};
+      }
+}
+
 }  // namespace pcube

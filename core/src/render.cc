@@ -457,20 +457,23 @@ class FrameRenderer {
       kernel_.Gradients(s, &local, 1, &g);
       return {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])};
     }
-    T corner[3][kSupport] = {};
+    // The cell's local coordinates run over [−½, ½] per axis (f(u) = (P0 + P1)/2 + (P1 − P0)·u),
+    // so the trilinear weights of the corners are ½ − u and ½ + u: 24 multiply-adds in double
+    // on the eight corner gradients, instead of three monomial transforms and evaluations.
+    std::array<double, 3> cd[8];
+    CornerGradients(volume_, ci, cj, ck, cd);
+    double w[3][2];
+    for (int i = 0; i < 3; ++i) {
+      const double u = static_cast<double>(local.v[i]);
+      w[i][0] = 0.5 - u, w[i][1] = 0.5 + u;
+    }
+    Vec3 g{0, 0, 0};
     for (int c = 0; c < 2; ++c)
       for (int b = 0; b < 2; ++b)
         for (int a = 0; a < 2; ++a) {
-          const auto cd = CentralDifference(volume_, ci + a, cj + b, ck + c);
-          for (int i = 0; i < 3; ++i) corner[i][a + 3 * b + 9 * c] = static_cast<T>(cd[i]);
+          const double weight = w[0][a] * w[1][b] * w[2][c];
+          for (int i = 0; i < 3; ++i) g[i] += weight * cd[a + 2 * b + 4 * c][i];
         }
-    Vec3 g;
-    for (int i = 0; i < 3; ++i) {
-      T coeff[kSupport], value;
-      kernel_.CubeCoefficients(Filter::kTrilinear, corner[i], coeff);
-      kernel_.Evaluate(coeff, &local, 1, &value);
-      g[i] = static_cast<double>(value);
-    }
     return g;
   }
 

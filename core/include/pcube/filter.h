@@ -77,5 +77,10 @@ std::int64_t CubeOf(Filter f, double p, std::int64_t n);
 
 // Central-difference gradient of the samples at voxel (i,j,k), clamped at the edges (index units).
 std::array<double, 3> CentralDifference(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k);
+// The central-difference gradients at the 8 corners of the trilinear cell whose first corner is
+// voxel (i,j,k) (a cell of the grid: i+1, j+1, k+1 inside it), corner a + 2b + 4c at
+// (i+a, j+b, k+c): exactly CentralDifference at each corner, from one gather of the 4³ clamped
+// samples around the cell. The trilinear filter's normals need all eight at every hit.
+void CornerGradients(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k, std::array<double, 3> out[8]);
 
 }  // namespace pcube
