@@ -4,7 +4,7 @@ include(GoogleTest)
 
 add_executable(pcube_tests
   test_util.cc filter_test.cc ray_polynomial_test.cc octree_test.cc render_test.cc io_test.cc data_test.cc
-  simd_test.cc exact_roots_test.cc prefilter_test.cc numerics_test.cc)
+  simd_test.cc exact_roots_test.cc prefilter_test.cc numerics_test.cc allocation_test.cc)
 target_link_libraries(pcube_tests PRIVATE pcube::pcube GTest::gtest_main ZLIB::ZLIB)
 target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(pcube_tests DISCOVERY_TIMEOUT 60)

@@ -561,7 +561,7 @@ class FrameRenderer {
 
 template <typename T>
 Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, TileExecutor& executor,
-                  QuantizedRays<T>& tables, Frame& frame) {
+                  QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, Frame& frame) {
   const auto start = Clock::now();
   auto made = MakeKernel<T>(opt.kernel);
   if (!made.ok()) return made.status();
@@ -593,8 +593,13 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   FrameRenderer<T> renderer(volume, octree, opt, frame.view, *kernel, qrays, frame);
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
-  std::vector<FrameStats> tile_stats(static_cast<std::size_t>(tiles));
-  std::vector<Scratch<T>> scratch(static_cast<std::size_t>(executor.Slots()));
+  // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
+  // end). The scratch slots belong to the Renderer and keep their capacity from frame to frame,
+  // so a repeated frame allocates nothing for them (allocated per frame, every buffer grew from
+  // empty again; frame times did not measurably differ, parallel/README.md).
+  std::vector<FrameStats>& tile_stats = frame.tile_stats;
+  tile_stats.assign(static_cast<std::size_t>(tiles), FrameStats());
+  if (scratch.size() < static_cast<std::size_t>(executor.Slots())) scratch.resize(static_cast<std::size_t>(executor.Slots()));
   executor.Run(tiles, [&](int index, int slot) {
     Tile tile;
     tile.x0 = (index % tiles_x) * opt.tile;
@@ -611,7 +616,6 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     tile_stats[static_cast<std::size_t>(index)] = local;
   });
   FrameStats& st = frame.stats;
-  frame.tile_stats = tile_stats;
   for (const auto& ts : tile_stats) {
     st.Add(ts);
     st.max_tile_ms = std::max(st.max_tile_ms, ts.traverse_ms + ts.shade_ms);
@@ -663,7 +667,15 @@ Status ValidateOptions(const RenderOptions& o) {
   return Status();
 }
 
-Renderer::Renderer(const Volume& volume) : volume_(&volume) {}
+struct Renderer::TileScratch {
+  std::vector<Scratch<float>> single;
+  std::vector<Scratch<double>> twice;
+};
+
+Renderer::Renderer(const Volume& volume) : volume_(&volume), scratch_(std::make_unique<TileScratch>()) {}
+Renderer::~Renderer() = default;
+Renderer::Renderer(Renderer&&) noexcept = default;
+Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
 const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge) {
   for (const auto& o : octrees_)
@@ -676,10 +688,11 @@ Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Fr
   Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
   const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
+  if (!scratch_) scratch_ = std::make_unique<TileScratch>();  // a Renderer assigned from a moved-from one
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, *frame);
+    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, scratch_->twice, *frame);
   }
-  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, *frame);
+  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, scratch_->single, *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {

@@ -134,6 +134,9 @@ std::unique_ptr<TileExecutor> MakeSerialExecutor();
 class Renderer {
  public:
   explicit Renderer(const Volume& volume);
+  ~Renderer();
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
   const Volume& volume() const { return *volume_; }
   // The octree for a filter and leaf size, built on first use.
   const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge);
@@ -150,6 +153,10 @@ class Renderer {
   // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
   QuantizedRays<float> rays_float_;
   QuantizedRays<double> rays_double_;
+  // The tiles' scratch buffers, one set per executor thread slot, kept from frame to frame so
+  // that a frame allocates nothing per slot (render.cc).
+  struct TileScratch;
+  std::unique_ptr<TileScratch> scratch_;
 };
 
 // Checks options that do not depend on the volume (iso finite, steps ≥ 1, ...).

@@ -1,0 +1,77 @@
+// A repeated frame allocates (almost) nothing: the frame buffers, the tiles' statistics, the
+// per-thread-slot scratch and the quantization tables keep their storage from frame to frame.
+// Counted by replacing the global operator new for this test binary (the count is switched on
+// only around the frame under test).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "pcube/io.h"
+#include "pcube/render.h"
+
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+
+void* Allocate(std::size_t n, std::size_t align) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (n == 0) n = 1;
+  void* p = align <= alignof(std::max_align_t) ? std::malloc(n) : std::aligned_alloc(align, (n + align - 1) / align * align);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t n) { return Allocate(n, alignof(std::max_align_t)); }
+void* operator new[](std::size_t n) { return Allocate(n, alignof(std::max_align_t)); }
+void* operator new(std::size_t n, std::align_val_t a) { return Allocate(n, static_cast<std::size_t>(a)); }
+void* operator new[](std::size_t n, std::align_val_t a) { return Allocate(n, static_cast<std::size_t>(a)); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+
+namespace pcube {
+namespace {
+
+long AllocationsOfOneFrame(Renderer& r, const RenderOptions& o, TileExecutor& executor, Frame* f) {
+  g_allocations = 0;
+  g_counting = true;
+  const Status st = r.Render(o, executor, f);
+  g_counting = false;
+  EXPECT_TRUE(st.ok()) << st.message();
+  return g_allocations.load();
+}
+
+TEST(Allocation, ARepeatedFrameAllocatesAFewTimesWhateverTheTilesAndCubes) {
+  // What is left per frame is a fixed handful of small objects (13 here: the kernel, the
+  // frame's walk tables, …); nothing per tile, per cube or per ray. Before the scratch slots
+  // moved into the Renderer every scratch buffer grew from empty again in every frame (26–30
+  // allocations here), which this bound catches.
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  auto serial = MakeSerialExecutor();
+  for (RayMode rays : {RayMode::kExact, RayMode::kQuantized}) {
+    for (int tile : {16, 128}) {
+      RenderOptions o;
+      o.iso = 0.5;
+      o.rays = rays;
+      o.tile = tile;
+      o.camera.width = o.camera.height = 128;
+      Frame f;
+      AllocationsOfOneFrame(r, o, *serial, &f);  // the first frame sizes everything
+      const long n = AllocationsOfOneFrame(r, o, *serial, &f);
+      EXPECT_LE(n, 16) << "tile " << tile << (rays == RayMode::kExact ? ", exact rays" : ", quantized rays");
+      EXPECT_GT(f.stats.ray_cube_pairs, 1000);  // the frame did real work
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pcube
