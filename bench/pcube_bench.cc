@@ -16,6 +16,10 @@
 #include <thread>
 #include <vector>
 
+#ifdef __linux__
+#include <sched.h>
+#endif
+
 #include "pcube/aligned.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
@@ -519,6 +523,81 @@ void RegisterTwins() {
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
+// Cores/<scene>/<size>: each iteration renders a 1-thread frame pinned to each CPU the process
+// may use, in turn, then an all-threads frame (unpinned): on a machine whose cores differ in
+// speed — this 2-core VM's two vCPUs at times differ by 10% or more on the CT head — the
+// speedup over "one thread" depends on which core the 1-thread row happened to run on. Counters
+// (medians over the iterations): cpu<k>_ms, all_ms; speedup_fastest = the fastest core's time
+// over all_ms (the plain speedup when the 1-thread row lands on that core); speedup_mean = the
+// cores' harmonic-mean 1-thread time over all_ms (their mean speed); efficiency = the time the
+// cores' summed speeds allow, 1 / Σ(1/cpu<k>_ms), over all_ms. Linux only (sched affinity).
+#ifdef __linux__
+void RegisterCores() {
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  if (cpus.size() < 2 || cpus.size() > 16) return;
+  const std::pair<const Scene*, int> cases[] = {{&kHeadFace, 512}, {&kMl, 512}};
+  for (const auto& [scene, size] : cases) {
+    auto volume = LoadSceneVolume(scene->name, scene->file, "cores");
+    if (!volume) continue;
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    const std::string name = "Cores/" + scene->name + "/" + std::to_string(size);
+    benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
+      const RenderOptions o = SceneOptions(*scene, size);
+      auto one = MakeTileExecutor(1);
+      auto all = MakeTileExecutor(static_cast<int>(cpus.size()));
+      Frame f1, fa;
+      // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
+      renderer->Render(o, *all, &fa);
+      renderer->Render(o, *one, &f1);
+      auto pin = [&](const cpu_set_t& set) { sched_setaffinity(0, sizeof set, &set); };
+      std::vector<std::vector<double>> core_ms(cpus.size());
+      std::vector<double> all_ms;
+      for (auto _ : state) {
+        for (std::size_t k = 0; k < cpus.size(); ++k) {
+          cpu_set_t only;
+          CPU_ZERO(&only);
+          CPU_SET(cpus[k], &only);
+          pin(only);
+          double ms = 0;
+          const bool ok = RenderOrSkip(state, *renderer, o, *one, &f1, &ms);
+          pin(allowed);
+          if (!ok) return;
+          core_ms[k].push_back(ms);
+        }
+        double ms = 0;
+        if (!RenderOrSkip(state, *renderer, o, *all, &fa, &ms)) return;
+        all_ms.push_back(ms);
+      }
+      auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : v[v.size() / 2];
+      };
+      const double all_median = median(all_ms);
+      double fastest = 1e300, rate = 0;
+      for (std::size_t k = 0; k < cpus.size(); ++k) {
+        const double m = median(core_ms[k]);
+        state.counters["cpu" + std::to_string(cpus[k]) + "_ms"] = m;
+        fastest = std::min(fastest, m);
+        rate += 1 / m;
+      }
+      (void)volume;
+      state.counters["all_ms"] = all_median;
+      state.counters["speedup_fastest"] = fastest / all_median;
+      state.counters["speedup_mean"] = static_cast<double>(cpus.size()) / rate / all_median;
+      state.counters["efficiency"] = 1 / rate / all_median;
+      state.SetLabel(fa.stats.kernel);
+    })->UseRealTime()->Unit(benchmark::kMillisecond);
+  }
+}
+#else
+void RegisterCores() {}
+#endif
+
 // The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
 // scene's up axis, from the front view of ../shared/data/README.md) and reports the mean, min
 // and max frame time in seconds, as the paper's columns, beside the paper's own numbers.
@@ -651,6 +730,7 @@ int main(int argc, char** argv) {
   pcube::RegisterSkips();
   pcube::RegisterAlternatingRows();
   pcube::RegisterTwins();
+  pcube::RegisterCores();
   pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
