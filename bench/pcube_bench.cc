@@ -594,8 +594,66 @@ void RegisterCores() {
     })->UseRealTime()->Unit(benchmark::kMillisecond);
   }
 }
+
+// Machine/cache-sharing/<MB>: is a line that one CPU has cached served to another from a shared
+// cache? A dependent pointer chase through <MB> in random line order, timed per read on the
+// first allowed CPU (cold, then again: its own caches) and then on the second (after the
+// first): `other_ns` near `again_ns` means a shared last-level cache; near `cold_ns`, the
+// second CPU fetches from memory (this VM: parallel/README.md). Diagnostic, not pcube's speed.
+void RegisterCacheSharing() {
+  cpu_set_t allowed;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  std::vector<int> cpus;
+  for (int c = 0; c < CPU_SETSIZE && cpus.size() < 2; ++c)
+    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  if (cpus.size() < 2) return;
+  for (int mb : {4}) {
+    const std::string name = "Machine/cache-sharing/" + std::to_string(mb) + "MB";
+    benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+      const std::size_t lines = static_cast<std::size_t>(mb) << 14;  // 64-byte lines
+      std::vector<std::uint64_t> next(lines * 8);
+      std::vector<std::uint32_t> order(lines);
+      for (std::size_t i = 0; i < lines; ++i) order[i] = static_cast<std::uint32_t>(i);
+      std::mt19937_64 rng(7);
+      std::shuffle(order.begin(), order.end(), rng);
+      for (std::size_t i = 0; i < lines; ++i) next[order[i] * 8] = order[(i + 1) % lines] * 8;
+      std::vector<char> flush(std::size_t{256} << 20, 1);
+      auto chase_on = [&](int cpu) {
+        double ns = 0;
+        std::thread t([&] {
+          cpu_set_t only;
+          CPU_ZERO(&only);
+          CPU_SET(cpu, &only);
+          sched_setaffinity(0, sizeof only, &only);
+          std::uint64_t p = order[0] * 8;
+          const auto t0 = std::chrono::steady_clock::now();
+          for (std::size_t i = 0; i < lines; ++i) p = next[p];
+          ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(lines);
+          benchmark::DoNotOptimize(p);
+        });
+        t.join();
+        return ns;
+      };
+      std::vector<double> cold, again, other;
+      for (auto _ : state) {
+        for (std::size_t i = 0; i < flush.size(); i += 64) flush[i] = static_cast<char>(flush[i] + 1);  // evict
+        cold.push_back(chase_on(cpus[0]));
+        again.push_back(chase_on(cpus[0]));
+        other.push_back(chase_on(cpus[1]));
+      }
+      auto median = [](std::vector<double> v) {
+        std::sort(v.begin(), v.end());
+        return v.empty() ? 0.0 : v[v.size() / 2];
+      };
+      state.counters["cold_ns"] = median(cold);
+      state.counters["again_ns"] = median(again);
+      state.counters["other_ns"] = median(other);
+    })->Unit(benchmark::kMillisecond)->Iterations(5);
+  }
+}
 #else
 void RegisterCores() {}
+void RegisterCacheSharing() {}
 #endif
 
 // The paper's Table 1 and Table 2: each row renders a rotation of 36 views (10° steps about the
@@ -731,6 +789,7 @@ int main(int argc, char** argv) {
   pcube::RegisterAlternatingRows();
   pcube::RegisterTwins();
   pcube::RegisterCores();
+  pcube::RegisterCacheSharing();
   pcube::RegisterTables();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
