@@ -189,6 +189,12 @@ void MeasurePeak() {
 
 // Renders one frame into `frame`; on failure marks the row as skipped with the message and
 // returns false. Returns the frame's wall time in milliseconds through `ms` when given.
+// The median of a sample (the upper one of the two middle values; 0 for none).
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
 bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor, Frame* frame,
                   double* ms = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -388,11 +394,7 @@ void RegisterScaling() {
         if (mean < 0) return;
         (void)volume;
         if (threads == 1) one_thread_ms->push_back(mean);
-        if (!one_thread_ms->empty()) {
-          std::vector<double> v = *one_thread_ms;
-          std::sort(v.begin(), v.end());
-          state.counters["speedup"] = v[v.size() / 2] / mean;
-        }
+        if (!one_thread_ms->empty()) state.counters["speedup"] = Median(*one_thread_ms) / mean;
         state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
         state.counters["mean_tile_ms"] = frame.stats.mean_tile_ms;
         state.SetLabel(frame.stats.kernel);
@@ -426,17 +428,13 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
       tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
       tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
     }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v.empty() ? 0.0 : v[v.size() / 2];
-    };
-    state.counters["a_ms"] = median(ta);
-    state.counters["b_ms"] = median(tb);
-    state.counters["ratio"] = median(ratio);
-    if (speedup) state.counters["speedup"] = median(inverse);
+    state.counters["a_ms"] = Median(ta);
+    state.counters["b_ms"] = Median(tb);
+    state.counters["ratio"] = Median(ratio);
+    if (speedup) state.counters["speedup"] = Median(inverse);
     // The tiles' own time summed over the frame (traversal + shading, without the serial part).
-    state.counters["a_tiles_ms"] = median(tiles_a);
-    state.counters["b_tiles_ms"] = median(tiles_b);
+    state.counters["a_tiles_ms"] = Median(tiles_a);
+    state.counters["b_tiles_ms"] = Median(tiles_b);
     state.SetLabel(fb.stats.kernel);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
@@ -512,14 +510,10 @@ void RegisterTwins() {
       frames(*first, &twins);
       partner.join();
     }
-    auto median = [](std::vector<double> v) {
-      std::sort(v.begin(), v.end());
-      return v.empty() ? 0.0 : v[v.size() / 2];
-    };
     (void)volume;
-    state.counters["alone_ms"] = median(alone);
-    state.counters["twins_ms"] = median(twins);
-    state.counters["ratio"] = median(twins) / median(alone);
+    state.counters["alone_ms"] = Median(alone);
+    state.counters["twins_ms"] = Median(twins);
+    state.counters["ratio"] = Median(twins) / Median(alone);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
@@ -573,14 +567,10 @@ void RegisterCores() {
         if (!RenderOrSkip(state, *renderer, o, *all, &fa, &ms)) return;
         all_ms.push_back(ms);
       }
-      auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.empty() ? 0.0 : v[v.size() / 2];
-      };
-      const double all_median = median(all_ms);
+      const double all_median = Median(all_ms);
       double fastest = 1e300, rate = 0;
       for (std::size_t k = 0; k < cpus.size(); ++k) {
-        const double m = median(core_ms[k]);
+        const double m = Median(core_ms[k]);
         state.counters["cpu" + std::to_string(cpus[k]) + "_ms"] = m;
         fastest = std::min(fastest, m);
         rate += 1 / m;
@@ -641,13 +631,9 @@ void RegisterCacheSharing() {
         again.push_back(chase_on(cpus[0]));
         other.push_back(chase_on(cpus[1]));
       }
-      auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v.empty() ? 0.0 : v[v.size() / 2];
-      };
-      state.counters["cold_ns"] = median(cold);
-      state.counters["again_ns"] = median(again);
-      state.counters["other_ns"] = median(other);
+      state.counters["cold_ns"] = Median(cold);
+      state.counters["again_ns"] = Median(again);
+      state.counters["other_ns"] = Median(other);
     })->Unit(benchmark::kMillisecond)->Iterations(5);
   }
 }
