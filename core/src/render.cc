@@ -668,8 +668,8 @@ Status ValidateOptions(const RenderOptions& o) {
 }
 
 struct Renderer::TileScratch {
-  std::vector<Scratch<float>> single;
-  std::vector<Scratch<double>> twice;
+  std::vector<Scratch<float>> float_slots;    // frames in float precision
+  std::vector<Scratch<double>> double_slots;  // and in double
 };
 
 Renderer::Renderer(const Volume& volume) : volume_(&volume), scratch_(std::make_unique<TileScratch>()) {}
@@ -690,9 +690,9 @@ Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Fr
   const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
   if (!scratch_) scratch_ = std::make_unique<TileScratch>();  // a Renderer assigned from a moved-from one
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, scratch_->twice, *frame);
+    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, scratch_->double_slots, *frame);
   }
-  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, scratch_->single, *frame);
+  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, scratch_->float_slots, *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {
