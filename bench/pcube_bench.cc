@@ -526,12 +526,29 @@ void RegisterTwins() {
 // cores' harmonic-mean 1-thread time over all_ms (their mean speed); efficiency = the time the
 // cores' summed speeds allow, 1 / Σ(1/cpu<k>_ms), over all_ms. Linux only (sched affinity).
 #ifdef __linux__
-void RegisterCores() {
+// The CPUs this process may run on (empty if unknown), and pinning the calling thread to one of
+// them (cpu < 0: back to all of them).
+std::vector<int> AllowedCpus() {
   cpu_set_t allowed;
-  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
   std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return cpus;
   for (int c = 0; c < CPU_SETSIZE; ++c)
     if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  return cpus;
+}
+void PinThisThread(int cpu, const std::vector<int>& allowed) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (cpu >= 0) {
+    CPU_SET(cpu, &set);
+  } else {
+    for (int c : allowed) CPU_SET(c, &set);
+  }
+  sched_setaffinity(0, sizeof set, &set);
+}
+
+void RegisterCores() {
+  const std::vector<int> cpus = AllowedCpus();
   if (cpus.size() < 2 || cpus.size() > 16) return;
   const std::pair<const Scene*, int> cases[] = {{&kHeadFace, 512}, {&kMl, 512}};
   for (const auto& [scene, size] : cases) {
@@ -548,18 +565,14 @@ void RegisterCores() {
       // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
       renderer->Render(o, *all, &fa);
       renderer->Render(o, *one, &f1);
-      auto pin = [&](const cpu_set_t& set) { sched_setaffinity(0, sizeof set, &set); };
       std::vector<std::vector<double>> core_ms(cpus.size());
       std::vector<double> all_ms;
       for (auto _ : state) {
         for (std::size_t k = 0; k < cpus.size(); ++k) {
-          cpu_set_t only;
-          CPU_ZERO(&only);
-          CPU_SET(cpus[k], &only);
-          pin(only);
+          PinThisThread(cpus[k], cpus);
           double ms = 0;
           const bool ok = RenderOrSkip(state, *renderer, o, *one, &f1, &ms);
-          pin(allowed);
+          PinThisThread(-1, cpus);
           if (!ok) return;
           core_ms[k].push_back(ms);
         }
@@ -591,11 +604,7 @@ void RegisterCores() {
 // first): `other_ns` near `again_ns` means a shared last-level cache; near `cold_ns`, the
 // second CPU fetches from memory (this VM: parallel/README.md). Diagnostic, not pcube's speed.
 void RegisterCacheSharing() {
-  cpu_set_t allowed;
-  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
-  std::vector<int> cpus;
-  for (int c = 0; c < CPU_SETSIZE && cpus.size() < 2; ++c)
-    if (CPU_ISSET(c, &allowed)) cpus.push_back(c);
+  const std::vector<int> cpus = AllowedCpus();
   if (cpus.size() < 2) return;
   for (int mb : {4}) {
     const std::string name = "Machine/cache-sharing/" + std::to_string(mb) + "MB";
@@ -611,10 +620,7 @@ void RegisterCacheSharing() {
       auto chase_on = [&](int cpu) {
         double ns = 0;
         std::thread t([&] {
-          cpu_set_t only;
-          CPU_ZERO(&only);
-          CPU_SET(cpu, &only);
-          sched_setaffinity(0, sizeof only, &only);
+          PinThisThread(cpu, cpus);
           std::uint64_t p = order[0] * 8;
           const auto t0 = std::chrono::steady_clock::now();
           for (std::size_t i = 0; i < lines; ++i) p = next[p];
