@@ -480,9 +480,9 @@ void RegisterAlternatingRows() {
 
 // Twins/<scene>/512: two independent one-thread frames at once, each on its own thread with
 // its own renderer (16 frames each per iteration), against one of them alone in the same
-// iteration. twins_ms / alone_ms says what running two cores at once costs this machine by
-// itself (shared caches, memory, clocks); a 2-thread frame whose tiles together take longer
-// than that (Alternating/threads: busy time) loses the rest in how the frame is shared.
+// iteration. twins_ms / alone_ms says what a second busy core costs the calling thread's core
+// (shared caches, memory, clocks); only the calling thread's frames are timed, so a slower other
+// core does not show here — Cores/* times each core on its own.
 void RegisterTwins() {
   const Scene& scene = kMl;
   auto volume = LoadSceneVolume(scene.name, scene.file, "twins");

@@ -105,9 +105,9 @@ struct FrameStats {
 
 // Per-pixel outputs, row-major (y down), each buffer starting on a cache line: with an image
 // width and tile edge that are multiples of 64 (the default tile), no two tiles write to the same
-// cache line of any buffer, so parallel tiles never falsely share one. Positions and normals in index coordinates. t,
-// position and normal are defined where hit is 1 (elsewhere they hold whatever a reused frame
-// had); rgb is defined everywhere.
+// cache line of any buffer, so parallel tiles never falsely share one. Positions and normals in
+// index coordinates. t, position and normal are defined where hit is 1 (elsewhere they hold
+// whatever a reused frame had); rgb is defined everywhere.
 struct Frame {
   int width = 0, height = 0;
   View view;
