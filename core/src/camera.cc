@@ -1,7 +1,10 @@
 // Orthographic view set-up: world-space frame → index-space rays.
 #include "pcube/camera.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <string>
 
 namespace pcube {
@@ -22,11 +25,14 @@ Vec3 Rotate(const Vec3& v, const Vec3& k, double angle) {
   return Add(Add(Scale(v, c), Scale(Cross(k, v), s)), Scale(k, Dot(k, v) * (1 - c)));
 }
 
-}  // namespace
 
-Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
-  if (!Finite(cam.dir) || Norm(cam.dir) == 0) return Status::Error("--dir: the view direction must be a non-zero finite vector");
-  if (!Finite(cam.up) || Norm(cam.up) == 0) return Status::Error("--up: the up vector must be a non-zero finite vector");
+// The camera's orthonormal world frame (forward, right, up) after azimuth and elevation, or the
+// option that makes it impossible. Depends on the options only, so the CLI checks it before it
+// reads a volume.
+Status CameraFrame(const CameraParams& cam, Vec3* forward, Vec3* right_out, Vec3* up_out) {
+  auto zero = [](const Vec3& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; };
+  if (!Finite(cam.dir) || zero(cam.dir)) return Status::Error("--dir: the view direction must be a non-zero finite vector");
+  if (!Finite(cam.up) || zero(cam.up)) return Status::Error("--up: the up vector must be a non-zero finite vector");
   if (!(cam.zoom > 0) || !(cam.zoom <= 1e6)) return Status::Error("--zoom: must be a positive number up to 1e6");
   if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384) {
     return Status::Error("--size: image width and height must be between 1 and 16384, got " +
@@ -35,32 +41,79 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   if (!std::isfinite(cam.azimuth_deg) || !std::isfinite(cam.elevation_deg)) {
     return Status::Error("--azimuth/--elevation: must be finite");
   }
-  Vec3 f = Scale(cam.dir, 1 / Norm(cam.dir));
-  Vec3 up = Scale(cam.up, 1 / Norm(cam.up));
+  // The norm of a vector with huge or tiny components overflows or underflows: those are
+  // scaled by their largest component first.
+  auto unit = [](const Vec3& a) {
+    const double n = Norm(a);
+    if (n > 1e-150 && n < 1e150) return Scale(a, 1 / n);
+    const double m = std::max({std::fabs(a[0]), std::fabs(a[1]), std::fabs(a[2])});
+    const Vec3 b = Scale(a, 1 / m);
+    return Scale(b, 1 / Norm(b));
+  };
+  Vec3 f = unit(cam.dir);
+  Vec3 up = unit(cam.up);
+  if (!Finite(f) || !Finite(up)) return Status::Error("--dir/--up: cannot be normalised");
   Vec3 right = Cross(f, up);
   if (Norm(right) < 1e-9) return Status::Error("--up: the up vector is parallel to the view direction");
   right = Scale(right, 1 / Norm(right));
   up = Cross(right, f);
   const double deg = std::acos(-1.0) / 180.0;
-  if (cam.azimuth_deg != 0) f = Rotate(f, up, cam.azimuth_deg * deg);
+  if (cam.azimuth_deg != 0) f = Rotate(f, up, std::fmod(cam.azimuth_deg, 360.0) * deg);
   if (cam.elevation_deg != 0) {
     right = Cross(f, up);
     right = Scale(right, 1 / Norm(right));
-    f = Rotate(f, right, -cam.elevation_deg * deg);
+    f = Rotate(f, right, -std::fmod(cam.elevation_deg, 360.0) * deg);
   }
   right = Cross(f, up);
   if (Norm(right) < 1e-9) return Status::Error("--elevation: the view direction became parallel to up");
   right = Scale(right, 1 / Norm(right));
   up = Cross(right, f);
+  *forward = f, *right_out = right, *up_out = up;
+  return Status();
+}
 
+}  // namespace
+
+Status ValidateCamera(const CameraParams& camera) {
+  Vec3 f, r, u;
+  return CameraFrame(camera, &f, &r, &u);
+}
+
+Status CheckSpacing(const std::array<double, 3>& sp) {
+  for (double s : sp) {
+    if (!(s >= std::numeric_limits<double>::min()) || !std::isfinite(s)) {
+      char text[160];
+      std::snprintf(text, sizeof text, "spacing %g %g %g: every axis must be a positive, finite, normal number", sp[0], sp[1], sp[2]);
+      return Status::Error(text);
+    }
+  }
+  const double lo = std::min({sp[0], sp[1], sp[2]}), hi = std::max({sp[0], sp[1], sp[2]});
+  if (lo < hi * kMinSpacingRatio) {
+    char text[160];
+    std::snprintf(text, sizeof text, "spacing %g %g %g: the axes' spacings differ by more than the supported factor of %g",
+                  sp[0], sp[1], sp[2], 1 / kMinSpacingRatio);
+    return Status::Error(text);
+  }
+  return Status();
+}
+
+Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
+  Vec3 f{}, right{}, up{};
+  if (Status s = CameraFrame(cam, &f, &right, &up); !s.ok()) return s;
+  if (Status s = CheckSpacing(volume.spacing()); !s.ok()) return Status::Error(volume.name() + ": " + s.message());
   View v;
   v.width = cam.width;
   v.height = cam.height;
   v.forward = f;
   v.right = right;
   v.up = up;
-  const auto& sp = volume.spacing();
-  v.spacing = {sp[0], sp[1], sp[2]};
+  // World lengths are measured in units of the largest spacing, so that only the spacings'
+  // ratios (checked above) reach the arithmetic: a uniform spacing of 1e300 or 1e-300 gives the
+  // same rays, hits and t as spacing 1 (t is in these units; world length = t · length_unit).
+  const auto& given = volume.spacing();
+  v.length_unit = std::max({given[0], given[1], given[2]});
+  const Vec3 sp{given[0] / v.length_unit, given[1] / v.length_unit, given[2] / v.length_unit};
+  v.spacing = sp;
   // World-space domain box [-½, n-½]·spacing (the quadratic filter's; trilinear's lies inside).
   Vec3 centre{}, half{};
   for (int a = 0; a < 3; ++a) {

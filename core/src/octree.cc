@@ -217,24 +217,36 @@ MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes
   return l;
 }
 
+// The three code functions first clamp the quotient into the code range, so that the loops that
+// correct its rounding run at most a few steps whatever the value: a double code above 2^53 no
+// longer changes when decremented, which made an isovalue of 1e300 spin forever. NaN compares
+// false everywhere and ends at the first clamp.
 std::uint16_t MinMaxOctree::LowCode(double v) const {
-  double c = std::floor((v - offset_) / scale_);
+  const double q = (v - offset_) / scale_;
+  if (!(q >= 0)) return 0;
+  if (!(q < 65536)) return 65535;
+  double c = std::floor(q);
   while (c > 0 && offset_ + scale_ * c > v) c -= 1;
-  return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
+  return static_cast<std::uint16_t>(c);
 }
 
 std::uint16_t MinMaxOctree::HighCode(double v) const {
-  double c = std::ceil((v - offset_) / scale_);
+  const double q = (v - offset_) / scale_;
+  if (!(q > -1)) return 0;
+  if (!(q <= 65535)) return 65535;
+  double c = std::max(0.0, std::ceil(q));
   while (c < 65535 && offset_ + scale_ * c < v) c += 1;
-  return static_cast<std::uint16_t>(std::clamp(c, 0.0, 65535.0));
+  return static_cast<std::uint16_t>(c);
 }
 
 std::uint32_t MinMaxOctree::IsoCode(double iso) const {
   if (!(iso > offset_)) return 0;
-  double c = std::ceil((iso - offset_) / scale_);
+  const double q = (iso - offset_) / scale_;
+  if (!(q <= 65536)) return 65536;  // above every code (NaN too)
+  double c = std::ceil(q);
   while (c > 0 && offset_ + scale_ * (c - 1) >= iso) c -= 1;
   while (c <= 65535 && offset_ + scale_ * c < iso) c += 1;
-  return static_cast<std::uint32_t>(std::min(c, 65536.0));  // 65536: above every code
+  return static_cast<std::uint32_t>(c);
 }
 
 std::size_t MinMaxOctree::bytes() const {

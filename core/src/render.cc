@@ -385,7 +385,7 @@ class FrameRenderer {
       for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
       Vec3 g = Gradient(ci, cj, ck, s, local);
       const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-      if (len > 0) {
+      if (len > 0 && std::isfinite(len)) {  // the value-range check (Renderer::Render) keeps it finite
         for (double& x : g) x /= len;
       } else {
         g = {-view_.forward[0], -view_.forward[1], -view_.forward[2]};  // flat field: face the viewer
@@ -499,7 +499,7 @@ class FrameRenderer {
           len += n[i] * n[i];
         }
         len = std::sqrt(len);
-        for (double& x : n) x /= len > 0 ? len : 1;
+        for (double& x : n) x /= len > 0 && std::isfinite(len) ? len : 1;
         CapNormal(frame_.hit[p], &n);
         shader_.ShadeHit(n, frame_.t[p], rgb);
       }

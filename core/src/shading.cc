@@ -35,7 +35,7 @@ std::array<double, 3> Shade(const ShadingParams& p, const View& view, const Vec3
 }
 
 unsigned char ToSrgb8(double x) {
-  x = std::clamp(x, 0.0, 1.0);
+  x = x > 0 ? (x < 1 ? x : 1.0) : 0.0;  // NaN → 0
   const double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
   return static_cast<unsigned char>(std::lround(s * 255));
 }
@@ -77,7 +77,9 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
 }
 
 unsigned char FrameShader::Srgb(double x) const {
-  const double c = std::clamp(x, 0.0, 1.0) * kSrgbTable;
+  // Written so that NaN maps to 0: std::clamp passes NaN through, and a NaN cast to an index
+  // is undefined (it crashed on a NaN normal).
+  const double c = (x > 0 ? (x < 1 ? x : 1.0) : 0.0) * kSrgbTable;
   return srgb_[static_cast<int>(c)];
 }
 
@@ -85,14 +87,16 @@ void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb) const {
   Vec3 nn = n;
   if (nn[0] * view_[0] + nn[1] * view_[1] + nn[2] * view_[2] < 0) nn = {-n[0], -n[1], -n[2]};
   const double diff = std::max(0.0, nn[0] * light_[0] + nn[1] * light_[1] + nn[2] * light_[2]);
-  const double nh = std::clamp(nn[0] * half_[0] + nn[1] * half_[1] + nn[2] * half_[2], 0.0, 1.0);
+  const double dot_half = nn[0] * half_[0] + nn[1] * half_[1] + nn[2] * half_[2];
+  const double nh = dot_half > 0 ? (dot_half < 1 ? dot_half : 1.0) : 0.0;  // NaN → 0: it indexes pow_
   double spec = 0;
   if (diff > 0) {
     const double x = nh * kPowTable;
     const int i = static_cast<int>(x);
     spec = p_.specular * (pow_[i] + (x - i) * (pow_[i + 1] - pow_[i]));
   }
-  const double depth = std::clamp((t - t_near_) * inv_depth_, 0.0, 1.0);
+  const double d = (t - t_near_) * inv_depth_;
+  const double depth = d > 0 ? (d < 1 ? d : 1.0) : 0.0;
   const double cue = 1 - p_.depth_cue * depth;
   for (int i = 0; i < 3; ++i) rgb[i] = Srgb(cue * (p_.material[i] * (p_.ambient + p_.diffuse * diff) + spec));
 }

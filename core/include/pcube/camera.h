@@ -1,7 +1,8 @@
 // Orthographic camera (paper §4.2 needs orthographic views: every cube projects to the same
 // template hexagon). The camera is set in world space (index × spacing) and turned into an
 // index-space View: ray through pixel (px, py) is  p(t) = origin + px·du + py·dv + t·dir,
-// pixel (0,0) the top-left one, px to the right, py down, t in world length units.
+// pixel (0,0) the top-left one, px to the right, py down, t in world length units divided by
+// View::length_unit (the largest spacing: only the spacings' ratios reach the arithmetic).
 #pragma once
 
 #include <array>
@@ -38,7 +39,9 @@ struct View {
   double pixel_size = 0;
   // Ray-parameter range covering the domain's bounding sphere (for depth cueing).
   double t_near = 0, t_far = 0;
+  // The volume's spacing divided by length_unit, its largest component (world = t · length_unit).
   Vec3 spacing{1, 1, 1};
+  double length_unit = 1;
   // Rows of [du dv dir]^{-1}: pixel coordinates (a, b) and ray parameter t of an index point.
   std::array<Vec3, 3> inverse{};
 
@@ -56,8 +59,14 @@ struct View {
 };
 
 // Fails (message names the option) for a zero or non-finite direction, an up parallel to it,
-// zoom outside (0, 1e6], or image sizes outside 1..16384.
+// zoom outside (0, 1e6], or image sizes outside 1..16384, and for spacings CheckSpacing refuses.
 Result<View> MakeView(const Volume& volume, const CameraParams& camera);
+// The checks of MakeView that need no volume (the CLI runs them before reading one).
+Status ValidateCamera(const CameraParams& camera);
+// Spacings the renderer supports: positive, finite, normal doubles whose smallest is at least
+// kMinSpacingRatio times the largest. Their scale does not matter (MakeView divides it out).
+inline constexpr double kMinSpacingRatio = 1e-6;
+Status CheckSpacing(const std::array<double, 3>& spacing);
 
 // Ray q + s·d against the box [-h, h] per axis (h = ½: the cube in local coordinates): the
 // parameter interval [s0, s1] where the ray is inside. False when it misses or only touches.
