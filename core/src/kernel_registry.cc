@@ -52,6 +52,11 @@ Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& requested) 
   return Status::Error("--kernel: unknown kernel '" + requested + "' (choose " + KernelNames() + ")");
 }
 
+Status CheckKernel(const std::string& name) {
+  auto made = MakeKernel<float>(name);
+  return made.ok() ? Status() : made.status();
+}
+
 template Result<std::unique_ptr<CubeKernel<float>>> MakeKernel<float>(const std::string&);
 template Result<std::unique_ptr<CubeKernel<double>>> MakeKernel<double>(const std::string&);
 

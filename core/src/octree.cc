@@ -104,13 +104,19 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
   const std::array<std::int64_t, 3> cubes{CubeCount(filter, d[0]), CubeCount(filter, d[1]), CubeCount(filter, d[2])};
   const VoxelIndex n = volume.voxel_count();
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
+  bool finite = true;
   volume.Visit([&](const auto* p) {
     for (VoxelIndex i = 0; i < n; ++i) {
-      vmin = std::min<double>(vmin, static_cast<double>(p[i]));
-      vmax = std::max<double>(vmax, static_cast<double>(p[i]));
+      const double x = static_cast<double>(p[i]);
+      finite &= std::isfinite(x);  // NaN would pass min/max unseen
+      vmin = std::min<double>(vmin, x);
+      vmax = std::max<double>(vmax, x);
     }
   });
   if (n == 0) vmin = vmax = 0;
+  samples_finite_ = finite && std::isfinite(vmin) && std::isfinite(vmax);
+  if (!samples_finite_) vmin = 0, vmax = 1;  // a code space that keeps the build well defined
+  sample_min_ = vmin, sample_max_ = vmax;
   // Code space: exact (scale 1) when the data are integers spanning ≤ 65535, else 65535 steps.
   offset_ = vmin;
   const bool integral = volume.type() != SampleType::kFloat32;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 
@@ -655,8 +656,42 @@ void FrameStats::Add(const FrameStats& o) {
 
 std::unique_ptr<TileExecutor> MakeSerialExecutor() { return std::make_unique<SerialExecutor>(); }
 
-Status ValidateOptions(const RenderOptions& o) {
+double EffectiveIsovalue(double iso, double lo, double hi) {
+  double margin = std::max(hi - lo, 1e-12 * std::max(std::fabs(lo), std::fabs(hi)));
+  if (!(margin > 0)) margin = 1;  // an all-zero volume
+  return std::clamp(iso, lo - margin, hi + margin);
+}
+
+Status CheckValueRange(const std::string& name, double lo, double hi, double iso, Precision precision) {
+  const double e = EffectiveIsovalue(iso, lo, hi);
+  const double m = std::max(hi - e, e - lo);
+  const bool is_double = precision == Precision::kDouble;
+  const double limit = is_double ? kDoubleValueLimit : kFloatValueLimit;
+  const double floor = is_double ? kDoubleValueFloor : kFloatValueFloor;
+  char text[400];
+  if (m > limit) {
+    std::snprintf(text, sizeof text,
+                  "%s: values %g .. %g at isovalue %g: |value - iso| reaches %g, beyond the %s kernels' limit of %g (%s)",
+                  name.c_str(), lo, hi, iso, m, is_double ? "double" : "float", limit,
+                  is_double ? "rescale the data" : "use --precision double, which supports up to 1e150, or rescale the data");
+    return Status::Error(text);
+  }
+  if (m > 0 && m < floor) {
+    std::snprintf(text, sizeof text,
+                  "%s: values %g .. %g at isovalue %g: |value - iso| is at most %g, below the %s kernels' floor of %g (%s)",
+                  name.c_str(), lo, hi, iso, m, is_double ? "double" : "float", floor,
+                  is_double ? "rescale the data" : "use --precision double, which supports down to 1e-150, or rescale the data");
+    return Status::Error(text);
+  }
+  return Status();
+}
+
+namespace {
+// ValidateOptions but for the kernel's name, which MakeKernel checks at every frame anyway
+// (CheckKernel allocates, and a repeated frame should not).
+Status ValidateOptionsButKernel(const RenderOptions& o) {
   if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
+  if (Status s = ValidateCamera(o.camera); !s.ok()) return s;
   if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
   if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
   if (o.ray_table < 1 || o.ray_table > 4096) return Status::Error("--ray-table: must be between 1 and 4096");
@@ -665,6 +700,12 @@ Status ValidateOptions(const RenderOptions& o) {
     return Status::Error("--leaf: cubes per leaf edge must be 1, 2, 4 or 8");
   }
   return Status();
+}
+}  // namespace
+
+Status ValidateOptions(const RenderOptions& o) {
+  if (Status s = ValidateOptionsButKernel(o); !s.ok()) return s;
+  return CheckKernel(o.kernel);
 }
 
 struct Renderer::TileScratch {
@@ -685,14 +726,20 @@ const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge) {
 }
 
 Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Frame* frame) {
-  Status valid = ValidateOptions(options);
+  Status valid = ValidateOptionsButKernel(options);
   if (!valid.ok()) return valid;
   const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
+  if (!octree.samples_finite()) return Status::Error(volume_->name() + ": the volume has NaN or infinite samples");
+  if (Status s = CheckValueRange(volume_->name(), octree.sample_min(), octree.sample_max(), options.iso, options.precision); !s.ok()) {
+    return s;
+  }
+  RenderOptions effective = options;
+  effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
   if (!scratch_) scratch_ = std::make_unique<TileScratch>();  // a Renderer assigned from a moved-from one
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(*volume_, octree, options, executor, rays_double_, scratch_->double_slots, *frame);
+    return RenderWith<double>(*volume_, octree, effective, executor, rays_double_, scratch_->double_slots, *frame);
   }
-  return RenderWith<float>(*volume_, octree, options, executor, rays_float_, scratch_->float_slots, *frame);
+  return RenderWith<float>(*volume_, octree, effective, executor, rays_float_, scratch_->float_slots, *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {

@@ -119,6 +119,8 @@ std::unique_ptr<CubeKernel<T>> MakeScalarKernel();
 template <typename T>
 Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& name);
 std::string KernelNames();  // for help texts: "scalar|simd|auto|avx3|..."
+// Whether MakeKernel would succeed for `name` on this CPU (the message names --kernel if not).
+Status CheckKernel(const std::string& name);
 
 // The Highway targets compiled into this build, best first, and whether this CPU runs them.
 struct KernelTarget {

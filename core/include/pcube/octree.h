@@ -64,6 +64,11 @@ class MinMaxOctree {
   std::uint16_t HighCode(double hi) const;
   double CodeValue(std::uint32_t code) const { return offset_ + scale_ * code; }
   std::size_t bytes() const;
+  // The samples' range, found while building; samples_finite() is false when any sample is NaN
+  // or infinite (the range then means nothing and the renderer refuses the volume).
+  double sample_min() const { return sample_min_; }
+  double sample_max() const { return sample_max_; }
+  bool samples_finite() const { return samples_finite_; }
 
   // The storage plan of a grid of `cubes` per axis, without allocating it (all 64-bit: tested
   // at 2048³ and beyond): nodes per axis, bricks per axis and storage slots at each level.
@@ -95,6 +100,8 @@ class MinMaxOctree {
   Filter filter_ = Filter::kQuadratic;
   int leaf_edge_ = 1;
   double offset_ = 0, scale_ = 1;
+  double sample_min_ = 0, sample_max_ = 0;
+  bool samples_finite_ = true;
   Layout layout_;
   std::vector<std::vector<std::uint16_t>> levels_;
 };

@@ -159,7 +159,26 @@ class Renderer {
   std::unique_ptr<TileScratch> scratch_;
 };
 
-// Checks options that do not depend on the volume (iso finite, steps ≥ 1, ...).
+// Checks options that do not depend on the volume (iso finite, steps ≥ 1, a known kernel, the
+// camera's ValidateCamera, ...).
 Status ValidateOptions(const RenderOptions& options);
+
+// The values the kernels' arithmetic supports. Every frame forms P − iso (filter.h,
+// GatherSupport) and everything after it scales with M = max |P − iso| over the samples: S,
+// C_n, the Bernstein coefficients and the gradient grow by at most a few thousand times M, and
+// the gradient's squared length is taken in double. So M must stay well inside the precision's
+// range: M ≤ limit keeps every intermediate finite, M ≥ floor keeps it clear of subnormals.
+// An isovalue outside the samples' range is first moved towards it (EffectiveIsovalue), which
+// changes no pixel: above the range nothing is hit, below it every ray hits the domain's face.
+// A volume beyond the limits is refused with a message, never rendered wrongly; so is one with
+// a NaN or infinite sample.
+inline constexpr double kFloatValueLimit = 1e30, kFloatValueFloor = 1e-30;
+inline constexpr double kDoubleValueLimit = 1e150, kDoubleValueFloor = 1e-150;
+// The isovalue the kernels use for `iso` on samples in [lo, hi]: iso itself inside the range
+// and up to one range width (or 1e-12 of the values' magnitude, if wider) beyond it; clamped
+// there otherwise.
+double EffectiveIsovalue(double iso, double lo, double hi);
+// Fails, naming `name`, when samples in [lo, hi] at `iso` exceed the limits of `precision`.
+Status CheckValueRange(const std::string& name, double lo, double hi, double iso, Precision precision);
 
 }  // namespace pcube
