@@ -2,7 +2,7 @@
 add_library(pcube_core STATIC
   src/volume.cc src/filter.cc src/kernel_scalar.cc src/kernel_registry.cc src/camera.cc src/octree.cc
   src/quantization.cc src/shading.cc src/render.cc src/prefilter.cc
-  src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc)
+  src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc src/output_files.cc)
 add_library(pcube::core ALIAS pcube_core)
 set_target_properties(pcube_core PROPERTIES EXPORT_NAME core OUTPUT_NAME pcube_core)
 target_include_directories(pcube_core PUBLIC

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -148,17 +150,24 @@ std::string ResolveDataFile(const std::string& header_path, const std::string& n
   const fs::path dir = fs::path(header_path).parent_path();
   const fs::path given(name);
   const fs::path full = given.is_absolute() ? given : dir / given;
+  std::error_code ec;
+  const auto status = fs::status(full, ec);  // follows links; opens nothing (a FIFO would block)
+  if (!fs::exists(status)) Fail(header_path, "data file '" + full.string() + "' not found");
+  if (fs::is_directory(status)) Fail(header_path, "data file '" + full.string() + "' is a folder, not a file");
+  if (!fs::is_regular_file(status)) {
+    Fail(header_path, "data file '" + full.string() + "' is not a regular file (a device, FIFO or socket)");
+  }
   if (!allow_outside) {
-    std::error_code ec;
-    const fs::path base = fs::weakly_canonical(dir.empty() ? fs::path(".") : dir, ec);
-    const fs::path target = fs::weakly_canonical(full, ec);
+    // Both exist now: canonical paths resolve every link, so a link inside the folder that
+    // points outside it counts as outside.
+    const fs::path base = fs::canonical(dir.empty() ? fs::path(".") : dir, ec);
+    std::error_code ec2;
+    const fs::path target = fs::canonical(full, ec2);
     const auto rel = target.lexically_relative(base);
-    if (ec || rel.empty() || *rel.begin() == ".." || rel.is_absolute()) {
+    if (ec || ec2 || rel.empty() || *rel.begin() == ".." || rel.is_absolute()) {
       Fail(header_path, "data file '" + name + "' lies outside the header's folder (allow it explicitly with --allow-outside-data)");
     }
   }
-  std::error_code ec;
-  if (!fs::is_regular_file(full, ec)) Fail(header_path, "data file '" + full.string() + "' not found");
   return full.string();
 }
 
@@ -175,6 +184,115 @@ bool ParseNumbers(const std::string& s, std::vector<double>* out) {
     out->push_back(v);
   }
   return true;
+}
+
+}  // namespace pcube::detail
+
+namespace pcube::detail {
+
+bool ParseInteger(const std::string& text, std::int64_t lo, std::int64_t hi, std::int64_t* out) {
+  std::size_t i = 0;
+  const bool negative = !text.empty() && text[0] == '-';
+  if (negative) i = 1;
+  if (i >= text.size() || text.size() - i > 18) return false;  // 18 digits cannot overflow int64
+  std::int64_t v = 0;
+  for (; i < text.size(); ++i) {
+    if (text[i] < '0' || text[i] > '9') return false;
+    v = 10 * v + (text[i] - '0');
+  }
+  if (negative) v = -v;
+  if (v < lo || v > hi) return false;
+  *out = v;
+  return true;
+}
+
+bool ParseReal(const std::string& text, double* out) {
+  if (text.empty() || text.size() > 64) return false;
+  for (char c : text)
+    if (!((c >= '0' && c <= '9') || c == '-' || c == '+' || c == '.' || c == 'e' || c == 'E')) return false;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size() || !std::isfinite(v) || errno == ERANGE) return false;
+  *out = v;
+  return true;
+}
+
+namespace {
+std::vector<std::string> Tokens(const std::string& text) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : text) {
+    if (c == ' ' || c == '\t' || c == ',') {
+      if (!cur.empty()) out.push_back(cur), cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+}  // namespace
+
+bool ParseIntegers(const std::string& text, std::size_t count, std::int64_t lo, std::int64_t hi, std::vector<std::int64_t>* out) {
+  const auto tokens = Tokens(text);
+  if (tokens.size() != count) return false;
+  out->assign(count, 0);
+  for (std::size_t i = 0; i < count; ++i)
+    if (!ParseInteger(tokens[i], lo, hi, &(*out)[i])) return false;
+  return true;
+}
+
+bool ParseReals(const std::string& text, std::size_t count, std::vector<double>* out) {
+  const auto tokens = Tokens(text);
+  if (tokens.size() != count) return false;
+  out->assign(count, 0);
+  for (std::size_t i = 0; i < count; ++i)
+    if (!ParseReal(tokens[i], &(*out)[i])) return false;
+  return true;
+}
+
+HeaderLines::HeaderLines(const std::string& path) : path_(path), size_(FileSize(path)) {
+  in_.open(path, std::ios::binary);
+  if (!in_) Fail(path, "cannot open for reading");
+}
+
+bool HeaderLines::Next(std::string* line, const char* binary_means) {
+  line->clear();
+  if (offset_ >= size_) return false;
+  ++line_number_;
+  bool binary = false;
+  std::streambuf* buf = in_.rdbuf();
+  while (true) {
+    const int c = buf->sbumpc();
+    if (c == std::char_traits<char>::eof()) {
+      if (offset_ < size_) Fail(path_, "read error in the header");
+      break;
+    }
+    ++offset_;
+    if (c == '\n') break;
+    if (c == 0 || (c < 32 && c != '\t' && c != '\r')) binary = true;
+    if (binary && line->size() > 4096) break;  // the caller decides what binary bytes mean
+    if (line->size() >= kMaxHeaderLine) {
+      Fail(path_, "header line " + std::to_string(line_number_) + " is longer than 1 MiB");
+    }
+    if (offset_ > kMaxHeaderBytes) Fail(path_, "header longer than 64 MiB");
+    line->push_back(static_cast<char>(c));
+  }
+  if (binary) Fail(path_, std::string("binary data at header line ") + std::to_string(line_number_) + " (" + binary_means + ")");
+  if (!line->empty() && line->back() == '\r') line->pop_back();
+  return true;
+}
+
+void HeaderFields::Add(const std::string& name, const std::string& value, int line) {
+  if (Find(name)) Fail(path_, "field '" + name + "' appears twice (again on line " + std::to_string(line) + ")");
+  fields_.emplace_back(name, value);
+}
+
+const std::string* HeaderFields::Find(const std::string& name) const {
+  for (const auto& [k, v] : fields_)
+    if (k == name) return &v;
+  return nullptr;
 }
 
 }  // namespace pcube::detail

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <fstream>
 #include <new>
 #include <stdexcept>
 #include <string>
@@ -53,5 +54,46 @@ Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& di
 std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside);
 // Parses "a b c" (or "a,b,c") into numbers; false on anything else.
 bool ParseNumbers(const std::string& s, std::vector<double>* out);
+
+// Strict field parsers: the whole text is one decimal integer (optional '-', digits only: no
+// '+', exponent, hex, fraction or trailing text) within [lo, hi]; or one finite decimal real
+// (no hex, inf or nan); or exactly `count` of them separated by blanks or commas.
+bool ParseInteger(const std::string& text, std::int64_t lo, std::int64_t hi, std::int64_t* out);
+bool ParseReal(const std::string& text, double* out);
+bool ParseIntegers(const std::string& text, std::size_t count, std::int64_t lo, std::int64_t hi, std::vector<std::int64_t>* out);
+bool ParseReals(const std::string& text, std::size_t count, std::vector<double>* out);
+
+// Text header lines read from a file one at a time, without its line break (a trailing CR
+// dropped): each at most kMaxHeaderLine bytes and the header at most kMaxHeaderBytes, so
+// neither a long comment block nor binary data without a line break is a problem.
+inline constexpr std::size_t kMaxHeaderLine = std::size_t{1} << 20;
+inline constexpr std::uint64_t kMaxHeaderBytes = std::uint64_t{64} << 20;
+class HeaderLines {
+ public:
+  explicit HeaderLines(const std::string& path);
+  // False at the end of the file. Fails on an overlong line, or binary bytes in one (`binary`
+  // names what such a file lacks, for the message).
+  bool Next(std::string* line, const char* binary_means);
+  std::uint64_t offset() const { return offset_; }  // bytes read so far
+  int line_number() const { return line_number_; }
+
+ private:
+  std::string path_;
+  std::ifstream in_;
+  std::uint64_t size_ = 0, offset_ = 0;
+  int line_number_ = 0;
+};
+
+// A header's fields by lower-case name; a second occurrence of one fails, naming it.
+class HeaderFields {
+ public:
+  explicit HeaderFields(std::string path) : path_(std::move(path)) {}
+  void Add(const std::string& name, const std::string& value, int line);
+  const std::string* Find(const std::string& name) const;
+
+ private:
+  std::string path_;
+  std::vector<std::pair<std::string, std::string>> fields_;
+};
 
 }  // namespace pcube::detail

@@ -11,64 +11,51 @@ namespace {
 
 using detail::Fail;
 
-bool IsTrue(const std::string& v) {
+// MetaImage booleans: True/False (any case; 1/0 and yes/no as some writers spell them).
+bool Boolean(const std::string& path, const char* key, const std::string& v) {
   const std::string l = detail::Lower(v);
-  return l == "true" || l == "1" || l == "yes";
+  if (l == "true" || l == "1" || l == "yes") return true;
+  if (l == "false" || l == "0" || l == "no") return false;
+  Fail(path, std::string(key) + " must be True or False, got '" + v + "'");
 }
 
 Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
   const std::uint64_t file_size = detail::FileSize(path);
-  const std::uint64_t head_bytes = std::min<std::uint64_t>(file_size, 1 << 20);
-  std::vector<std::uint8_t> head = detail::ReadBytes(path, 0, head_bytes);
-  const std::string text(head.begin(), head.end());
-  std::map<std::string, std::string> fields;
-  std::size_t pos = 0;
+  detail::HeaderLines lines(path);
+  detail::HeaderFields fields(path);
+  std::string line;
   std::uint64_t data_offset = 0;
   bool have_data_file = false;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  while (lines.Next(&line, "missing field 'ElementDataFile' before the data")) {
     if (detail::Trim(line).empty()) continue;
-    const bool printable = std::all_of(line.begin(), line.end(), [](char ch) {
-      return ch == '\t' || (static_cast<unsigned char>(ch) >= 32 && static_cast<unsigned char>(ch) < 127);
-    });
-    if (!printable) break;  // binary data before any ElementDataFile line
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos) Fail(path, "malformed header line '" + line.substr(0, 80) + "' (expected 'Key = Value')");
     const std::string key = detail::Lower(detail::Trim(line.substr(0, eq)));
-    fields[key] = detail::Trim(line.substr(eq + 1));
+    fields.Add(key, detail::Trim(line.substr(eq + 1)), lines.line_number());
     if (key == "elementdatafile") {  // always the last header line
       have_data_file = true;
-      data_offset = std::min<std::uint64_t>(pos, text.size());
+      data_offset = lines.offset();
       break;
     }
   }
   if (!have_data_file) Fail(path, "missing field 'ElementDataFile' (not a MetaImage header?)");
-  auto field = [&](const std::string& name) -> const std::string* {
-    auto it = fields.find(name);
-    return it == fields.end() ? nullptr : &it->second;
-  };
+  auto field = [&](const std::string& name) { return fields.Find(name); };
   if (const std::string* ot = field("objecttype"); ot && detail::Lower(*ot) != "image") {
     Fail(path, "ObjectType '" + *ot + "' is not supported (expected Image)");
   }
   const std::string* nd = field("ndims");
   if (!nd) Fail(path, "missing field 'NDims'");
-  if (detail::Trim(*nd) != "3") Fail(path, "NDims " + *nd + " is not supported (volumes must have 3 dimensions)");
-  if (const std::string* ch = field("elementnumberofchannels"); ch && detail::Trim(*ch) != "1") {
+  if (*nd != "3") Fail(path, "NDims " + *nd + " is not supported (volumes must have 3 dimensions)");
+  if (const std::string* ch = field("elementnumberofchannels"); ch && *ch != "1") {
     Fail(path, "ElementNumberOfChannels " + *ch + " is not supported (scalar volumes only)");
   }
   const std::string* ds = field("dimsize");
   if (!ds) Fail(path, "missing field 'DimSize'");
-  std::vector<double> sizes;
-  if (!detail::ParseNumbers(*ds, &sizes) || sizes.size() != 3) Fail(path, "DimSize must hold 3 integers, got '" + *ds + "'");
-  std::array<std::int64_t, 3> dims{};
-  for (int a = 0; a < 3; ++a) {
-    if (!(sizes[a] >= 1) || sizes[a] > 9.0e15 || sizes[a] != std::floor(sizes[a])) Fail(path, "DimSize must hold positive integers, got '" + *ds + "'");
-    dims[a] = static_cast<std::int64_t>(sizes[a]);
+  std::vector<std::int64_t> sizes;
+  if (!detail::ParseIntegers(*ds, 3, 1, std::int64_t{1} << 53, &sizes)) {
+    Fail(path, "DimSize must hold 3 positive integers, got '" + *ds + "'");
   }
+  const std::array<std::int64_t, 3> dims{sizes[0], sizes[1], sizes[2]};
   const std::string* et = field("elementtype");
   if (!et) Fail(path, "missing field 'ElementType'");
   SampleType type;
@@ -84,17 +71,27 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
   if (!sp) sp = field("elementsize");
   if (sp) {
     std::vector<double> v;
-    if (!detail::ParseNumbers(*sp, &v) || v.size() != 3) Fail(path, "ElementSpacing must hold 3 numbers, got '" + *sp + "'");
+    if (!detail::ParseReals(*sp, 3, &v)) Fail(path, "ElementSpacing must hold 3 finite numbers, got '" + *sp + "'");
     spacing = {v[0], v[1], v[2]};
   }
   bool big_endian = false;
   const std::string* bo = field("elementbyteordermsb");
-  if (!bo) bo = field("binarydatabyteordermsb");
-  if (bo) big_endian = IsTrue(*bo);
-  if (const std::string* bin = field("binarydata"); bin && !IsTrue(*bin)) Fail(path, "BinaryData = False (ASCII MetaImage) is not supported");
-  const bool compressed = field("compresseddata") && IsTrue(*field("compresseddata"));
+  const std::string* bo2 = field("binarydatabyteordermsb");
+  if (bo && bo2 && Boolean(path, "ElementByteOrderMSB", *bo) != Boolean(path, "BinaryDataByteOrderMSB", *bo2)) {
+    Fail(path, "ElementByteOrderMSB and BinaryDataByteOrderMSB disagree");
+  }
+  if (!bo) bo = bo2;
+  if (bo) big_endian = Boolean(path, "ElementByteOrderMSB", *bo);
+  if (const std::string* bin = field("binarydata"); bin && !Boolean(path, "BinaryData", *bin)) {
+    Fail(path, "BinaryData = False (ASCII MetaImage) is not supported");
+  }
+  const std::string* cd = field("compresseddata");
+  const bool compressed = cd && Boolean(path, "CompressedData", *cd);
   std::int64_t header_size = 0;
-  if (const std::string* hs = field("headersize")) header_size = std::atoll(hs->c_str());
+  if (const std::string* hs = field("headersize"); hs && !detail::ParseInteger(*hs, -1, std::int64_t{1} << 50, &header_size)) {
+    Fail(path, "HeaderSize must be an integer ≥ -1, got '" + *hs + "'");
+  }
+  if (compressed && header_size != 0) Fail(path, "HeaderSize with CompressedData = True is not supported");
 
   const std::string& df = *field("elementdatafile");
   std::string data_path = path;
@@ -112,7 +109,11 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
   if (compressed) {
     std::uint64_t stored_size = data_size - std::min(data_offset, data_size);
     if (const std::string* cs = field("compresseddatasize")) {
-      const auto declared = static_cast<std::uint64_t>(std::max<std::int64_t>(0, std::atoll(cs->c_str())));
+      std::int64_t size = 0;
+      if (!detail::ParseInteger(*cs, 0, std::int64_t{1} << 50, &size)) {
+        Fail(path, "CompressedDataSize must be an integer ≥ 0, got '" + *cs + "'");
+      }
+      const auto declared = static_cast<std::uint64_t>(size);
       if (declared > stored_size) Fail(data_path, "truncated data: CompressedDataSize " + *cs + " exceeds the bytes present");
       stored_size = declared;
     }
@@ -128,7 +129,9 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
     }
     raw = detail::ReadBytes(data_path, offset, bytes);
   }
-  return detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
+  Volume v = detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
+  v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
+  return v;
 }
 
 }  // namespace
@@ -146,7 +149,9 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
                              std::to_string(layout.dims[1]) + "," + std::to_string(layout.dims[2]) + " of " +
                              std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
     }
-    return detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian, detail::ReadBytes(path, 0, bytes));
+    Volume v = detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian, detail::ReadBytes(path, 0, bytes));
+    v.set_source_files({path});
+    return v;
   });
 }
 

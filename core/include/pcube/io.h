@@ -55,11 +55,13 @@ Volume MakeSmoothNoise(const std::array<std::int64_t, 3>& dims, SampleType type,
 double MarschnerLobb(double x, double y, double z);
 Volume MakeMarschnerLobb(int n);
 
-// Writes a file atomically: to "<path>.tmp-<pid>" first, renamed when complete, so a failure
-// never leaves a partial output and never truncates an existing file.
+// Writes one file atomically, with the checks and temporary file of output_files.h (a regular
+// file or a new name; renamed into place when complete), so a failure never leaves a partial
+// output and never truncates an existing file.
 Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 
 // 8-bit RGB PNG (libpng), rows top to bottom: `size` = 3·width·height bytes at `rgb`.
+Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size);
 Status WritePng(const std::string& path, int width, int height, const std::uint8_t* rgb, std::size_t size);
 template <class Allocator>  // any std::vector of bytes (Frame::rgb is cache-line aligned)
 Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t, Allocator>& rgb) {
@@ -67,6 +69,10 @@ Status WritePng(const std::string& path, int width, int height, const std::vecto
 }
 
 // Float NRRD with the given sizes (fastest first) and key/value lines, little-endian raw.
+// NrrdFloatHeader is its header (line breaks in keys and values become spaces); the samples
+// follow it.
+std::vector<std::uint8_t> NrrdFloatHeader(const std::vector<std::int64_t>& sizes,
+                                          const std::vector<std::pair<std::string, std::string>>& key_values);
 Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes,
                       const std::vector<float>& data,
                       const std::vector<std::pair<std::string, std::string>>& key_values);

@@ -43,6 +43,10 @@ class Volume {
   const std::string& name() const { return name_; }
   void set_name(std::string name) { name_ = std::move(name); }
   void set_spacing(std::array<double, 3> s) { spacing_ = s; }
+  // The files the samples were read from (a header and its data file, or one file); empty for
+  // built-in and computed volumes. Outputs are checked against them (output_files.h).
+  const std::vector<std::string>& source_files() const { return source_files_; }
+  void set_source_files(std::vector<std::string> files) { source_files_ = std::move(files); }
 
   VoxelIndex Index(std::int64_t i, std::int64_t j, std::int64_t k) const { return LinearIndex(dims_, i, j, k); }
   // Sample value as double (slow path: tests, statistics, readers).
@@ -73,6 +77,7 @@ class Volume {
   SampleType type_ = SampleType::kUInt8;
   std::vector<std::uint8_t> bytes_;
   std::string name_;
+  std::vector<std::string> source_files_;
 };
 
 // Value statistics for `pcube info` and default isovalues.
