@@ -123,7 +123,7 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"render " + Path("bad.nrrd") + out, "bad.nrrd: truncated"},
       {"render ml:0" + out, "ml:0"},
       {"render --out " + Path("no/such/dir/x.png"), "does not exist"},
-      {"render " + Path("bad.nrrd") + " --out " + Path("bad.nrrd"), "refusing to overwrite the input"},
+      {"render " + Path("bad.nrrd") + " --out " + Path("bad.nrrd"), "is the input file"},
       {"frobnicate", "frobnicate"},
       {"info " + Path("nothere.mhd"), "nothere.mhd"},
       {"render --dims 4,4 " + Path("bad.nrrd"), "--dims"},
@@ -136,8 +136,8 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"render " + Path("nan.nrrd") + out, "nan.nrrd: NaN sample at voxel (1, 0, 0)"},
       {"render " + Path("huge.nrrd") + out, "huge.nrrd: sizes 100000 100000 100000 are too large"},
       {"render " + Path("double.nrrd") + out, "unsupported type 'double'"},
-      {"render --out " + Path("keep.png") + " --stats " + Path("keep.png"), "different files"},
-      {"render --out " + dir_, "is a directory"},
+      {"render --out " + Path("keep.png") + " --stats " + Path("keep.png"), "name the same file"},
+      {"render --out " + dir_, "is a folder"},
   };
   for (const auto& c : cases) {
     const CliRun r = Pcube(c.args);

@@ -708,6 +708,43 @@ Status ValidateOptions(const RenderOptions& o) {
   return CheckKernel(o.kernel);
 }
 
+std::uint64_t FrameBufferBytes(int width, int height) {
+  return static_cast<std::uint64_t>(std::max(width, 0)) * static_cast<std::uint64_t>(std::max(height, 0)) *
+         (sizeof(std::uint8_t) + sizeof(float) * 7 + 3);
+}
+
+Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOptions& o, int threads, bool octree_built) {
+  if (Status s = ValidateOptionsButKernel(o); !s.ok()) return s;
+  auto view = MakeView(volume, o.camera);
+  if (!view.ok()) return view.status();
+  FrameMemory m;
+  const auto& d = volume.dims();
+  const std::array<std::int64_t, 3> cubes{CubeCount(o.filter, d[0]), CubeCount(o.filter, d[1]), CubeCount(o.filter, d[2])};
+  if (!octree_built) {
+    std::uint64_t slots = 0;
+    for (std::int64_t n : MinMaxOctree::Plan(cubes, o.leaf_edge).slots) slots += static_cast<std::uint64_t>(n);
+    const auto cube_count = static_cast<std::uint64_t>(cubes[0]) * cubes[1] * cubes[2];
+    m.octree = 4 * slots + 8 * cube_count;  // codes, plus the per-cube lo/hi arrays of the build (and their merge)
+  }
+  m.frame = FrameBufferBytes(view->width, view->height);
+  const std::uint64_t real = o.precision == Precision::kDouble ? 8 : 4;
+  // A cube's footprint in pixels (its hexagon's bounding rectangle, one pixel of slack a side).
+  const HexagonBounds hex = TemplateHexagon(view.value());
+  const double footprint = (hex.a_max - hex.a_min + 2) * (hex.b_max - hex.b_min + 2);
+  if (o.rays == RayMode::kQuantized) {
+    const double lists = static_cast<double>(o.subdivisions) * o.subdivisions * footprint * static_cast<double>(sizeof(QuantizedRays<float>::PixelEntry));
+    const double rays = static_cast<double>(o.ray_table) * o.ray_table * static_cast<double>(64 + real * (kKTableSize + 8));
+    m.tables = static_cast<std::uint64_t>(std::min(lists + rays, 1e19));
+  }
+  const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
+  const double batch = std::min(footprint, static_cast<double>(o.tile) * o.tile);  // pairs of one cube in one tile
+  m.tiles = static_cast<std::uint64_t>(tiles_x) * tiles_y * sizeof(FrameStats) +
+            static_cast<std::uint64_t>(std::max(threads, 1)) *
+                static_cast<std::uint64_t>(batch * (48 + 24 * static_cast<double>(real)) + o.tile * (o.tile / 8.0 + 8) + 65536);
+  return m;
+}
+
+
 struct Renderer::TileScratch {
   std::vector<Scratch<float>> float_slots;    // frames in float precision
   std::vector<Scratch<double>> double_slots;  // and in double

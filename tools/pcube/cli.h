@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pcube/io.h"
+#include "pcube/output_files.h"
 #include "pcube/render.h"
 #include "pcube/volume.h"
 
@@ -22,30 +23,54 @@ struct InputOptions {
   bool allow_outside_data = false;
   void Add(CLI::App* app);
 };
+// The input options checked and converted (nothing read yet).
+struct InputPlan {
+  std::string input;
+  bool raw = false;          // --dims given: a headerless file
+  RawLayout layout;          // raw: dims, type, endian, spacing
+  bool spacing_given = false;
+  std::array<double, 3> spacing{1, 1, 1};
+  bool allow_outside_data = false;
+};
+Status ParseInputOptions(const InputOptions& o, InputPlan* out);
 // Loads the volume or returns a Status naming the file and the problem.
+Result<Volume> LoadInput(const InputPlan& plan);
 Result<Volume> LoadInput(const InputOptions& o);
 
 // "x,y,z" → three finite numbers; the option name goes into the message.
 Status ParseVec3(const std::string& option, const std::string& text, std::array<double, 3>* out);
 // "N" or "WxH".
 Status ParseSize(const std::string& text, int* width, int* height);
-// Fails when the folder of `path` does not exist or `path` is the input (never overwritten).
-Status CheckOutputPath(const std::string& option, const std::string& path, const std::string& input);
+// "4G", "512M", "64k", "1T" (powers of 1024, an optional "B" or "iB" after the letter) or plain bytes.
+Status ParseByteSize(const std::string& option, const std::string& text, std::uint64_t* bytes);
+// Three quarters of the smaller of physical memory and the address-space and data limits
+// (ulimit -v, -d): the default of --max-memory.
+std::uint64_t DefaultMemoryLimit();
+// "1.5 GiB"-style text for messages.
+std::string ByteText(std::uint64_t bytes);
 
 // The parsed render options and the loaded volume, shared by `render` and `verify`.
 struct RenderSetup {
   RenderOptions options;
+  InputPlan input;
   Volume volume;
   std::string iso_source;
   int threads = 0, frames = 1;
+  bool prefilter = false;
+  std::uint64_t memory_limit = 0;      // --max-memory or DefaultMemoryLimit()
+  std::vector<OutputTarget> outputs;   // --out, --aov, --stats as given (resolved and checked)
+  std::string out, aov, stats;         // their paths ("" when not given)
   double prefilter_ms = 0;        // --prefilter: time and memory of the coefficient volume
   std::size_t prefilter_bytes = 0;
 };
 // The options come from the variables AddRenderOptions bound; `app` is the parsed subcommand.
-// ParseRenderOptions checks and converts them without touching the input; BuildRenderSetup
-// does that, then loads the volume (and prefilters it with --prefilter).
+// ParseRenderOptions checks and converts every option, alone and in combination, and resolves
+// the outputs, without reading the input; BuildRenderSetup does that, then loads the volume,
+// checks the outputs against its files, prefilters it with --prefilter and holds the run to
+// the memory limit. `frame_copies`: frames held at once (verify: 2); `output_bytes_per_pixel`:
+// what the requested outputs add per pixel.
 Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSetup* out);
-Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out);
+Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_copies, RenderSetup* out);
 
 int RunRender(const InputOptions& in, CLI::App* app);
 int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against);

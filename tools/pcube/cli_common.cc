@@ -2,7 +2,13 @@
 #include <cmath>
 #include <filesystem>
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <limits>
 
 #include "cli.h"
 
@@ -56,66 +62,104 @@ Status ParseSize(const std::string& text, int* width, int* height) {
   return Status();
 }
 
-Status CheckOutputPath(const std::string& option, const std::string& path, const std::string& input) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (path.empty()) return Status::Error(option + ": empty path");
-  if (fs::exists(input, ec) && fs::equivalent(path, input, ec)) {
-    return Status::Error(option + " " + path + ": refusing to overwrite the input volume");
-  }
-  if (fs::is_directory(path, ec)) return Status::Error(option + " " + path + ": is a directory");
-  const fs::path dir = fs::path(path).parent_path();
-  if (!dir.empty() && !fs::is_directory(dir, ec)) {
-    return Status::Error(option + " " + path + ": folder '" + dir.string() + "' does not exist");
-  }
-  // Checked before rendering so that an unwritable second output cannot leave the first one
-  // written and the run failed.
-  if (access(dir.empty() ? "." : dir.c_str(), W_OK | X_OK) != 0) {
-    return Status::Error(option + " " + path + ": folder '" + (dir.empty() ? std::string(".") : dir.string()) + "' is not writable");
-  }
-  if (fs::exists(path, ec) && access(path.c_str(), W_OK) != 0) {
-    return Status::Error(option + " " + path + ": existing file is not writable");
-  }
+Status ParseByteSize(const std::string& option, const std::string& text, std::uint64_t* bytes) {
+  const Status bad = Status::Error(option + ": expected a size in bytes such as 4G, 512M or 1000000, got '" + text + "'");
+  std::size_t digits = 0;
+  while (digits < text.size() && text[digits] >= '0' && text[digits] <= '9') ++digits;
+  if (digits == 0 || digits > 15) return bad;
+  std::uint64_t value = std::stoull(text.substr(0, digits));
+  std::string unit = text.substr(digits);
+  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (unit.size() > 1 && (unit.substr(1) == "B" || unit.substr(1) == "IB")) unit = unit.substr(0, 1);
+  int shift = 0;
+  if (unit == "K") shift = 10;
+  else if (unit == "M") shift = 20;
+  else if (unit == "G") shift = 30;
+  else if (unit == "T") shift = 40;
+  else if (!unit.empty() && unit != "B") return bad;
+  if (shift > 0 && value > (std::uint64_t{1} << (63 - shift))) return bad;
+  value <<= shift;
+  if (value == 0) return Status::Error(option + ": must be more than 0 bytes");
+  *bytes = value;
   return Status();
 }
 
-Result<Volume> LoadInput(const InputOptions& o) {
-  namespace fs = std::filesystem;
-  std::array<double, 3> spacing{1, 1, 1};
+std::uint64_t DefaultMemoryLimit() {
+  std::uint64_t limit = std::numeric_limits<std::uint64_t>::max();
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page > 0) limit = static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page);
+  for (int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+    struct rlimit r {};
+    if (getrlimit(resource, &r) == 0 && r.rlim_cur != RLIM_INFINITY) limit = std::min<std::uint64_t>(limit, r.rlim_cur);
+  }
+  return limit / 4 * 3;
+}
+
+std::string ByteText(std::uint64_t bytes) {
+  char text[64];
+  const double b = static_cast<double>(bytes);
+  if (bytes >= (std::uint64_t{1} << 30)) std::snprintf(text, sizeof text, "%.2f GiB", b / 1073741824.0);
+  else if (bytes >= (std::uint64_t{1} << 20)) std::snprintf(text, sizeof text, "%.1f MiB", b / 1048576.0);
+  else std::snprintf(text, sizeof text, "%llu bytes", static_cast<unsigned long long>(bytes));
+  return text;
+}
+
+Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
+  out->input = o.input;
+  out->allow_outside_data = o.allow_outside_data;
+  if (o.input.empty()) return Status::Error("input: empty name (give a volume file or a built-in: ml[:N], blocks[:N], sphere[:N])");
   if (!o.spacing.empty()) {
-    Status s = ParseVec3("--spacing", o.spacing, &spacing);
+    Status s = ParseVec3("--spacing", o.spacing, &out->spacing);
     if (!s.ok()) return s;
-    for (double v : spacing)
-      if (!(v > 0)) return Status::Error("--spacing: values must be positive, got '" + o.spacing + "'");
+    if (Status c = CheckSpacing(out->spacing); !c.ok()) return Status::Error("--spacing: " + c.message());
+    out->spacing_given = true;
   }
+  const bool raw_options = o.type != "uint8" || o.endian != "little";
+  if (o.dims.empty()) {
+    if (raw_options) return Status::Error("--type and --endian describe headerless raw input: give --dims too");
+    return Status();
+  }
+  out->raw = true;
+  RawLayout& layout = out->layout;
+  std::array<double, 3> d{};
+  Status s = ParseVec3("--dims", o.dims, &d);
+  if (!s.ok()) return s;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] < 1 || d[a] != std::floor(d[a]) || d[a] > 1e9) return Status::Error("--dims: expected three positive integers, got '" + o.dims + "'");
+    layout.dims[a] = static_cast<std::int64_t>(d[a]);
+  }
+  if (!ParseSampleType(o.type, &layout.type)) return Status::Error("--type: expected uint8|uint16|int16|float32, got '" + o.type + "'");
+  if (o.endian != "little" && o.endian != "big") return Status::Error("--endian: expected little|big, got '" + o.endian + "'");
+  layout.big_endian = o.endian == "big";
+  layout.spacing = out->spacing;
+  return Status();
+}
+
+Result<Volume> LoadInput(const InputPlan& plan) {
+  namespace fs = std::filesystem;
+  if (plan.raw) return ReadRaw(plan.input, plan.layout);
   std::error_code ec;
-  const bool is_file = fs::exists(o.input, ec);
-  Result<Volume> volume = Status::Error("");
-  if (!o.dims.empty()) {
-    RawLayout layout;
-    std::array<double, 3> d{};
-    Status s = ParseVec3("--dims", o.dims, &d);
-    if (!s.ok()) return s;
-    for (int a = 0; a < 3; ++a) {
-      if (d[a] < 1 || d[a] != std::floor(d[a]) || d[a] > 1e9) return Status::Error("--dims: expected three positive integers, got '" + o.dims + "'");
-      layout.dims[a] = static_cast<std::int64_t>(d[a]);
+  const bool exists = fs::exists(fs::symlink_status(plan.input, ec));
+  if (!exists) {
+    const std::string base = plan.input.substr(0, plan.input.find(':'));
+    if (base == "ml" || base == "blocks" || base == "sphere") {
+      auto v = MakeBuiltin(plan.input);
+      if (v.ok() && plan.spacing_given) v->set_spacing(plan.spacing);
+      return v;
     }
-    if (!ParseSampleType(o.type, &layout.type)) return Status::Error("--type: expected uint8|uint16|int16|float32, got '" + o.type + "'");
-    if (o.endian != "little" && o.endian != "big") return Status::Error("--endian: expected little|big, got '" + o.endian + "'");
-    layout.big_endian = o.endian == "big";
-    layout.spacing = spacing;
-    return ReadRaw(o.input, layout);
-  }
-  if (!is_file) {
-    const std::string base = o.input.substr(0, o.input.find(':'));
-    if (base == "ml" || base == "blocks" || base == "sphere") return MakeBuiltin(o.input);
-    return Status::Error(o.input + ": file not found (and not a built-in volume: ml[:N], blocks[:N], sphere[:N])");
+    return Status::Error(plan.input + ": file not found (and not a built-in volume: ml[:N], blocks[:N], sphere[:N])");
   }
   ReadOptions ro;
-  ro.allow_outside_data_files = o.allow_outside_data;
-  volume = ReadVolumeFile(o.input, ro);
-  if (volume.ok() && !o.spacing.empty()) volume->set_spacing(spacing);
+  ro.allow_outside_data_files = plan.allow_outside_data;
+  Result<Volume> volume = ReadVolumeFile(plan.input, ro);
+  if (volume.ok() && plan.spacing_given) volume->set_spacing(plan.spacing);
   return volume;
+}
+
+Result<Volume> LoadInput(const InputOptions& o) {
+  InputPlan plan;
+  if (Status s = ParseInputOptions(o, &plan); !s.ok()) return s;
+  return LoadInput(plan);
 }
 
 }  // namespace pcube::cli

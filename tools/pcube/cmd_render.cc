@@ -6,9 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "cli.h"
+#include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
@@ -25,7 +29,7 @@ struct RenderCli {
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false, prefilter = false;
   std::string bound_skip = "auto";
-  std::string out, aov, stats;
+  std::string out, aov, stats, max_memory;
   std::string light, material, background;
   double depth_cue = 0;
 } g;
@@ -37,18 +41,37 @@ std::string Join(const std::array<double, 3>& v) {
   return s.str();
 }
 
-std::vector<float> AovChannels(const Frame& f) {
-  // 8 channels per pixel, fastest: hit, t, position xyz, normal xyz (index coordinates).
+// The AOV file: NrrdFloatHeader, then 8 floats per pixel, fastest: hit, t, position xyz,
+// normal xyz (index coordinates; zeros where nothing was hit), little-endian.
+std::vector<std::uint8_t> EncodeAov(const Frame& f, const std::vector<std::pair<std::string, std::string>>& keys) {
+  std::vector<std::uint8_t> bytes = NrrdFloatHeader({8, f.width, f.height}, keys);
   const std::size_t n = static_cast<std::size_t>(f.width) * f.height;
-  std::vector<float> a(8 * n, 0.f);
+  const std::size_t head = bytes.size();
+  bytes.resize(head + 8 * sizeof(float) * n, 0);
   for (std::size_t p = 0; p < n; ++p) {
-    float* o = &a[8 * p];
     if (!f.hit[p]) continue;
-    o[0] = 1;
-    o[1] = f.t[p];
+    float o[8] = {1, f.t[p], 0, 0, 0, 0, 0, 0};
     for (int i = 0; i < 3; ++i) o[2 + i] = f.position[3 * p + i], o[5 + i] = f.normal[3 * p + i];
+    std::memcpy(&bytes[head + 8 * sizeof(float) * p], o, sizeof o);  // x86/ARM: little-endian
   }
-  return a;
+  return bytes;
+}
+
+// Bytes the outputs add on top of the frame: the AOV (32 per pixel, and its header), the PNG
+// (the raw rows and deflate's worst-case growth), the statistics.
+std::uint64_t OutputBytes(const RenderSetup& s, int width, int height) {
+  const auto pixels = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+  std::uint64_t b = 1 << 20;
+  if (!s.aov.empty()) b += 32 * pixels + 4096;
+  if (!s.out.empty()) b += 3 * pixels + 3 * pixels / 64 + static_cast<std::uint64_t>(height) + 65536;
+  return b;
+}
+
+// Holds `need` to the memory limit; the message names the option that sets what is largest.
+Status CheckMemory(const RenderSetup& s, std::uint64_t need, const std::string& what) {
+  if (need <= s.memory_limit) return Status();
+  return Status::Error(what + " needs about " + ByteText(need) + " (" + std::to_string(need) + " bytes), over the memory limit of " +
+                       ByteText(s.memory_limit) + " (--max-memory; default: 3/4 of the memory this process may use)");
 }
 
 }  // namespace
@@ -87,6 +110,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
   app->add_option("--stats", g.stats, "write the frame statistics (JSON)");
+  app->add_option("--max-memory", g.max_memory, "refuse runs that would need more memory: bytes, or 512M, 4G ... (default: 3/4 of what this process may use)");
   app->add_option("--light", g.light, "direction towards the light in camera space right,up,back");
   app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
   app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
@@ -130,29 +154,51 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   opt.occlusion = !g.no_occlusion;
   opt.lazy_coefficients = !g.eager_coefficients;
   opt.bound_skip = g.bound_skip == "on" ? BoundSkip::kOn : g.bound_skip == "off" ? BoundSkip::kOff : BoundSkip::kAuto;
-  for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
-    if (!path.empty() && !(s = CheckOutputPath(name, path, in.input)).ok()) return s;
-  }
-  if ((!g.out.empty() && (g.out == g.aov || g.out == g.stats)) || (!g.aov.empty() && g.aov == g.stats)) {
-    return Status::Error("--out, --aov and --stats must name different files");
-  }
   // Validate the volume-independent options before loading a (possibly large) volume.
   const bool iso_given = app.count("--iso") > 0;
   opt.iso = iso_given ? g.iso : 0.0;
   if (!(s = ValidateOptions(opt)).ok()) return s;
+  if (g.prefilter && opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
+  out->prefilter = g.prefilter;
+  if (!(s = ParseInputOptions(in, &out->input)).ok()) return s;
+  out->memory_limit = DefaultMemoryLimit();
+  if (!g.max_memory.empty() && !(s = ParseByteSize("--max-memory", g.max_memory, &out->memory_limit)).ok()) return s;
+  // Outputs: resolved and checked now (a regular file or a new name in a writable folder), and
+  // against each other and the input path; against the input's data files once it is read.
+  out->out = g.out, out->aov = g.aov, out->stats = g.stats;
+  out->outputs.clear();
+  for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
+    if (app.count(name) == 0) continue;
+    auto target = ResolveOutput(name, path);
+    if (!target.ok()) return target.status();
+    out->outputs.push_back(std::move(target).value());
+  }
+  std::vector<std::string> inputs;
+  if (std::filesystem::exists(std::filesystem::symlink_status(in.input))) inputs.push_back(in.input);
+  if (!(s = CheckOutputsDistinct(out->outputs, inputs)).ok()) return s;
   out->threads = g.threads;
   out->frames = g.frames;
   return Status();
 }
 
-Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
+Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_copies, RenderSetup* out) {
   Status s = ParseRenderOptions(in, app, out);
   if (!s.ok()) return s;
   RenderOptions& opt = out->options;
-  const bool iso_given = app.count("--iso") > 0;
-  auto volume = LoadInput(in);
+  const int threads = out->threads > 0 ? out->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // What the frame buffers and outputs alone need is known before anything is read.
+  const std::uint64_t per_frame = FrameBufferBytes(opt.camera.width, opt.camera.height);
+  if (!(s = CheckMemory(*out, per_frame * static_cast<std::uint64_t>(frame_copies) + OutputBytes(*out, opt.camera.width, opt.camera.height),
+                        "--size " + std::to_string(opt.camera.width) + "x" + std::to_string(opt.camera.height)))
+           .ok()) {
+    return s;
+  }
+  auto volume = LoadInput(out->input);
   if (!volume.ok()) return volume.status();
   out->volume = std::move(volume).value();
+  if (!(s = CheckOutputsDistinct(out->outputs, out->volume.source_files())).ok()) return s;
+  if (Status c = CheckSpacing(out->volume.spacing()); !c.ok()) return Status::Error(out->volume.name() + ": " + c.message());
+  const bool iso_given = app.count("--iso") > 0;
   out->iso_source = "given";
   if (!iso_given) {
     if (IsBuiltinName(in.input)) {
@@ -163,8 +209,32 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, RenderSetup
       out->iso_source = "Otsu threshold; set --iso";
     }
   }
-  if (g.prefilter) {
-    if (opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
+  auto memory = EstimateFrameMemory(out->volume, opt, threads, false);
+  if (!memory.ok()) return memory.status();
+  const std::uint64_t voxels = static_cast<std::uint64_t>(out->volume.voxel_count());
+  const std::uint64_t prefilter_bytes = out->prefilter ? 12 * voxels : 0;  // double solve + float32 result
+  const std::uint64_t need = out->volume.byte_size() + prefilter_bytes + memory->octree + memory->tables + memory->tiles +
+                             memory->frame * static_cast<std::uint64_t>(frame_copies) +
+                             OutputBytes(*out, opt.camera.width, opt.camera.height);
+  if (!(s = CheckMemory(*out, need, "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
+                                        ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"))
+           .ok()) {
+    return s;
+  }
+  if (out->prefilter) {
+    // The solve's inverse has row sums of at most 2 per axis ((6 - 2)/8 is the diagonal's
+    // dominance), so coefficients stay within 8 times the samples' magnitude: refuse what
+    // float32 coefficients could not hold.
+    double magnitude = 0;
+    out->volume.Visit([&](const auto* p) {
+      for (VoxelIndex i = 0; i < out->volume.voxel_count(); ++i) magnitude = std::max(magnitude, std::fabs(static_cast<double>(p[i])));
+    });
+    if (magnitude > 4e37) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%g", magnitude);
+      return Status::Error("--prefilter: " + out->volume.name() + " holds values up to " + text +
+                           ", whose coefficients could overflow float32 (supported: |value| ≤ 4e37)");
+    }
     const auto t0 = std::chrono::steady_clock::now();
     Volume coefficients = PrefilterQuadratic(out->volume);
     out->prefilter_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -180,7 +250,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     return kExitBadInput;
   };
   RenderSetup setup;
-  Status s = BuildRenderSetup(in, *app, &setup);
+  Status s = BuildRenderSetup(in, *app, 1, &setup);
   if (!s.ok()) return fail(s);
   RenderOptions& opt = setup.options;
   const std::string& iso_source = setup.iso_source;
@@ -218,24 +288,25 @@ int RunRender(const InputOptions& in, CLI::App* app) {
               static_cast<long long>(st.work.cubes_visited), static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled),
               static_cast<long long>(st.work.nodes_occluded), octree_bytes);
 
+  // Every output is produced in memory first and written together at the end (output_files.h):
+  // a run that fails leaves no file behind, and replaces none.
+  std::vector<std::uint8_t> png, aov, stats;
   if (!g.out.empty()) {
-    if (!(s = WritePng(g.out, frame.width, frame.height, frame.rgb)).ok()) return fail(s);
-    std::printf("wrote %s\n", g.out.c_str());
-  } else {
-    std::printf("no --out given: image not written\n");
+    auto encoded = EncodePng(frame.width, frame.height, frame.rgb.data(), frame.rgb.size());
+    if (!encoded.ok()) return fail(Status::Error("--out " + g.out + ": " + encoded.status().message()));
+    png = std::move(encoded).value();
   }
   if (!g.aov.empty()) {
     const View& v = frame.view;
-    std::ostringstream iso;
+    std::ostringstream iso, unit;
     iso.precision(17);
     iso << opt.iso;
-    s = WriteNrrdFloat(g.aov, {8, frame.width, frame.height}, AovChannels(frame),
-                       {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
-                        {"pcube_ray_dir", Join(v.dir)}, {"pcube_iso", iso.str()}, {"pcube_filter", g.filter},
-                        {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)}, {"pcube_crossing", g.crossing}, {"pcube_roots", g.roots},
-                        {"pcube_precision", g.precision}});
-    if (!s.ok()) return fail(s);
-    std::printf("wrote %s\n", g.aov.c_str());
+    unit.precision(17);
+    unit << v.length_unit;
+    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
+                            {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
+                            {"pcube_filter", g.filter}, {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)},
+                            {"pcube_crossing", g.crossing}, {"pcube_roots", g.roots}, {"pcube_precision", g.precision}});
   }
   if (!g.stats.empty()) {
     nlohmann::json j;
@@ -268,10 +339,17 @@ int RunRender(const InputOptions& in, CLI::App* app) {
                     {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"roots", g.roots}, {"steps", opt.steps},
                     {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
                     {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", g.prefilter}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"bound_skip", g.bound_skip}, {"frames", g.frames}};
-    const std::string text = j.dump(2) + "\n";
-    if (!(s = WriteFileAtomic(g.stats, std::vector<std::uint8_t>(text.begin(), text.end()))).ok()) return fail(s);
-    std::printf("wrote %s\n", g.stats.c_str());
+    // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
+    const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    stats.assign(text.begin(), text.end());
   }
+  std::vector<OutputContent> contents;
+  for (const OutputTarget& t : setup.outputs) {
+    contents.push_back({&t, t.option == "--out" ? &png : t.option == "--aov" ? &aov : &stats});
+  }
+  if (!(s = WriteOutputsTogether(contents)).ok()) return fail(s);
+  for (const OutputTarget& t : setup.outputs) std::printf("wrote %s\n", t.path.c_str());
+  if (g.out.empty()) std::printf("no --out given: image not written\n");
   return kExitOk;
 }
 

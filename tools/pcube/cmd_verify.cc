@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "pcube/kernel.h"
 #include "pcube/parallel.h"
 
 namespace pcube::cli {
@@ -22,7 +23,12 @@ double Percentile(std::vector<double> v, double q) {
 
 int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against) {
   RenderSetup setup;
-  Status s = BuildRenderSetup(in, *app, &setup);
+  Status s = CheckKernel(against);
+  if (!s.ok()) s = Status::Error("--against: " + s.message());
+  if (s.ok() && app->count("--out") + app->count("--aov") + app->count("--stats") > 0) {
+    s = Status::Error("--out, --aov and --stats: verify writes no files (render them with 'pcube render')");
+  }
+  if (s.ok()) s = BuildRenderSetup(in, *app, 2, &setup);
   if (!s.ok()) {
     std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
     return kExitBadInput;

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
 
 namespace pcube::cli {
 
@@ -47,6 +48,12 @@ int RunCommandLine(CommandLine& cl) {
     if (cl.render->parsed()) return RunRender(cl.render_in, cl.render);
     if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify, cl.against);
     return RunInfo(cl.info_in, cl.targets);
+  } catch (const std::bad_alloc&) {
+    // The memory limit (--max-memory) is checked before anything large is allocated; this is
+    // what is left: the system refused less than the limit allows.
+    std::fprintf(stderr, "pcube: out of memory: the system refused an allocation below the --max-memory limit "
+                         "(lower --size or --max-memory); no output was written\n");
+    return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcube: internal error: %s\n", e.what());
     return kExitFailure;

@@ -159,6 +159,19 @@ class Renderer {
   std::unique_ptr<TileScratch> scratch_;
 };
 
+// What a frame of `options` needs besides the volume, estimated from above without allocating
+// it, so that a caller can hold frames to a memory limit before it starts one (the pcube CLI's
+// --max-memory). octree: the octree's storage and the temporaries of its build (0 when
+// `octree_built`); frame: Frame's per-pixel buffers; tables: the quantization tables (quantized
+// rays); tiles: per-tile statistics and the thread slots' batch buffers for `threads` slots.
+struct FrameMemory {
+  std::uint64_t octree = 0, frame = 0, tables = 0, tiles = 0;
+  std::uint64_t total() const { return octree + frame + tables + tiles; }
+};
+// Frame's buffers alone: hit, t, position, normal, rgb (32 bytes a pixel).
+std::uint64_t FrameBufferBytes(int width, int height);
+Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOptions& options, int threads, bool octree_built);
+
 // Checks options that do not depend on the volume (iso finite, steps ≥ 1, a known kernel, the
 // camera's ValidateCamera, ...).
 Status ValidateOptions(const RenderOptions& options);
