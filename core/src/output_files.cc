@@ -41,7 +41,7 @@ struct TempSlot {
   char path[PATH_MAX];
 };
 TempSlot g_temps[kTempSlots];
-std::atomic<bool> g_committing{false};  // renames under way: a signal waits until they are done
+std::atomic<int> g_deferring{0};  // a temporary file is being created or renamed: a signal waits
 std::atomic<int> g_pending_signal{0};
 
 int RegisterTemp(const std::string& path) {
@@ -68,12 +68,24 @@ void RemoveTempsAndDie(int sig) {
 }
 
 extern "C" void OnSignal(int sig) {
-  if (g_committing.load()) {  // let the renames finish: then every output is complete
+  if (g_deferring.load() > 0) {  // let the creation (or the renames) finish first
     g_pending_signal.store(sig);
     return;
   }
   RemoveTempsAndDie(sig);
 }
+
+// While one lives, a cleanup signal waits; at its end a waiting signal is acted on. Spans the
+// steps between which a signal would leave a file behind unrecorded (create, then register) or
+// the outputs half renamed.
+struct DeferSignals {
+  DeferSignals() { g_deferring.fetch_add(1); }
+  ~DeferSignals() {
+    if (g_deferring.fetch_sub(1) == 1) {
+      if (const int sig = g_pending_signal.exchange(0)) RemoveTempsAndDie(sig);
+    }
+  }
+};
 
 constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
 
@@ -154,10 +166,13 @@ Result<OutputTarget> ResolveOutput(const std::string& option, const std::string&
   // Whether a file can be made in the folder is learnt by making one (access() says yes to root
   // on read-only mounts and in /proc): created with O_EXCL, removed at once.
   std::string temp, message;
-  const int fd = CreateTemp(t, &temp, &message);
-  if (fd < 0) return Status::Error(message);
-  ::close(fd);
-  ::unlink(temp.c_str());
+  {
+    DeferSignals defer;
+    const int fd = CreateTemp(t, &temp, &message);
+    if (fd < 0) return Status::Error(message);
+    ::close(fd);
+    ::unlink(temp.c_str());
+  }
   return t;
 }
 
@@ -205,9 +220,13 @@ Status WriteOutputsTogether(const std::vector<OutputContent>& outputs) {
   for (const OutputContent& o : outputs) {
     const OutputTarget& target = *o.target;
     std::string temp, message;
-    const int fd = CreateTemp(target, &temp, &message);
+    int fd = -1;
+    {
+      DeferSignals defer;
+      fd = CreateTemp(target, &temp, &message);
+      if (fd >= 0) pending.push_back({&o, temp, RegisterTemp(temp)});
+    }
     if (fd < 0) return abandon(message);
-    pending.push_back({&o, temp, RegisterTemp(temp)});
     struct stat st {};
     if (target.exists && ::stat(target.resolved.c_str(), &st) == 0 && S_ISREG(st.st_mode)) {
       (void)::fchown(fd, st.st_uid, st.st_gid);  // best effort: root replacing another user's file
@@ -230,17 +249,17 @@ Status WriteOutputsTogether(const std::vector<OutputContent>& outputs) {
       return abandon(Describe(target) + ": is no longer a regular file");
     }
   }
-  g_committing.store(true);
   std::string failure;
-  for (Pending& p : pending) {
-    if (failure.empty() && ::rename(p.temp.c_str(), p.content->target->resolved.c_str()) != 0) {
-      failure = Describe(*p.content->target) + ": cannot replace the file (" + std::strerror(errno) + ")";
+  {
+    DeferSignals defer;
+    for (Pending& p : pending) {
+      if (failure.empty() && ::rename(p.temp.c_str(), p.content->target->resolved.c_str()) != 0) {
+        failure = Describe(*p.content->target) + ": cannot replace the file (" + std::strerror(errno) + ")";
+      }
+      if (!failure.empty()) ::unlink(p.temp.c_str());
+      ReleaseTemp(p.slot);
     }
-    if (!failure.empty()) ::unlink(p.temp.c_str());
-    ReleaseTemp(p.slot);
   }
-  g_committing.store(false);
-  if (const int sig = g_pending_signal.exchange(0)) RemoveTempsAndDie(sig);
   return failure.empty() ? Status() : Status::Error(failure);
 }
 

@@ -24,7 +24,11 @@ double Percentile(std::vector<double> v, double q) {
 int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against) {
   RenderSetup setup;
   Status s = CheckKernel(against);
-  if (!s.ok()) s = Status::Error("--against: " + s.message());
+  if (!s.ok()) {
+    std::string why = s.message();
+    if (why.rfind("--kernel: ", 0) == 0) why = why.substr(10);
+    s = Status::Error("--against: " + why);
+  }
   if (s.ok() && app->count("--out") + app->count("--aov") + app->count("--stats") > 0) {
     s = Status::Error("--out, --aov and --stats: verify writes no files (render them with 'pcube render')");
   }
