@@ -1,10 +1,10 @@
 # Fuzz targets (fuzz_targets.h). In every build: pcube_fuzz_replay runs the kept corpus and the
 # crashers found so far as ctest cases. With PCUBE_FUZZ=ON (preset `fuzz`, clang): one libFuzzer
 # program per target, pcube_fuzz_<target>. README "Fuzzing" says how to run them.
-add_library(pcube_fuzz_targets STATIC fuzz_readers.cc fuzz_command_line.cc)
+add_library(pcube_fuzz_targets STATIC fuzz_readers.cc fuzz_command_line.cc fuzz_render.cc)
 target_link_libraries(pcube_fuzz_targets PUBLIC pcube::pcube pcube_cli_lib)
 
-set(PCUBE_FUZZ_TARGETS nrrd:FuzzNrrd metaimage:FuzzMetaImage raw:FuzzRaw command_line:FuzzCommandLine)
+set(PCUBE_FUZZ_TARGETS nrrd:FuzzNrrd metaimage:FuzzMetaImage raw:FuzzRaw command_line:FuzzCommandLine render:FuzzRender)
 
 add_executable(pcube_fuzz_replay corpus_replay.cc)
 target_link_libraries(pcube_fuzz_replay PRIVATE pcube_fuzz_targets)

@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
   const std::map<std::string, Target> targets = {{"nrrd", pcube::fuzz::FuzzNrrd},
                                                  {"metaimage", pcube::fuzz::FuzzMetaImage},
                                                  {"raw", pcube::fuzz::FuzzRaw},
-                                                 {"command_line", pcube::fuzz::FuzzCommandLine}};
+                                                 {"command_line", pcube::fuzz::FuzzCommandLine},
+                                                 {"render", pcube::fuzz::FuzzRender}};
   if (argc < 3 || !targets.count(argv[1])) {
     std::fprintf(stdout, "usage: pcube_fuzz_replay nrrd|metaimage|raw|command_line PATH...\n");
     return 2;

@@ -21,6 +21,10 @@ int FuzzRaw(const std::uint8_t* data, std::size_t size);
 // The command-line parser: the input is argv, one argument per line (after "pcube"); parses
 // and validates every render option without loading or rendering anything.
 int FuzzCommandLine(const std::uint8_t* data, std::size_t size);
+// The render path (fuzz_render.cc): the bytes make a volume of at most 5³ extreme but finite
+// samples, its spacings, an isovalue and the options; Renderer::Render must refuse it or return
+// a frame that a double-precision check accepts.
+int FuzzRender(const std::uint8_t* data, std::size_t size);
 
 // A scratch folder for this process (removed at exit).
 const std::string& ScratchFolder();

@@ -85,3 +85,27 @@ write("command_line", "info", args("info", "ml:5", "--targets"))
 write("command_line", "raw", args("info", "v.raw", "--dims", "4,4,4", "--type", "uint16", "--endian", "big",
                                   "--spacing", "1,1,2", "--allow-outside-data"))
 write("command_line", "bad", args("render", "--size", "0", "--iso", "nan", "--out", "x.png", "--aov", "x.png"))
+
+
+# render (fuzz_render.cc): dims, flags, spacings, samples, isovalue, options. Each flag byte
+# picks type (bits 0-1), trilinear (4), exact roots (8), quantized rays (16), double (32),
+# scalar kernel (64), prefilter (128).
+def render_seed(name, dims, flags, spacing_bytes, samples, iso, tail=bytes([7, 2, 2, 64, 8])):
+    body = bytes(dims) + bytes([flags]) + bytes(spacing_bytes)
+    for v in samples:
+        body += struct.pack(">f", v) if flags % 4 == 3 else struct.pack(">H", int(v) & 0xFFFF)
+    write("render", name, body + struct.pack(">f", iso) + tail)
+
+n = 4 * 4 * 4
+ramp = [float(i) for i in range(n)]
+render_seed("float-ramp", [3, 3, 3], 3, [128, 128, 128], ramp, 20.5)
+render_seed("float-huge", [2, 2, 2], 3, [128, 128, 128], [3e38 if i % 3 else -3e38 for i in range(27)], 0.0)
+render_seed("float-huge-double", [2, 2, 2], 3 | 32, [128, 128, 128], [3e38 if i % 3 else -3e38 for i in range(27)], 0.0)
+render_seed("float-centre", [2, 2, 2], 3 | 4, [128, 128, 128], [3e38 if i == 13 else 0.0 for i in range(27)], 1.5e38)
+render_seed("float-prefilter", [3, 3, 3], 3 | 128 | 64, [128, 128, 128], [2e38] * n, 1e38)
+render_seed("float-tiny", [1, 1, 1], 3, [128, 128, 128], [0.0, 1e-35, 0.0, 1e-35, 1e-35, 0.0, 1e-35, 0.0], 5e-36)
+render_seed("u16-exact-quantized", [3, 3, 3], 1 | 8 | 16, [128, 128, 128], [(i * 997) % 65536 for i in range(n)], 30000.0)
+render_seed("u8-spacing-huge", [3, 3, 3], 0, [255, 255, 255], [(i * 37) % 256 for i in range(n)], 100.0)
+render_seed("u8-spacing-ratio", [3, 3, 3], 0, [1, 128, 255], [(i * 37) % 256 for i in range(n)], 100.0)
+render_seed("int16-iso-far", [3, 3, 3], 2 | 8, [128, 130, 126], [(i * 4099) % 65536 for i in range(n)], 1e30)
+render_seed("float-iso-below", [3, 3, 3], 3 | 8 | 32, [128, 128, 128], ramp, -1e30)
