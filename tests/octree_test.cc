@@ -203,3 +203,34 @@ TEST(MinMaxOctree, IntegerBoundsAreExactAndLevelsCoverTheGrid) {
 
 }  // namespace
 }  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(MinMaxOctree, CodesOfExtremeValuesStayInTheirRangeAndReturn) {
+  // A double code above 2^53 does not change when decremented: the search for the isovalue's
+  // code spun forever for isovalues like 1e12 on 8-bit data or 1e300 on float data.
+  const Volume u8 = test::RandomVolume({5, 4, 3}, SampleType::kUInt8, 0, 255, 7);
+  const Volume f32 = test::RandomVolume({5, 4, 3}, SampleType::kFloat32, -1, 1, 8);
+  for (const Volume* v : {&u8, &f32}) {
+    const MinMaxOctree octree(*v, Filter::kQuadratic);
+    ASSERT_TRUE(octree.samples_finite());
+    for (double iso : {1e12, 1e16, 1e300, 1.7976931348623157e308}) EXPECT_EQ(octree.IsoCode(iso), 65536u) << iso;
+    for (double iso : {-1e12, -1e300, -1.7976931348623157e308}) EXPECT_EQ(octree.IsoCode(iso), 0u) << iso;
+    EXPECT_EQ(octree.IsoCode(std::nan("")), 0u);
+    EXPECT_EQ(octree.LowCode(1e300), 65535);
+    EXPECT_EQ(octree.HighCode(-1e300), 0);
+    EXPECT_EQ(octree.HighCode(1e300), 65535);
+    EXPECT_EQ(octree.LowCode(-1e300), 0);
+    // Inside the range the codes still meet their contract.
+    const double mid = 0.5 * (octree.sample_min() + octree.sample_max());
+    EXPECT_GE(octree.CodeValue(octree.IsoCode(mid)), mid);
+    EXPECT_LT(octree.CodeValue(octree.IsoCode(mid) - 1), mid);
+  }
+  Volume nan({2, 2, 2}, SampleType::kFloat32, {1, 1, 1});
+  nan.Set(1, 1, 1, std::nan(""));
+  EXPECT_FALSE(MinMaxOctree(nan, Filter::kQuadratic).samples_finite());
+}
+
+}  // namespace
+}  // namespace pcube

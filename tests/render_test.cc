@@ -700,3 +700,102 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
 
 }  // namespace
 }  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(Render, ValuesBeyondThePrecisionsLimitsAreRefusedWithTheirRange) {
+  // The float kernels form P − iso and grow it by at most a few thousand: M = max |P − iso|
+  // must lie in [1e-30, 1e30] for float, [1e-150, 1e150] for double.
+  EXPECT_TRUE(CheckValueRange("v", -1e29, 1e29, 0, Precision::kFloat).ok());
+  const Status big = CheckValueRange("v", -3e38, 3e38, 0, Precision::kFloat);
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.message().find("v: values -3e+38 .. 3e+38"), std::string::npos) << big.message();
+  EXPECT_NE(big.message().find("--precision double"), std::string::npos);
+  EXPECT_TRUE(CheckValueRange("v", -3e38, 3e38, 0, Precision::kDouble).ok());
+  EXPECT_FALSE(CheckValueRange("v", 0, 1e-35, 5e-36, Precision::kFloat).ok());
+  EXPECT_TRUE(CheckValueRange("v", 0, 1e-35, 5e-36, Precision::kDouble).ok());
+  EXPECT_FALSE(CheckValueRange("v", 0, 1e200, 0, Precision::kDouble).ok());
+  // An isovalue far outside the data is moved next to it: the far isovalue itself is no reason
+  // to refuse (nothing is hit above the data, everything below it).
+  EXPECT_TRUE(CheckValueRange("v", 0, 1, 1e300, Precision::kFloat).ok());
+  EXPECT_TRUE(CheckValueRange("v", 0, 1, -1e300, Precision::kFloat).ok());
+  EXPECT_EQ(EffectiveIsovalue(0.25, 0, 1), 0.25);
+  EXPECT_EQ(EffectiveIsovalue(1e300, 0, 1), 2);
+  EXPECT_EQ(EffectiveIsovalue(-1e300, 0, 1), -1);
+  EXPECT_GT(EffectiveIsovalue(1e300, 1e38, 1e38), 1e38);  // a constant volume: still above it
+  EXPECT_LT(EffectiveIsovalue(-1e300, 1e38, 1e38), 1e38);
+  EXPECT_EQ(EffectiveIsovalue(5, 0, 0), 1);
+
+  Volume v({3, 3, 3}, SampleType::kFloat32, {1, 1, 1});
+  v.set_name("centre");
+  v.Set(1, 1, 1, 3e38);
+  RenderOptions o;
+  o.iso = 1.5e38;
+  o.camera.width = o.camera.height = 16;
+  Renderer renderer(v);
+  auto refused = renderer.Render(o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("centre: values 0 .. 3e+38"), std::string::npos) << refused.status().message();
+  o.precision = Precision::kDouble;
+  auto rendered = renderer.Render(o);
+  ASSERT_TRUE(rendered.ok()) << rendered.status().message();
+  for (std::size_t p = 0; p < rendered->hit.size(); ++p) {
+    if (!rendered->hit[p]) continue;
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::isfinite(rendered->normal[3 * p + i]));
+  }
+  Volume nan({2, 2, 2}, SampleType::kFloat32, {1, 1, 1});
+  nan.set_name("nan");
+  nan.Set(0, 1, 0, std::nan(""));
+  Renderer nan_renderer(nan);
+  auto nan_frame = nan_renderer.Render(o);
+  ASSERT_FALSE(nan_frame.ok());
+  EXPECT_NE(nan_frame.status().message().find("nan: the volume has NaN or infinite samples"), std::string::npos);
+}
+
+TEST(Render, TheSpacingsScaleDividesOut) {
+  const Volume ml = MakeMarschnerLobb(13);
+  RenderOptions o;
+  o.camera.width = o.camera.height = 24;
+  o.camera.dir = {0.3, 1, 0.2};
+  o.kernel = "scalar";
+  Renderer r0(ml);
+  auto reference = r0.Render(o);
+  ASSERT_TRUE(reference.ok());
+  for (double scale : {1e300, 1e-300, 1e40}) {
+    Volume scaled = MakeMarschnerLobb(13);
+    scaled.set_spacing({2 * scale, scale, scale});
+    Volume unit = MakeMarschnerLobb(13);
+    unit.set_spacing({2, 1, 1});
+    Renderer rs(scaled), ru(unit);
+    auto a = rs.Render(o), b = ru.Render(o);
+    ASSERT_TRUE(a.ok() && b.ok()) << scale;
+    EXPECT_EQ(a->rgb, b->rgb) << scale;
+    EXPECT_EQ(a->t, b->t) << scale;
+    EXPECT_DOUBLE_EQ(a->view.length_unit, 2 * scale);
+  }
+  Volume flat = MakeMarschnerLobb(13);
+  flat.set_spacing({1, 1, 1e-7});
+  Renderer rf(flat);
+  auto refused = rf.Render(o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("differ by more than"), std::string::npos) << refused.status().message();
+}
+
+TEST(Shading, NaNNeverBecomesATableIndex) {
+  EXPECT_EQ(ToSrgb8(std::nan("")), 0);
+  View view;
+  view.forward = {0, 1, 0}, view.right = {1, 0, 0}, view.up = {0, 0, 1};
+  view.t_near = 0, view.t_far = 1;
+  const FrameShader shader(ShadingParams(), view);
+  unsigned char rgb[3] = {7, 7, 7};
+  const double nan = std::nan("");
+  shader.ShadeHit({nan, nan, nan}, nan, rgb);  // crashed: NaN cast to a table index
+  shader.ShadeHit({0, -1, 0}, nan, rgb);  // a NaN depth counts as the nearest
+  unsigned char near[3];
+  shader.ShadeHit({0, -1, 0}, 0, near);
+  EXPECT_EQ(std::vector<int>(rgb, rgb + 3), std::vector<int>(near, near + 3));
+}
+
+}  // namespace
+}  // namespace pcube
