@@ -1,6 +1,7 @@
 // Volume readers (NRRD, MetaImage, raw): every supported layout reads back the same samples,
 // and every malformed file is rejected with a message that names the file and the problem.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <cmath>
@@ -293,6 +294,34 @@ TEST(Builtins, MarschnerLobbFollowsTheStandardDefinition) {
   EXPECT_EQ(s.min, 0);
   EXPECT_EQ(s.max, 255);
   EXPECT_EQ(BuiltinIsovalue("blocks:20"), 100);
+}
+
+}  // namespace
+}  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(OutputFiles, TemporaryFilesFollowNoLinkAndReplaceOnlyTheTarget) {
+  namespace fs = std::filesystem;
+  const std::string dir = test::TempDir("OutputFilesNoLink");
+  const std::string victim = dir + "/victim", out = dir + "/o.png";
+  std::ofstream(victim) << "precious";
+  // Links at the names an earlier pcube used for its temporary file (o.png.tmp-PID) and at
+  // other plausible ones: a write must never go through them.
+  fs::create_symlink(victim, out + ".tmp-" + std::to_string(::getpid()));
+  fs::create_symlink(victim, out + ".pcube-tmp-XXXXXX");
+  ASSERT_TRUE(WriteFileAtomic(out, {'n', 'e', 'w'}).ok());
+  std::ifstream in(victim);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "precious");
+  std::ifstream written(out);
+  std::string now((std::istreambuf_iterator<char>(written)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(now, "new");
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().filename().string().find("pcube-tmp-XXXXXX") == std::string::npos;
+  EXPECT_EQ(files, 3u);  // victim, o.png and the old-style link: no temporary left
+  fs::remove_all(dir);
 }
 
 }  // namespace
