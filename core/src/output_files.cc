@@ -267,7 +267,12 @@ void InstallOutputSignalCleanup() {
   struct sigaction action {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);
-  for (int sig : kCleanupSignals) ::sigaction(sig, &action, nullptr);
+  for (int sig : kCleanupSignals) {
+    struct sigaction current {};
+    // A signal the process was started ignoring (nohup, a background job) stays ignored.
+    if (::sigaction(sig, nullptr, &current) == 0 && current.sa_handler == SIG_IGN) continue;
+    ::sigaction(sig, &action, nullptr);
+  }
 }
 
 }  // namespace pcube

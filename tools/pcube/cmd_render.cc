@@ -174,7 +174,8 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
     out->outputs.push_back(std::move(target).value());
   }
   std::vector<std::string> inputs;
-  if (std::filesystem::exists(std::filesystem::symlink_status(in.input))) inputs.push_back(in.input);
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::symlink_status(in.input, ec))) inputs.push_back(in.input);
   if (!(s = CheckOutputsDistinct(out->outputs, inputs)).ok()) return s;
   out->threads = g.threads;
   out->frames = g.frames;

@@ -39,7 +39,8 @@ struct OutputContent {
 Status WriteOutputsTogether(const std::vector<OutputContent>& outputs);
 
 // SIGINT, SIGTERM, SIGHUP and SIGQUIT remove the temporary files of a write in progress, then
-// end the process as the signal would have. Idempotent; for programs (the pcube CLI).
+// end the process as the signal would have. Idempotent; for programs (the pcube CLI). Signals
+// the process was started ignoring stay ignored.
 void InstallOutputSignalCleanup();
 
 }  // namespace pcube
