@@ -171,21 +171,6 @@ std::string ResolveDataFile(const std::string& header_path, const std::string& n
   return full.string();
 }
 
-bool ParseNumbers(const std::string& s, std::vector<double>* out) {
-  std::string t = s;
-  std::replace(t.begin(), t.end(), ',', ' ');
-  std::istringstream in(t);
-  out->clear();
-  std::string tok;
-  while (in >> tok) {
-    char* end = nullptr;
-    const double v = std::strtod(tok.c_str(), &end);
-    if (end == tok.c_str() || *end != '\0') return false;
-    out->push_back(v);
-  }
-  return true;
-}
-
 }  // namespace pcube::detail
 
 namespace pcube::detail {

@@ -52,9 +52,6 @@ Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& di
                   const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw);
 // Resolves a detached data file relative to the header's folder, enforcing the folder rule.
 std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside);
-// Parses "a b c" (or "a,b,c") into numbers; false on anything else.
-bool ParseNumbers(const std::string& s, std::vector<double>* out);
-
 // Strict field parsers: the whole text is one decimal integer (optional '-', digits only: no
 // '+', exponent, hex, fraction or trailing text) within [lo, hi]; or one finite decimal real
 // (no hex, inf or nan); or exactly `count` of them separated by blanks or commas.

@@ -67,7 +67,7 @@ std::uint64_t OutputBytes(const RenderSetup& s, int width, int height) {
   return b;
 }
 
-// Holds `need` to the memory limit; the message names the option that sets what is largest.
+// Holds `need` to the memory limit; the message names `what` needs it.
 Status CheckMemory(const RenderSetup& s, std::uint64_t need, const std::string& what) {
   if (need <= s.memory_limit) return Status();
   return Status::Error(what + " needs about " + ByteText(need) + " (" + std::to_string(need) + " bytes), over the memory limit of " +
@@ -198,7 +198,6 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_c
   if (!volume.ok()) return volume.status();
   out->volume = std::move(volume).value();
   if (!(s = CheckOutputsDistinct(out->outputs, out->volume.source_files())).ok()) return s;
-  if (Status c = CheckSpacing(out->volume.spacing()); !c.ok()) return Status::Error(out->volume.name() + ": " + c.message());
   const bool iso_given = app.count("--iso") > 0;
   out->iso_source = "given";
   if (!iso_given) {
