@@ -166,6 +166,11 @@ TEST_F(CliTest, RawInputWithExplicitLayout) {
   EXPECT_NE(r.out.find("6 x 5 x 4"), std::string::npos);
   EXPECT_NE(r.out.find("spacing:     1 1 2.5"), std::string::npos);
   EXPECT_NE(r.out.find("uint16"), std::string::npos);
+  // Each sample is (i % 200) · 256 read big-endian; read little-endian it would be i % 200.
+  EXPECT_NE(r.out.find("range:       0 .. 50688,"), std::string::npos) << r.out;
+  const CliRun little = Pcube("info " + Path("v.raw") + " --dims 6,5,4 --type uint16 --endian little");
+  ASSERT_EQ(little.code, 0) << little.err;
+  EXPECT_NE(little.out.find("range:       0 .. 198,"), std::string::npos) << little.out;
   const CliRun bad = Pcube("info " + Path("v.raw") + " --dims 6,5,5 --type uint16");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("does not match --dims"), std::string::npos);

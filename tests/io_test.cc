@@ -277,6 +277,11 @@ TEST(Builtins, MarschnerLobbFollowsTheStandardDefinition) {
   // ρ(x,y,z) = (1 - sin(πz/2) + α(1 + cos(2π fM cos(πr/2)))) / (2(1 + α)), fM = 6, α = 0.25.
   EXPECT_NEAR(MarschnerLobb(0, 0, 0), (1 + 0.25 * 2) / 2.5, 1e-15);
   EXPECT_NEAR(MarschnerLobb(1, 0, 1), (1 - 1 + 0.25 * (1 + std::cos(2 * M_PI * 6 * std::cos(M_PI / 2)))) / 2.5, 1e-15);
+  // Off the axis and away from r = 0 and r = 1, where fM matters (values from the definition in
+  // double precision; fM = 5 or 7 gives 0.402/0.595 at the first point).
+  EXPECT_NEAR(MarschnerLobb(0.5, 0, 0), 0.5046223450489282, 1e-12);
+  EXPECT_NEAR(MarschnerLobb(0.3, -0.4, 0.5), 0.22177963257430927, 1e-12);
+  EXPECT_NEAR(MarschnerLobb(-0.2, 0.7, -0.3), 0.5819740997078758, 1e-12);
   const Volume v = MakeMarschnerLobb(41);
   EXPECT_EQ(v.dims()[0], 41);
   EXPECT_EQ(v.type(), SampleType::kFloat32);

@@ -289,6 +289,45 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
   EXPECT_NEAR(hits[0], hits[1], 0.03 * hits[0]);
 }
 
+TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
+  // The world-space sphere of radius 10 sampled with spacing (1, 1, 2), seen obliquely: each
+  // hit's colour is the shading of the sphere's own outward normal (world position minus the
+  // centre, normalised), not of the index-space gradient (which tilts towards z by the factor 4
+  // of the squared spacing ratio).
+  Volume v({33, 33, 17}, SampleType::kFloat32, {1, 1, 2});
+  for (int k = 0; k < 17; ++k)
+    for (int j = 0; j < 33; ++j)
+      for (int i = 0; i < 33; ++i) {
+        const double x = i - 16.0, y = j - 16.0, z = 2.0 * (k - 8);
+        v.Set(i, j, k, 20.0 - std::sqrt(x * x + y * y + z * z));
+      }
+  Renderer r(v);
+  RenderOptions o = Options(10.0, 96, RayMode::kExact);
+  o.camera.dir = {0.5, 0.4, -0.8};
+  o.camera.up = {0, 0, 1};
+  auto frame = r.Render(o);
+  ASSERT_TRUE(frame.ok());
+  const Frame& f = frame.value();
+  const FrameShader shader(o.shading, f.view);
+  int checked = 0, off = 0, worst = 0;
+  for (std::size_t p = 0; p < f.hit.size(); ++p) {
+    if (f.hit[p] != 1) continue;
+    const float* x = &f.position[3 * p];
+    Vec3 n{x[0] - 16.0, x[1] - 16.0, 2.0 * (x[2] - 8.0)};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double& c : n) c /= len;
+    unsigned char expect[3];
+    shader.ShadeHit(n, f.t[p], expect);
+    int d = 0;
+    for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(expect[c]) - int(f.rgb[3 * p + c])));
+    worst = std::max(worst, d);
+    off += d > 3;
+    ++checked;
+  }
+  EXPECT_GT(checked, 500);
+  EXPECT_LE(off, checked / 100) << "worst " << worst;
+}
+
 // Bitwise equal where defined: hit flags and colours everywhere, t, position, normal at hits.
 bool SameFrame(const Frame& a, const Frame& b) {
   if (a.hit != b.hit || a.rgb != b.rgb) return false;
@@ -359,6 +398,52 @@ TEST(Render, InsideCullingDoesNotChangeTheImage) {
   ASSERT_TRUE(on.ok() && off.ok());
   EXPECT_EQ(on->hit, off->hit);
   for (std::size_t p = 0; p < on->t.size(); ++p) EXPECT_NEAR(on->t[p], off->t[p], 1e-4);
+  // And the skip happened: the blocks' solid interiors are culled as nodes, so more nodes are
+  // culled and fewer cubes and nodes entered than with the switch off.
+  EXPECT_GT(on->stats.work.nodes_culled, off->stats.work.nodes_culled + 100);
+  EXPECT_LT(on->stats.work.nodes_visited, off->stats.work.nodes_visited);
+  EXPECT_LE(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
+}
+
+TEST(Quantization, PixelListsHoldEveryPixelWhoseRayCrossesTheCube) {
+  // The list of a sub-position must hold every pixel whose ray crosses the cube for *any*
+  // centre projection inside the sub-position's cell, not only for the cell's centre
+  // (QuantizedRays' dilation): with lists of the centre alone, neighbouring cubes' rounding
+  // points apart and leaves rows of unhit pixels along the hexagon's edges. Checked from the
+  // definition, by testing each pixel's ray against the cube [-½, ½]³ at centres across the cell.
+  const Volume v = MakeMarschnerLobb(9);
+  int checked = 0;
+  for (const Vec3& dir : {Vec3{0.3, 1, 0.45}, Vec3{1, 0, 0}, Vec3{-0.7, 0.2, -1}}) {
+    CameraParams cam;
+    cam.dir = dir;
+    cam.up = {0, 0, 1};
+    cam.width = cam.height = 96;
+    cam.zoom = 1.7;
+    auto view = MakeView(v, cam);
+    ASSERT_TRUE(view.ok());
+    const int sub = 8;
+    QuantizedRays<double> tables(view.value(), sub, 16, false);
+    const double half[3] = {0.5, 0.5, 0.5};
+    for (int qb = 0; qb < sub; ++qb)
+      for (int qa = 0; qa < sub; ++qa)
+        for (double ua : {0.02, 0.5, 0.98})
+          for (double ub : {0.02, 0.5, 0.98}) {
+            const double fa = (qa + ua) / sub, fb = (qb + ub) / sub;
+            const QuantizedRays<double>::PixelEntry *begin, *end;
+            tables.Pixels(fa, fb, &begin, &end);
+            for (int db = -8; db <= 8; ++db)
+              for (int da = -8; da <= 8; ++da) {
+                double q[3], s0, s1;
+                for (int i = 0; i < 3; ++i) q[i] = (da - fa) * view->du[i] + (db - fb) * view->dv[i];
+                if (!BoxInterval(q, view->dir.data(), half, &s0, &s1) || s1 - s0 < 1e-9) continue;
+                ++checked;
+                const bool listed = std::any_of(begin, end, [&](const auto& e) { return e.da == da && e.db == db; });
+                ASSERT_TRUE(listed) << "pixel (" << da << ", " << db << ") of sub-position (" << qa << ", " << qb
+                                    << ") at (" << fa << ", " << fb << ")";
+              }
+          }
+  }
+  EXPECT_GT(checked, 10000);
 }
 
 TEST(Render, RejectsBadOptionsWithMessages) {

@@ -8,6 +8,7 @@
 //   ∇h, h:     |Δ| ≤ 16ε · Σ|S_ijk| · 4 (|u| ≤ ½: each monomial and derivative is ≤ 2 in size).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -305,6 +306,155 @@ void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
       EXPECT_NEAR(h[r], EvaluateMonomial(s, pts[r].v), 64 * Eps<T>() * mag + 1e-30);
     }
   }
+}
+
+// First crossings of polynomials built from their roots, h(t) = σ·Π(t − r_i) with σ making
+// h(0) < 0, so the answer is known without any root finder: the smallest root in [0, 1] (a
+// double root there, a tangent touch, included), none when no root lies in [0, 1]. 2–6 roots:
+// well separated, close pairs, a touch before a crossing, roots at the ends and just after 0,
+// roots outside [0, 1], and the three alternating crossings (t−0.1)(t−0.5)(t−0.9), at
+// magnitudes 1e-3 to 3e4. A root's position is known to 4·tol plus what rounding the
+// coefficients to T moves it: 64ε·Σ|c_n| / |h'(r)|.
+struct ConstructedRoots {
+  std::vector<double> roots;
+  double scale;
+  bool touch;  // roots[0] == roots[1]: a tangent touch first, then roots[2] crosses
+};
+
+std::vector<ConstructedRoots> ConstructedCases(bool single, std::mt19937& rng) {
+  std::uniform_real_distribution<double> in(0.03, 0.97), out(1.05, 2.0), neg(-1.0, -0.05);
+  const double scales[] = {1.0, 1e-3, 3e4};
+  const double pair = single ? 0.02 : 1e-4;
+  std::vector<ConstructedRoots> cases;
+  cases.push_back({{0.1, 0.5, 0.9}, 1.0, false});
+  cases.push_back({{0.9, 0.5, 0.1}, 3e4, false});
+  for (int i = 0; i < 240; ++i) {
+    ConstructedRoots c{{}, scales[i % 3], false};
+    const int count = 2 + static_cast<int>(rng() % 5);  // 2..6 roots
+    switch (i % 8) {
+      case 0:
+      case 1: {  // simple roots, at least 0.06 apart
+        while (static_cast<int>(c.roots.size()) < count) {
+          const double r = in(rng);
+          bool apart = true;
+          for (double q : c.roots) apart &= std::fabs(q - r) >= 0.06;
+          if (apart) c.roots.push_back(r);
+        }
+        break;
+      }
+      case 2: {  // a close pair first (above iso only between them), then others
+        const double r = 0.05 + 0.5 * in(rng);
+        c.roots = {r, r + pair};
+        while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(r + pair + 0.1 + 0.3 * in(rng));
+        break;
+      }
+      case 3: {  // a tangent touch, then a crossing
+        const double r = 0.1 + 0.4 * in(rng);
+        c.roots = {r, r, r + 0.2 + 0.3 * in(rng)};
+        c.touch = true;
+        break;
+      }
+      case 4:  // a root at t = 0 exactly: enters at iso
+        c.roots = {0.0};
+        while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(in(rng));
+        break;
+      case 5:  // the only root in [0, 1] is t = 1
+        c.roots = {1.0};
+        while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(c.roots.size() % 2 ? out(rng) : neg(rng));
+        break;
+      case 6:  // just after 0, and roots outside
+        c.roots = {single ? 1e-4 : 1e-9, in(rng)};
+        while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(neg(rng));
+        break;
+      default:  // no root in [0, 1]
+        while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(c.roots.size() % 2 ? out(rng) : neg(rng));
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+template <typename T>
+void CheckConstructedFirstCrossings(const CubeKernel<T>& k, const std::string& label) {
+  std::mt19937 rng(45);
+  const auto cases = ConstructedCases(sizeof(T) == 4, rng);
+  std::vector<T> c;
+  std::vector<std::vector<double>> rounded;  // the coefficients as the kernel sees them
+  for (const auto& cs : cases) {
+    std::vector<double> m(kRayCoefficients, 0.0);  // Π(t − r_i), low coefficient first
+    m[0] = 1;
+    for (double r : cs.roots) {
+      for (int n = kRayDegree; n >= 1; --n) m[n] = m[n - 1] - r * m[n];
+      m[0] = -r * m[0];
+    }
+    double at0 = 1;  // sign of Π(0 − r_i), with r_i = 0 counted positive
+    for (double r : cs.roots) at0 *= r > 0 ? -1 : 1;
+    std::vector<double> back;
+    for (double x : m) {
+      c.push_back(static_cast<T>(-at0 * cs.scale * x));
+      back.push_back(static_cast<double>(c.back()));
+    }
+    rounded.push_back(back);
+  }
+  std::vector<T> tau(cases.size(), T(-7));
+  k.ExactFirstCrossings(c.data(), cases.size(), tau.data());
+  const double tol = static_cast<double>(ExactRootTolerance<T>::kT);
+  int crossings = 0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& cs = cases[i];
+    const auto& q = rounded[i];
+    std::vector<double> in_range;
+    for (double r : cs.roots)
+      if (r >= 0 && r <= 1) in_range.push_back(r);
+    std::sort(in_range.begin(), in_range.end());
+    double mag = 0;
+    for (double x : q) mag += std::fabs(x);
+    auto slope = [&](double t) {
+      double d = 0;
+      for (int n = kRayDegree; n >= 1; --n) d = d * t + n * q[n];
+      return d;
+    };
+    auto where = [&](double r) { return tol * 4 + 64 * Eps<T>() * mag / std::max(std::fabs(slope(r)), 1e-300); };
+    std::string roots;
+    for (double r : cs.roots) roots += " " + std::to_string(r);
+    const double got = static_cast<double>(tau[i]);
+    if (in_range.empty()) {
+      EXPECT_EQ(got, kNoCrossing) << label << " roots" << roots;
+      continue;
+    }
+    ++crossings;
+    const double first = in_range[0];
+    if (first == 0) {
+      EXPECT_EQ(got, 0.0) << label << " roots" << roots;
+    } else if (first == 1 && got == kNoCrossing) {
+      // h(1) = 0 exactly only before rounding: none is right when the rounded h ends below iso.
+      double h1 = 0;
+      for (double x : q) h1 += x;
+      EXPECT_LT(h1, 64 * Eps<T>() * mag) << label << " roots" << roots;
+    } else if (cs.touch) {
+      // At a touch h reaches iso only up to rounding: the touch (within √(band / |h''|)) or the
+      // crossing after it, never anything else.
+      double curvature = 0;
+      for (int n = kRayDegree; n >= 2; --n) curvature = curvature * first + n * (n - 1) * q[n];
+      const double width = 4 * std::sqrt(64 * Eps<T>() * mag / std::max(std::fabs(curvature), 1e-300)) + 4 * tol;
+      const bool at_touch = std::fabs(got - first) <= width;
+      const bool at_next = std::fabs(got - in_range[2]) <= where(in_range[2]);
+      EXPECT_TRUE(at_touch || at_next) << label << " roots" << roots << " tau " << got;
+    } else {
+      EXPECT_NEAR(got, first, where(first)) << label << " roots" << roots;
+    }
+  }
+  EXPECT_GT(crossings, 150);
+}
+
+TEST(ScalarKernel, ExactFirstCrossingsOfConstructedPolynomials) {
+  CheckConstructedFirstCrossings<float>(*MakeScalarKernel<float>(), "scalar float");
+  CheckConstructedFirstCrossings<double>(*MakeScalarKernel<double>(), "scalar double");
+}
+
+TEST_P(SimdKernel, ExactFirstCrossingsOfConstructedPolynomials) {
+  CheckConstructedFirstCrossings<float>(*Make<float>(GetParam()), GetParam().name + " float");
+  CheckConstructedFirstCrossings<double>(*Make<double>(GetParam()), GetParam().name + " double");
 }
 
 std::size_t LanesOf(const KernelTarget& t, std::size_t bytes) {
