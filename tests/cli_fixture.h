@@ -3,7 +3,9 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <grp.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -40,6 +42,29 @@ class CliTest : public ::testing::Test {
     const std::string cmd = std::string(PCUBE_CLI) + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(Path("stdout")), Slurp(Path("stderr"))};
+  }
+  // Runs pcube as an unprivileged user, so that permissions apply: as root (CI), in a forked
+  // child that hands the folder to `nobody` (65534) and drops every privilege before exec;
+  // otherwise as Pcube does. Fails the test if the privileges cannot be dropped.
+  CliRun PcubeUnprivileged(const std::string& args) const {
+    if (::geteuid() != 0) return Pcube(args);
+    constexpr uid_t kNobody = 65534;
+    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+      if (::lchown(e.path().c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << e.path();
+    }
+    if (::chown(dir_.c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << dir_;
+    const std::string cmd = std::string(PCUBE_CLI) + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
+    const pid_t child = ::fork();
+    if (child == 0) {
+      if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0 || ::geteuid() == 0) _exit(126);
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int status = 0;
+    if (child < 0 || ::waitpid(child, &status, 0) != child) ADD_FAILURE() << "fork/wait failed";
+    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    EXPECT_NE(code, 126) << "could not drop root's privileges";
+    return {code, Slurp(Path("stdout")), Slurp(Path("stderr"))};
   }
   // Files in the folder besides the captured streams.
   std::vector<std::string> Outputs() const {

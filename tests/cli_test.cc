@@ -25,31 +25,82 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("frame time: median"), std::string::npos);
   EXPECT_NE(r.out.find("relevant rays"), std::string::npos);
-  EXPECT_EQ(Slurp(Path("a.png")).substr(1, 3), "PNG");
+  // PNG: the signature, then IHDR with the width and height (big-endian) and 8-bit RGB.
+  const std::string png = Slurp(Path("a.png"));
+  ASSERT_GT(png.size(), 33u);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  auto be32 = [&](std::size_t at) {
+    return (std::uint32_t(std::uint8_t(png[at])) << 24) | (std::uint32_t(std::uint8_t(png[at + 1])) << 16) |
+           (std::uint32_t(std::uint8_t(png[at + 2])) << 8) | std::uint32_t(std::uint8_t(png[at + 3]));
+  };
+  EXPECT_EQ(be32(16), 48u);
+  EXPECT_EQ(be32(20), 40u);
+  EXPECT_EQ(png[24], 8);  // bit depth
+  EXPECT_EQ(png[25], 2);  // colour type RGB
   // AOV: float NRRD 8 × W × H with the ray frame in its header.
   auto aov = ReadNrrd(Path("a.nrrd"));
   ASSERT_TRUE(aov.ok()) << aov.status().message();
   EXPECT_EQ(aov->dims(), (std::array<std::int64_t, 3>{8, 48, 40}));
-  const std::string header = Slurp(Path("a.nrrd")).substr(0, 800);
+  const std::string header = Slurp(Path("a.nrrd")).substr(0, 2000);
   for (const char* key : {"pcube_ray_origin:=", "pcube_ray_du:=", "pcube_ray_dv:=", "pcube_ray_dir:=", "pcube_iso:=0.5",
-                          "pcube_filter:=quadratic", "pcube_rays:=exact"}) {
+                          "pcube_filter:=quadratic", "pcube_rays:=exact", "pcube_length_unit:=1", "pcube_steps:=8",
+                          "pcube_crossing:=", "pcube_precision:=float"}) {
     EXPECT_NE(header.find(key), std::string::npos) << key;
   }
+  // The ray frame: position = origin + px·du + py·dv + t·dir, and h = iso there (eq. 1a).
+  auto vec3 = [&](const std::string& key) {
+    const std::size_t at = header.find(key + ":=");
+    std::istringstream in(at == std::string::npos ? "" : header.substr(at + key.size() + 2));
+    Vec3 v{std::nan(""), std::nan(""), std::nan("")};
+    in >> v[0] >> v[1] >> v[2];
+    return v;
+  };
+  const Vec3 origin = vec3("pcube_ray_origin"), du = vec3("pcube_ray_du"), dv = vec3("pcube_ray_dv"), dir = vec3("pcube_ray_dir");
+  const Volume ml = MakeMarschnerLobb(21);
   int hits = 0;
   for (std::int64_t p = 0; p < 48 * 40; ++p) {
     const double hit = aov->AtIndex(8 * p);
     ASSERT_TRUE(hit == 0 || hit == 1);
     if (hit == 0) continue;
     ++hits;
+    const double t = aov->AtIndex(8 * p + 1);
+    const double px = static_cast<double>(p % 48), py = static_cast<double>(p / 48);
+    double pos[3];
+    for (int a = 0; a < 3; ++a) {
+      pos[a] = aov->AtIndex(8 * p + 2 + a);
+      EXPECT_NEAR(pos[a], origin[a] + px * du[a] + py * dv[a] + t * dir[a], 1e-3) << "pixel " << p << " axis " << a;
+    }
+    // h = iso up to eq. (4)'s linear refinement over 8 steps on ML's ripples; at a domain face
+    // (a ray entering above iso) h ≥ iso.
+    const double h = EvaluateFieldDirect(ml, Filter::kQuadratic, pos[0], pos[1], pos[2]);
+    bool face = false;
+    for (double x : pos) face |= std::fabs(x + 0.5) < 1e-3 || std::fabs(x - 20.5) < 1e-3;
+    if (face) {
+      EXPECT_GE(h, 0.5 - 0.03) << "pixel " << p;
+    } else {
+      EXPECT_NEAR(h, 0.5, 0.03) << "pixel " << p;
+    }
     const double n2 = std::pow(aov->AtIndex(8 * p + 5), 2) + std::pow(aov->AtIndex(8 * p + 6), 2) + std::pow(aov->AtIndex(8 * p + 7), 2);
     EXPECT_NEAR(n2, 1.0, 1e-4);
   }
   EXPECT_GT(hits, 100);
   const auto j = nlohmann::json::parse(Slurp(Path("a.json")));
-  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "work", "octree_bytes",
-                          "kernel", "threads", "options"}) {
+  // Every key the README's "Statistics JSON" documents.
+  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "pairs_bounded", "pairs_per_relevant_ray",
+                          "work", "octree_bytes", "volume_bytes", "table_bytes", "phases_ms", "tiles", "max_tile_ms",
+                          "mean_tile_ms", "kernel", "threads", "input", "dims", "spacing", "options"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
+  for (const char* key : {"cubes_visited", "cubes_culled", "cubes_idle", "cubes_eager", "nodes_visited", "nodes_culled",
+                          "nodes_outside_tile", "nodes_occluded"}) {
+    EXPECT_TRUE(j["work"].contains(key)) << "work." << key;
+  }
+  EXPECT_EQ(j["input"], "ml:21");
+  EXPECT_EQ(j["dims"], (std::vector<int>{21, 21, 21}));
+  EXPECT_EQ(j["volume_bytes"], 21 * 21 * 21 * 4);
+  EXPECT_EQ(j["tiles"], 1);
+  EXPECT_NEAR(j["pairs_per_relevant_ray"].get<double>(), j["ray_cube_pairs"].get<double>() / hits, 1e-6);
   EXPECT_EQ(j["frames_ms"].size(), 2u);
   EXPECT_EQ(j["relevant_rays"].get<int>(), hits);
   EXPECT_EQ(j["kernel"], "scalar");
@@ -115,17 +166,17 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
 }
 
 TEST_F(CliTest, UnwritableOutputsAreRefusedBeforeRendering) {
-  // A second output that cannot be written must not leave the first one behind. Root may write
-  // anywhere, so there the check cannot be exercised.
-  if (geteuid() == 0) GTEST_SKIP() << "running as root: permissions do not apply";
+  // A second output that cannot be written must not leave the first one behind. Run as an
+  // unprivileged user (root may write anywhere).
   fs::create_directory(Path("locked"));
   fs::permissions(Path("locked"), fs::perms::owner_read | fs::perms::owner_exec);
   std::ofstream(Path("readonly.json")) << "{}";
   fs::permissions(Path("readonly.json"), fs::perms::owner_read);
-  const CliRun a = Pcube("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("locked/s.json"));
+  const CliRun a = PcubeUnprivileged("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("locked/s.json"));
   EXPECT_EQ(a.code, 2);
-  EXPECT_NE(a.err.find("is not writable"), std::string::npos) << a.err;
-  const CliRun b = Pcube("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("readonly.json"));
+  EXPECT_NE(a.err.find("cannot create a file in folder"), std::string::npos) << a.err;
+  EXPECT_NE(a.err.find("Permission denied"), std::string::npos) << a.err;
+  const CliRun b = PcubeUnprivileged("render ml:9 --size 16 --out " + Path("a.png") + " --stats " + Path("readonly.json"));
   EXPECT_EQ(b.code, 2);
   EXPECT_NE(b.err.find("existing file is not writable"), std::string::npos) << b.err;
   EXPECT_FALSE(fs::exists(Path("a.png")));
@@ -142,6 +193,20 @@ TEST_F(CliTest, VerifyComparesSimdWithTheReference) {
   EXPECT_NE(r.out.find("result:          PASS"), std::string::npos);
   const CliRun bad = Pcube("verify ml:21 --size 64 --kernel nope");
   EXPECT_EQ(bad.code, 2);
+  // FAIL is exit 1: with --tolerance 0 every hit position that differs by rounding counts, and
+  // the SIMD kernels (FMA, other summation orders) differ from the reference by rounding on
+  // nearly every pixel. The reference against itself is bitwise equal and passes even so.
+  const CliRun strict = Pcube("verify ml:21 --size 64 --iso 0.45 --tolerance 0");
+  EXPECT_EQ(strict.code, 1) << strict.out << strict.err;
+  EXPECT_NE(strict.out.find("result:          FAIL"), std::string::npos) << strict.out;
+  const CliRun same = Pcube("verify ml:21 --size 64 --iso 0.45 --tolerance 0 --kernel scalar");
+  EXPECT_EQ(same.code, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find("0 beyond 0\n"), std::string::npos) << same.out;
+  for (const char* t : {"-1", "nan", "1e9"}) {
+    const CliRun r2 = Pcube(std::string("verify ml:21 --size 64 --tolerance ") + t);
+    EXPECT_EQ(r2.code, 2) << t;
+    EXPECT_NE(r2.err.find("--tolerance"), std::string::npos) << r2.err;
+  }
 }
 
 TEST_F(CliTest, InfoDescribesAVolume) {

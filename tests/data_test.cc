@@ -3,7 +3,10 @@
 // Missing data is reported as a skipped test that says which file was not found.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 #include <cstdlib>
 #include <string>
 
@@ -53,19 +56,31 @@ TEST_P(SharedData, ReadsAndRendersItsScene) {
   auto frame = renderer.Render(o, *executor);
   ASSERT_TRUE(frame.ok()) << frame.status().message();
   EXPECT_GT(frame->stats.relevant_rays, 128 * 128 / 20);
-  // Hits lie on the isosurface within the quantized path's error (a few hundredths of a voxel
-  // times the local gradient): check the field against iso relative to the data's range.
-  const VolumeStats s = ComputeStats(volume.value());
-  int checked = 0, close = 0;
-  for (std::size_t p = 0; p < frame->hit.size(); p += 7) {
-    if (!frame->hit[p]) continue;
+  // Each crossing (caps excluded) lies on the isosurface: its distance to it, |h − iso| / |∇h|
+  // with h re-evaluated by eq. (1a) and ∇h by central differences, is what the sampled roots'
+  // linear refinement (eq. 4) leaves — a few thousandths of a voxel at most.
+  std::vector<double> distance;
+  for (std::size_t p = 0; p < frame->hit.size(); p += 5) {
+    if (frame->hit[p] != 1) continue;
     const float* x = &frame->position[3 * p];
     const double h = EvaluateFieldDirect(volume.value(), Filter::kQuadratic, x[0], x[1], x[2]);
-    ++checked;
-    close += std::fabs(h - d.iso) < 0.02 * (s.max - s.min);
+    double g2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      double lo[3] = {x[0], x[1], x[2]}, hi[3] = {x[0], x[1], x[2]};
+      lo[a] -= 1e-3, hi[a] += 1e-3;
+      const double g = (EvaluateFieldDirect(volume.value(), Filter::kQuadratic, hi[0], hi[1], hi[2]) -
+                        EvaluateFieldDirect(volume.value(), Filter::kQuadratic, lo[0], lo[1], lo[2])) / 2e-3;
+      g2 += g * g;
+    }
+    distance.push_back(std::fabs(h - d.iso) / std::max(std::sqrt(g2), 1e-12));
   }
-  EXPECT_GT(checked, 50);
-  EXPECT_GE(close, checked * 95 / 100);
+  ASSERT_GT(distance.size(), 200u);
+  std::sort(distance.begin(), distance.end());
+  const double median = distance[distance.size() / 2], p99 = distance[distance.size() * 99 / 100];
+  std::printf("%s: %zu hits, distance median %.2e p99 %.2e max %.2e\n", d.file, distance.size(), median, p99, distance.back());
+  EXPECT_LT(median, 1e-3);
+  EXPECT_LT(p99, 1e-2);
+  EXPECT_LT(distance.back(), 0.05);
 }
 
 INSTANTIATE_TEST_SUITE_P(

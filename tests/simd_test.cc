@@ -558,7 +558,10 @@ TEST(SimdFrames, CtHeadMatchesScalar) {
   const char* env = std::getenv("PCUBE_DATA");
   const std::string path = std::string(env ? env : PCUBE_DEFAULT_DATA) + "/unc-cthead/unc-cthead.nrrd";
   auto head = ReadVolumeFile(path);
-  if (!head.ok()) GTEST_SKIP() << "real dataset not found: " << path;
+  if (!head.ok() && head.status().message().find("file not found") != std::string::npos) {
+    GTEST_SKIP() << "real dataset not found: " << path << " (set PCUBE_DATA to its folder)";
+  }
+  ASSERT_TRUE(head.ok()) << head.status().message();  // any other read error is a failure
   RenderOptions o;
   o.iso = 500;
   o.camera.dir = {0, 1, 0};

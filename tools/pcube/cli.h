@@ -73,7 +73,7 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
 Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_copies, RenderSetup* out);
 
 int RunRender(const InputOptions& in, CLI::App* app);
-int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against);
+int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against, double position_tolerance);
 void AddRenderOptions(CLI::App* app);
 void ResetRenderOptions();  // back to the defaults before a new parse
 int RunInfo(const InputOptions& in, bool targets);

@@ -21,13 +21,16 @@ double Percentile(std::vector<double> v, double q) {
 
 }  // namespace
 
-int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against) {
+int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against, double position_tolerance) {
   RenderSetup setup;
   Status s = CheckKernel(against);
   if (!s.ok()) {
     std::string why = s.message();
     if (why.rfind("--kernel: ", 0) == 0) why = why.substr(10);
     s = Status::Error("--against: " + why);
+  }
+  if (s.ok() && !(position_tolerance >= 0 && position_tolerance <= 1e3)) {
+    s = Status::Error("--tolerance: must be a distance in voxels from 0 to 1000");
   }
   if (s.ok() && app->count("--out") + app->count("--aov") + app->count("--stats") > 0) {
     s = Status::Error("--out, --aov and --stats: verify writes no files (render them with 'pcube render')");
@@ -80,7 +83,7 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against)
       nr[a] = ref.normal[3 * p + a], nt[a] = test.normal[3 * p + a];
     }
     pos.push_back(std::sqrt(d2));
-    far += pos.back() > 1e-4;
+    far += pos.back() > position_tolerance;
     angle.push_back(AngleDegrees(nr, nt));
   }
   double rms = 0;
@@ -95,16 +98,16 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against)
   std::printf("hit pixels:      %lld (reference) and %lld; coverage differs on %lld (%.4f%% of hits)\n",
               static_cast<long long>(ref_hits), static_cast<long long>(test_hits), static_cast<long long>(coverage),
               ref_hits ? 100.0 * static_cast<double>(coverage) / static_cast<double>(ref_hits) : 0.0);
-  std::printf("hit position:    max %.3g, p99 %.3g, rms %.3g voxel over %zu common hits; %lld beyond 1e-4\n",
+  std::printf("hit position:    max %.3g, p99 %.3g, rms %.3g voxel over %zu common hits; %lld beyond %g\n",
               pos.empty() ? 0.0 : *std::max_element(pos.begin(), pos.end()), Percentile(pos, 0.99), rms, pos.size(),
-              static_cast<long long>(far));
+              static_cast<long long>(far), position_tolerance);
   std::printf("normal:          max %.3g, p99 %.3g degrees\n", angle.empty() ? 0.0 : *std::max_element(angle.begin(), angle.end()),
               Percentile(angle, 0.99));
   std::printf("pixel value:     %lld pixels differ, by at most %d/255\n", static_cast<long long>(pixels_differ), max_pixel);
   std::printf("frame time:      %s %.2f ms, %s %.2f ms (%.2fx), best of %d\n", ref.stats.kernel.c_str(), ref_ms,
               test.stats.kernel.c_str(), test_ms, test_ms > 0 ? ref_ms / test_ms : 0.0, setup.frames);
-  std::printf("result:          %s (bounds: coverage and positions beyond 1e-4 voxel each on at most 0.05%% of hits + 1)\n",
-              pass ? "PASS" : "FAIL");
+  std::printf("result:          %s (bounds: coverage and positions beyond %g voxel each on at most 0.05%% of hits + 1)\n",
+              pass ? "PASS" : "FAIL", position_tolerance);
   return pass ? kExitOk : kExitFailure;
 }
 

@@ -19,6 +19,9 @@ std::unique_ptr<CommandLine> MakeCommandLine() {
   cl->verify_in.Add(cl->verify);
   AddRenderOptions(cl->verify);
   cl->verify->add_option("--against", cl->against, "reference kernel")->capture_default_str();
+  cl->verify->add_option("--tolerance", cl->position_tolerance,
+                         "hit positions farther apart than this (voxels) count as differing")
+      ->capture_default_str();
   cl->info = app.add_subcommand("info", "describe a volume");
   cl->info_in.Add(cl->info);
   cl->info->add_flag("--targets", cl->targets, "list the compiled and supported kernels");
@@ -46,7 +49,7 @@ std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const
 int RunCommandLine(CommandLine& cl) {
   try {
     if (cl.render->parsed()) return RunRender(cl.render_in, cl.render);
-    if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify, cl.against);
+    if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify, cl.against, cl.position_tolerance);
     return RunInfo(cl.info_in, cl.targets);
   } catch (const std::bad_alloc&) {
     // The memory limit (--max-memory) is checked before anything large is allocated; this is

@@ -15,6 +15,7 @@ struct CommandLine {
   CLI::App app{"pcube: isosurfaces of volume data with parametric cubes (Mora, Jessel, Caubet 2001)"};
   InputOptions render_in, verify_in, info_in;
   std::string against = "scalar";
+  double position_tolerance = 1e-4;  // verify: voxels
   bool targets = false;
   CLI::App* render = nullptr;
   CLI::App* verify = nullptr;
