@@ -10,7 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "pcube/filter.h"
 #include "pcube/io.h"
+#include "pcube/prefilter.h"
 #include "cli_fixture.h"
 #include "test_util.h"
 
@@ -109,6 +111,37 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_GT(j["work"]["cubes_visited"].get<long long>(), 0);
   EXPECT_GE(j["work"]["nodes_visited"].get<long long>(), j["work"]["cubes_visited"].get<long long>() / 8);
   EXPECT_EQ(Outputs(), (std::vector<std::string>{"a.json", "a.nrrd", "a.png"}));  // no temporaries left
+}
+
+TEST_F(CliTest, PrefilterRendersTheInterpolatingSpline) {
+  // --prefilter: the surface is the iso-level of the spline through the samples (eq. 1a over
+  // PrefilterQuadratic's coefficients), not of the approximating B-spline of the samples.
+  const CliRun r = Pcube("render ml:21 --prefilter --kernel scalar --size 48 --roots exact --dir 0,0.3,-1 --up 0,1,0 --aov " + Path("p.nrrd") +
+                         " --stats " + Path("p.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("prefilter: interpolating quadratic B-spline coefficients"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(Slurp(Path("p.json")))["options"]["prefilter"], true);
+  auto aov = ReadNrrd(Path("p.nrrd"));
+  ASSERT_TRUE(aov.ok()) << aov.status().message();
+  const Volume ml = MakeMarschnerLobb(21);
+  const Volume coefficients = PrefilterQuadratic(ml);
+  int crossings = 0, off_plain = 0;
+  for (std::int64_t p = 0; p < 48 * 48; ++p) {
+    if (aov->AtIndex(8 * p) == 0) continue;
+    const double x = aov->AtIndex(8 * p + 2), y = aov->AtIndex(8 * p + 3), z = aov->AtIndex(8 * p + 4);
+    bool face = false;
+    for (double c : {x, y, z}) face |= std::fabs(c + 0.5) < 1e-3 || std::fabs(c - 20.5) < 1e-3;
+    if (face) continue;
+    ++crossings;
+    EXPECT_NEAR(EvaluateFieldDirect(coefficients, Filter::kQuadratic, x, y, z), 0.5, 1e-4) << "pixel " << p;
+    off_plain += std::fabs(EvaluateFieldDirect(ml, Filter::kQuadratic, x, y, z) - 0.5) > 0.01;
+  }
+  EXPECT_GT(crossings, 200);
+  EXPECT_GT(off_plain, crossings / 4) << "the unfiltered field should not pass through these hits";
+  const CliRun trilinear = Pcube("render ml:21 --prefilter --filter trilinear --size 16 --out " + Path("t.png"));
+  EXPECT_EQ(trilinear.code, 2);
+  EXPECT_NE(trilinear.err.find("--prefilter: applies to the quadratic filter only"), std::string::npos) << trilinear.err;
+  EXPECT_FALSE(fs::exists(Path("t.png")));
 }
 
 TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {

@@ -9,6 +9,7 @@
 #include "pcube/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
+#include "pcube/prefilter.h"
 #include "pcube/render.h"
 #include "test_util.h"
 
@@ -230,6 +231,89 @@ TEST(ExactRoots, RandomVolumesMissNothingAgainstAFineMarch) {
         }
       }
     EXPECT_GT(march_hits, 100);
+  }
+}
+
+// Exact roots with each path they combine with: exact and quantized rays, the quadratic and the
+// trilinear filter, and a prefiltered volume (whose coefficients the field is made of). Exact
+// rays: every pixel a march of eq. (1a) in steps of 1/60 voxel finds is hit no later than the
+// march (within a step), and every hit off the domain faces lies on the isosurface within
+// 1e-4 of the data range. Quantized rays: near the exact-ray frame (coverage on 0.5% of the
+// hits; positions within 0.05 voxel but for 5% of grazing hits, all within 0.5).
+TEST(ExactRoots, EveryFilterRayModeAndPrefilterAgreeWithAFineMarch) {
+  // A wavy blob well inside the domain (no caps): 5 − |p − c| plus ripples of 0.8.
+  Volume ml({14, 14, 14}, SampleType::kFloat32, {1, 1, 1});
+  for (int k = 0; k < 14; ++k)
+    for (int j = 0; j < 14; ++j)
+      for (int i = 0; i < 14; ++i) {
+        const double x = i - 6.5, y = j - 6.5, z = k - 6.5;
+        ml.Set(i, j, k, 5 - std::sqrt(x * x + y * y + z * z) + 0.8 * std::sin(1.3 * x) * std::sin(1.1 * y) * std::sin(0.9 * z));
+      }
+  const Volume prefiltered = PrefilterQuadratic(ml);
+  struct Combo {
+    const Volume* volume;
+    Filter filter;
+    const char* name;
+  };
+  for (const Combo& combo : {Combo{&ml, Filter::kQuadratic, "quadratic"}, Combo{&ml, Filter::kTrilinear, "trilinear"},
+                             Combo{&prefiltered, Filter::kQuadratic, "prefiltered"}}) {
+    const Volume& v = *combo.volume;
+    const VolumeStats stats = ComputeStats(v);
+    Renderer r(v);
+    RenderOptions o;
+    o.iso = 0;
+    o.filter = combo.filter;
+    o.roots = Roots::kExact;
+    o.precision = Precision::kDouble;
+    o.camera.width = o.camera.height = 80;
+    o.camera.dir = {0.4, 1, 0.25};
+    o.rays = RayMode::kExact;
+    auto exact = r.Render(o);
+    ASSERT_TRUE(exact.ok()) << exact.status().message();
+    const Frame& f = exact.value();
+    const double dt = 1.0 / 60;
+    int march_hits = 0, on_surface = 0;
+    for (int py = 0; py < f.height; ++py)
+      for (int px = 0; px < f.width; ++px) {
+        const std::size_t p = static_cast<std::size_t>(py) * f.width + px;
+        const Vec3 o0 = f.view.RayPoint(px, py, 0);
+        double centre[3], half[3], t0, t1;
+        for (int a = 0; a < 3; ++a) {
+          const double lo = DomainLow(o.filter), hi = DomainHigh(o.filter, v.dims()[a]);
+          centre[a] = o0[a] - 0.5 * (lo + hi), half[a] = 0.5 * (hi - lo);
+        }
+        double t_hit = -1;
+        if (BoxInterval(centre, f.view.dir.data(), half, &t0, &t1)) {
+          for (double t = t0; t <= t1; t += dt) {
+            const Vec3 q = f.view.RayPoint(px, py, t);
+            if (EvaluateFieldDirect(v, o.filter, q[0], q[1], q[2]) >= o.iso) {
+              t_hit = t;
+              break;
+            }
+          }
+        }
+        if (t_hit >= 0) {
+          ++march_hits;
+          ASSERT_TRUE(f.hit[p]) << combo.name << ": missed pixel " << px << "," << py;
+          EXPECT_LE(f.t[p], t_hit + 1e-5) << combo.name;
+        }
+        if (f.hit[p] == 1) {
+          const float* x = &f.position[3 * p];
+          EXPECT_NEAR(EvaluateFieldDirect(v, o.filter, x[0], x[1], x[2]), o.iso, 1e-4 * (stats.max - stats.min))
+              << combo.name << " pixel " << px << "," << py;
+          ++on_surface;
+        }
+      }
+    EXPECT_GT(march_hits, 200) << combo.name;
+    EXPECT_GT(on_surface, 100) << combo.name;
+
+    o.rays = RayMode::kQuantized;
+    auto quantized = r.Render(o);
+    ASSERT_TRUE(quantized.ok());
+    const test::FrameDiff d = test::DiffFrames(f, quantized.value(), 0.05);
+    EXPECT_LE(d.coverage, d.hits / 200 + 1) << combo.name;
+    EXPECT_LE(d.far, d.hits / 20 + 1) << combo.name << " worst " << d.worst;
+    EXPECT_LT(d.worst, 0.5) << combo.name;
   }
 }
 

@@ -485,6 +485,54 @@ TEST(Camera, AngleDegreesResolvesTinyAngles) {
   EXPECT_EQ(AngleDegrees(n, n), 0.0);
 }
 
+TEST(Shading, HandComputedColours) {
+  // Camera looking down -z (right x, up y), depth range [10, 20], default material
+  // (0.93, 0.86, 0.74), ambient 0.18, diffuse 0.72, specular 0.28, shininess 24, depth cue 0.45.
+  // Colour = cue · (material · (ambient + diffuse · n·l) + specular · (n·h)^24), cue = 1 − 0.45 ·
+  // depth; 8-bit values from the sRGB formula 1.055 x^(1/2.4) − 0.055.
+  View view;
+  view.right = {1, 0, 0}, view.up = {0, 1, 0}, view.forward = {0, 0, -1};
+  view.t_near = 10, view.t_far = 20;
+  ShadingParams p;
+  p.light = {0, 0, 1};  // towards the viewer: l = v = h = +z
+  const double s60 = std::sqrt(3.0) / 2;
+  struct Case {
+    Vec3 light, n;
+    double t;
+    std::array<double, 3> linear;
+    std::array<int, 3> srgb;
+  };
+  const double spec60 = 0.28 * std::pow(0.5, 24);  // n·h = cos 60°
+  const double c225 = std::cos(M_PI / 8);          // the half vector of l at 45° and v
+  const Case cases[] = {
+      // Facing the light at the near plane: 0.93·0.9 + 0.28 etc., red and green clipped to 1.
+      {{0, 0, 1}, {0, 0, 1}, 10, {1.117, 1.054, 0.946}, {255, 255, 249}},
+      // 60° off the light at half depth: cue 0.775, n·l = 0.5.
+      {{0, 0, 1}, {s60, 0, 0.5}, 15, {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)}, {168, 162, 151}},
+      // The same normal facing away: shaded two-sided, the same colour.
+      {{0, 0, 1}, {-s60, 0, -0.5}, 15, {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)}, {168, 162, 151}},
+      // Beyond the far plane: the depth cue stops at 0.55.
+      {{0, 0, 1}, {s60, 0, 0.5}, 25, {0.55 * (0.93 * 0.54 + spec60), 0.55 * (0.86 * 0.54 + spec60), 0.55 * (0.74 * 0.54 + spec60)}, {143, 138, 129}},
+      // Light at 45°, normal along the half vector (22.5°): full specular, n·l = cos 22.5°.
+      {{1, 0, 1}, {std::sin(M_PI / 8), 0, c225}, 10, {0.93 * (0.18 + 0.72 * c225) + 0.28, 0.86 * (0.18 + 0.72 * c225) + 0.28, 0.74 * (0.18 + 0.72 * c225) + 0.28}, {255, 255, 244}},
+  };
+  for (const Case& c : cases) {
+    p.light = c.light;
+    const auto linear = Shade(p, view, c.n, c.t);
+    const FrameShader shader(p, view);
+    unsigned char fast[3];
+    shader.ShadeHit(c.n, c.t, fast);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(linear[i], c.linear[i], 1e-12) << "t " << c.t << " channel " << i;
+      EXPECT_EQ(int(ToSrgb8(linear[i])), c.srgb[i]) << "t " << c.t << " channel " << i;
+      EXPECT_NEAR(int(fast[i]), c.srgb[i], 1) << "t " << c.t << " channel " << i;
+    }
+  }
+  EXPECT_EQ(int(ToSrgb8(0.0)), 0);
+  EXPECT_EQ(int(ToSrgb8(0.0031308)), 10);  // the linear segment's end: 12.92 · 0.0031308 · 255
+  EXPECT_EQ(int(ToSrgb8(0.5)), 188);       // 1.055 · 0.5^(1/2.4) − 0.055 = 0.7354
+}
+
 TEST(Shading, FrameShaderAgreesWithTheExactFormulaWithinOneStep) {
   // The table-driven shader against Shade + ToSrgb8 over random normals and depths.
   const Volume v = MakeMarschnerLobb(9);

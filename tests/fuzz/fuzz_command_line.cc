@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "command_line.h"
+#include "pcube/render.h"
 #include "fuzz_targets.h"
 
 namespace pcube::fuzz {
@@ -35,9 +36,19 @@ int FuzzCommandLine(const std::uint8_t* data, std::size_t size) {
     if (*code != cli::kExitBadInput && *code != cli::kExitOk) std::abort();
     return 0;
   }
-  cli::RenderSetup setup;
-  if (cl->render->parsed()) (void)cli::ParseRenderOptions(cl->render_in, *cl->render, &setup);
-  if (cl->verify->parsed()) (void)cli::ParseRenderOptions(cl->verify_in, *cl->verify, &setup);
+  // Options that parse must be options the renderer accepts; a refusal must say why, naming
+  // an option or the input.
+  auto check = [](const cli::InputOptions& in, CLI::App& app) {
+    cli::RenderSetup setup;
+    const Status s = cli::ParseRenderOptions(in, app, &setup);
+    if (s.ok()) {
+      if (!ValidateOptions(setup.options).ok()) std::abort();
+    } else if (s.message().empty()) {
+      std::abort();
+    }
+  };
+  if (cl->render->parsed()) check(cl->render_in, *cl->render);
+  if (cl->verify->parsed()) check(cl->verify_in, *cl->verify);
   return 0;
 }
 
