@@ -127,6 +127,61 @@ TEST_F(ReaderTest, NrrdDetachedHeaderAndSpaceDirections) {
   EXPECT_EQ(v->spacing(), (std::array<double, 3>{1.5, 2, 5}));
 }
 
+TEST_F(ReaderTest, NrrdSkipsAndAsciiRangesFollowTheSpec) {
+  // byte skip: -1 takes the data from the file's last bytes (whatever precedes them); line skip N
+  // skips exactly N lines of the data file; then byte skip N exactly N bytes.
+  const auto samples = Samples(SampleType::kUInt16, false);
+  WriteFile(Path("tail.raw"), Bytes("junk before the samples\n"), samples);
+  WriteFile(Path("tail.nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n"
+                                     "byte skip: -1\ndata file: tail.raw\n"));
+  auto tail = ReadNrrd(Path("tail.nhdr"));
+  ASSERT_TRUE(tail.ok()) << tail.status().message();
+  ExpectSamples(tail.value(), SampleType::kUInt16);
+  WriteFile(Path("lines.raw"), Bytes("line one\nline two\nXY"), samples);
+  WriteFile(Path("lines.nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n"
+                                      "line skip: 2\nbyte skip: 2\ndata file: lines.raw\n"));
+  auto lines = ReadNrrd(Path("lines.nhdr"));
+  ASSERT_TRUE(lines.ok()) << lines.status().message();
+  ExpectSamples(lines.value(), SampleType::kUInt16);
+  // ASCII samples: each type's extremes are accepted, one beyond them is refused.
+  struct Range {
+    const char* type;
+    long long lo, hi;
+  };
+  for (const Range& r : {Range{"uchar", 0, 255}, Range{"ushort", 0, 65535}, Range{"short", -32768, 32767}}) {
+    for (int beyond = 0; beyond < 3; ++beyond) {
+      std::string text;
+      for (int i = 0; i < 24; ++i) {
+        long long v = i % 2 ? r.hi : r.lo;
+        if (i == 5 && beyond == 1) v = r.hi + 1;
+        if (i == 6 && beyond == 2) v = r.lo - 1;
+        text += std::to_string(v) + " ";
+      }
+      const std::string path = Path(std::string(r.type) + std::to_string(beyond) + ".nrrd");
+      WriteFile(path, Bytes(NrrdHeader(r.type, "ascii", "")), Bytes(text));
+      auto v = ReadNrrd(path);
+      if (beyond == 0) {
+        ASSERT_TRUE(v.ok()) << v.status().message();
+        EXPECT_EQ(v->At(0, 0, 0), static_cast<double>(r.lo));
+        EXPECT_EQ(v->At(1, 0, 0), static_cast<double>(r.hi));
+      } else {
+        ExpectError(v, path, beyond == 1 ? "ascii sample 5" : "ascii sample 6");
+        EXPECT_NE(v.status().message().find("is outside the range of"), std::string::npos) << v.status().message();
+      }
+    }
+  }
+}
+
+TEST_F(ReaderTest, MetaImageElementSizeGivesTheSpacingWhenNoElementSpacing) {
+  WriteFile(Path("s.mha"), Bytes("ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSize = 0.7 0.8 2.5\n"
+                                 "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n"),
+            Samples(SampleType::kUInt8, false));
+  auto v = ReadMetaImage(Path("s.mha"));
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  EXPECT_EQ(v->spacing(), (std::array<double, 3>{0.7, 0.8, 2.5}));
+  ExpectSamples(v.value(), SampleType::kUInt8);
+}
+
 TEST_F(ReaderTest, DetachedDataOutsideTheHeadersFolderNeedsPermission) {
   fs::create_directories(Path("sub"));
   WriteFile(Path("secret.raw"), Samples(SampleType::kUInt8, false));

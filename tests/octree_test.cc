@@ -232,5 +232,41 @@ TEST(MinMaxOctree, CodesOfExtremeValuesStayInTheirRangeAndReturn) {
   EXPECT_FALSE(MinMaxOctree(nan, Filter::kQuadratic).samples_finite());
 }
 
+
+TEST(MinMaxOctree, CodesMeetTheirContractsAtEveryCodeBoundary) {
+  // value(c) = offset + scale·c. LowCode(x) is the largest code with value ≤ x, HighCode(x) the
+  // smallest with value ≥ x, IsoCode(x) the smallest with value ≥ x (65536 above them all) — also
+  // one ulp either side of each code's value, where the quotient (x − offset)/scale rounds onto
+  // the neighbouring integer and only the correction loops get the code right.
+  const Volume f32 = test::RandomVolume({5, 4, 3}, SampleType::kFloat32, -0.7, 0.9, 11);
+  const Volume u16 = test::RandomVolume({5, 4, 3}, SampleType::kUInt16, 3, 65000, 12);
+  for (const Volume* v : {&f32, &u16}) {
+    const MinMaxOctree octree(*v, Filter::kQuadratic);
+    int checked = 0;
+    for (std::uint32_t k = 1; k < 65535; k += (v == &u16 ? 1 : 3)) {
+      const double value = octree.CodeValue(k);
+      for (double x : {value, std::nextafter(value, -1e300), std::nextafter(value, 1e300)}) {
+        if (x < octree.CodeValue(0) || x > octree.CodeValue(65535)) continue;
+        const std::uint16_t lo = octree.LowCode(x), hi = octree.HighCode(x);
+        const std::uint32_t iso = octree.IsoCode(x);
+        ASSERT_LE(octree.CodeValue(lo), x) << k;
+        if (lo < 65535) {
+          ASSERT_GT(octree.CodeValue(lo + 1u), x) << k;
+        }
+        ASSERT_GE(octree.CodeValue(hi), x) << k;
+        if (hi > 0) {
+          ASSERT_LT(octree.CodeValue(hi - 1u), x) << k;
+        }
+        ASSERT_GE(octree.CodeValue(iso), x) << k;
+        if (iso > 0) {
+          ASSERT_LT(octree.CodeValue(iso - 1), x) << k;
+        }
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, 50000);
+  }
+}
+
 }  // namespace
 }  // namespace pcube

@@ -233,6 +233,7 @@ std::uint16_t MinMaxOctree::LowCode(double v) const {
   if (!(q < 65536)) return 65535;
   double c = std::floor(q);
   while (c > 0 && offset_ + scale_ * c > v) c -= 1;
+  while (c < 65535 && offset_ + scale_ * (c + 1) <= v) c += 1;  // q rounded down onto c
   return static_cast<std::uint16_t>(c);
 }
 
@@ -242,6 +243,7 @@ std::uint16_t MinMaxOctree::HighCode(double v) const {
   if (!(q <= 65535)) return 65535;
   double c = std::max(0.0, std::ceil(q));
   while (c < 65535 && offset_ + scale_ * c < v) c += 1;
+  while (c > 0 && offset_ + scale_ * (c - 1) >= v) c -= 1;  // q rounded up onto c
   return static_cast<std::uint16_t>(c);
 }
 
