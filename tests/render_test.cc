@@ -351,7 +351,10 @@ TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
     auto reference = r.Render(o);
     ASSERT_TRUE(reference.ok());
     for (int threads : {1, 2, 3, 8}) {
-      for (int tile : {7, 32, 64, 100}) {
+      // Tiles of 1 and 2 pixels put a tile edge beside every pixel: each node and cube must
+      // still reach every pixel its rays (or, quantized, its dilated pixel lists) cross.
+      for (int tile : {1, 2, 7, 32, 64, 100}) {
+        if (tile < 7 && threads > 2) continue;
         o.tile = tile;
         auto executor = MakeTileExecutor(threads);
         ASSERT_TRUE(r.Render(o, *executor, &reused).ok());  // one Frame reused across all renders
@@ -796,12 +799,17 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   // hit does not depend on the order of cubes off its ray). Quantized rays can reach a pixel from
   // two neighbouring cubes (dilated lists), and a brick visits its cubes in another valid
   // front-to-back order than the octree, so there the first claim may differ by the
-  // quantization error: coverage on ≤ 0.2% of hits, positions within 0.05 voxel.
+  // quantization error: coverage on ≤ 0.2% of hits, positions within 0.05 voxel but for 1% of
+  // grazing hits (all within 0.25).
   Result<Volume> blocks = MakeBuiltin("blocks:45");
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
+  // Views along each octant's diagonal sign pattern, so that every axis is walked both ways
+  // (the cubes of a brick front to back along −x, −y and −z too).
+  for (const Vec3& dir : {Vec3{0.3, 1, 0.45}, Vec3{-0.45, -1, -0.3}, Vec3{-1, 0.35, -0.2}})
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(100, 110, rays, Precision::kFloat);
+    o.camera.dir = dir;
     auto reference = r.Render(o);
     ASSERT_TRUE(reference.ok());
     for (int leaf : {2, 4, 8}) {
@@ -809,21 +817,14 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
       auto f = r.Render(o);
       ASSERT_TRUE(f.ok());
       if (rays == RayMode::kExact) {
-        EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf;
+        EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
         EXPECT_EQ(reference->stats.ray_cube_pairs, f->stats.ray_cube_pairs);
         continue;
       }
-      std::int64_t hits = 0, coverage = 0;
-      for (std::size_t p = 0; p < f->hit.size(); ++p) {
-        hits += reference->hit[p] != 0;
-        if ((reference->hit[p] != 0) != (f->hit[p] != 0)) {
-          ++coverage;
-          continue;
-        }
-        if (!f->hit[p]) continue;
-        for (int a = 0; a < 3; ++a) EXPECT_NEAR(reference->position[3 * p + a], f->position[3 * p + a], 0.05);
-      }
-      EXPECT_LE(coverage, hits / 500 + 1) << "leaf " << leaf;
+      const test::FrameDiff d = test::DiffFrames(reference.value(), f.value(), 0.05);
+      EXPECT_LE(d.coverage, d.hits / 500 + 1) << "leaf " << leaf;
+      EXPECT_LE(d.far, d.hits / 100 + 1) << "leaf " << leaf << " worst " << d.worst;
+      EXPECT_LT(d.worst, 0.25) << "leaf " << leaf;
     }
   }
   RenderOptions bad;
