@@ -1,18 +1,19 @@
 # GoogleTest suite (ctest). Test executables land in build/<preset>/bin like every other.
 find_package(GTest CONFIG REQUIRED)
+find_package(PNG REQUIRED)  # the tests decode what pcube encodes (test_util.h DecodePng)
 include(GoogleTest)
 
 add_executable(pcube_tests
   test_util.cc filter_test.cc ray_polynomial_test.cc octree_test.cc render_test.cc io_test.cc data_test.cc
   simd_test.cc exact_roots_test.cc prefilter_test.cc numerics_test.cc allocation_test.cc)
-target_link_libraries(pcube_tests PRIVATE pcube::pcube GTest::gtest_main ZLIB::ZLIB)
+target_link_libraries(pcube_tests PRIVATE pcube::pcube GTest::gtest_main ZLIB::ZLIB PNG::PNG)
 target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(pcube_tests DISCOVERY_TIMEOUT 60)
 
 # The command-line program, run as a user would.
 find_package(nlohmann_json CONFIG REQUIRED)
 add_executable(pcube_cli_tests cli_test.cc cli_adversarial_test.cc test_util.cc)
-target_link_libraries(pcube_cli_tests PRIVATE pcube::pcube GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(pcube_cli_tests PRIVATE pcube::pcube GTest::gtest_main nlohmann_json::nlohmann_json PNG::PNG)
 target_compile_definitions(pcube_cli_tests PRIVATE PCUBE_CLI="$<TARGET_FILE:pcube_cli>")
 add_dependencies(pcube_cli_tests pcube_cli)
 gtest_discover_tests(pcube_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

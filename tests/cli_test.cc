@@ -40,6 +40,10 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(be32(20), 40u);
   EXPECT_EQ(png[24], 8);  // bit depth
   EXPECT_EQ(png[25], 2);  // colour type RGB
+  int png_w = 0, png_h = 0;
+  const std::vector<std::uint8_t> image = test::DecodePng(png, &png_w, &png_h);
+  ASSERT_EQ(png_w, 48);
+  ASSERT_EQ(png_h, 40);
   // AOV: float NRRD 8 × W × H with the ray frame in its header.
   auto aov = ReadNrrd(Path("a.nrrd"));
   ASSERT_TRUE(aov.ok()) << aov.status().message();
@@ -87,6 +91,20 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
     EXPECT_NEAR(n2, 1.0, 1e-4);
   }
   EXPECT_GT(hits, 100);
+  // The image and the AOV describe the same pixels, row by row: a miss is the background
+  // colour (the default 0.08, 0.09, 0.12 in sRGB), a hit is shaded.
+  const ShadingParams shading;
+  const std::uint8_t bg[3] = {ToSrgb8(shading.background[0]), ToSrgb8(shading.background[1]), ToSrgb8(shading.background[2])};
+  int shaded = 0;
+  for (std::int64_t p = 0; p < 48 * 40; ++p) {
+    const bool is_bg = image[3 * p] == bg[0] && image[3 * p + 1] == bg[1] && image[3 * p + 2] == bg[2];
+    if (aov->AtIndex(8 * p) == 0) {
+      EXPECT_TRUE(is_bg) << "pixel " << p;
+    } else {
+      shaded += !is_bg;
+    }
+  }
+  EXPECT_EQ(shaded, hits);
   const auto j = nlohmann::json::parse(Slurp(Path("a.json")));
   // Every key the README's "Statistics JSON" documents.
   for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "pairs_bounded", "pairs_per_relevant_ray",

@@ -328,6 +328,22 @@ TEST_F(ReaderTest, RawNeedsAnExactlyMatchingSize) {
   EXPECT_FALSE(ReadVolumeFile(Path("v.raw")).ok());  // no header: needs --dims
 }
 
+TEST(Png, EncodesEveryPixelInRowOrder) {
+  // A 5×3 image whose pixels encode their own position decodes (by libpng) to itself.
+  std::vector<std::uint8_t> rgb(5 * 3 * 3);
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 5; ++x)
+      for (int c = 0; c < 3; ++c) rgb[3 * (y * 5 + x) + c] = static_cast<std::uint8_t>(80 * c + 16 * y + x);
+  auto png = EncodePng(5, 3, rgb.data(), rgb.size());
+  ASSERT_TRUE(png.ok()) << png.status().message();
+  int w = 0, h = 0;
+  EXPECT_EQ(test::DecodePng(std::string(png->begin(), png->end()), &w, &h), rgb);
+  EXPECT_EQ(w, 5);
+  EXPECT_EQ(h, 3);
+  EXPECT_FALSE(EncodePng(5, 3, rgb.data(), rgb.size() - 1).ok());
+  EXPECT_FALSE(EncodePng(0, 3, rgb.data(), 0).ok());
+}
+
 TEST(Builtins, MarschnerLobbFollowsTheStandardDefinition) {
   // ρ(x,y,z) = (1 - sin(πz/2) + α(1 + cos(2π fM cos(πr/2)))) / (2(1 + α)), fM = 6, α = 0.25.
   EXPECT_NEAR(MarschnerLobb(0, 0, 0), (1 + 0.25 * 2) / 2.5, 1e-15);

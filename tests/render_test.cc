@@ -326,6 +326,21 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
   }
   EXPECT_GT(checked, 500);
   EXPECT_LE(off, checked / 100) << "worst " << worst;
+  // An orthographic view of a sphere is a disc: the hit pixels' second moments are equal along
+  // every image axis (an ellipse would mean rays not perpendicular to the image plane in world
+  // space, or pixels not square in it).
+  double n = 0, mx = 0, my = 0, sxx = 0, syy = 0, sxy = 0;
+  for (int py = 0; py < f.height; ++py)
+    for (int px = 0; px < f.width; ++px)
+      if (f.hit[static_cast<std::size_t>(py) * f.width + px]) n += 1, mx += px, my += py;
+  mx /= n, my /= n;
+  for (int py = 0; py < f.height; ++py)
+    for (int px = 0; px < f.width; ++px)
+      if (f.hit[static_cast<std::size_t>(py) * f.width + px]) {
+        sxx += (px - mx) * (px - mx), syy += (py - my) * (py - my), sxy += (px - mx) * (py - my);
+      }
+  const double mean = 0.5 * (sxx + syy), spread = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
+  EXPECT_LT(spread / mean, 0.02) << "eigenvalues " << mean + spread << ", " << mean - spread;
 }
 
 // Bitwise equal where defined: hit flags and colours everywhere, t, position, normal at hits.

@@ -1,5 +1,6 @@
 #include "test_util.h"
 
+#include <png.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,6 +26,18 @@ FrameDiff DiffFrames(const Frame& a, const Frame& b, double tol) {
     d.worst = std::max(d.worst, dist);
   }
   return d;
+}
+
+std::vector<std::uint8_t> DecodePng(const std::string& bytes, int* width, int* height) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  *width = *height = 0;
+  if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size())) return {};
+  image.format = PNG_FORMAT_RGB;
+  std::vector<std::uint8_t> rgb(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr)) return {};
+  *width = static_cast<int>(image.width), *height = static_cast<int>(image.height);
+  return rgb;
 }
 
 std::string TempDir(const std::string& name) {

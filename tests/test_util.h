@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "pcube/render.h"
 #include "pcube/volume.h"
@@ -31,6 +32,10 @@ struct FrameDiff {
   double worst = 0;           // largest distance between common hits
 };
 FrameDiff DiffFrames(const Frame& a, const Frame& b, double tol);
+
+// An 8-bit RGB PNG decoded by libpng (rows top first); empty with width = height = 0 when the
+// bytes are not a PNG.
+std::vector<std::uint8_t> DecodePng(const std::string& bytes, int* width, int* height);
 
 // A fresh empty folder under the system temp directory.
 std::string TempDir(const std::string& name);
