@@ -4,6 +4,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -160,6 +162,53 @@ TEST_F(CliTest, PrefilterRendersTheInterpolatingSpline) {
   EXPECT_EQ(trilinear.code, 2);
   EXPECT_NE(trilinear.err.find("--prefilter: applies to the quadratic filter only"), std::string::npos) << trilinear.err;
   EXPECT_FALSE(fs::exists(Path("t.png")));
+}
+
+TEST_F(CliTest, CameraAndShadingOptionsDoWhatTheySay) {
+  // The ray frame in the AOV header: --azimuth turns dir about up by the right-hand rule,
+  // --elevation tilts it towards −up, --zoom 2 halves the pixel step.
+  auto ray_frame = [&](const std::string& options) {
+    const CliRun r = Pcube("render ml:9 --size 8 --dir 0,1,0 --up 0,0,1 " + options + " --aov " + Path("f.nrrd"));
+    EXPECT_EQ(r.code, 0) << r.err;
+    const std::string header = Slurp(Path("f.nrrd")).substr(0, 1500);
+    std::array<Vec3, 2> out{};
+    const char* keys[2] = {"pcube_ray_dir:=", "pcube_ray_du:="};
+    for (int i = 0; i < 2; ++i) {
+      std::istringstream in(header.substr(std::min(header.size(), header.find(keys[i]) + std::strlen(keys[i]))));
+      in >> out[i][0] >> out[i][1] >> out[i][2];
+    }
+    return out;
+  };
+  const auto plain = ray_frame("");
+  const auto turned = ray_frame("--azimuth 90");
+  const auto tilted = ray_frame("--elevation 30");
+  const auto zoomed = ray_frame("--zoom 2");
+  const Vec3 expect_dir[3] = {{0, 1, 0}, {-1, 0, 0}, {0, std::sqrt(3.0) / 2, -0.5}};
+  const std::array<Vec3, 2>* frames[3] = {&plain, &turned, &tilted};
+  for (int f = 0; f < 3; ++f)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR((*frames[f])[0][a], expect_dir[f][a], 1e-6) << "view " << f << " axis " << a;
+  EXPECT_GT(plain[1][0], 0.1);  // right = dir × up = +x
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(zoomed[1][a], 0.5 * plain[1][a], 1e-6);
+
+  // Shading: light from behind the surface leaves only the ambient term, so with no depth cue
+  // every hit is material · ambient (0, 0.18, 0) and every miss the background (1, 0, 0).
+  const CliRun r = Pcube("render ml:17 --size 32 --light 0,0,-1 --material 0,1,0 --background 1,0,0 --depth-cue 0 --aov " +
+                         Path("s.nrrd") + " --out " + Path("s.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto aov = ReadNrrd(Path("s.nrrd"));
+  ASSERT_TRUE(aov.ok());
+  int w = 0, h = 0;
+  const auto image = test::DecodePng(Slurp(Path("s.png")), &w, &h);
+  ASSERT_EQ(w * h, 32 * 32);
+  const int ambient = ToSrgb8(0.18);
+  int hits = 0;
+  for (int p = 0; p < 32 * 32; ++p) {
+    const bool hit = aov->AtIndex(8 * p) != 0;
+    hits += hit;
+    const int expect[3] = {hit ? 0 : 255, hit ? ambient : 0, 0};
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(image[3 * p + c], expect[c], 1) << "pixel " << p << " channel " << c;
+  }
+  EXPECT_GT(hits, 100);
 }
 
 TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
