@@ -211,6 +211,55 @@ TEST_F(CliTest, CameraAndShadingOptionsDoWhatTheySay) {
   EXPECT_GT(hits, 100);
 }
 
+TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
+  // Each option set away from its default is the value the frame was rendered with (the
+  // statistics' "options" echo RenderOptions), and the switches change the work they name.
+  auto stats = [&](const std::string& options) {
+    const CliRun r = Pcube("render ml:17 --size 40x24 --stats " + Path("o.json") + " " + options);
+    EXPECT_EQ(r.code, 0) << options << ": " << r.err;
+    return nlohmann::json::parse(Slurp(Path("o.json")));
+  };
+  const auto j = stats("--threads 2 --tile 16 --leaf 2 --no-occlusion --no-cull-inside --eager-coefficients --bound-skip off "
+                       "--rays quantized --subdivisions 16 --ray-table 32 --precision double --crossing polynomial --steps 12 "
+                       "--kernel scalar --filter trilinear --iso 0.4 --zoom 1.5 --dir 0.2,1,0.1 --up 0,0,1 --frames 3");
+  const auto& o = j["options"];
+  EXPECT_EQ(o["tile"], 16);
+  EXPECT_EQ(o["leaf"], 2);
+  EXPECT_EQ(o["occlusion"], false);
+  EXPECT_EQ(o["cull_inside"], false);
+  EXPECT_EQ(o["bound_skip"], "off");
+  EXPECT_EQ(o["rays"], "quantized");
+  EXPECT_EQ(o["subdivisions"], 16);
+  EXPECT_EQ(o["ray_table"], 32);
+  EXPECT_EQ(o["precision"], "double");
+  EXPECT_EQ(o["crossing"], "polynomial");
+  EXPECT_EQ(o["steps"], 12);
+  EXPECT_EQ(o["kernel"], "scalar");
+  EXPECT_EQ(o["filter"], "trilinear");
+  EXPECT_EQ(o["iso"], 0.4);
+  EXPECT_EQ(o["iso_source"], "given");
+  EXPECT_EQ(o["zoom"], 1.5);
+  EXPECT_EQ(o["dir"], (std::vector<double>{0.2, 1, 0.1}));
+  EXPECT_EQ(o["frames"], 3);
+  EXPECT_EQ(j["frames_ms"].size(), 3u);
+  EXPECT_EQ(j["threads"], 2);
+  EXPECT_EQ(j["kernel"], "scalar");
+  EXPECT_EQ(j["tiles"], 3 * 2);  // 40x24 in tiles of 16
+  EXPECT_EQ(j["dims"], (std::vector<int>{17, 17, 17}));
+  EXPECT_GT(j["table_bytes"].get<long long>(), 0);    // quantized rays build tables
+  EXPECT_EQ(j["work"]["nodes_occluded"], 0);           // --no-occlusion
+  EXPECT_GT(j["work"]["cubes_eager"].get<long long>(), 0);  // --eager-coefficients
+  EXPECT_EQ(j["pairs_bounded"], 0);                    // --bound-skip off
+  const auto d = stats("--kernel scalar --dir 0.2,1,0.1");  // the defaults, on the same view
+  EXPECT_EQ(d["options"]["tile"], 64);
+  EXPECT_EQ(d["options"]["rays"], "exact");
+  EXPECT_EQ(d["options"]["filter"], "quadratic");
+  EXPECT_EQ(d["table_bytes"], 0);
+  EXPECT_GT(d["work"]["nodes_occluded"].get<long long>(), 0);
+  EXPECT_EQ(d["work"]["cubes_eager"], 0);
+  EXPECT_GT(d["pairs_bounded"].get<long long>(), 0);  // auto: on for the scalar kernel
+}
+
 TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
   std::ofstream(Path("keep.png")) << "precious";
   std::ofstream(Path("bad.nrrd")) << "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 4 4\nendian: little\nencoding: raw\n\nshort";
