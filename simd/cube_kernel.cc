@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -441,7 +442,11 @@ HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t coun
       down = hn::Or(down, hn::And(hn::Ge(b[k - 1], zero), hn::Lt(b[k], zero)));
     }
     const auto enters = hn::Ge(cv[0], zero);
-    const auto reaches = hn::Not(hn::Lt(hi, zero));
+    // The hull reaches iso up to its rounding band (exact_roots.h HullBand).
+    V magnitude = hn::Abs(cv[0]);
+    for (int m = 1; m < kRayCoefficients; ++m) magnitude = hn::Add(magnitude, hn::Abs(cv[m]));
+    const V band = hn::Mul(hn::Set(d, ExactRootTolerance<T>::kBand * std::numeric_limits<T>::epsilon()), magnitude);
+    const auto reaches = hn::Not(hn::Lt(hi, hn::Neg(band)));
     // b_0 < 0 ≤ b_6 with no downward change: exactly one sign change (changes = 1 + 2·downs).
     const auto newton = hn::AndNot(enters, hn::AndNot(down, hn::Ge(b[kRayDegree], zero)));
     const auto subdivide = hn::AndNot(enters, hn::AndNot(newton, reaches));

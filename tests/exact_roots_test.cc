@@ -54,6 +54,17 @@ TEST(ExactRoots, FindsTheFirstCrossingOfConstructedPolynomials) {
   EXPECT_EQ(tau_sampled, kNoCrossing);  // between samples 4/16 and 5/16: the paper misses it
   const auto touch = FromRoots({0.55, 0.55}, -1.0);  // -(t-0.55)²: touches iso at 0.55
   EXPECT_NEAR(ExactFirstCrossing(touch.data()), 0.55, 1e-6);
+  // Touches with exact coefficients, where h = 0 only at r and rounding decides the sign of
+  // every Bernstein coefficient near it (which used to lose the touch in two cases of three):
+  // found within twice √(64ε·Σ|c| / |h″|) of r (the band, loosened by the hull), in double and float.
+  for (double r : {0.5, 0.25, 0.75, 0.125, 0.375, 0.3}) {
+    const double c[7] = {-r * r, 2 * r, -1, 0, 0, 0, 0};
+    float f[7];
+    for (int i = 0; i < 7; ++i) f[i] = static_cast<float>(c[i]);
+    const double mag = r * r + 2 * r + 1;
+    EXPECT_NEAR(ExactFirstCrossing(c), r, 2 * std::sqrt(64 * 2.2e-16 * mag / 2) + 1e-12) << r;
+    EXPECT_NEAR(ExactFirstCrossing(f), r, 2 * std::sqrt(64 * 1.2e-7 * mag / 2) + 1e-6) << r;
+  }
   const auto at_end = FromRoots({1.0}, 1.0);  // t - 1: reaches iso at t = 1 exactly
   EXPECT_NEAR(ExactFirstCrossing(at_end.data()), 1.0, 1e-10);
   const auto never = FromRoots({1.2, -0.4}, 1.0);  // (t-1.2)(t+0.4) < 0 on [0,1]

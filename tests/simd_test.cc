@@ -432,14 +432,12 @@ void CheckConstructedFirstCrossings(const CubeKernel<T>& k, const std::string& l
       for (double x : q) h1 += x;
       EXPECT_LT(h1, 64 * Eps<T>() * mag) << label << " roots" << roots;
     } else if (cs.touch) {
-      // At a touch h reaches iso only up to rounding: the touch (within √(band / |h''|)) or the
-      // crossing after it, never anything else.
+      // At a touch h reaches iso only up to rounding, so the hit is where h comes within the
+      // hull's rounding band 32ε·Σ|c| of iso: within √(64ε·Σ|c| / |h''|) of the touch.
       double curvature = 0;
       for (int n = kRayDegree; n >= 2; --n) curvature = curvature * first + n * (n - 1) * q[n];
       const double width = 4 * std::sqrt(64 * Eps<T>() * mag / std::max(std::fabs(curvature), 1e-300)) + 4 * tol;
-      const bool at_touch = std::fabs(got - first) <= width;
-      const bool at_next = std::fabs(got - in_range[2]) <= where(in_range[2]);
-      EXPECT_TRUE(at_touch || at_next) << label << " roots" << roots << " tau " << got;
+      EXPECT_NEAR(got, first, width) << label << " roots" << roots << " (a touch)";
     } else {
       EXPECT_NEAR(got, first, where(first)) << label << " roots" << roots;
     }

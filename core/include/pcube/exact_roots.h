@@ -3,21 +3,26 @@
 //
 //   1. Bernstein form on [0, 1]: b_k = Σ_{j≤k} (C(k,j)/C(6,j)) c_j (21 multiply-adds). h on an
 //      interval lies in the convex hull of its Bernstein coefficients, so
-//      max_k b_k < 0  ⇒  no crossing (the cheap bound that skips most pairs), and
-//      b_0 ≥ 0        ⇒  a hit at the interval's start.
+//      max_k b_k < −band  ⇒  no crossing (the cheap bound that skips most pairs), and
+//      b_0 ≥ 0            ⇒  a hit at the interval's start.
+//      band = 32ε·Σ|c_n| covers the rounding of the conversion and of the subdivisions below:
+//      without it a tangent touch, whose hull near the touch is zero up to rounding, was lost
+//      whenever rounding came out negative (two touches in three in double).
 //   2. Otherwise split at the midpoint (de Casteljau, exact in the Bernstein basis) and search the
 //      left half first, so the first crossing is found first.
 //   3. An interval whose coefficients change sign once and end at or above zero holds exactly one
 //      crossing (the variation-diminishing property): there, safeguarded Newton on h (bisection
 //      when a step leaves the bracket) converges to |Δt| ≤ tol.
-//   4. An interval narrower than tol whose hull still reaches zero is a hit at its start: this is
-//      how tangent touches (h reaching iso without crossing) count as hits.
+//   4. An interval narrower than tol whose hull still reaches −band is a hit at its start: this
+//      is how tangent touches (h reaching iso without crossing) count as hits. So does a
+//      polynomial that comes within rounding of iso without reaching it: a touch up to rounding.
 // Accuracy: t within tol = 2⁻²⁰ (float) or 2⁻⁴⁰ (double) of a point where h = iso up to rounding;
 // in voxels, tol times the segment's length (≤ √3). Header-only so that every kernel (the scalar
 // reference in core, each Highway target in simd/) compiles the same algorithm.
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "pcube/filter.h"
 
@@ -26,7 +31,17 @@ namespace pcube {
 template <typename T>
 struct ExactRootTolerance {
   static constexpr T kT = sizeof(T) == 4 ? T(1.0 / (1 << 20)) : T(1.0 / (1LL << 40));
+  // The hull's rounding band in units of ε·Σ|c_n| (step 1).
+  static constexpr T kBand = T(32);
 };
+
+// The rounding band of a polynomial's Bernstein hull: kBand·ε·Σ|c_n|.
+template <typename T>
+inline T HullBand(const T* c) {
+  T magnitude = 0;
+  for (int n = 0; n <= kRayDegree; ++n) magnitude += std::fabs(c[n]);
+  return ExactRootTolerance<T>::kBand * std::numeric_limits<T>::epsilon() * magnitude;
+}
 
 // Monomial coefficients c[0..6] on t ∈ [0,1] → Bernstein coefficients b[0..6].
 namespace detail {
@@ -115,14 +130,14 @@ inline T NewtonInBracket(const T* c, T lo, T hi, T tol, T h_lo, T h_hi, int* eva
 
 // Leftmost crossing in [t0, t0 + w] with Bernstein coefficients b; returns -1 when none.
 template <typename T>
-inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int depth) {
+inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, T band, int depth) {
   T hi = b[0];
   int changes = 0;
   for (int k = 1; k <= kRayDegree; ++k) {  // a plain comparison: b holds no NaN, and std::fmax is a call
     hi = b[k] > hi ? b[k] : hi;
     changes += (b[k] >= 0) != (b[k - 1] >= 0);
   }
-  if (hi < 0) return T(-1);   // hull below iso: no crossing here
+  if (hi < -band) return T(-1);  // hull below iso (beyond rounding): no crossing here
   if (b[0] >= 0) return t0;   // starts at or above iso
   if (w <= tol || depth > 60) return t0;  // hull reaches iso on a tiny interval: a touch
   if (changes == 1 && b[kRayDegree] >= 0) return NewtonInBracket(c, t0, t0 + w, tol, b[0], b[kRayDegree]);
@@ -135,9 +150,9 @@ inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, int de
     for (int k = 0; k < kRayDegree - level; ++k) tmp[k] = T(0.5) * (tmp[k] + tmp[k + 1]);
   }
   const T half = T(0.5) * w;
-  const T left = FirstCrossingBernstein(c, l, t0, half, tol, depth + 1);
+  const T left = FirstCrossingBernstein(c, l, t0, half, tol, band, depth + 1);
   if (left >= 0) return left;
-  return FirstCrossingBernstein(c, r, t0 + half, half, tol, depth + 1);
+  return FirstCrossingBernstein(c, r, t0 + half, half, tol, band, depth + 1);
 }
 
 }  // namespace detail
@@ -148,7 +163,7 @@ inline T ExactFirstCrossing(const T* c) {
   if (c[0] >= 0) return 0;
   T b[kRayCoefficients];
   MonomialToBernstein(c, b);
-  const T t = detail::FirstCrossingBernstein(c, b, T(0), T(1), ExactRootTolerance<T>::kT, 0);
+  const T t = detail::FirstCrossingBernstein(c, b, T(0), T(1), ExactRootTolerance<T>::kT, HullBand(c), 0);
   return t >= 0 ? t : static_cast<T>(-1.0);
 }
 
