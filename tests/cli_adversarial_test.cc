@@ -141,7 +141,44 @@ TEST_F(Adversarial, OutputsThatAreInputsOrEachOtherAreRefused) {
   WriteBytes(Path("d/keep.png"), "precious");
   fs::create_symlink(Path("d/keep.png"), Path("d/link.png"));
   ExpectRefused("render ml:9 --out " + Path("d/keep.png") + " --aov " + Path("d/link.png"), "name the same file");
+  fs::create_hard_link(Path("d/keep.png"), Path("d/hard.png"));  // another name, the same inode
+  ExpectRefused("render ml:9 --out " + Path("d/keep.png") + " --stats " + Path("d/hard.png"), "name the same file");
   EXPECT_EQ(Slurp(Path("d/keep.png")), "precious");
+}
+
+TEST_F(Adversarial, AReplacedFileKeepsItsPermissions) {
+  WriteBytes(Path("a.png"), "old");
+  fs::permissions(Path("a.png"), fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);  // 0640
+  const CliRun r = Pcube("render ml:9 --size 16 --out " + Path("a.png"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(Path("a.png")), "old");
+  EXPECT_EQ(fs::status(Path("a.png")).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read);
+  const CliRun fresh = Pcube("render ml:9 --size 16 --out " + Path("b.png"));  // a new file: 0666 less the umask
+  ASSERT_EQ(fresh.code, 0) << fresh.err;
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  EXPECT_EQ(static_cast<mode_t>(fs::status(Path("b.png")).permissions() & fs::perms::all), 0666 & ~mask);
+}
+
+TEST_F(Adversarial, ARenameThatFailsIsReportedAndLeavesNothingBehind) {
+  // In a sticky world-writable folder, a user may create files and write to a world-writable
+  // file of another user's but not rename over it: every check before the rename passes and
+  // the rename itself fails (EPERM). Needs root to give the file to another user; the run
+  // itself is unprivileged.
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to set up another user's file";
+  fs::create_directory(Path("sticky"));
+  WriteBytes(Path("sticky/out.png"), "theirs");
+  fs::permissions(Path("sticky"), fs::perms::all | fs::perms::sticky_bit);
+  fs::permissions(Path("sticky/out.png"), fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
+                                              fs::perms::group_write | fs::perms::others_read | fs::perms::others_write);
+  const CliRun run = PcubeUnprivileged("render ml:9 --size 16 --out " + Path("sticky/out.png"), /*hand_over=*/false);
+  EXPECT_EQ(run.code, 2) << run.err;
+  EXPECT_NE(run.err.find("cannot replace the file"), std::string::npos) << run.err;
+  EXPECT_EQ(Slurp(Path("sticky/out.png")), "theirs");
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(Path("sticky"))) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"out.png"}) << "a temporary file was left behind";
 }
 
 TEST_F(Adversarial, DevicesFifosAndLinksAreNeverReplaced) {

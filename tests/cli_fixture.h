@@ -44,15 +44,22 @@ class CliTest : public ::testing::Test {
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(Path("stdout")), Slurp(Path("stderr"))};
   }
   // Runs pcube as an unprivileged user, so that permissions apply: as root (CI), in a forked
-  // child that hands the folder to `nobody` (65534) and drops every privilege before exec;
-  // otherwise as Pcube does. Fails the test if the privileges cannot be dropped.
-  CliRun PcubeUnprivileged(const std::string& args) const {
+  // child that drops every privilege before exec, running as `nobody` (65534) — after handing
+  // it the folder and everything in it (hand_over), or only the captured streams; otherwise as
+  // Pcube does. Fails the test if the privileges cannot be dropped.
+  CliRun PcubeUnprivileged(const std::string& args, bool hand_over = true) const {
     if (::geteuid() != 0) return Pcube(args);
     constexpr uid_t kNobody = 65534;
-    for (const auto& e : fs::recursive_directory_iterator(dir_)) {
-      if (::lchown(e.path().c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << e.path();
+    if (hand_over) {
+      for (const auto& e : fs::recursive_directory_iterator(dir_)) {
+        if (::lchown(e.path().c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << e.path();
+      }
+      if (::chown(dir_.c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << dir_;
     }
-    if (::chown(dir_.c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << dir_;
+    for (const char* stream : {"stdout", "stderr"}) {
+      std::ofstream(Path(stream)).close();
+      if (::chown(Path(stream).c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << stream;
+    }
     const std::string cmd = std::string(PCUBE_CLI) + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
     const pid_t child = ::fork();
     if (child == 0) {
