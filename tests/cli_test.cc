@@ -314,6 +314,41 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
   }
 }
 
+TEST_F(CliTest, EveryRangeIsCheckedAtBothEnds) {
+  // Each bounded option: its limits are accepted, one step beyond either is refused with exit 2
+  // and a message naming it (README, "Command line").
+  struct Range {
+    const char* option;
+    const char* lowest;
+    const char* below;
+    const char* highest;  // nullptr: the upper limit is too costly to render here
+    const char* above;
+  };
+  const Range ranges[] = {{"--steps", "1", "0", "65536", "65537"},
+                          {"--subdivisions", "1", "0", "1024", "1025"},
+                          {"--ray-table", "1", "0", "4096", "4097"},
+                          {"--tile", "1", "0", "16384", "16385"},
+                          {"--frames", "1", "0", nullptr, "100001"},
+                          {"--threads", "0", "-1", nullptr, "1025"},
+                          {"--depth-cue", "0", "-0.001", "1", "1.001"},
+                          {"--material", "0,0,0", "0,-0.001,0", "1,1,1", "1,1.001,1"},
+                          {"--background", "0,0,0", "-0.001,0,0", "1,1,1", "1,1,1.001"},
+                          {"--zoom", "1e-9", "0", "1e6", "1.000001e6"},
+                          {"--size", "1", "0", nullptr, "16385"}};
+  for (const Range& r : ranges) {
+    for (const char* ok : {r.lowest, r.highest}) {
+      if (ok == nullptr) continue;
+      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + " " + ok);
+      EXPECT_EQ(run.code, 0) << r.option << " " << ok << ": " << run.err;
+    }
+    for (const char* bad : {r.below, r.above}) {
+      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + "=" + bad);
+      EXPECT_EQ(run.code, 2) << r.option << " " << bad;
+      EXPECT_NE(run.err.find(r.option), std::string::npos) << r.option << " " << bad << ": " << run.err;
+    }
+  }
+}
+
 TEST_F(CliTest, UnwritableOutputsAreRefusedBeforeRendering) {
   // A second output that cannot be written must not leave the first one behind. Run as an
   // unprivileged user (root may write anywhere).

@@ -328,6 +328,25 @@ TEST_F(ReaderTest, RawNeedsAnExactlyMatchingSize) {
   EXPECT_FALSE(ReadVolumeFile(Path("v.raw")).ok());  // no header: needs --dims
 }
 
+TEST(NrrdWriter, KeyValuesCannotForgeHeaderFields) {
+  // A key/value line break would end the header or add fields: NrrdFloatHeader writes it as
+  // a space, so a value holding "\nsizes: 9 9 9" stays inside its own line.
+  const std::string dir = test::TempDir("NrrdWriterForge");
+  const std::string path = dir + "/f.nrrd";
+  const std::vector<float> data = {1.5f, -2.0f};
+  ASSERT_TRUE(WriteNrrdFloat(path, {2, 1, 1}, data, {{"pcube_note", "a\nsizes: 9 9 9\r\nencoding: ascii"}}).ok());
+  auto v = ReadNrrd(path);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  EXPECT_EQ(v->dims(), (std::array<std::int64_t, 3>{2, 1, 1}));
+  EXPECT_EQ(v->At(0, 0, 0), 1.5);
+  EXPECT_EQ(v->At(1, 0, 0), -2.0);
+  std::ifstream in(path, std::ios::binary);
+  std::string header((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  header = header.substr(0, header.find("\n\n"));
+  EXPECT_NE(header.find("pcube_note:=a sizes: 9 9 9  encoding: ascii"), std::string::npos) << header;
+  fs::remove_all(dir);
+}
+
 TEST(Png, EncodesEveryPixelInRowOrder) {
   // A 5×3 image whose pixels encode their own position decodes (by libpng) to itself.
   std::vector<std::uint8_t> rgb(5 * 3 * 3);
