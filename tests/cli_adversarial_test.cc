@@ -204,6 +204,33 @@ TEST_F(Adversarial, DevicesFifosAndLinksAreNeverReplaced) {
   }
 }
 
+TEST_F(Adversarial, TheMemoryLimitHoldsToTheByte) {
+  // The two checks (frame buffers before reading, the whole run after) refuse a limit one byte
+  // below what they say they need and accept exactly that: the limit is a limit, not a hint.
+  auto needed = [](const std::string& message) {
+    const std::size_t open = message.find('(', message.find("needs about"));
+    const std::size_t close = message.find(" bytes)", open);
+    return close == std::string::npos || open == std::string::npos ? 0ULL : std::stoull(message.substr(open + 1, close - open - 1));
+  };
+  const std::string run = "render ml:33 --size 64 --max-memory ";
+  const CliRun first = Pcube(run + "1K");
+  ASSERT_EQ(first.code, 2);
+  ASSERT_NE(first.err.find("--size 64x64 needs"), std::string::npos) << first.err;
+  const unsigned long long frame = needed(first.err);
+  ASSERT_GT(frame, 64ULL * 64 * 32);
+  EXPECT_EQ(Pcube(run + std::to_string(frame - 1)).err.find("--size 64x64 needs"), 0u + std::string("pcube render: ").size());
+  const CliRun second = Pcube(run + std::to_string(frame));
+  ASSERT_EQ(second.code, 2);
+  ASSERT_NE(second.err.find("this run ("), std::string::npos) << second.err;
+  const unsigned long long whole = needed(second.err);
+  ASSERT_GT(whole, frame);
+  const CliRun below = Pcube(run + std::to_string(whole - 1));
+  EXPECT_EQ(below.code, 2);
+  EXPECT_NE(below.err.find("this run ("), std::string::npos) << below.err;
+  const CliRun exact = Pcube(run + std::to_string(whole));
+  EXPECT_EQ(exact.code, 0) << exact.err;
+}
+
 TEST_F(Adversarial, AFailingRunLeavesNoFileBehind) {
   ExpectRefused("render ml:9 --size 8 --out " + Path("o.png") + " --stats /proc/x.json", "--stats /proc/x.json");
   ExpectRefused("render ml:9 --size 8000 --aov " + Path("a.nrrd") + " --out " + Path("o.png") + " --max-memory 1G",
