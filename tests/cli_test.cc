@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <sstream>
 
 #include "pcube/filter.h"
@@ -312,6 +313,46 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
     EXPECT_EQ(Slurp(Path("keep.png")), "precious") << c.args;
     EXPECT_EQ(Outputs(), (std::vector<std::string>{"bad.nrrd", "double.nrrd", "huge.nrrd", "keep.png", "nan.nrrd"})) << c.args;
   }
+}
+
+TEST_F(CliTest, FilesWithoutIsoRenderAtOtsusThreshold) {
+  // Two overlapping classes of 8-bit samples, 90% uniform in [0, 60] and 10% in [40, 255]:
+  // Otsu's threshold (the t maximising w0·w1·(m0 − m1)² over the split samples ≤ t | > t),
+  // found here by brute force over every integer split, is far from the mean.
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> samples(16 * 16 * 16);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    samples[i] = static_cast<std::uint8_t>(i % 10 ? rng() % 61 : 40 + rng() % 216);
+  }
+  std::ofstream file(Path("two.nrrd"), std::ios::binary);
+  file << "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n\n";
+  file.write(reinterpret_cast<const char*>(samples.data()), static_cast<std::streamsize>(samples.size()));
+  file.close();
+  double best = -1, threshold = 0, mean = 0;
+  for (auto s : samples) mean += s;
+  mean /= static_cast<double>(samples.size());
+  for (int t = 0; t < 255; ++t) {
+    double w0 = 0, s0 = 0, w1 = 0, s1 = 0;
+    for (auto s : samples) (s <= t ? w0 : w1) += 1, (s <= t ? s0 : s1) += s;
+    if (w0 == 0 || w1 == 0) continue;
+    const double between = w0 * w1 * std::pow(s0 / w0 - s1 / w1, 2);
+    if (between > best) best = between, threshold = t + 0.5;
+  }
+  ASSERT_GT(std::fabs(threshold - mean), 10.0);
+  const CliRun r = Pcube("render " + Path("two.nrrd") + " --size 8 --stats " + Path("s.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(Slurp(Path("s.json")));
+  // The isovalue splits the samples into Otsu's two classes: above every sample of the lower
+  // class (≤ threshold − ½), at or below every sample of the upper one.
+  const double iso = j["options"]["iso"].get<double>();
+  EXPECT_GT(iso, threshold - 0.5) << "mean " << mean;
+  EXPECT_LE(iso, threshold + 0.5) << "mean " << mean;
+  EXPECT_EQ(j["options"]["iso_source"], "Otsu threshold; set --iso");
+  const CliRun info = Pcube("info " + Path("two.nrrd"));
+  ASSERT_EQ(info.code, 0) << info.err;
+  const std::size_t at = info.out.find("otsu:");
+  ASSERT_NE(at, std::string::npos) << info.out;
+  EXPECT_NEAR(std::stod(info.out.substr(at + 5)), iso, 1e-3 * iso) << info.out;
 }
 
 TEST_F(CliTest, EveryRangeIsCheckedAtBothEnds) {
