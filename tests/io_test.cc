@@ -347,6 +347,26 @@ TEST(NrrdWriter, KeyValuesCannotForgeHeaderFields) {
   fs::remove_all(dir);
 }
 
+TEST(VolumeSamples, SetRoundsToNearestAndClampsToTheType) {
+  Volume u8({3, 1, 1}, SampleType::kUInt8, {1, 1, 1});
+  u8.Set(0, 0, 0, 2.6), u8.Set(1, 0, 0, -3), u8.Set(2, 0, 0, 300.4);
+  EXPECT_EQ(u8.At(0, 0, 0), 3);
+  EXPECT_EQ(u8.At(1, 0, 0), 0);
+  EXPECT_EQ(u8.At(2, 0, 0), 255);
+  Volume u16({2, 1, 1}, SampleType::kUInt16, {1, 1, 1});
+  u16.Set(0, 0, 0, 1000.5), u16.Set(1, 0, 0, 70000);
+  EXPECT_EQ(u16.At(0, 0, 0), 1001);  // halves away from zero (std::lround)
+  EXPECT_EQ(u16.At(1, 0, 0), 65535);
+  Volume i16({2, 1, 1}, SampleType::kInt16, {1, 1, 1});
+  i16.Set(0, 0, 0, -2.6), i16.Set(1, 0, 0, -40000);
+  EXPECT_EQ(i16.At(0, 0, 0), -3);
+  EXPECT_EQ(i16.At(1, 0, 0), -32768);
+  Volume f32({1, 1, 1}, SampleType::kFloat32, {1, 1, 1});
+  f32.Set(0, 0, 0, 0.1);
+  EXPECT_EQ(f32.At(0, 0, 0), static_cast<double>(0.1f));
+  EXPECT_EQ(f32.AtClamped(-5, 3, 9), static_cast<double>(0.1f));
+}
+
 TEST(Png, EncodesEveryPixelInRowOrder) {
   // A 5×3 image whose pixels encode their own position decodes (by libpng) to itself.
   std::vector<std::uint8_t> rgb(5 * 3 * 3);
