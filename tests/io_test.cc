@@ -131,18 +131,16 @@ TEST_F(ReaderTest, NrrdSkipsAndAsciiRangesFollowTheSpec) {
   // byte skip: -1 takes the data from the file's last bytes (whatever precedes them); line skip N
   // skips exactly N lines of the data file; then byte skip N exactly N bytes.
   const auto samples = Samples(SampleType::kUInt16, false);
-  WriteFile(Path("tail.raw"), Bytes("junk before the samples\n"), samples);
-  WriteFile(Path("tail.nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n"
-                                     "byte skip: -1\ndata file: tail.raw\n"));
-  auto tail = ReadNrrd(Path("tail.nhdr"));
-  ASSERT_TRUE(tail.ok()) << tail.status().message();
-  ExpectSamples(tail.value(), SampleType::kUInt16);
-  WriteFile(Path("lines.raw"), Bytes("line one\nline two\nXY"), samples);
-  WriteFile(Path("lines.nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n"
-                                      "line skip: 2\nbyte skip: 2\ndata file: lines.raw\n"));
-  auto lines = ReadNrrd(Path("lines.nhdr"));
-  ASSERT_TRUE(lines.ok()) << lines.status().message();
-  ExpectSamples(lines.value(), SampleType::kUInt16);
+  auto detached = [&](const std::string& name, const std::string& before, const std::string& skips) {
+    WriteFile(Path(name + ".raw"), Bytes(before), samples);
+    WriteFile(Path(name + ".nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\n"
+                                          "encoding: raw\n" + skips + "data file: " + name + ".raw\n"));
+    auto v = ReadNrrd(Path(name + ".nhdr"));
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    ExpectSamples(v.value(), SampleType::kUInt16);
+  };
+  detached("tail", "junk before the samples\n", "byte skip: -1\n");
+  detached("lines", "line one\nline two\nXY", "line skip: 2\nbyte skip: 2\n");
   // ASCII samples: each type's extremes are accepted, one beyond them is refused.
   struct Range {
     const char* type;

@@ -265,9 +265,9 @@ TEST(Render, RaysEnteringAboveTheIsovalueHitAtTheDomainBoundary) {
   EXPECT_GT(hits, 100);
 }
 
-TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
-  // A world-space sphere of radius 10 sampled with spacing (1, 1, 2): seen along x and along z
-  // it must have the same silhouette area (in voxels it is an ellipsoid).
+// 20 − (world distance from the centre) sampled with spacing (1, 1, 2) on 33×33×17 voxels:
+// the world-space sphere of radius 10 at iso 10 (an ellipsoid in index space).
+Volume AnisotropicSphere() {
   Volume v({33, 33, 17}, SampleType::kFloat32, {1, 1, 2});
   for (int k = 0; k < 17; ++k)
     for (int j = 0; j < 33; ++j)
@@ -275,6 +275,13 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
         const double x = i - 16.0, y = j - 16.0, z = 2.0 * (k - 8);
         v.Set(i, j, k, 20.0 - std::sqrt(x * x + y * y + z * z));
       }
+  return v;
+}
+
+TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
+  // A world-space sphere of radius 10 sampled with spacing (1, 1, 2): seen along x and along z
+  // it must have the same silhouette area (in voxels it is an ellipsoid).
+  const Volume v = AnisotropicSphere();
   Renderer r(v);
   int hits[2] = {0, 0};
   for (int view = 0; view < 2; ++view) {
@@ -294,13 +301,7 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
   // hit's colour is the shading of the sphere's own outward normal (world position minus the
   // centre, normalised), not of the index-space gradient (which tilts towards z by the factor 4
   // of the squared spacing ratio).
-  Volume v({33, 33, 17}, SampleType::kFloat32, {1, 1, 2});
-  for (int k = 0; k < 17; ++k)
-    for (int j = 0; j < 33; ++j)
-      for (int i = 0; i < 33; ++i) {
-        const double x = i - 16.0, y = j - 16.0, z = 2.0 * (k - 8);
-        v.Set(i, j, k, 20.0 - std::sqrt(x * x + y * y + z * z));
-      }
+  const Volume v = AnisotropicSphere();
   Renderer r(v);
   RenderOptions o = Options(10.0, 96, RayMode::kExact);
   o.camera.dir = {0.5, 0.4, -0.8};
