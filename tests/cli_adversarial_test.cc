@@ -229,6 +229,23 @@ TEST_F(Adversarial, TheMemoryLimitHoldsToTheByte) {
   EXPECT_NE(below.err.find("this run ("), std::string::npos) << below.err;
   const CliRun exact = Pcube(run + std::to_string(whole));
   EXPECT_EQ(exact.code, 0) << exact.err;
+  // The units are powers of 1024: the whole run fits in ceil(whole / 1 KiB) K but not in one K
+  // less, in 2M but not in 1M (it needs about 1.9 MiB), and in 1G, 1GiB and 1T.
+  ASSERT_GT(whole, 1048576u);
+  ASSERT_LT(whole, 2097152u);
+  const unsigned long long kib = (whole + 1023) / 1024;
+  EXPECT_EQ(Pcube(run + std::to_string(kib) + "K").code, 0);
+  if (whole % 1024 != 0) {
+    EXPECT_EQ(Pcube(run + std::to_string(kib - 1) + "K").code, 2);
+  }
+  EXPECT_EQ(Pcube(run + "2M").code, 0);
+  EXPECT_EQ(Pcube(run + "1M").code, 2);
+  for (const char* fits : {"1G", "1GiB", "1GB", "1T", "8388608T", "8589934592G"}) EXPECT_EQ(Pcube(run + fits).code, 0) << fits;
+  for (const char* overflows : {"8388609T", "8589934593G"}) {  // beyond 2^63 bytes: refused, never wrapped
+    const CliRun r = Pcube(run + overflows);
+    EXPECT_EQ(r.code, 2) << overflows;
+    EXPECT_NE(r.err.find("--max-memory"), std::string::npos) << r.err;
+  }
 }
 
 TEST_F(Adversarial, AFailingRunLeavesNoFileBehind) {
