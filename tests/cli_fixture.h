@@ -60,18 +60,36 @@ class CliTest : public ::testing::Test {
       std::ofstream(Path(stream)).close();
       if (::chown(Path(stream).c_str(), kNobody, kNobody) != 0) ADD_FAILURE() << "chown " << stream;
     }
-    const std::string cmd = std::string(PCUBE_CLI) + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
+    // The build folder may be closed to other users (a checkout under /root): then a copy of
+    // the program in the test's own folder runs instead (it links only system libraries).
+    int code = RunAsNobody(PCUBE_CLI, args);
+    if (code == kNotExecutable) {
+      const std::string copy = Path(".pcube-unprivileged");
+      fs::copy_file(PCUBE_CLI, copy, fs::copy_options::overwrite_existing);
+      fs::permissions(copy, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                                fs::perms::others_exec);
+      code = RunAsNobody(copy, args);
+      fs::remove(copy);
+    }
+    EXPECT_NE(code, kNotExecutable) << "the program cannot be run as an unprivileged user";
+    EXPECT_NE(code, kCannotDrop) << "could not drop root's privileges";
+    return {code, Slurp(Path("stdout")), Slurp(Path("stderr"))};
+  }
+  static constexpr int kCannotDrop = 126, kNotExecutable = 125;
+  // Forks; the child drops to nobody and runs `program args` with the streams captured.
+  int RunAsNobody(const std::string& program, const std::string& args) const {
+    constexpr uid_t kNobody = 65534;
+    const std::string cmd = program + " " + args + " >" + Path("stdout") + " 2>" + Path("stderr");
     const pid_t child = ::fork();
     if (child == 0) {
-      if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0 || ::geteuid() == 0) _exit(126);
+      if (::setgroups(0, nullptr) != 0 || ::setgid(kNobody) != 0 || ::setuid(kNobody) != 0 || ::geteuid() == 0) _exit(kCannotDrop);
+      if (::access(program.c_str(), X_OK) != 0) _exit(kNotExecutable);
       ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     int status = 0;
     if (child < 0 || ::waitpid(child, &status, 0) != child) ADD_FAILURE() << "fork/wait failed";
-    const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    EXPECT_NE(code, 126) << "could not drop root's privileges";
-    return {code, Slurp(Path("stdout")), Slurp(Path("stderr"))};
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   // Files in the folder besides the captured streams.
   std::vector<std::string> Outputs() const {
