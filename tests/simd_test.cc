@@ -358,8 +358,10 @@ std::vector<ConstructedRoots> ConstructedCases(bool single, std::mt19937& rng) {
         c.roots = {0.0};
         while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(in(rng));
         break;
-      case 5:  // the only root in [0, 1] is t = 1
+      case 5:  // the only root in [0, 1] is t = 1, every other time a touch there: the hull's top
+               // is h(1) = 0 up to rounding, so only the rounding band keeps it
         c.roots = {1.0};
+        if ((i / 8) % 2 == 0) c.roots.push_back(1.0), c.touch = true;
         while (static_cast<int>(c.roots.size()) < count) c.roots.push_back(c.roots.size() % 2 ? out(rng) : neg(rng));
         break;
       case 6:  // just after 0, and roots outside
@@ -426,7 +428,7 @@ void CheckConstructedFirstCrossings(const CubeKernel<T>& k, const std::string& l
     const double first = in_range[0];
     if (first == 0) {
       EXPECT_EQ(got, 0.0) << label << " roots" << roots;
-    } else if (first == 1 && got == kNoCrossing) {
+    } else if (first == 1 && got == kNoCrossing && !cs.touch) {
       // h(1) = 0 exactly only before rounding: none is right when the rounded h ends below iso.
       double h1 = 0;
       for (double x : q) h1 += x;

@@ -420,13 +420,13 @@ class FrameRenderer {
         sc.tau[r] = 0;
         continue;
       }
-      T b[kRayCoefficients], magnitude = 0;
+      T b[kRayCoefficients];
       MonomialToBernstein(c, b);
-      for (int i = 0; i < kRayCoefficients; ++i) magnitude += std::fabs(c[i]);
-      // Rounding margin: the conversion errs by ≤ 7ε Σ|C_n| and Horner at a sample by ≤ 14ε
-      // Σ|C_n|, so below −32ε Σ|C_n| no computed sample can reach 0 either: the decision is
-      // the one sampling would make, and ties within rounding of the isovalue are sampled.
-      if (*std::max_element(b, b + kRayCoefficients) < -32 * std::numeric_limits<T>::epsilon() * magnitude) {
+      // Rounding margin, the exact roots' hull band 32ε Σ|C_n|: the conversion errs by ≤ 7ε
+      // Σ|C_n| and Horner at a sample by ≤ 14ε Σ|C_n|, so below −band no computed sample can
+      // reach 0 either: the decision is the one sampling would make, and ties within rounding
+      // of the isovalue are sampled.
+      if (*std::max_element(b, b + kRayCoefficients) < -HullBand(c)) {
         sc.tau[r] = static_cast<T>(kNoCrossing);
         continue;
       }

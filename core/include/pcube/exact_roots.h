@@ -6,8 +6,8 @@
 //      max_k b_k < −band  ⇒  no crossing (the cheap bound that skips most pairs), and
 //      b_0 ≥ 0            ⇒  a hit at the interval's start.
 //      band = 32ε·Σ|c_n| covers the rounding of the conversion and of the subdivisions below:
-//      without it a tangent touch, whose hull near the touch is zero up to rounding, was lost
-//      whenever rounding came out negative (two touches in three in double).
+//      near a tangent touch the hull is zero up to rounding, so without the band rounding
+//      alone would decide whether the touch is found.
 //   2. Otherwise split at the midpoint (de Casteljau, exact in the Bernstein basis) and search the
 //      left half first, so the first crossing is found first.
 //   3. An interval whose coefficients change sign once and end at or above zero holds exactly one
