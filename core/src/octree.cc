@@ -54,17 +54,23 @@ void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filt
     for (int t = 0; t < 3; ++t) w[q][t] = static_cast<C>(kHalvedNet[q][t]);
   const std::size_t n = static_cast<std::size_t>(cubes_x);
   static_assert(kHalvedNetPoints == 4, "the z pass below names the four points");
-  scratch->resize((((9 + 3 * q_n) * q_n + 2) * n * sizeof(C) + sizeof(double) - 1) / sizeof(double));
+  scratch->resize((((9 + 3 * q_n) * q_n + 5) * n * sizeof(C) + 2 * sizeof(C) + sizeof(double) - 1) / sizeof(double));
   C* xs = reinterpret_cast<C*>(scratch->data());  // x points: [dz][dy][a], 9·q_n rows of n
   C* ys = xs + 9 * q_n * n;                       // y points: [dz][a][b], 3·q_n² rows of n
   for (int dz = 0; dz < 3; ++dz)
     for (int dy = 0; dy < 3; ++dy) {
       const S* r = row(j + dy - 1, k + dz - 1);
       C* x0 = xs + ((dz * 3 + dy) * q_n) * n;
-      for (std::size_t i = 0; i < n; ++i) {
-        const C left = static_cast<C>(r[i > 0 ? i - 1 : 0]), mid = static_cast<C>(r[i]);
-        const C right = static_cast<C>(r[static_cast<std::int64_t>(i) + 1 < nx ? i + 1 : static_cast<std::size_t>(nx - 1)]);
-        for (int q = 0; q < q_n; ++q) x0[q * n + i] = w[q][0] * left + w[q][1] * mid + w[q][2] * right;
+      // The row with its edge samples repeated (the clamped indices), so that the loop below
+      // has no branches and vectorizes.
+      C* padded = ys + 3 * q_n * q_n * n + 2 * n;
+      padded[0] = static_cast<C>(r[0]);
+      for (std::size_t i = 0; i < n; ++i) padded[i + 1] = static_cast<C>(r[i]);
+      padded[n + 1] = static_cast<C>(r[nx - 1]);
+      for (int q = 0; q < q_n; ++q) {
+        const C w0 = w[q][0], w1 = w[q][1], w2 = w[q][2];
+        C* out = x0 + q * n;
+        for (std::size_t i = 0; i < n; ++i) out[i] = w0 * padded[i] + w1 * padded[i + 1] + w2 * padded[i + 2];
       }
     }
   for (int dz = 0; dz < 3; ++dz)
@@ -121,50 +127,6 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
   offset_ = vmin;
   const bool integral = volume.type() != SampleType::kFloat32;
   scale_ = (integral && vmax - vmin <= 65535) ? 1.0 : (vmax > vmin ? (vmax - vmin) / 65535.0 : 1.0);
-  // Per-cube codes of the control net's range, one row of cubes at a time.
-  std::vector<std::uint16_t> lo(static_cast<std::size_t>(cubes[0] * cubes[1] * cubes[2]));
-  std::vector<std::uint16_t> hi(lo.size());
-  {
-    std::vector<double> row_lo, row_hi, scratch;
-    volume.Visit([&](const auto* p) {
-      for (std::int64_t k = 0; k < cubes[2]; ++k)
-        for (std::int64_t j = 0; j < cubes[1]; ++j) {
-          NetRangeOfRow(p, d, filter, j, k, cubes[0], &row_lo, &row_hi, &scratch);
-          const std::size_t base = static_cast<std::size_t>(LinearIndex(cubes, 0, j, k));
-          for (std::int64_t i = 0; i < cubes[0]; ++i) {
-            lo[base + static_cast<std::size_t>(i)] = LowCode(row_lo[i]);
-            hi[base + static_cast<std::size_t>(i)] = HighCode(row_hi[i]);
-          }
-        }
-    });
-  }
-  // Leaves of leaf_edge³ cubes: min / max over each brick, one axis at a time (the last bricks
-  // cut by the grid's edge).
-  const std::array<std::int64_t, 3> leaves{(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
-                                           (cubes[2] + leaf_edge - 1) / leaf_edge};
-  std::array<std::int64_t, 3> cur = cubes;
-  for (int axis = 0; axis < 3 && leaf_edge > 1; ++axis) {
-    std::array<std::int64_t, 3> next = cur;
-    next[axis] = leaves[axis];
-    std::vector<std::uint16_t> nlo(static_cast<std::size_t>(next[0] * next[1] * next[2])), nhi(nlo.size());
-    for (std::int64_t z = 0; z < next[2]; ++z)
-      for (std::int64_t y = 0; y < next[1]; ++y)
-        for (std::int64_t x = 0; x < next[0]; ++x) {
-          std::uint16_t mn = 65535, mx = 0;
-          for (int w = 0; w < leaf_edge; ++w) {
-            std::int64_t s3[3] = {x, y, z};
-            s3[axis] = s3[axis] * leaf_edge + w;
-            if (s3[axis] >= cur[axis]) break;
-            const auto src = static_cast<std::size_t>(LinearIndex(cur, s3[0], s3[1], s3[2]));
-            mn = std::min(mn, lo[src]), mx = std::max(mx, hi[src]);
-          }
-          const auto dst = static_cast<std::size_t>(LinearIndex(next, x, y, z));
-          nlo[dst] = mn, nhi[dst] = mx;
-        }
-    lo.swap(nlo);
-    hi.swap(nhi);
-    cur = next;
-  }
   // Level dimensions, brick grids and storage (padding slots hold the empty code pair).
   layout_ = Plan(cubes, leaf_edge);
   for (std::int64_t slots : layout_.slots) {
@@ -172,14 +134,49 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
     for (std::size_t i = 0; i < storage.size(); i += 2) storage[i] = 65535, storage[i + 1] = 0;
     levels_.push_back(std::move(storage));
   }
-  for (std::int64_t z = 0; z < leaves[2]; ++z)
-    for (std::int64_t y = 0; y < leaves[1]; ++y)
-      for (std::int64_t x = 0; x < leaves[0]; ++x) {
-        const std::size_t i = static_cast<std::size_t>(x + leaves[0] * (y + leaves[1] * z));
-        const std::int64_t slot = Slot(0, x, y, z);
-        levels_[0][2 * slot] = lo[i];
-        levels_[0][2 * slot + 1] = hi[i];
-      }
+  // The leaves' codes, written straight into their slots: no per-cube storage besides them.
+  auto store_leaf = [this](std::int64_t x, std::int64_t y, std::int64_t z, double lo, double hi) {
+    const std::int64_t slot = Slot(0, x, y, z);
+    levels_[0][2 * slot] = LowCode(lo);
+    levels_[0][2 * slot + 1] = HighCode(hi);
+  };
+  const std::array<std::int64_t, 3>& leaves = layout_.dims[0];
+  if (leaf_edge == 1) {
+    // One cube per leaf: the range of its control net, one row of cubes at a time.
+    std::vector<double> row_lo, row_hi, scratch;
+    volume.Visit([&](const auto* p) {
+      for (std::int64_t k = 0; k < cubes[2]; ++k)
+        for (std::int64_t j = 0; j < cubes[1]; ++j) {
+          NetRangeOfRow(p, d, filter, j, k, cubes[0], &row_lo, &row_hi, &scratch);
+          for (std::int64_t i = 0; i < cubes[0]; ++i) store_leaf(i, j, k, row_lo[i], row_hi[i]);
+        }
+    });
+  } else {
+    // A brick of cubes: the range of the samples their supports cover. The cubes' nets are
+    // averages of these samples, so it contains the range of every cube's net: conservative,
+    // and tight enough for a coarse cull, since the renderer tests each cube of an entered
+    // brick against its own net (leaf_block.h) — so every leaf size culls the same cubes.
+    volume.Visit([&](const auto* p) {
+      std::int64_t span[3][2];
+      for (std::int64_t lz = 0; lz < leaves[2]; ++lz)
+        for (std::int64_t ly = 0; ly < leaves[1]; ++ly)
+          for (std::int64_t lx = 0; lx < leaves[0]; ++lx) {
+            const std::int64_t l3[3] = {lx, ly, lz};
+            for (int a = 0; a < 3; ++a) {
+              const std::int64_t first = l3[a] * leaf_edge, last = std::min(first + leaf_edge, cubes[a]) - 1;
+              span[a][0] = std::max<std::int64_t>(SupportStart(filter, first), 0);
+              span[a][1] = std::min<std::int64_t>(SupportStart(filter, last) + SupportWidth(filter) - 1, d[a] - 1);
+            }
+            auto mn = p[span[0][0] + d[0] * (span[1][0] + d[1] * span[2][0])], mx = mn;
+            for (std::int64_t z = span[2][0]; z <= span[2][1]; ++z)
+              for (std::int64_t y = span[1][0]; y <= span[1][1]; ++y) {
+                const auto* row = p + d[0] * (y + d[1] * z);
+                for (std::int64_t x = span[0][0]; x <= span[0][1]; ++x) mn = std::min(mn, row[x]), mx = std::max(mx, row[x]);
+              }
+            store_leaf(lx, ly, lz, static_cast<double>(mn), static_cast<double>(mx));
+          }
+    });
+  }
   // Coarser levels: each node bounds its up to 8 children.
   for (std::size_t level = 1; level < layout_.dims.size(); ++level) {
     const auto& c = layout_.dims[level - 1];

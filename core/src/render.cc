@@ -11,6 +11,7 @@
 #include "pcube/exact_roots.h"
 #include "pcube/kernel.h"
 #include "pcube/quantization.h"
+#include "leaf_block.h"
 
 namespace pcube {
 namespace {
@@ -42,6 +43,7 @@ struct alignas(64) Scratch {
   std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)
   std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   std::vector<std::uint64_t> coverage;
+  LeafBlock<T> block;  // bricked leaves: the leaf's samples and its cubes' net ranges
   T sink = 0;  // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 
@@ -215,11 +217,19 @@ class FrameRenderer {
     }
   }
 
-  // The cubes of a leaf, front to back (each axis in the direction of the view), each tested
-  // on its own: footprint against the tile, occlusion, then the exact bounds of its gathered
-  // support (the leaf's bounds cover all its cubes; a cube's own 27 voxels are the cube's).
+  // The cubes of a leaf, front to back (each axis in the direction of the view). A one-cube
+  // leaf's bounds were tested by Visit; a brick's cubes are tested one by one against their own
+  // control net's range (LeafBlock, from the brick's samples gathered once), by the same rule and
+  // code thresholds as a one-cube leaf, so that every leaf size culls the same cubes; then their
+  // footprints against the tile and its coverage.
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) {
     const int e = leaf_edge_;
+    if (e == 1) {
+      ProcessCubeAt(x, y, z, nullptr, tile, sc, st);
+      return;
+    }
+    LeafBlock<T>& block = sc.block;
+    block.Fill(volume_, opt_.filter, x * e, y * e, z * e, e, opt_.iso);
     for (int kk = 0; kk < e; ++kk) {
       const int k = flip_[2] ? e - 1 - kk : kk;
       const std::int64_t ck = z * e + k;
@@ -232,42 +242,32 @@ class FrameRenderer {
           const int i = flip_[0] ? e - 1 - ii : ii;
           const std::int64_t ci = x * e + i;
           if (ci >= cubes_[0]) continue;
-          // The cube centre's projection from its own index (not accumulated along the walk), so
-          // that a cube's arithmetic does not depend on the leaf size or the path to it.
-          double a, b, t;
-          view_.Project({static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_},
-                        &a, &b, &t);
-          if (e == 1) {  // Visit tested this leaf's footprint and bounds, which are the cube's
-            ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
-            continue;
-          }
-          if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
-          T support[kSupport], lo, hi;
-          GatherSupport(volume_, opt_.filter, ci, cj, ck, opt_.iso, support);
-          // The cube's own bound, by the same rule and codes as a leaf of one cube, so that every
-          // leaf size culls exactly the same cubes: its control net's range (of P - iso).
-          // The support's range first: it contains the net's, so whatever it culls the net culls
-          // too, and it costs a third as much; the net decides the rest.
-          lo = hi = support[0];
-          const int w = SupportWidth(opt_.filter);
-          for (int c = 0; c < w; ++c)
-            for (int bb = 0; bb < w; ++bb)
-              for (int aa = 0; aa < w; ++aa) lo = std::min(lo, support[aa + 3 * bb + 9 * c]), hi = std::max(hi, support[aa + 3 * bb + 9 * c]);
-          const bool support_decides = static_cast<double>(hi) <= cull_below_ ||
-                                       (opt_.cull_inside && static_cast<double>(lo) >= inside_from_);
-          if (!support_decides) ControlNetRange(opt_.filter, support, &lo, &hi);
-          bool culled = static_cast<double>(hi) <= cull_below_;
-          if (!culled && opt_.cull_inside && static_cast<double>(lo) >= inside_from_) {
+          bool culled = static_cast<double>(block.hi(i, j, k)) <= cull_below_;
+          if (!culled && opt_.cull_inside && static_cast<double>(block.lo(i, j, k)) >= inside_from_) {
             culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
           }
           if (culled) {
             st.work.cubes_culled++;
             continue;
           }
-          ProcessCube(ci, cj, ck, a, b, t, support, tile, sc, st);
+          T support[kSupport];
+          block.Support(i, j, k, support);
+          ProcessCubeAt(ci, cj, ck, support, tile, sc, st);
         }
       }
     }
+  }
+
+  // A cube reached by the walk: its centre's projection from its own index (not accumulated
+  // along the walk, so that a cube's arithmetic does not depend on the leaf size or the path to
+  // it); a brick's cube then has its footprint tested (Visit tested a one-cube leaf's).
+  void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Tile& tile, Scratch<T>& sc,
+                     FrameStats& st) {
+    double a, b, t;
+    view_.Project({static_cast<double>(ci) + offset_, static_cast<double>(cj) + offset_, static_cast<double>(ck) + offset_},
+                  &a, &b, &t);
+    if (leaf_edge_ > 1 && FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) return;
+    ProcessCube(ci, cj, ck, a, b, t, gathered, tile, sc, st);
   }
 
   // `gathered`: the cube's support minus iso, or null to gather it here once a pending ray is found.
@@ -723,8 +723,8 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   if (!octree_built) {
     std::uint64_t slots = 0;
     for (std::int64_t n : MinMaxOctree::Plan(cubes, o.leaf_edge).slots) slots += static_cast<std::uint64_t>(n);
-    const auto cube_count = static_cast<std::uint64_t>(cubes[0]) * cubes[1] * cubes[2];
-    m.octree = 4 * slots + 8 * cube_count;  // codes, plus the per-cube lo/hi arrays of the build (and their merge)
+    // The codes, plus the one-cube build's row of net points (NetRangeOfRow, octree.cc).
+    m.octree = 4 * slots + 768 * static_cast<std::uint64_t>(cubes[0]);
   }
   m.frame = FrameBufferBytes(view->width, view->height);
   const std::uint64_t real = o.precision == Precision::kDouble ? 8 : 4;

@@ -1,0 +1,49 @@
+// The samples of one bricked octree leaf and the bounds of its cubes, found together (internal to
+// the renderer).
+//
+// A leaf of e³ cubes stores one bound for all of them (octree.h); which of its cubes can hold the
+// isovalue is decided here from the samples themselves: the leaf's block of (e + 2)³ samples
+// (quadratic; (e + 1)³ trilinear) is gathered once, minus the isovalue, and every cube's
+// control-net range is computed from it with the cubes along x as the vector lanes. The
+// quadratic net is the halved one of ControlNetRange (filter.h, kHalvedNet): per cube 4 points
+// along each axis, combined one axis at a time — x, then y, then z, each output the same three
+// products summed in the same order as ControlNetRange, so that both give the same bits and a
+// bricked leaf culls exactly the cubes a one-cube leaf would. Trilinear: the range of the 8
+// corners, a sliding minimum and maximum along each axis.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "pcube/filter.h"
+#include "pcube/volume.h"
+
+namespace pcube {
+
+template <typename T>
+class LeafBlock {
+ public:
+  static constexpr int kMaxEdge = 8;
+  // Gathers the samples of the leaf whose first cube is (ci, cj, ck), edge cubes per axis, minus
+  // iso (in double, rounded once, as GatherSupport does), each index clamped to the grid; then
+  // the net range of each of its cubes. Cubes past the grid's edge get bounds of clamped samples
+  // (the caller skips them).
+  void Fill(const Volume& volume, Filter filter, std::int64_t ci, std::int64_t cj, std::int64_t ck, int edge, double iso);
+  // Net range of the cube at (i, j, k) inside the leaf.
+  T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
+  T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }
+  // The cube's 27-slot support (GatherSupport's layout and values).
+  void Support(int i, int j, int k, T* out) const;
+
+ private:
+  int Cube(int i, int j, int k) const { return i + edge_ * (j + edge_ * k); }
+  const T* Sample(int x, int y, int z) const { return &samples_[static_cast<std::size_t>(x + width_ * (y + width_ * z))]; }
+
+  Filter filter_ = Filter::kQuadratic;
+  int edge_ = 0, width_ = 0;  // cubes and samples per axis
+  std::vector<T> samples_;    // [z][y][x]
+  std::vector<T> x_points_, y_points_;
+  std::vector<T> lo_, hi_;    // per cube, [k][j][i]
+};
+
+}  // namespace pcube
