@@ -445,8 +445,20 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/float32/<scene> (integer scans): A the samples, B the same values stored as
 //     float32 (ratio: what the coefficients' type alone costs);
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
-//     speedup; `speedup` = 1/ratio is reported too).
+//     speedup; `speedup` = 1/ratio is reported too);
+//   Alternating/leaf/<scene>: A one-cube octree leaves (the paper's), B bricks of 4³ cubes whose
+//     cubes are tested from their samples (ratio: what the brick's 1/57 of the octree costs a frame).
 void RegisterAlternatingRows() {
+  for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
+    auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
+    if (!volume) continue;
+    auto renderer = std::make_shared<Renderer>(*volume);
+    RenderOptions one = SceneOptions(scene, 512), brick = one;
+    one.leaf_edge = 1, brick.leaf_edge = 4;
+    renderer->Octree(Filter::kQuadratic, 1);
+    renderer->Octree(Filter::kQuadratic, 4);
+    RegisterAlternating("Alternating/leaf/" + scene.name, {renderer, one, 1, volume}, {renderer, brick, 1, volume});
+  }
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");

@@ -1,6 +1,6 @@
 # pcube_core: data types, filter math, scalar reference kernel, octree, camera, file formats.
 add_library(pcube_core STATIC
-  src/volume.cc src/filter.cc src/kernel_scalar.cc src/kernel_registry.cc src/camera.cc src/octree.cc src/leaf_block.cc
+  src/volume.cc src/filter.cc src/kernel_scalar.cc src/kernel_registry.cc src/camera.cc src/octree.cc src/leaf_block.cc src/brick_net_ranges.cc
   src/quantization.cc src/shading.cc src/render.cc src/prefilter.cc
   src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc src/output_files.cc)
 add_library(pcube::core ALIAS pcube_core)

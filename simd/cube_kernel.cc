@@ -16,6 +16,8 @@
 //                        hull, then safeguarded Newton in lanes over the dense batch of pairs
 //                        with one sign change; the rare rest take the scalar subdivision.
 //   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis.
+//   BrickNetRanges       the control-net ranges of a brick's cubes: vectors over the cubes
+//                        along x and their halved-net points, one axis at a time.
 
 // Sizeless vector types (SVE, RVV) cannot live in arrays, which these kernels use; pcube
 // targets x86 (and NEON) only.
@@ -552,6 +554,118 @@ void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_
   }
 }
 
+// ---- A brick's control-net ranges ---------------------------------------------------------
+// The reference's passes (core/src/brick_net_ranges.cc) with its sums in the same order: the x
+// pass in vectors over the cubes along x (up to E lanes), the y and z passes over one line of
+// x points (4·E lanes: the cubes along x times their 4 halved-net points).
+template <typename T, int E>
+void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp, T* HWY_RESTRICT lo,
+                          T* HWY_RESTRICT hi) {
+  constexpr int w = E + 2, row = 4 * E;
+  const hn::CappedTag<T, E> dx;
+  const hn::CappedTag<T, row> d;
+  const int nx = static_cast<int>(hn::Lanes(dx)), n = static_cast<int>(hn::Lanes(d));
+  auto points = [](auto tag, auto a, auto b, auto c, T* out0, T* out1, T* out2, T* out3) HWY_ATTR {
+    const auto half = hn::Set(tag, T(0.5)), quarter = hn::Set(tag, T(0.25)), three = hn::Set(tag, T(0.75));
+    hn::StoreU(hn::Add(hn::Mul(half, a), hn::Mul(half, b)), tag, out0);
+    hn::StoreU(hn::Add(hn::Mul(quarter, a), hn::Mul(three, b)), tag, out1);
+    hn::StoreU(hn::Add(hn::Mul(three, b), hn::Mul(quarter, c)), tag, out2);
+    hn::StoreU(hn::Add(hn::Mul(half, b), hn::Mul(half, c)), tag, out3);
+  };
+  for (int zy = 0; zy < w * w; ++zy) {
+    const T* r = s + zy * w;
+    T* out = xp + zy * row;
+    for (int i = 0; i < E; i += nx) {
+      points(dx, hn::LoadU(dx, r + i), hn::LoadU(dx, r + i + 1), hn::LoadU(dx, r + i + 2), out + i, out + E + i,
+             out + 2 * E + i, out + 3 * E + i);
+    }
+  }
+  for (int z = 0; z < w; ++z)
+    for (int j = 0; j < E; ++j) {
+      const T* r0 = xp + (z * w + j) * row;
+      T* out = yp + (z * E + j) * 4 * row;
+      for (int m = 0; m < row; m += n) {
+        points(d, hn::LoadU(d, r0 + m), hn::LoadU(d, r0 + row + m), hn::LoadU(d, r0 + 2 * row + m), out + m, out + row + m,
+               out + 2 * row + m, out + 3 * row + m);
+      }
+    }
+  constexpr int line = 4 * row, plane = E * line;
+  HWY_ALIGN T mn[row], mx[row];
+  const auto half = hn::Set(d, T(0.5)), quarter = hn::Set(d, T(0.25)), three = hn::Set(d, T(0.75));
+  for (int k = 0; k < E; ++k)
+    for (int j = 0; j < E; ++j) {
+      const T* r0 = yp + k * plane + j * line;
+      for (int m = 0; m < row; m += n) {
+        auto low = hn::Set(d, std::numeric_limits<T>::infinity()), high = hn::Neg(low);
+        for (int qy = 0; qy < 4; ++qy) {
+          const int at = qy * row + m;
+          const auto a = hn::LoadU(d, r0 + at), b = hn::LoadU(d, r0 + plane + at), c = hn::LoadU(d, r0 + 2 * plane + at);
+          const auto v0 = hn::Add(hn::Mul(half, a), hn::Mul(half, b)), v1 = hn::Add(hn::Mul(quarter, a), hn::Mul(three, b));
+          const auto v2 = hn::Add(hn::Mul(three, b), hn::Mul(quarter, c)), v3 = hn::Add(hn::Mul(half, b), hn::Mul(half, c));
+          low = hn::Min(low, hn::Min(hn::Min(v0, v1), hn::Min(v2, v3)));
+          high = hn::Max(high, hn::Max(hn::Max(v0, v1), hn::Max(v2, v3)));
+        }
+        hn::StoreU(low, d, mn + m);
+        hn::StoreU(high, d, mx + m);
+      }
+      for (int i = 0; i < E; ++i) {
+        lo[(k * E + j) * E + i] = std::min(std::min(mn[i], mn[E + i]), std::min(mn[2 * E + i], mn[3 * E + i]));
+        hi[(k * E + j) * E + i] = std::max(std::max(mx[i], mx[E + i]), std::max(mx[2 * E + i], mx[3 * E + i]));
+      }
+    }
+}
+
+// Trilinear: sliding minima and maxima of width 2 along x, y and z, vectors over the cubes along x.
+template <typename T, int E>
+void TrilinearBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp, T* HWY_RESTRICT lo,
+                          T* HWY_RESTRICT hi) {
+  constexpr int w = E + 1;
+  const hn::CappedTag<T, E> d;
+  const int n = static_cast<int>(hn::Lanes(d));
+  for (int zy = 0; zy < w * w; ++zy)
+    for (int i = 0; i < E; i += n) {
+      const auto a = hn::LoadU(d, s + zy * w + i), b = hn::LoadU(d, s + zy * w + i + 1);
+      hn::StoreU(hn::Min(a, b), d, xp + zy * 2 * E + i);
+      hn::StoreU(hn::Max(a, b), d, xp + zy * 2 * E + E + i);
+    }
+  for (int z = 0; z < w; ++z)
+    for (int j = 0; j < E; ++j)
+      for (int i = 0; i < E; i += n) {
+        const T* r0 = xp + (z * w + j) * 2 * E;
+        T* out = yp + (z * E + j) * 2 * E;
+        hn::StoreU(hn::Min(hn::LoadU(d, r0 + i), hn::LoadU(d, r0 + 2 * E + i)), d, out + i);
+        hn::StoreU(hn::Max(hn::LoadU(d, r0 + E + i), hn::LoadU(d, r0 + 3 * E + i)), d, out + E + i);
+      }
+  for (int k = 0; k < E; ++k)
+    for (int j = 0; j < E; ++j)
+      for (int i = 0; i < E; i += n) {
+        const T* r0 = yp + (k * E + j) * 2 * E;
+        const T* r1 = r0 + E * 2 * E;
+        hn::StoreU(hn::Min(hn::LoadU(d, r0 + i), hn::LoadU(d, r1 + i)), d, lo + (k * E + j) * E + i);
+        hn::StoreU(hn::Max(hn::LoadU(d, r0 + E + i), hn::LoadU(d, r1 + E + i)), d, hi + (k * E + j) * E + i);
+      }
+}
+
+template <typename T, int E>
+void BrickRanges(Filter f, const T* s, T* scratch, T* lo, T* hi) {
+  T* xp = scratch;
+  T* yp = scratch + (E + 2) * (E + 2) * 4 * E;
+  if (f == Filter::kQuadratic) {
+    QuadraticBrickRanges<T, E>(s, xp, yp, lo, hi);
+  } else {
+    TrilinearBrickRanges<T, E>(s, xp, yp, lo, hi);
+  }
+}
+
+template <typename T>
+void BrickNetRangesImpl(Filter f, int edge, const T* s, T* scratch, T* lo, T* hi) {
+  switch (edge) {
+    case 2: BrickRanges<T, 2>(f, s, scratch, lo, hi); break;
+    case 4: BrickRanges<T, 4>(f, s, scratch, lo, hi); break;
+    default: BrickRanges<T, 8>(f, s, scratch, lo, hi); break;
+  }
+}
+
 template <typename T>
 class HwyKernel final : public CubeKernel<T> {
  public:
@@ -578,6 +692,9 @@ class HwyKernel final : public CubeKernel<T> {
   }
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     PointsImpl<T, false>(s, local, count, value, nullptr);
+  }
+  void BrickNetRanges(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) const override {
+    BrickNetRangesImpl(f, edge, samples, scratch, lo, hi);
   }
 };
 

@@ -16,10 +16,11 @@ void CheckBricks(const Volume& v, Filter f, int edge, double iso) {
   const auto& d = v.dims();
   const std::int64_t cubes[3] = {CubeCount(f, d[0]), CubeCount(f, d[1]), CubeCount(f, d[2])};
   LeafBlock<T> block;
+  const auto kernel = MakeScalarKernel<T>();
   for (std::int64_t z = 0; z * edge < cubes[2]; ++z)
     for (std::int64_t y = 0; y * edge < cubes[1]; ++y)
       for (std::int64_t x = 0; x * edge < cubes[0]; ++x) {
-        block.Fill(v, f, x * edge, y * edge, z * edge, edge, iso);
+        block.Fill(v, f, *kernel, x * edge, y * edge, z * edge, edge, iso);
         for (int k = 0; k < edge && z * edge + k < cubes[2]; ++k)
           for (int j = 0; j < edge && y * edge + j < cubes[1]; ++j)
             for (int i = 0; i < edge && x * edge + i < cubes[0]; ++i) {

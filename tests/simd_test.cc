@@ -491,6 +491,39 @@ TEST_P(SimdKernel, GradientsAndValuesMatchTheReference) {
   CheckPoints<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
 }
 
+// A brick's net ranges against the reference, every brick size and filter: integer samples
+// (minus a half-integer isovalue) make every point exact, so the ranges must be equal; real
+// samples may differ by the rounding of one point (a contracted multiply-add).
+template <typename T>
+void CheckBrickNetRanges(const CubeKernel<T>& kernel) {
+  const auto reference = MakeScalarKernel<T>();
+  std::mt19937 rng(91);
+  std::uniform_int_distribution<int> sample(0, 255);
+  std::uniform_real_distribution<double> real(-3, 3);
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+    for (int edge : {2, 4, 8})
+      for (bool integral : {true, false}) {
+        const int w = edge + SupportWidth(f) - 1;
+        std::vector<T> samples(static_cast<std::size_t>(w * w * w)), scratch(BrickScratchSize(edge));
+        for (T& v : samples) v = integral ? static_cast<T>(sample(rng) - 100.5) : static_cast<T>(real(rng));
+        const std::size_t cubes = static_cast<std::size_t>(edge * edge * edge);
+        std::vector<T> lo(cubes), hi(cubes), ref_lo(cubes), ref_hi(cubes);
+        kernel.BrickNetRanges(f, edge, samples.data(), scratch.data(), lo.data(), hi.data());
+        reference->BrickNetRanges(f, edge, samples.data(), scratch.data(), ref_lo.data(), ref_hi.data());
+        const double tol = integral ? 0.0 : 8 * static_cast<double>(std::numeric_limits<T>::epsilon()) * 3;
+        for (std::size_t c = 0; c < cubes; ++c) {
+          ASSERT_NEAR(lo[c], ref_lo[c], tol) << FilterName(f) << " edge " << edge << " cube " << c;
+          ASSERT_NEAR(hi[c], ref_hi[c], tol) << FilterName(f) << " edge " << edge << " cube " << c;
+          ASSERT_LE(lo[c], hi[c]);
+        }
+      }
+}
+
+TEST_P(SimdKernel, BrickNetRangesMatchTheReference) {
+  CheckBrickNetRanges<float>(*Make<float>(GetParam()));
+  CheckBrickNetRanges<double>(*Make<double>(GetParam()));
+}
+
 TEST_P(SimdKernel, NameSaysTheTarget) {
   auto k = MakeKernel<float>(GetParam().name);
   ASSERT_TRUE(k.ok()) << k.status().message();

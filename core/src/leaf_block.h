@@ -3,19 +3,18 @@
 //
 // A leaf of e³ cubes stores one bound for all of them (octree.h); which of its cubes can hold the
 // isovalue is decided here from the samples themselves: the leaf's block of (e + 2)³ samples
-// (quadratic; (e + 1)³ trilinear) is gathered once, minus the isovalue, and every cube's
-// control-net range is computed from it with the cubes along x as the vector lanes. The
-// quadratic net is the halved one of ControlNetRange (filter.h, kHalvedNet): per cube 4 points
-// along each axis, combined one axis at a time — x, then y, then z, each output the same three
-// products summed in the same order as ControlNetRange, so that both give the same bits and a
-// bricked leaf culls exactly the cubes a one-cube leaf would. Trilinear: the range of the 8
-// corners, a sliding minimum and maximum along each axis.
+// (quadratic; (e + 1)³ trilinear) is gathered once, minus the isovalue, and the kernel's
+// BrickNetRanges (kernel.h) finds every cube's control-net range from it, the cubes along x as
+// vector lanes — the same values as ControlNetRange of each cube's support, so that a bricked
+// leaf culls exactly the cubes a one-cube leaf would. The cubes that pass take their supports
+// from the same block.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "pcube/filter.h"
+#include "pcube/kernel.h"
 #include "pcube/volume.h"
 
 namespace pcube {
@@ -28,7 +27,7 @@ class LeafBlock {
   // iso (in double, rounded once, as GatherSupport does), each index clamped to the grid; then
   // the net range of each of its cubes. Cubes past the grid's edge get bounds of clamped samples
   // (the caller skips them).
-  void Fill(const Volume& volume, Filter filter, std::int64_t ci, std::int64_t cj, std::int64_t ck, int edge, double iso);
+  void Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj, std::int64_t ck, int edge, double iso);
   // Net range of the cube at (i, j, k) inside the leaf.
   T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
   T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }
@@ -42,7 +41,7 @@ class LeafBlock {
   Filter filter_ = Filter::kQuadratic;
   int edge_ = 0, width_ = 0;  // cubes and samples per axis
   std::vector<T> samples_;    // [z][y][x]
-  std::vector<T> x_points_, y_points_;
+  std::vector<T> scratch_;    // the kernel's (BrickNetRanges)
   std::vector<T> lo_, hi_;    // per cube, [k][j][i]
 };
 

@@ -229,7 +229,7 @@ class FrameRenderer {
       return;
     }
     LeafBlock<T>& block = sc.block;
-    block.Fill(volume_, opt_.filter, x * e, y * e, z * e, e, opt_.iso);
+    block.Fill(volume_, opt_.filter, kernel_, x * e, y * e, z * e, e, opt_.iso);
     for (int kk = 0; kk < e; ++kk) {
       const int k = flip_[2] ? e - 1 - kk : kk;
       const std::int64_t ck = z * e + k;

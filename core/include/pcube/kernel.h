@@ -107,7 +107,21 @@ class CubeKernel {
   // interpolated central-difference normals).
   virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
   virtual void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const = 0;
+
+  // The control-net range of every cube of a brick of edge³ cubes (edge 2, 4 or 8), with the
+  // cubes as the vector lanes: `samples` holds the brick's (edge + 2)³ (quadratic) or (edge + 1)³
+  // (trilinear) samples minus iso, x fastest, the first one the first cube's first support
+  // sample; lo/hi[i + edge·(j + edge·k)] receive cube (i, j, k)'s range, the values
+  // ControlNetRange (filter.h) gives for its support; `scratch` holds BrickScratchSize(edge).
+  virtual void BrickNetRanges(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) const = 0;
 };
+
+// Values of scratch BrickNetRanges needs: the halved net's x points of every sample row and
+// its x-y points of every sample slice.
+constexpr std::size_t BrickScratchSize(int edge) {
+  const auto e = static_cast<std::size_t>(edge), w = e + 2;
+  return w * w * 4 * e + w * e * 16 * e;
+}
 
 // The scalar reference: plain loops, the fallback and the oracle for every other kernel.
 template <typename T>
@@ -140,5 +154,6 @@ template <typename T> T FirstCrossingDirectRef(const T* s, const Segment<T>& seg
 template <typename T> T EvaluateMonomial(const T* s, const T* local);
 template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
 template <typename T> T EvaluateRayPolynomial(const T* c, T t);
+template <typename T> void BrickNetRangesRef(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi);
 
 }  // namespace pcube

@@ -34,9 +34,11 @@ namespace pcube {
 class MinMaxOctree {
  public:
   MinMaxOctree() = default;
-  // leaf_edge: cubes per axis in a leaf (1 = the paper's one leaf per cube; 4 = bricks of 64
-  // cubes, 1/64 of the leaves, whose cubes the renderer then tests one by one against the control
-  // net of their gathered supports, with these codes' thresholds).
+  // leaf_edge: cubes per axis in a leaf. 1: the paper's one leaf per cube, bounded by its
+  // control net. 2, 4 or 8: bricks of leaf_edge³ cubes, 1/leaf_edge³ of the leaves, each bounded
+  // by the range of the samples its cubes' supports cover (which contains every one of their
+  // nets, and is a single pass over the samples to build); the renderer tests the cubes of a
+  // brick it enters against their own nets, with these codes' thresholds.
   MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1);
 
   Filter filter() const { return filter_; }
