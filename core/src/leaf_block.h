@@ -31,6 +31,9 @@ class LeafBlock {
   // Net range of the cube at (i, j, k) inside the leaf.
   T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
   T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }
+  // All of them, cube i + edge·(j + edge·k).
+  const T* lows() const { return lo_.data(); }
+  const T* highs() const { return hi_.data(); }
   // The cube's 27-slot support (GatherSupport's layout and values).
   void Support(int i, int j, int k, T* out) const;
 

@@ -1,6 +1,9 @@
 // Min-max pyramid over the cubes' supports (paper §4.3).
 #include "pcube/octree.h"
 
+#include "leaf_block.h"
+#include "pcube/kernel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -152,30 +155,32 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
         }
     });
   } else {
-    // A brick of cubes: the range of the samples their supports cover. The cubes' nets are
-    // averages of these samples, so it contains the range of every cube's net: conservative,
-    // and tight enough for a coarse cull, since the renderer tests each cube of an entered
-    // brick against its own net (leaf_block.h) — so every leaf size culls the same cubes.
-    volume.Visit([&](const auto* p) {
-      std::int64_t span[3][2];
+    // A brick of cubes: the range of its cubes' control nets, found together (LeafBlock, the
+    // scalar kernel's BrickNetRanges), in double for float32 samples and in float for integer
+    // ones (exact: ≤ 16 bits times dyadic weights).
+    auto bricks = [&](auto zero) {
+      using T = decltype(zero);
+      const auto kernel = MakeScalarKernel<T>();
+      LeafBlock<T> block;
       for (std::int64_t lz = 0; lz < leaves[2]; ++lz)
         for (std::int64_t ly = 0; ly < leaves[1]; ++ly)
           for (std::int64_t lx = 0; lx < leaves[0]; ++lx) {
-            const std::int64_t l3[3] = {lx, ly, lz};
-            for (int a = 0; a < 3; ++a) {
-              const std::int64_t first = l3[a] * leaf_edge, last = std::min(first + leaf_edge, cubes[a]) - 1;
-              span[a][0] = std::max<std::int64_t>(SupportStart(filter, first), 0);
-              span[a][1] = std::min<std::int64_t>(SupportStart(filter, last) + SupportWidth(filter) - 1, d[a] - 1);
-            }
-            auto mn = p[span[0][0] + d[0] * (span[1][0] + d[1] * span[2][0])], mx = mn;
-            for (std::int64_t z = span[2][0]; z <= span[2][1]; ++z)
-              for (std::int64_t y = span[1][0]; y <= span[1][1]; ++y) {
-                const auto* row = p + d[0] * (y + d[1] * z);
-                for (std::int64_t x = span[0][0]; x <= span[0][1]; ++x) mn = std::min(mn, row[x]), mx = std::max(mx, row[x]);
-              }
+            block.Fill(volume, filter, *kernel, lx * leaf_edge, ly * leaf_edge, lz * leaf_edge, leaf_edge, 0.0);
+            T mn = std::numeric_limits<T>::infinity(), mx = -mn;
+            const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[0] - lx * leaf_edge)),
+                              static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[1] - ly * leaf_edge)),
+                              static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[2] - lz * leaf_edge))};
+            for (int k = 0; k < in_grid[2]; ++k)
+              for (int j = 0; j < in_grid[1]; ++j)
+                for (int i = 0; i < in_grid[0]; ++i) mn = std::min(mn, block.lo(i, j, k)), mx = std::max(mx, block.hi(i, j, k));
             store_leaf(lx, ly, lz, static_cast<double>(mn), static_cast<double>(mx));
           }
-    });
+    };
+    if (volume.type() == SampleType::kFloat32) {
+      bricks(0.0);
+    } else {
+      bricks(0.0f);
+    }
   }
   // Coarser levels: each node bounds its up to 8 children.
   for (std::size_t level = 1; level < layout_.dims.size(); ++level) {

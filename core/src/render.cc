@@ -44,6 +44,7 @@ struct alignas(64) Scratch {
   std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   std::vector<std::uint64_t> coverage;
   LeafBlock<T> block;  // bricked leaves: the leaf's samples and its cubes' net ranges
+  std::uint8_t verdict[LeafBlock<T>::kMaxEdge * LeafBlock<T>::kMaxEdge * LeafBlock<T>::kMaxEdge];  // and what each cube needs
   T sink = 0;  // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 
@@ -230,6 +231,18 @@ class FrameRenderer {
     }
     LeafBlock<T>& block = sc.block;
     block.Fill(volume_, opt_.filter, kernel_, x * e, y * e, z * e, e, opt_.iso);
+    // Each cube's verdict from its net range, for the whole brick in one branch-free pass:
+    // 0 below the isovalue, 1 above it (culled unless on the domain's boundary), 2 to visit.
+    const int count = e * e * e;
+    std::uint8_t* verdict = sc.verdict;
+    const T* lo = block.lows();
+    const T* hi = block.highs();
+    const bool inside = opt_.cull_inside;
+    for (int c = 0; c < count; ++c) {
+      const bool below = static_cast<double>(hi[c]) <= cull_below_;
+      const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
+      verdict[c] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
+    }
     for (int kk = 0; kk < e; ++kk) {
       const int k = flip_[2] ? e - 1 - kk : kk;
       const std::int64_t ck = z * e + k;
@@ -238,14 +251,20 @@ class FrameRenderer {
         const int j = flip_[1] ? e - 1 - jj : jj;
         const std::int64_t cj = y * e + j;
         if (cj >= cubes_[1]) continue;
+        const std::uint8_t* row = verdict + (k * e + j) * e;
+        const int in_grid = static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e));
+        int any = 0;
+        for (int i = 0; i < in_grid; ++i) any |= row[i];
+        if (any == 0) {  // the whole row lies below the isovalue
+          st.work.cubes_culled += in_grid;
+          continue;
+        }
         for (int ii = 0; ii < e; ++ii) {
           const int i = flip_[0] ? e - 1 - ii : ii;
           const std::int64_t ci = x * e + i;
           if (ci >= cubes_[0]) continue;
-          bool culled = static_cast<double>(block.hi(i, j, k)) <= cull_below_;
-          if (!culled && opt_.cull_inside && static_cast<double>(block.lo(i, j, k)) >= inside_from_) {
-            culled = !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 || cj == cubes_[1] - 1 || ck == cubes_[2] - 1);
-          }
+          const bool culled = row[i] == 0 || (row[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
+                                                              cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
           if (culled) {
             st.work.cubes_culled++;
             continue;

@@ -36,9 +36,9 @@ class MinMaxOctree {
   MinMaxOctree() = default;
   // leaf_edge: cubes per axis in a leaf. 1: the paper's one leaf per cube, bounded by its
   // control net. 2, 4 or 8: bricks of leaf_edge³ cubes, 1/leaf_edge³ of the leaves, each bounded
-  // by the range of the samples its cubes' supports cover (which contains every one of their
-  // nets, and is a single pass over the samples to build); the renderer tests the cubes of a
-  // brick it enters against their own nets, with these codes' thresholds.
+  // by the union of its cubes' nets (found a brick at a time, core/src/leaf_block.h); the
+  // renderer tests the cubes of a brick it enters against their own nets again, with these
+  // codes' thresholds, so that every leaf size culls the same cubes.
   MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1);
 
   Filter filter() const { return filter_; }
