@@ -26,14 +26,14 @@ find_package(PNG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
 
 include(GNUInstallDirs)
-add_subdirectory(simd)
 add_subdirectory(core)
+add_subdirectory(simd)
 add_subdirectory(parallel)
 
 # Umbrella target: what the CLI, tests, benchmarks and outside projects link.
 add_library(pcube INTERFACE)
 add_library(pcube::pcube ALIAS pcube)
-target_link_libraries(pcube INTERFACE pcube_core pcube_parallel)
+target_link_libraries(pcube INTERFACE pcube_core pcube_simd pcube_parallel)
 set_target_properties(pcube PROPERTIES EXPORT_NAME pcube)
 
 if(PCUBE_BUILD_TOOLS)

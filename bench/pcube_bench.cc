@@ -23,6 +23,7 @@
 #include "pcube/aligned.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
@@ -195,10 +196,11 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
+// Rows render with the best kernels this CPU runs ("auto") unless they name others.
 bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor, Frame* frame,
-                  double* ms = nullptr) {
+                  double* ms = nullptr, const Kernels& kernels = KernelsNamed("auto")) {
   const auto t0 = std::chrono::steady_clock::now();
-  const Status st = renderer.Render(o, executor, frame);
+  const Status st = renderer.Render(o, kernels, executor, frame);
   if (ms) *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!st.ok()) state.SkipWithError(st.message().c_str());
   return st.ok();
@@ -207,12 +209,12 @@ bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptio
 // A warm-up frame (buffers, tables, workers and octrees exist before timing), then the timed
 // loop; returns the mean frame time in ms, or a negative value when a frame failed (row skipped).
 double MeanFrameMs(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor,
-                   Frame* frame) {
-  renderer.Render(o, executor, frame);
+                   Frame* frame, const Kernels& kernels = KernelsNamed("auto")) {
+  renderer.Render(o, kernels, executor, frame);
   double total_ms = 0;
   for (auto _ : state) {
     double ms = 0;
-    if (!RenderOrSkip(state, renderer, o, executor, frame, &ms)) return -1;
+    if (!RenderOrSkip(state, renderer, o, executor, frame, &ms, kernels)) return -1;
     total_ms += ms;
   }
   return total_ms / static_cast<double>(state.iterations());
@@ -281,7 +283,7 @@ void RegisterFrames() {
           o.rays = RayMode::kQuantized;
           auto executor = MakeTileExecutor(1);
           Frame frame;
-          renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
+          renderer->Render(o, KernelsNamed("auto"), *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
           for (auto _ : state) {
             if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
           }
@@ -299,13 +301,13 @@ void RegisterFrames() {
                                    (threads == 1 ? std::string("1thread") : std::string("allthreads"));
           benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
             RenderOptions o = SceneOptions(scene, size);
-            o.kernel = kernel;
+            const Kernels& kernels = KernelsNamed(kernel);
             o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
             auto executor = MakeTileExecutor(threads);
             Frame frame;
-            renderer->Render(o, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
+            renderer->Render(o, kernels, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
             for (auto _ : state) {
-              if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
+              if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
             }
             (void)volume;
             const FrameStats& last = frame.stats;
@@ -331,6 +333,7 @@ void RegisterSkips() {
     const char* name;
     const char* baseline;  // the row whose time is the skip's "on" time
     void (*set)(RenderOptions&);
+    const char* kernel = "auto";
   };
   const Variant variants[] = {
       {"all", nullptr, [](RenderOptions&) {}},
@@ -340,8 +343,8 @@ void RegisterSkips() {
       {"eager-coefficients", "all", [](RenderOptions& o) { o.lazy_coefficients = false; }},
       {"bound-on-simd", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }},
       {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }},
-      {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn, o.kernel = "scalar"; }},
-      {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff, o.kernel = "scalar"; }},
+      {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }, "scalar"},
+      {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }, "scalar"},
   };
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "skip");
@@ -355,7 +358,7 @@ void RegisterSkips() {
         variant.set(o);
         auto executor = MakeTileExecutor(1);
         Frame frame;
-        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
+        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame, KernelsNamed(variant.kernel));
         if (mean < 0) return;
         (void)volume;
         (*times)[variant.name] = mean;
@@ -412,18 +415,20 @@ struct Way {
   RenderOptions options;
   int threads;
   std::shared_ptr<const Volume> volume;  // the renderer's volume, kept alive with the row
+  std::string kernel = "auto";
 };
 void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bool speedup = false) {
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
     auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
     Frame fa, fb;
-    a.renderer->Render(a.options, *ea, &fa);  // warm-up: buffers, tables and workers exist
-    b.renderer->Render(b.options, *eb, &fb);
+    const Kernels &ka = KernelsNamed(a.kernel), &kb = KernelsNamed(b.kernel);
+    a.renderer->Render(a.options, ka, *ea, &fa);  // warm-up: buffers, tables and workers exist
+    b.renderer->Render(b.options, kb, *eb, &fb);
     std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
     for (auto _ : state) {
       double ma = 0, mb = 0;
-      if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma)) return;
-      if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb)) return;
+      if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma, ka)) return;
+      if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb, kb)) return;
       ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
       tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
       tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
@@ -508,9 +513,9 @@ void RegisterTwins() {
     auto frames = [&](Renderer& r, std::vector<double>* ms) {
       auto executor = MakeTileExecutor(1);
       Frame f;
-      r.Render(o, *executor, &f);
+      r.Render(o, KernelsNamed("auto"), *executor, &f);
       for (int i = 0; i < kFrames; ++i) {
-        r.Render(o, *executor, &f);
+        r.Render(o, KernelsNamed("auto"), *executor, &f);
         ms->push_back(f.stats.traverse_ms + f.stats.shade_ms);
       }
     };
@@ -575,8 +580,8 @@ void RegisterCores() {
       auto all = MakeTileExecutor(static_cast<int>(cpus.size()));
       Frame f1, fa;
       // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
-      renderer->Render(o, *all, &fa);
-      renderer->Render(o, *one, &f1);
+      renderer->Render(o, KernelsNamed("auto"), *all, &fa);
+      renderer->Render(o, KernelsNamed("auto"), *one, &f1);
       std::vector<std::vector<double>> core_ms(cpus.size());
       std::vector<double> all_ms;
       for (auto _ : state) {
@@ -734,14 +739,15 @@ void RegisterTables() {
             o.camera.up = row.up;
             o.camera.width = o.camera.height = sizes[s];
             o.camera.zoom = row.zoom;
-            if (std::string(settings) == "paper") {
-              o.kernel = "scalar";
+            const bool paper = std::string(settings) == "paper";
+            if (paper) {
               o.crossing = Crossing::kPolynomial;
               o.rays = RayMode::kQuantized;
             }
+            const Kernels& kernels = KernelsNamed(paper ? "scalar" : "auto");
             auto executor = MakeTileExecutor(threads);
             Frame frame;
-            renderer->Render(o, *executor, &frame);  // warm-up
+            renderer->Render(o, kernels, *executor, &frame);  // warm-up
             double sum = 0, lo = 1e300, hi = 0;
             FrameStats front;
             int frames = 0;
@@ -749,7 +755,7 @@ void RegisterTables() {
               for (int view = 0; view < 36; ++view) {
                 o.camera.azimuth_deg = 10.0 * view;
                 double ms = 0;
-                if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms)) return;
+                if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, kernels)) return;
                 const double sec = ms * 1e-3;
                 if (view == 0) front = frame.stats;
                 sum += sec, lo = std::min(lo, sec), hi = std::max(hi, sec), ++frames;

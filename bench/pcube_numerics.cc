@@ -29,6 +29,7 @@
 #include "pcube/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/render.h"
 
@@ -239,11 +240,9 @@ FrameErrors FrameStudy(const Case& cs) {
   auto executor = MakeTileExecutor(0);
   Renderer r(cs.volume);
   o.precision = Precision::kDouble;
-  o.kernel = "scalar";
-  auto ref = r.Render(o, *executor);
+  auto ref = r.Render(o, KernelsNamed("scalar"), *executor);
   o.precision = Precision::kFloat;
-  o.kernel = "auto";
-  auto test = r.Render(o, *executor);
+  auto test = r.Render(o, KernelsNamed("auto"), *executor);
   FrameErrors fe;
   if (!ref.ok() || !test.ok()) return fe;
   Spread pos, nrm;

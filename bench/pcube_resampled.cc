@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "pcube/io.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
@@ -287,7 +288,7 @@ int main(int argc, char** argv) {
     std::vector<double> times;
     for (int k = 0; k <= frames; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      if (!renderer.Render(o, *executor, f).ok()) return false;
+      if (!renderer.Render(o, KernelsNamed("auto"), *executor, f).ok()) return false;
       if (k > 0) times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     *ms = Percentile(times, 0.5);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "pcube/io.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
@@ -211,7 +212,7 @@ int main(int argc, char** argv) {
       ref_opt.rays = RayMode::kExact;
       ref_opt.roots = Roots::kExact;
       Frame ref;
-      if (!renderer.Render(ref_opt, *executor, &ref).ok()) return 1;
+      if (!renderer.Render(ref_opt, KernelsNamed("auto"), *executor, &ref).ok()) return 1;
       Frame truth;
       if (sc.name == "ml") truth = AnalyticMarschnerLobb(ref, 41, sc.iso);
       std::vector<RenderOptions> settings;
@@ -246,7 +247,7 @@ int main(int argc, char** argv) {
         std::vector<double> ms;
         for (int k = 0; k < frames + 1; ++k) {  // the first frame warms up
           const auto t0 = std::chrono::steady_clock::now();
-          if (!renderer.Render(o, *executor, &f).ok()) return 1;
+          if (!renderer.Render(o, KernelsNamed("auto"), *executor, &f).ok()) return 1;
           if (k > 0) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         }
         const Errors e = Compare(f, ref, false);

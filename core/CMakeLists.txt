@@ -1,6 +1,6 @@
 # pcube_core: data types, filter math, scalar reference kernel, octree, camera, file formats.
 add_library(pcube_core STATIC
-  src/volume.cc src/filter.cc src/kernel_scalar.cc src/kernel_registry.cc src/camera.cc src/octree.cc src/leaf_block.cc src/brick_net_ranges.cc
+  src/volume.cc src/filter.cc src/kernel_scalar.cc src/camera.cc src/octree.cc src/leaf_block.cc src/brick_net_ranges.cc
   src/quantization.cc src/shading.cc src/render.cc src/prefilter.cc
   src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc src/output_files.cc)
 add_library(pcube::core ALIAS pcube_core)
@@ -9,5 +9,5 @@ target_include_directories(pcube_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(pcube_core PUBLIC cxx_std_20)
-# core chooses kernels by name, so it links the Highway kernels (which use only core's headers).
-target_link_libraries(pcube_core PUBLIC pcube_simd PRIVATE ZLIB::ZLIB PNG::PNG)
+# core builds without Highway: its renderer is handed its kernels (pcube/kernel.h, Kernels).
+target_link_libraries(pcube_core PRIVATE ZLIB::ZLIB PNG::PNG)

@@ -12,6 +12,11 @@ target_include_directories(pcube_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(pcube_tests DISCOVERY_TIMEOUT 60)
 
+# core alone: links without Highway (simd/) or oneTBB (parallel/).
+add_executable(pcube_core_only_tests core_only_test.cc)
+target_link_libraries(pcube_core_only_tests PRIVATE pcube_core GTest::gtest_main)
+gtest_discover_tests(pcube_core_only_tests DISCOVERY_TIMEOUT 60)
+
 # The command-line program, run as a user would.
 find_package(nlohmann_json CONFIG REQUIRED)
 add_executable(pcube_cli_tests cli_test.cc cli_adversarial_test.cc test_util.cc)

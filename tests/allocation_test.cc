@@ -9,6 +9,7 @@
 #include <new>
 
 #include "pcube/io.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/render.h"
 
 namespace {
@@ -43,7 +44,7 @@ namespace {
 long AllocationsOfOneFrame(Renderer& r, const RenderOptions& o, TileExecutor& executor, Frame* f) {
   g_allocations = 0;
   g_counting = true;
-  const Status st = r.Render(o, executor, f);
+  const Status st = r.Render(o, KernelsNamed("auto"), executor, f);
   g_counting = false;
   EXPECT_TRUE(st.ok()) << st.message();
   return g_allocations.load();

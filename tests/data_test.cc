@@ -12,6 +12,7 @@
 
 #include "pcube/io.h"
 #include "pcube/parallel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/render.h"
 
 namespace pcube {
@@ -53,7 +54,7 @@ TEST_P(SharedData, ReadsAndRendersItsScene) {
   o.camera.up = d.up;
   o.camera.width = o.camera.height = 128;
   auto executor = MakeTileExecutor(0);
-  auto frame = renderer.Render(o, *executor);
+  auto frame = renderer.Render(o, KernelsNamed("auto"), *executor);
   ASSERT_TRUE(frame.ok()) << frame.status().message();
   EXPECT_GT(frame->stats.relevant_rays, 128 * 128 / 20);
   // Each crossing (caps excluded) lies on the isosurface: its distance to it, |h − iso| / |∇h|

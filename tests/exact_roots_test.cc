@@ -10,6 +10,7 @@
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/prefilter.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/render.h"
 #include "test_util.h"
 
@@ -171,9 +172,9 @@ TEST(ExactRoots, ThinFeaturesThatSamplingMissesAreFound) {
     o.camera.width = o.camera.height = 64;
     o.camera.dir = {0.02, 1, 0.03};
     o.camera.zoom = feature.kind == 0 ? 100 : 25;  // ≈ 0.0025 / 0.01 voxel per pixel at the centre
-    auto sampled = r.Render(o);
+    auto sampled = r.Render(o, KernelsNamed("auto"));
     o.roots = Roots::kExact;
-    auto exact = r.Render(o);
+    auto exact = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(sampled.ok() && exact.ok());
     std::int64_t exact_hits = 0, sampled_hits = 0, only_sampled = 0;
     for (std::size_t p = 0; p < exact->hit.size(); ++p) {
@@ -205,7 +206,7 @@ TEST(ExactRoots, RandomVolumesMissNothingAgainstAFineMarch) {
     o.precision = Precision::kDouble;
     o.camera.width = o.camera.height = 40;
     o.camera.dir = {0.4, 1, 0.25};
-    auto f = r.Render(o);
+    auto f = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(f.ok());
     const View& view = f->view;
     int march_hits = 0;
@@ -279,7 +280,7 @@ TEST(ExactRoots, EveryFilterRayModeAndPrefilterAgreeWithAFineMarch) {
     o.camera.width = o.camera.height = 80;
     o.camera.dir = {0.4, 1, 0.25};
     o.rays = RayMode::kExact;
-    auto exact = r.Render(o);
+    auto exact = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(exact.ok()) << exact.status().message();
     const Frame& f = exact.value();
     const double dt = 1.0 / 60;
@@ -319,7 +320,7 @@ TEST(ExactRoots, EveryFilterRayModeAndPrefilterAgreeWithAFineMarch) {
     EXPECT_GT(on_surface, 100) << combo.name;
 
     o.rays = RayMode::kQuantized;
-    auto quantized = r.Render(o);
+    auto quantized = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(quantized.ok());
     const test::FrameDiff d = test::DiffFrames(f, quantized.value(), 0.05);
     EXPECT_LE(d.coverage, d.hits / 200 + 1) << combo.name;

@@ -26,6 +26,7 @@
 #include "pcube/camera.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/octree.h"
 #include "pcube/render.h"
 #include "pcube/simd_kernels.h"
@@ -183,11 +184,10 @@ TEST(Stress, FramesMissNothingAlongDegenerateDirections) {
         o.iso = scene.iso;
         o.roots = Roots::kExact;
         o.precision = precision;
-        o.kernel = kernel;
         o.camera.width = o.camera.height = 32;
         o.camera.dir = dir;
         o.camera.up = std::fabs(dir[2]) > 0.9 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
-        auto frame = renderer.Render(o);
+        auto frame = renderer.Render(o, KernelsNamed(kernel));
         ASSERT_TRUE(frame.ok()) << frame.status().message();
         const Violations bad = CheckFrame(scene, frame.value(), delta);
         const std::string where = scene.name + ", dir " + std::to_string(dir[0]) + "," + std::to_string(dir[1]) + "," +
@@ -216,7 +216,7 @@ TEST(Stress, ConstantVolumesHitEverywhereOrNowhere) {
     // iso equal to the constant: h − iso is exactly 0 (S of a constant support minus iso is
     // exactly zero), so every ray that meets the domain hits where it enters, on a face.
     o.iso = -7;
-    auto at = renderer.Render(o);
+    auto at = renderer.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(at.ok());
     int inside = 0;
     for (int py = 0; py < 24; ++py)
@@ -234,7 +234,7 @@ TEST(Stress, ConstantVolumesHitEverywhereOrNowhere) {
     EXPECT_NEAR(static_cast<double>(at->stats.relevant_rays), inside, 0.1 * inside) << dir[0] << dir[1] << dir[2];
     // Above the constant: no hit, and the root of the octree culls everything.
     o.iso = -6.5;
-    auto above = renderer.Render(o);
+    auto above = renderer.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(above.ok());
     EXPECT_EQ(above->stats.relevant_rays, 0);
     EXPECT_EQ(above->stats.work.cubes_visited, 0);
@@ -276,11 +276,9 @@ TEST(Property, FastPathsAgreeWithTheDoubleReferenceOnRandomScenes) {
     o.camera.dir = dir;
     o.camera.up = std::fabs(dir[2]) > 0.9 * std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
     o.precision = Precision::kDouble;
-    o.kernel = "scalar";
-    auto ref = renderer.Render(o);
+    auto ref = renderer.Render(o, ScalarKernels());
     o.precision = Precision::kFloat;
-    o.kernel = "auto";
-    auto fast = renderer.Render(o);
+    auto fast = renderer.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(ref.ok() && fast.ok());
     for (int py = 0; py < 28; ++py)
       for (int px = 0; px < 28; ++px) {

@@ -12,6 +12,7 @@
 #include "pcube/io.h"
 #include "pcube/parallel.h"
 #include "pcube/quantization.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/render.h"
 #include "test_util.h"
 
@@ -68,11 +69,11 @@ TEST(Render, ExactRayHitsLieOnTheIsosurface) {
   for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
     RenderOptions o = Options(0.5, 96, RayMode::kExact);
     o.filter = f;
-    auto frame = r.Render(o);
+    auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok()) << frame.status().message();
     const double w16 = CheckHits(ml, o, frame.value(), 2e-3);
     o.steps = 128;
-    frame = r.Render(o);
+    frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok());
     const double w128 = CheckHits(ml, o, frame.value(), 5e-5);
     EXPECT_LT(w128, w16 / 20) << FilterName(f);
@@ -88,7 +89,7 @@ TEST(Render, TrilinearNormalsInterpolateTheCornerGradients) {
   for (Precision prec : {Precision::kDouble, Precision::kFloat}) {
     RenderOptions o = Options(128, 64, RayMode::kExact, prec);
     o.filter = Filter::kTrilinear;
-    auto frame = r.Render(o);
+    auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok()) << frame.status().message();
     const Frame& f = frame.value();
     int checked = 0;
@@ -129,7 +130,7 @@ TEST(Render, LinearFieldRendersItsPlaneExactly) {
   Renderer r(ramp);
   for (Precision prec : {Precision::kDouble, Precision::kFloat}) {
     RenderOptions o = Options(20.0, 80, RayMode::kExact, prec);
-    auto frame = r.Render(o);
+    auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok());
     const Frame& f = frame.value();
     int interior = 0;
@@ -155,9 +156,9 @@ TEST(Render, QuantizedRaysStayWithinTheirBoundOfExactRays) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
   RenderOptions o = Options(0.5, 160, RayMode::kExact);
-  auto exact = r.Render(o);
+  auto exact = r.Render(o, KernelsNamed("auto"));
   o.rays = RayMode::kQuantized;
-  auto quant = r.Render(o);
+  auto quant = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(exact.ok() && quant.ok());
   const Frame &e = exact.value(), &q = quant.value();
   std::int64_t mismatch = 0, hits = 0;
@@ -189,7 +190,7 @@ TEST(Render, NoMissedOrExtraHitsAgainstBruteForceMarching) {
   Renderer r(v);
   RenderOptions o = Options(0.5, 48, RayMode::kExact);
   o.steps = 32;
-  auto frame = r.Render(o);
+  auto frame = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(frame.ok());
   const Frame& f = frame.value();
   const View& view = f.view;
@@ -229,7 +230,7 @@ TEST(Render, FrontToBackTakesTheNearerSurfaceFromBothSides) {
   for (double sign : {1.0, -1.0}) {
     RenderOptions o = Options(50, 32, RayMode::kQuantized);
     o.camera.dir = {0, sign, 0};
-    auto frame = r.Render(o);
+    auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok());
     const Frame& f = frame.value();
     int hits = 0;
@@ -254,7 +255,7 @@ TEST(Render, RaysEnteringAboveTheIsovalueHitAtTheDomainBoundary) {
       for (int i = 0; i < 5; ++i) v.Set(i, j, k, 10);
   Renderer r(v);
   RenderOptions o = Options(5, 40, RayMode::kExact);
-  auto frame = r.Render(o);
+  auto frame = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(frame.ok());
   int hits = 0;
   for (std::size_t p = 0; p < frame->hit.size(); ++p) {
@@ -288,7 +289,7 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
     RenderOptions o = Options(10.0, 96, RayMode::kQuantized);
     o.camera.dir = view == 0 ? Vec3{1, 0, 0} : Vec3{0, 0, 1};
     o.camera.up = view == 0 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
-    auto frame = r.Render(o);
+    auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok());
     for (auto h : frame->hit) hits[view] += h != 0;
   }
@@ -306,7 +307,7 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
   RenderOptions o = Options(10.0, 96, RayMode::kExact);
   o.camera.dir = {0.5, 0.4, -0.8};
   o.camera.up = {0, 0, 1};
-  auto frame = r.Render(o);
+  auto frame = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(frame.ok());
   const Frame& f = frame.value();
   const FrameShader shader(o.shading, f.view);
@@ -364,7 +365,7 @@ TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
   Frame reused;
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(0.5, 100, rays, Precision::kFloat);
-    auto reference = r.Render(o);
+    auto reference = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(reference.ok());
     for (int threads : {1, 2, 3, 8}) {
       // Tiles of 1 and 2 pixels put a tile edge beside every pixel: each node and cube must
@@ -373,7 +374,7 @@ TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
         if (tile < 7 && threads > 2) continue;
         o.tile = tile;
         auto executor = MakeTileExecutor(threads);
-        ASSERT_TRUE(r.Render(o, *executor, &reused).ok());  // one Frame reused across all renders
+        ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *executor, &reused).ok());  // one Frame reused across all renders
         EXPECT_TRUE(SameFrame(reference.value(), reused)) << threads << " threads, tile " << tile;
         EXPECT_EQ(reference->stats.ray_cube_pairs, reused.stats.ray_cube_pairs);
         EXPECT_EQ(reference->stats.relevant_rays, reused.stats.relevant_rays);
@@ -386,8 +387,7 @@ TEST(Render, StatisticsAreConsistent) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
   RenderOptions o = Options(0.5, 128, RayMode::kQuantized);
-  o.kernel = "scalar";
-  auto frame = r.Render(o);
+  auto frame = r.Render(o, ScalarKernels());
   ASSERT_TRUE(frame.ok());
   const FrameStats& s = frame->stats;
   std::int64_t hits = 0;
@@ -400,7 +400,7 @@ TEST(Render, StatisticsAreConsistent) {
   EXPECT_EQ(s.kernel, "scalar");
   // A higher isovalue than the maximum culls everything at the root.
   o.iso = 2.0;
-  frame = r.Render(o);
+  frame = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(frame.ok());
   EXPECT_EQ(frame->stats.ray_cube_pairs, 0);
   EXPECT_EQ(frame->stats.work.nodes_culled, frame->stats.tiles);  // each tile culls the root
@@ -411,9 +411,9 @@ TEST(Render, InsideCullingDoesNotChangeTheImage) {
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
   RenderOptions o = Options(100, 96, RayMode::kExact);
-  auto on = r.Render(o);
+  auto on = r.Render(o, KernelsNamed("auto"));
   o.cull_inside = false;
-  auto off = r.Render(o);
+  auto off = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(on.ok() && off.ok());
   EXPECT_EQ(on->hit, off->hit);
   for (std::size_t p = 0; p < on->t.size(); ++p) EXPECT_NEAR(on->t[p], off->t[p], 1e-4);
@@ -470,19 +470,19 @@ TEST(Render, RejectsBadOptionsWithMessages) {
   Renderer r(ml);
   RenderOptions o;
   o.iso = std::nan("");
-  EXPECT_NE(r.Render(o).status().message().find("--iso"), std::string::npos);
+  EXPECT_NE(r.Render(o, KernelsNamed("auto")).status().message().find("--iso"), std::string::npos);
   o = RenderOptions();
   o.steps = 0;
-  EXPECT_NE(r.Render(o).status().message().find("--steps"), std::string::npos);
+  EXPECT_NE(r.Render(o, KernelsNamed("auto")).status().message().find("--steps"), std::string::npos);
   o = RenderOptions();
   o.camera.up = o.camera.dir;
-  EXPECT_NE(r.Render(o).status().message().find("parallel"), std::string::npos);
+  EXPECT_NE(r.Render(o, KernelsNamed("auto")).status().message().find("parallel"), std::string::npos);
   o = RenderOptions();
   o.camera.width = 0;
-  EXPECT_NE(r.Render(o).status().message().find("--size"), std::string::npos);
+  EXPECT_NE(r.Render(o, KernelsNamed("auto")).status().message().find("--size"), std::string::npos);
   o = RenderOptions();
-  o.kernel = "nope";
-  EXPECT_NE(r.Render(o).status().message().find("--kernel"), std::string::npos);
+  o.precision = Precision::kDouble;  // kernels without a double one
+  EXPECT_NE(r.Render(o, Kernels{ScalarKernels().f, nullptr}).status().message().find("--precision double"), std::string::npos);
 }
 
 }  // namespace
@@ -599,9 +599,9 @@ TEST(Render, OcclusionSkipsWorkButNotPixels) {
   Renderer r(blocks.value());
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(100, 120, rays, Precision::kFloat);
-    auto on = r.Render(o);
+    auto on = r.Render(o, KernelsNamed("auto"));
     o.occlusion = false;
-    auto off = r.Render(o);
+    auto off = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(on.ok() && off.ok());
     EXPECT_TRUE(SameFrame(on.value(), off.value()));
     EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
@@ -626,9 +626,9 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
         RenderOptions o = Options(v == &ml ? 0.5 : 100, 120, rays, Precision::kFloat);
         o.crossing = crossing;
         o.bound_skip = BoundSkip::kOn;
-        auto on = r.Render(o);
+        auto on = r.Render(o, KernelsNamed("auto"));
         o.bound_skip = BoundSkip::kOff;
-        auto off = r.Render(o);
+        auto off = r.Render(o, KernelsNamed("auto"));
         ASSERT_TRUE(on.ok() && off.ok());
         EXPECT_GT(on->stats.pairs_bounded, on->stats.ray_cube_pairs / 2);  // most pairs need no sampling
         EXPECT_EQ(off->stats.pairs_bounded, 0);
@@ -646,10 +646,8 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
   // kAuto: on for the scalar reference, off for a SIMD kernel.
   Renderer r(ml);
   RenderOptions o = Options(0.5, 64, RayMode::kExact, Precision::kFloat);
-  o.kernel = "scalar";
-  auto scalar = r.Render(o);
-  o.kernel = "auto";
-  auto simd = r.Render(o);
+  auto scalar = r.Render(o, ScalarKernels());
+  auto simd = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(scalar.ok() && simd.ok());
   EXPECT_GT(scalar->stats.pairs_bounded, 0);
   if (simd->stats.kernel != "scalar") {
@@ -681,12 +679,12 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
   EXPECT_TRUE(tables.Build(zoomed_view.value(), 32, 8, true));
 
   Renderer reused(ml);
-  ASSERT_TRUE(reused.Render(o).ok());
-  auto again = reused.Render(o);          // reuses the tables
-  ASSERT_TRUE(reused.Render(zoomed).ok());  // rebuilds
-  auto back = reused.Render(o);           // rebuilds for the first view
+  ASSERT_TRUE(reused.Render(o, KernelsNamed("auto")).ok());
+  auto again = reused.Render(o, KernelsNamed("auto"));          // reuses the tables
+  ASSERT_TRUE(reused.Render(zoomed, KernelsNamed("auto")).ok());  // rebuilds
+  auto back = reused.Render(o, KernelsNamed("auto"));           // rebuilds for the first view
   Renderer fresh(ml);
-  auto expect = fresh.Render(o);
+  auto expect = fresh.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(again.ok() && back.ok() && expect.ok());
   EXPECT_TRUE(SameFrame(again.value(), expect.value()));
   EXPECT_TRUE(SameFrame(back.value(), expect.value()));
@@ -701,9 +699,9 @@ TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
   for (int leaf : {1, 4}) {
     RenderOptions o = Options(100, 100, RayMode::kExact, Precision::kFloat);
     o.leaf_edge = leaf;
-    auto lazy = r.Render(o);
+    auto lazy = r.Render(o, KernelsNamed("auto"));
     o.lazy_coefficients = false;
-    auto eager = r.Render(o);
+    auto eager = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(lazy.ok() && eager.ok());
     EXPECT_TRUE(SameFrame(lazy.value(), eager.value()));
     EXPECT_GT(lazy->stats.work.cubes_idle, 0);
@@ -720,11 +718,10 @@ TEST(Render, DirectAndPolynomialCrossingsAgree) {
   Renderer r(ml);
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(0.5, 160, rays, Precision::kFloat);
-    o.kernel = "scalar";
     o.crossing = Crossing::kPolynomial;
-    auto poly = r.Render(o);
+    auto poly = r.Render(o, ScalarKernels());
     o.crossing = Crossing::kDirect;
-    auto direct = r.Render(o);
+    auto direct = r.Render(o, ScalarKernels());
     ASSERT_TRUE(poly.ok() && direct.ok());
     const test::FrameDiff d = test::DiffFrames(poly.value(), direct.value(), 1e-4);
     EXPECT_LE(d.coverage, d.hits / 2000 + 1);
@@ -763,7 +760,7 @@ TEST(Render, FrameBuffersStartOnCacheLines) {
   ASSERT_TRUE(ml.ok());
   Renderer r(ml.value());
   Frame f;
-  ASSERT_TRUE(r.Render(Options(0.5, 128, RayMode::kExact), *MakeTileExecutor(2), &f).ok());
+  ASSERT_TRUE(r.Render(Options(0.5, 128, RayMode::kExact), KernelsNamed("auto"), *MakeTileExecutor(2), &f).ok());
   const auto line = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 64; };
   EXPECT_EQ(line(f.hit.data()), 0u);
   EXPECT_EQ(line(f.t.data()), 0u);
@@ -781,13 +778,13 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
   Renderer r(blocks.value());
   RenderOptions o = Options(100, 150, RayMode::kQuantized, Precision::kFloat);
   o.bound_skip = BoundSkip::kOn;
-  const Frame reference = r.Render(o).value();
+  const Frame reference = r.Render(o, KernelsNamed("auto")).value();
   EXPECT_GT(reference.stats.pairs_bounded, 0);
   EXPECT_GT(reference.stats.relevant_rays, 0);
   for (int tile : {16, 33, 64, 150}) {
     o.tile = tile;
     Frame first;
-    ASSERT_TRUE(r.Render(o, *MakeTileExecutor(1), &first).ok());
+    ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(1), &first).ok());
     ExpectSameCounters(reference.stats, first.stats, false, "tile " + std::to_string(tile));
     FrameStats sum;
     for (const auto& ts : first.tile_stats) sum.Add(ts);
@@ -795,7 +792,7 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
     ExpectSameCounters(sum, first.stats, true, "tile sums, tile " + std::to_string(tile));
     for (int threads : {2, 3, 8}) {
       Frame f;
-      ASSERT_TRUE(r.Render(o, *MakeTileExecutor(threads), &f).ok());
+      ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(threads), &f).ok());
       ExpectSameCounters(first.stats, f.stats, true, std::to_string(threads) + " threads, tile " + std::to_string(tile));
       EXPECT_GT(f.stats.max_tile_ms, 0);
       EXPECT_LE(f.stats.mean_tile_ms, f.stats.max_tile_ms);
@@ -826,11 +823,11 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(100, 110, rays, Precision::kFloat);
     o.camera.dir = dir;
-    auto reference = r.Render(o);
+    auto reference = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(reference.ok());
     for (int leaf : {2, 4, 8}) {
       o.leaf_edge = leaf;
-      auto f = r.Render(o);
+      auto f = r.Render(o, KernelsNamed("auto"));
       ASSERT_TRUE(f.ok());
       if (rays == RayMode::kExact) {
         EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
@@ -845,7 +842,7 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   }
   RenderOptions bad;
   bad.leaf_edge = 3;
-  EXPECT_NE(r.Render(bad).status().message().find("--leaf"), std::string::npos);
+  EXPECT_NE(r.Render(bad, KernelsNamed("auto")).status().message().find("--leaf"), std::string::npos);
 }
 
 }  // namespace
@@ -884,11 +881,11 @@ TEST(Render, ValuesBeyondThePrecisionsLimitsAreRefusedWithTheirRange) {
   o.iso = 1.5e38;
   o.camera.width = o.camera.height = 16;
   Renderer renderer(v);
-  auto refused = renderer.Render(o);
+  auto refused = renderer.Render(o, KernelsNamed("auto"));
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("centre: values 0 .. 3e+38"), std::string::npos) << refused.status().message();
   o.precision = Precision::kDouble;
-  auto rendered = renderer.Render(o);
+  auto rendered = renderer.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(rendered.ok()) << rendered.status().message();
   for (std::size_t p = 0; p < rendered->hit.size(); ++p) {
     if (!rendered->hit[p]) continue;
@@ -898,7 +895,7 @@ TEST(Render, ValuesBeyondThePrecisionsLimitsAreRefusedWithTheirRange) {
   nan.set_name("nan");
   nan.Set(0, 1, 0, std::nan(""));
   Renderer nan_renderer(nan);
-  auto nan_frame = nan_renderer.Render(o);
+  auto nan_frame = nan_renderer.Render(o, KernelsNamed("auto"));
   ASSERT_FALSE(nan_frame.ok());
   EXPECT_NE(nan_frame.status().message().find("nan: the volume has NaN or infinite samples"), std::string::npos);
 }
@@ -908,9 +905,8 @@ TEST(Render, TheSpacingsScaleDividesOut) {
   RenderOptions o;
   o.camera.width = o.camera.height = 24;
   o.camera.dir = {0.3, 1, 0.2};
-  o.kernel = "scalar";
   Renderer r0(ml);
-  auto reference = r0.Render(o);
+  auto reference = r0.Render(o, ScalarKernels());
   ASSERT_TRUE(reference.ok());
   for (double scale : {1e300, 1e-300, 1e40}) {
     Volume scaled = MakeMarschnerLobb(13);
@@ -918,7 +914,7 @@ TEST(Render, TheSpacingsScaleDividesOut) {
     Volume unit = MakeMarschnerLobb(13);
     unit.set_spacing({2, 1, 1});
     Renderer rs(scaled), ru(unit);
-    auto a = rs.Render(o), b = ru.Render(o);
+    auto a = rs.Render(o, ScalarKernels()), b = ru.Render(o, ScalarKernels());
     ASSERT_TRUE(a.ok() && b.ok()) << scale;
     EXPECT_EQ(a->rgb, b->rgb) << scale;
     EXPECT_EQ(a->t, b->t) << scale;
@@ -927,7 +923,7 @@ TEST(Render, TheSpacingsScaleDividesOut) {
   Volume flat = MakeMarschnerLobb(13);
   flat.set_spacing({1, 1, 1e-7});
   Renderer rf(flat);
-  auto refused = rf.Render(o);
+  auto refused = rf.Render(o, ScalarKernels());
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("differ by more than"), std::string::npos) << refused.status().message();
 }

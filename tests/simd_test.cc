@@ -19,6 +19,7 @@
 #include "pcube/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/render.h"
 #include "pcube/simd_kernels.h"
 #include "test_util.h"
@@ -560,12 +561,10 @@ TEST(KernelRegistry, NamesAndErrors) {
 // (where the step differs, which only rounding at a sample can cause, by at most that step).
 void CompareFrames(const Volume& v, RenderOptions o, const std::string& label) {
   Renderer r(v);
-  o.kernel = "scalar";
-  auto ref = r.Render(o);
+  auto ref = r.Render(o, ScalarKernels());
   ASSERT_TRUE(ref.ok()) << ref.status().message();
   for (const auto& t : SupportedTargets()) {
-    o.kernel = t.name;
-    auto f = r.Render(o);
+    auto f = r.Render(o, KernelsNamed(t.name));
     ASSERT_TRUE(f.ok());
     const test::FrameDiff d = test::DiffFrames(ref.value(), f.value(), 1e-4);
     EXPECT_LE(d.coverage, d.hits / 2000 + 1) << label << " " << t.name;

@@ -235,4 +235,6 @@ PCUBE_INSTANTIATE(float)
 PCUBE_INSTANTIATE(double)
 #undef PCUBE_INSTANTIATE
 
+Kernels ScalarKernels() { return {MakeScalarKernel<float>(), MakeScalarKernel<double>()}; }
+
 }  // namespace pcube

@@ -580,12 +580,12 @@ class FrameRenderer {
 };
 
 template <typename T>
-Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, TileExecutor& executor,
-                  QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, Frame& frame) {
+Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const CubeKernel<T>* kernel,
+                  TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, Frame& frame) {
   const auto start = Clock::now();
-  auto made = MakeKernel<T>(opt.kernel);
-  if (!made.ok()) return made.status();
-  std::unique_ptr<CubeKernel<T>> kernel = std::move(made).value();
+  if (kernel == nullptr) {
+    return Status::Error(std::string("--precision ") + (sizeof(T) == 4 ? "float" : "double") + ": no kernel was given for it");
+  }
   auto view = MakeView(volume, opt.camera);
   if (!view.ok()) return view.status();
   frame.width = view->width;
@@ -705,10 +705,7 @@ Status CheckValueRange(const std::string& name, double lo, double hi, double iso
   return Status();
 }
 
-namespace {
-// ValidateOptions but for the kernel's name, which MakeKernel checks at every frame anyway
-// (CheckKernel allocates, and a repeated frame should not).
-Status ValidateOptionsButKernel(const RenderOptions& o) {
+Status ValidateOptions(const RenderOptions& o) {
   if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
   if (Status s = ValidateCamera(o.camera); !s.ok()) return s;
   if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
@@ -720,12 +717,6 @@ Status ValidateOptionsButKernel(const RenderOptions& o) {
   }
   return Status();
 }
-}  // namespace
-
-Status ValidateOptions(const RenderOptions& o) {
-  if (Status s = ValidateOptionsButKernel(o); !s.ok()) return s;
-  return CheckKernel(o.kernel);
-}
 
 std::uint64_t FrameBufferBytes(int width, int height) {
   return static_cast<std::uint64_t>(std::max(width, 0)) * static_cast<std::uint64_t>(std::max(height, 0)) *
@@ -733,7 +724,7 @@ std::uint64_t FrameBufferBytes(int width, int height) {
 }
 
 Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOptions& o, int threads, bool octree_built) {
-  if (Status s = ValidateOptionsButKernel(o); !s.ok()) return s;
+  if (Status s = ValidateOptions(o); !s.ok()) return s;
   auto view = MakeView(volume, o.camera);
   if (!view.ok()) return view.status();
   FrameMemory m;
@@ -781,8 +772,8 @@ const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge) {
   return *octrees_.back();
 }
 
-Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Frame* frame) {
-  Status valid = ValidateOptionsButKernel(options);
+Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor, Frame* frame) {
+  Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
   const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
   if (!octree.samples_finite()) return Status::Error(volume_->name() + ": the volume has NaN or infinite samples");
@@ -793,21 +784,23 @@ Status Renderer::Render(const RenderOptions& options, TileExecutor& executor, Fr
   effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
   if (!scratch_) scratch_ = std::make_unique<TileScratch>();  // a Renderer assigned from a moved-from one
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(*volume_, octree, effective, executor, rays_double_, scratch_->double_slots, *frame);
+    return RenderWith<double>(*volume_, octree, effective, kernels.d.get(), executor, rays_double_, scratch_->double_slots, *frame);
   }
-  return RenderWith<float>(*volume_, octree, effective, executor, rays_float_, scratch_->float_slots, *frame);
+  return RenderWith<float>(*volume_, octree, effective, kernels.f.get(), executor, rays_float_, scratch_->float_slots, *frame);
 }
 
-Result<Frame> Renderer::Render(const RenderOptions& options, TileExecutor& executor) {
+Result<Frame> Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor) {
   Frame frame;
-  Status s = Render(options, executor, &frame);
+  Status s = Render(options, kernels, executor, &frame);
   if (!s.ok()) return s;
   return frame;
 }
 
-Result<Frame> Renderer::Render(const RenderOptions& options) {
+Result<Frame> Renderer::Render(const RenderOptions& options, const Kernels& kernels) {
   auto serial = MakeSerialExecutor();
-  return Render(options, *serial);
+  return Render(options, kernels, *serial);
 }
+
+Result<Frame> Renderer::Render(const RenderOptions& options) { return Render(options, ScalarKernels()); }
 
 }  // namespace pcube

@@ -11,6 +11,7 @@
 
 #include "fuzz_targets.h"
 #include "pcube/filter.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
 
@@ -59,7 +60,6 @@ int FuzzRender(const std::uint8_t* data, std::size_t size) {
   o.roots = (flags & 8) ? Roots::kExact : Roots::kSampled;
   o.rays = (flags & 16) ? RayMode::kQuantized : RayMode::kExact;
   o.precision = (flags & 32) ? Precision::kDouble : Precision::kFloat;
-  o.kernel = (flags & 64) ? "scalar" : "auto";
   o.steps = 1 + in.Next() % 16;
   o.camera.width = 12, o.camera.height = 10;
   o.camera.dir = {static_cast<double>(in.Next() % 5) - 2, static_cast<double>(in.Next() % 5) - 2, 1};
@@ -71,16 +71,17 @@ int FuzzRender(const std::uint8_t* data, std::size_t size) {
   const Volume& rendered = prefilter ? field : volume;
 
   Renderer renderer(rendered);
-  auto frame = renderer.Render(o);
+  static const Kernels scalar = ScalarKernels();
+  static const Kernels best = MakeKernels("auto").value();
+  auto frame = renderer.Render(o, (flags & 64) ? scalar : best);
   if (!frame.ok()) {
     Check(!frame.status().message().empty());
     return 0;
   }
   RenderOptions reference_options = o;
   reference_options.precision = Precision::kDouble;
-  reference_options.kernel = "scalar";
   Renderer reference_renderer(rendered);
-  auto reference = reference_renderer.Render(reference_options);
+  auto reference = reference_renderer.Render(reference_options, scalar);
   Check(reference.ok());  // double accepts whatever float accepts
 
   const Frame& f = frame.value();

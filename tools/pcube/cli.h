@@ -52,6 +52,7 @@ std::string ByteText(std::uint64_t bytes);
 // The parsed render options and the loaded volume, shared by `render` and `verify`.
 struct RenderSetup {
   RenderOptions options;
+  Kernels kernels;                     // --kernel, made once the name checked out
   InputPlan input;
   Volume volume;
   std::string iso_source;

@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "cli.h"
-#include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/octree.h"
 
 namespace pcube::cli {

@@ -13,7 +13,7 @@
 
 #include "cli.h"
 #include "pcube/io.h"
-#include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
@@ -147,7 +147,6 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   opt.steps = g.steps;
   opt.subdivisions = g.subdivisions;
   opt.ray_table = g.ray_table;
-  opt.kernel = g.kernel;
   opt.tile = g.tile;
   opt.leaf_edge = g.leaf;
   opt.cull_inside = !g.no_cull_inside;
@@ -158,6 +157,9 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   const bool iso_given = app.count("--iso") > 0;
   opt.iso = iso_given ? g.iso : 0.0;
   if (!(s = ValidateOptions(opt)).ok()) return s;
+  auto kernels = MakeKernels(g.kernel);
+  if (!kernels.ok()) return kernels.status();
+  out->kernels = std::move(kernels).value();
   if (g.prefilter && opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
   out->prefilter = g.prefilter;
   if (!(s = ParseInputOptions(in, &out->input)).ok()) return s;
@@ -261,7 +263,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   std::vector<double> frames_ms;
   Frame frame;
   for (int i = 0; i < g.frames; ++i) {
-    if (!(s = renderer.Render(opt, *executor, &frame)).ok()) return fail(s);
+    if (!(s = renderer.Render(opt, setup.kernels, *executor, &frame)).ok()) return fail(s);
     frames_ms.push_back(frame.stats.total_ms);
   }
   std::vector<double> sorted = frames_ms;

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cli.h"
-#include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 
 namespace pcube::cli {
@@ -41,20 +41,22 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against,
     return kExitBadInput;
   }
   RenderOptions opt = setup.options;
-  const std::string candidate = opt.kernel;
+  auto reference = MakeKernels(against);  // checked above
+  if (!reference.ok()) {
+    std::fprintf(stderr, "pcube verify: --against: %s\n", reference.status().message().c_str());
+    return kExitBadInput;
+  }
   auto executor = MakeTileExecutor(setup.threads);
   Renderer renderer(setup.volume);
   renderer.Octree(opt.filter, opt.leaf_edge);
   Frame ref, test;
   double ref_ms = 1e300, test_ms = 1e300;
   for (int i = 0; i < setup.frames; ++i) {  // best of --frames for the timing line
-    opt.kernel = against;
-    if (!(s = renderer.Render(opt, *executor, &ref)).ok()) {
+    if (!(s = renderer.Render(opt, reference.value(), *executor, &ref)).ok()) {
       std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
       return kExitBadInput;
     }
-    opt.kernel = candidate;
-    if (!(s = renderer.Render(opt, *executor, &test)).ok()) {
+    if (!(s = renderer.Render(opt, setup.kernels, *executor, &test)).ok()) {
       std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
       return kExitBadInput;
     }

@@ -127,22 +127,14 @@ constexpr std::size_t BrickScratchSize(int edge) {
 template <typename T>
 std::unique_ptr<CubeKernel<T>> MakeScalarKernel();
 
-// Kernel by name: "scalar" (the reference), "simd" or "auto" (the best Highway target this
-// CPU supports), or a Highway target by name ("avx3", "avx2", "sse4", "ssse3", "hwy_scalar").
-// Fails with a message for unknown names and for targets this CPU does not support.
-template <typename T>
-Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& name);
-std::string KernelNames();  // for help texts: "scalar|simd|auto|avx3|..."
-// Whether MakeKernel would succeed for `name` on this CPU (the message names --kernel if not).
-Status CheckKernel(const std::string& name);
-
-// The Highway targets compiled into this build, best first, and whether this CPU runs them.
-struct KernelTarget {
-  std::string name;  // "avx3", "avx2", ...
-  std::int64_t bit;  // Highway's target bit
-  bool supported;
+// The kernels a frame computes with, one per precision (a float frame runs f, a double one d).
+// The renderer receives them from its caller, as it receives its tile executor: core has the
+// scalar reference (ScalarKernels); simd/ makes Highway kernels by name (pcube/kernel_registry.h).
+struct Kernels {
+  std::shared_ptr<const CubeKernel<float>> f;
+  std::shared_ptr<const CubeKernel<double>> d;
 };
-std::vector<KernelTarget> KernelTargets();
+Kernels ScalarKernels();
 
 // Free functions behind the scalar kernel, usable without a kernel object.
 template <typename T> void CubeCoefficientsRef(Filter f, const T* support, T* s);

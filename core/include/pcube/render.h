@@ -13,6 +13,7 @@
 #include "pcube/aligned.h"
 #include "pcube/camera.h"
 #include "pcube/filter.h"
+#include "pcube/kernel.h"
 #include "pcube/octree.h"
 #include "pcube/quantization.h"
 #include "pcube/shading.h"
@@ -46,7 +47,6 @@ struct RenderOptions {
   int steps = 16;          // samples per cube along each ray (paper: 16)
   int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
-  std::string kernel = "auto";
   int tile = 64;           // tile edge in pixels
   bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
   bool occlusion = true;   // skip nodes and cubes whose footprint in the tile is all hit
@@ -140,12 +140,15 @@ class Renderer {
   const Volume& volume() const { return *volume_; }
   // The octree for a filter and leaf size, built on first use.
   const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge);
-  // Renders one frame into `frame`, reusing its buffers (no allocation or page faults when
-  // the size is unchanged: render loops and benchmarks should keep one Frame). Fails with a
-  // message naming the option for bad options; `frame` is then unspecified.
-  Status Render(const RenderOptions& options, TileExecutor& executor, Frame* frame);
-  Result<Frame> Render(const RenderOptions& options, TileExecutor& executor);
-  Result<Frame> Render(const RenderOptions& options);  // serial
+  // Renders one frame into `frame` with `kernels` (the one of the options' precision) and
+  // `executor`, reusing the frame's buffers (no allocation or page faults when the size is
+  // unchanged: render loops and benchmarks should keep one Frame). Fails with a message naming
+  // the option for bad options; `frame` is then unspecified.
+  Status Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor, Frame* frame);
+  Result<Frame> Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor);
+  Result<Frame> Render(const RenderOptions& options, const Kernels& kernels);  // serial
+  // With the scalar reference kernels (ScalarKernels()), serial.
+  Result<Frame> Render(const RenderOptions& options);
 
  private:
   const Volume* volume_;
@@ -172,8 +175,8 @@ struct FrameMemory {
 std::uint64_t FrameBufferBytes(int width, int height);
 Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOptions& options, int threads, bool octree_built);
 
-// Checks options that do not depend on the volume (iso finite, steps ≥ 1, a known kernel, the
-// camera's ValidateCamera, ...).
+// Checks options that do not depend on the volume (iso finite, steps ≥ 1, the camera's
+// ValidateCamera, ...).
 Status ValidateOptions(const RenderOptions& options);
 
 // The values the kernels' arithmetic supports. Every frame forms P − iso (filter.h,

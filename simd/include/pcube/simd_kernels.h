@@ -1,5 +1,6 @@
 // The Highway implementations of the kernel interface (core/include/pcube/kernel.h), one per
-// compiled target. core's MakeKernel() chooses among them by name; most callers want that.
+// compiled target. MakeKernel (pcube/kernel_registry.h) chooses among them by name; most callers
+// want that.
 #pragma once
 
 #include <cstdint>

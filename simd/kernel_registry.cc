@@ -1,8 +1,12 @@
-// Kernels by name: the scalar reference (this layer) or a Highway target (simd/).
+// Kernels by name (pcube/kernel_registry.h): the scalar reference (core) or a Highway target.
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
 
-#include "pcube/kernel.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/simd_kernels.h"
 
 namespace pcube {
@@ -50,6 +54,30 @@ Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& requested) 
   if (name == "auto") return MakeScalarKernel<T>();  // no SIMD target runs here
   if (name == "simd") return Status::Error("--kernel: no compiled SIMD target runs on this CPU");
   return Status::Error("--kernel: unknown kernel '" + requested + "' (choose " + KernelNames() + ")");
+}
+
+Result<Kernels> MakeKernels(const std::string& name) {
+  auto f = MakeKernel<float>(name);
+  if (!f.ok()) return f.status();
+  auto d = MakeKernel<double>(name);
+  if (!d.ok()) return d.status();
+  return Kernels{std::move(f).value(), std::move(d).value()};
+}
+
+const Kernels& KernelsNamed(const std::string& name) {
+  static std::mutex mutex;
+  static std::map<std::string, Kernels> made;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = made.find(name);
+  if (it == made.end()) {
+    auto kernels = MakeKernels(name);
+    if (!kernels.ok()) {
+      std::fprintf(stderr, "kernels '%s': %s\n", name.c_str(), kernels.status().message().c_str());
+      std::abort();
+    }
+    it = made.emplace(name, std::move(kernels).value()).first;
+  }
+  return it->second;
 }
 
 Status CheckKernel(const std::string& name) {
