@@ -495,6 +495,62 @@ void RegisterAlternatingRows() {
   }
 }
 
+// Efficiency/<scene>: the frame against its own arithmetic (issue 16's targets 1 and 2), 512²,
+// one thread, the scene's default options, the best kernels ("auto"). In each iteration, one
+// after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
+// through the kernel's sampled crossing (FirstCrossingsDirect, batches of 4096 pairs) and its
+// cubes with S computed through CubeCoefficients, on the kernel rows' inputs; and the same
+// frame with the scalar reference. Counters (medians): frame_ms, floor_ms (that arithmetic),
+// ratio = frame_ms / floor_ms (target ≤ 2), scalar_ms and simd_speedup = scalar_ms / frame_ms
+// (target ≥ 4), pairs, cubes.
+void RegisterEfficiency() {
+  for (const Scene& scene : {kHeadFace, kHeadSkull, kBrain, kMl}) {
+    auto volume = LoadSceneVolume(scene.name, scene.file, "efficiency");
+    if (!volume) continue;
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    benchmark::RegisterBenchmark(("Efficiency/" + scene.name + "/512").c_str(), [=](benchmark::State& state) {
+      const RenderOptions o = SceneOptions(scene, 512);
+      const Kernels& best = KernelsNamed("auto");
+      const Kernels& scalar = KernelsNamed("scalar");
+      auto executor = MakeTileExecutor(1);
+      Frame frame, reference;
+      renderer->Render(o, best, *executor, &frame);  // warm-up
+      renderer->Render(o, scalar, *executor, &reference);
+      Inputs in;
+      std::vector<double> frame_ms, floor_ms, scalar_ms, ratio, speedup;
+      for (auto _ : state) {
+        double ms = 0, ref_ms = 0;
+        if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, best)) return;
+        const std::int64_t pairs = frame.stats.ray_cube_pairs, cubes = frame.stats.work.cubes_visited;
+        const auto t0 = std::chrono::steady_clock::now();
+        for (std::int64_t done = 0; done < pairs; done += static_cast<std::int64_t>(kPairs)) {
+          const auto n = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(kPairs), pairs - done));
+          best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
+          benchmark::DoNotOptimize(in.tau.data());
+        }
+        for (std::int64_t c = 0; c < cubes; ++c) {
+          best.f->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
+          benchmark::DoNotOptimize(in.s.data());
+        }
+        const double floor = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (!RenderOrSkip(state, *renderer, o, *executor, &reference, &ref_ms, scalar)) return;
+        frame_ms.push_back(ms), floor_ms.push_back(floor), scalar_ms.push_back(ref_ms);
+        ratio.push_back(ms / floor), speedup.push_back(ref_ms / ms);
+      }
+      (void)volume;
+      state.counters["frame_ms"] = Median(frame_ms);
+      state.counters["floor_ms"] = Median(floor_ms);
+      state.counters["ratio"] = Median(ratio);
+      state.counters["scalar_ms"] = Median(scalar_ms);
+      state.counters["simd_speedup"] = Median(speedup);
+      state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+      state.counters["cubes"] = static_cast<double>(frame.stats.work.cubes_visited);
+      state.SetLabel(frame.stats.kernel);
+    })->UseRealTime()->Unit(benchmark::kMillisecond);
+  }
+}
+
 // Twins/<scene>/512: two independent one-thread frames at once, each on its own thread with
 // its own renderer (16 frames each per iteration), against one of them alone in the same
 // iteration. twins_ms / alone_ms says what a second busy core costs the calling thread's core
@@ -797,6 +853,7 @@ int main(int argc, char** argv) {
   pcube::RegisterScaling();
   pcube::RegisterSkips();
   pcube::RegisterAlternatingRows();
+  pcube::RegisterEfficiency();
   pcube::RegisterTwins();
   pcube::RegisterCores();
   pcube::RegisterCacheSharing();
