@@ -303,6 +303,7 @@ void RegisterFrames() {
             RenderOptions o = SceneOptions(scene, size);
             const Kernels& kernels = KernelsNamed(kernel);
             o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
+            o.roots = Roots::kSampled;
             auto executor = MakeTileExecutor(threads);
             Frame frame;
             renderer->Render(o, kernels, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
@@ -452,7 +453,9 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
 //     speedup; `speedup` = 1/ratio is reported too);
 //   Alternating/leaf/<scene>: A one-cube octree leaves (the paper's), B bricks of 4³ cubes whose
-//     cubes are tested from their samples (ratio: what the brick's 1/57 of the octree costs a frame).
+//     cubes are tested from their samples (ratio: what the brick's 1/57 of the octree costs a frame);
+//   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
+//     never missing a thin surface costs).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
@@ -463,6 +466,9 @@ void RegisterAlternatingRows() {
     renderer->Octree(Filter::kQuadratic, 1);
     renderer->Octree(Filter::kQuadratic, 4);
     RegisterAlternating("Alternating/leaf/" + scene.name, {renderer, one, 1, volume}, {renderer, brick, 1, volume});
+    RenderOptions sampled = one, exact = one;
+    sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;
+    RegisterAlternating("Alternating/roots/" + scene.name, {renderer, sampled, 1, volume}, {renderer, exact, 1, volume});
   }
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
@@ -498,8 +504,9 @@ void RegisterAlternatingRows() {
 // Efficiency/<scene>: the frame against its own arithmetic (issue 16's targets 1 and 2), 512²,
 // one thread, the scene's default options, the best kernels ("auto"). In each iteration, one
 // after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
-// through the kernel's sampled crossing (FirstCrossingsDirect, batches of 4096 pairs) and its
-// cubes with S computed through CubeCoefficients, on the kernel rows' inputs; and the same
+// through the kernel's crossing (exact roots: RayPolynomialsFromSegments and
+// ExactFirstCrossings; sampled: FirstCrossingsDirect; batches of 4096 pairs) and its cubes
+// with S computed through CubeCoefficients, on the kernel rows' inputs; and the same
 // frame with the scalar reference. Counters (medians): frame_ms, floor_ms (that arithmetic),
 // ratio = frame_ms / floor_ms (target ≤ 2), scalar_ms and simd_speedup = scalar_ms / frame_ms
 // (target ≥ 4), pairs, cubes.
@@ -526,7 +533,12 @@ void RegisterEfficiency() {
         const auto t0 = std::chrono::steady_clock::now();
         for (std::int64_t done = 0; done < pairs; done += static_cast<std::int64_t>(kPairs)) {
           const auto n = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(kPairs), pairs - done));
-          best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
+          if (o.roots == Roots::kExact) {  // C_n from each pair's segment, then its exact first crossing
+            best.f->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), n, in.c.data());
+            best.f->ExactFirstCrossings(in.c.data(), n, in.tau.data());
+          } else {
+            best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
+          }
           benchmark::DoNotOptimize(in.tau.data());
         }
         for (std::int64_t c = 0; c < cubes; ++c) {
@@ -797,6 +809,7 @@ void RegisterTables() {
             o.camera.zoom = row.zoom;
             const bool paper = std::string(settings) == "paper";
             if (paper) {
+              o.roots = Roots::kSampled;
               o.crossing = Crossing::kPolynomial;
               o.rays = RayMode::kQuantized;
             }

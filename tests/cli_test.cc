@@ -221,7 +221,7 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
     return nlohmann::json::parse(Slurp(Path("o.json")));
   };
   const auto j = stats("--threads 2 --tile 16 --leaf 2 --no-occlusion --no-cull-inside --eager-coefficients --bound-skip off "
-                       "--rays quantized --subdivisions 16 --ray-table 32 --precision double --crossing polynomial --steps 12 "
+                       "--rays quantized --subdivisions 16 --ray-table 32 --precision double --crossing polynomial --steps 12 --roots sampled "
                        "--kernel scalar --filter trilinear --iso 0.4 --zoom 1.5 --dir 0.2,1,0.1 --up 0,0,1 --frames 3");
   const auto& o = j["options"];
   EXPECT_EQ(o["tile"], 16);
@@ -235,6 +235,7 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
   EXPECT_EQ(o["precision"], "double");
   EXPECT_EQ(o["crossing"], "polynomial");
   EXPECT_EQ(o["steps"], 12);
+  EXPECT_EQ(o["roots"], "sampled");
   EXPECT_EQ(o["kernel"], "scalar");
   EXPECT_EQ(o["filter"], "trilinear");
   EXPECT_EQ(o["iso"], 0.4);
@@ -258,7 +259,10 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
   EXPECT_EQ(d["table_bytes"], 0);
   EXPECT_GT(d["work"]["nodes_occluded"].get<long long>(), 0);
   EXPECT_EQ(d["work"]["cubes_eager"], 0);
-  EXPECT_GT(d["pairs_bounded"].get<long long>(), 0);  // auto: on for the scalar kernel
+  EXPECT_EQ(d["options"]["roots"], "exact");
+  EXPECT_EQ(d["pairs_bounded"], 0);  // the bound decides sampled pairs only
+  const auto sampled = stats("--kernel scalar --dir 0.2,1,0.1 --roots sampled");
+  EXPECT_GT(sampled["pairs_bounded"].get<long long>(), 0);  // auto: on for the scalar kernel
 }
 
 TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {

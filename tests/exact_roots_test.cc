@@ -172,6 +172,7 @@ TEST(ExactRoots, ThinFeaturesThatSamplingMissesAreFound) {
     o.camera.width = o.camera.height = 64;
     o.camera.dir = {0.02, 1, 0.03};
     o.camera.zoom = feature.kind == 0 ? 100 : 25;  // ≈ 0.0025 / 0.01 voxel per pixel at the centre
+    o.roots = Roots::kSampled;
     auto sampled = r.Render(o, KernelsNamed("auto"));
     o.roots = Roots::kExact;
     auto exact = r.Render(o, KernelsNamed("auto"));

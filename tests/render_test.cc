@@ -69,6 +69,7 @@ TEST(Render, ExactRayHitsLieOnTheIsosurface) {
   for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
     RenderOptions o = Options(0.5, 96, RayMode::kExact);
     o.filter = f;
+    o.roots = Roots::kSampled;
     auto frame = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(frame.ok()) << frame.status().message();
     const double w16 = CheckHits(ml, o, frame.value(), 2e-3);
@@ -624,6 +625,7 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
     for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
       for (Crossing crossing : {Crossing::kPolynomial, Crossing::kDirect}) {
         RenderOptions o = Options(v == &ml ? 0.5 : 100, 120, rays, Precision::kFloat);
+        o.roots = Roots::kSampled;
         o.crossing = crossing;
         o.bound_skip = BoundSkip::kOn;
         auto on = r.Render(o, KernelsNamed("auto"));
@@ -646,6 +648,7 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
   // kAuto: on for the scalar reference, off for a SIMD kernel.
   Renderer r(ml);
   RenderOptions o = Options(0.5, 64, RayMode::kExact, Precision::kFloat);
+  o.roots = Roots::kSampled;
   auto scalar = r.Render(o, ScalarKernels());
   auto simd = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(scalar.ok() && simd.ok());
@@ -777,6 +780,7 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
   RenderOptions o = Options(100, 150, RayMode::kQuantized, Precision::kFloat);
+  o.roots = Roots::kSampled;  // the bound decides sampled pairs
   o.bound_skip = BoundSkip::kOn;
   const Frame reference = r.Render(o, KernelsNamed("auto")).value();
   EXPECT_GT(reference.stats.pairs_bounded, 0);

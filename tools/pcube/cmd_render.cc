@@ -25,7 +25,7 @@ struct RenderCli {
   double iso = 0;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
   double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "sampled";
+  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "exact";
   int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
   bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false, prefilter = false;
   std::string bound_skip = "auto";
@@ -91,7 +91,7 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
   app->add_option("--crossing", g.crossing, "polynomial (C_n, then h(t): the paper) or direct (eq. 1b at the samples)")
       ->check(CLI::IsMember({"polynomial", "direct"}))->capture_default_str();
-  app->add_option("--roots", g.roots, "sampled (the paper's steps) or exact (Bernstein subdivision: misses no crossing)")
+  app->add_option("--roots", g.roots, "exact (Bernstein subdivision: misses no crossing) or sampled (the paper's steps)")
       ->check(CLI::IsMember({"sampled", "exact"}))->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();

@@ -43,7 +43,9 @@ struct RenderOptions {
   RayMode rays = RayMode::kExact;
   Precision precision = Precision::kFloat;
   Crossing crossing = Crossing::kDirect;  // sampled roots only; exact roots always form C_n
-  Roots roots = Roots::kSampled;
+  // Exact roots by default: no thin surface is missed, for 1.04–1.06× the sampled frame
+  // (bench rows Alternating/roots); kSampled is the paper's 16 steps per cube.
+  Roots roots = Roots::kExact;
   int steps = 16;          // samples per cube along each ray (paper: 16)
   int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
