@@ -849,6 +849,30 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   EXPECT_NE(r.Render(bad, KernelsNamed("auto")).status().message().find("--leaf"), std::string::npos);
 }
 
+TEST(Render, BrickedLeavesKeepTheDomainsCaps) {
+  // Marschner–Lobb at a low isovalue: the field lies above it over much of the domain's faces, so
+  // many cubes there are wholly above the isovalue and are kept only because they touch the
+  // boundary (a ray entering there hits the face: a cap). Bricks must keep them as one-cube
+  // leaves do — whole rows of a brick can consist of such cubes.
+  const Volume ml = MakeMarschnerLobb(33);
+  Renderer r(ml);
+  for (const Vec3& dir : {Vec3{0.3, 1, 0.45}, Vec3{-1, -0.2, 0.1}}) {
+    RenderOptions o = Options(0.15, 96, RayMode::kExact, Precision::kFloat);
+    o.camera.dir = dir;
+    auto reference = r.Render(o, KernelsNamed("auto"));
+    ASSERT_TRUE(reference.ok());
+    std::int64_t caps = 0;
+    for (std::uint8_t h : reference->hit) caps += h >= 2;
+    EXPECT_GT(caps, 96 * 96 / 10);  // the test is about caps: there must be many
+    for (int leaf : {2, 4, 8}) {
+      o.leaf_edge = leaf;
+      auto f = r.Render(o, KernelsNamed("auto"));
+      ASSERT_TRUE(f.ok());
+      EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pcube
 
