@@ -649,7 +649,7 @@ void TrilinearBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
 template <typename T, int E>
 void BrickRanges(Filter f, const T* s, T* scratch, T* lo, T* hi) {
   T* xp = scratch;
-  T* yp = scratch + (E + 2) * (E + 2) * 4 * E;
+  T* yp = scratch + BrickXPointCount(E);
   if (f == Filter::kQuadratic) {
     QuadraticBrickRanges<T, E>(s, xp, yp, lo, hi);
   } else {

@@ -130,8 +130,7 @@ void Ranges(Filter filter, const T* s, T* xp, T* yp, T* lo, T* hi) {
 template <typename T>
 void BrickNetRangesRef(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) {
   T* xp = scratch;
-  const auto e = static_cast<std::size_t>(edge);
-  T* yp = scratch + (e + 2) * (e + 2) * kQ * e;
+  T* yp = scratch + BrickXPointCount(edge);
   switch (edge) {
     case 2: Ranges<T, 2>(f, samples, xp, yp, lo, hi); break;
     case 4: Ranges<T, 4>(f, samples, xp, yp, lo, hi); break;

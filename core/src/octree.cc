@@ -1,13 +1,13 @@
 // Min-max pyramid over the cubes' supports (paper §4.3).
 #include "pcube/octree.h"
 
-#include "leaf_block.h"
-#include "pcube/kernel.h"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
+
+#include "leaf_block.h"
+#include "pcube/kernel.h"
 
 namespace pcube {
 

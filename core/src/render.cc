@@ -243,6 +243,7 @@ class FrameRenderer {
       const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
       verdict[c] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
     }
+    const int in_grid = static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e));  // cubes of a row
     for (int kk = 0; kk < e; ++kk) {
       const int k = flip_[2] ? e - 1 - kk : kk;
       const std::int64_t ck = z * e + k;
@@ -252,7 +253,6 @@ class FrameRenderer {
         const std::int64_t cj = y * e + j;
         if (cj >= cubes_[1]) continue;
         const std::uint8_t* row = verdict + (k * e + j) * e;
-        const int in_grid = static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e));
         int any = 0;
         for (int i = 0; i < in_grid; ++i) any |= row[i];
         if (any == 0) {  // the whole row lies below the isovalue

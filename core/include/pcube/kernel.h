@@ -116,11 +116,15 @@ class CubeKernel {
   virtual void BrickNetRanges(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) const = 0;
 };
 
-// Values of scratch BrickNetRanges needs: the halved net's x points of every sample row and
-// its x-y points of every sample slice.
+// Values of scratch BrickNetRanges needs: first the halved net's x points of every sample row
+// (BrickXPointCount), then its x-y points of every sample slice.
+constexpr std::size_t BrickXPointCount(int edge) {
+  const auto e = static_cast<std::size_t>(edge), w = e + 2;
+  return w * w * 4 * e;
+}
 constexpr std::size_t BrickScratchSize(int edge) {
   const auto e = static_cast<std::size_t>(edge), w = e + 2;
-  return w * w * 4 * e + w * e * 16 * e;
+  return BrickXPointCount(edge) + w * e * 16 * e;
 }
 
 // The scalar reference: plain loops, the fallback and the oracle for every other kernel.
