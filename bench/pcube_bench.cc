@@ -356,6 +356,7 @@ void RegisterSkips() {
       const std::string name = "Skips/" + scene.name + "/512/" + variant.name;
       benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
         RenderOptions o = SceneOptions(scene, 512);
+        o.roots = Roots::kSampled;  // the settings of README's skip table; the Bernstein rows need sampled pairs
         variant.set(o);
         auto executor = MakeTileExecutor(1);
         Frame frame;

@@ -748,9 +748,12 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   }
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
   const double batch = std::min(footprint, static_cast<double>(o.tile) * o.tile);  // pairs of one cube in one tile
+  // Bricked leaves: each slot's LeafBlock (samples, the kernel's scratch, the cubes' ranges).
+  const auto e = static_cast<std::uint64_t>(o.leaf_edge);
+  const std::uint64_t brick = o.leaf_edge > 1 ? real * ((e + 2) * (e + 2) * (e + 2) + BrickScratchSize(o.leaf_edge) + 2 * e * e * e) : 0;
   m.tiles = static_cast<std::uint64_t>(tiles_x) * tiles_y * sizeof(FrameStats) +
             static_cast<std::uint64_t>(std::max(threads, 1)) *
-                static_cast<std::uint64_t>(batch * (48 + 24 * static_cast<double>(real)) + o.tile * (o.tile / 8.0 + 8) + 65536);
+                (static_cast<std::uint64_t>(batch * (48 + 24 * static_cast<double>(real)) + o.tile * (o.tile / 8.0 + 8) + 65536) + brick);
   return m;
 }
 
