@@ -748,6 +748,7 @@ void ExpectSameCounters(const FrameStats& a, const FrameStats& b, bool work, con
   EXPECT_EQ(a.work.cubes_visited, b.work.cubes_visited) << what;
   EXPECT_EQ(a.work.cubes_culled, b.work.cubes_culled) << what;
   EXPECT_EQ(a.work.cubes_idle, b.work.cubes_idle) << what;
+  EXPECT_EQ(a.work.pairs_discarded, b.work.pairs_discarded) << what;
   EXPECT_EQ(a.work.nodes_visited, b.work.nodes_visited) << what;
   EXPECT_EQ(a.work.nodes_culled, b.work.nodes_culled) << what;
   EXPECT_EQ(a.work.nodes_outside, b.work.nodes_outside) << what;
@@ -775,32 +776,65 @@ TEST(Render, FrameBuffersStartOnCacheLines) {
 TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
   // The frame's counters are the same for any tile size and thread count; the work counters are
   // the same for any thread count at a given tile size; per-tile counters and work add up to the
-  // frame's. The Bernstein bound is on so that pairs_bounded counts something.
+  // frame's. Sampled roots with the Bernstein bound on, so that pairs_bounded counts something
+  // (crossings found per cube), and exact roots (crossings found per batch of pairs, some of
+  // them queued behind a hit and discarded).
   Result<Volume> blocks = MakeBuiltin("blocks:48");
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
-  RenderOptions o = Options(100, 150, RayMode::kQuantized, Precision::kFloat);
-  o.roots = Roots::kSampled;  // the bound decides sampled pairs
-  o.bound_skip = BoundSkip::kOn;
-  const Frame reference = r.Render(o, KernelsNamed("auto")).value();
-  EXPECT_GT(reference.stats.pairs_bounded, 0);
-  EXPECT_GT(reference.stats.relevant_rays, 0);
-  for (int tile : {16, 33, 64, 150}) {
-    o.tile = tile;
-    Frame first;
-    ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(1), &first).ok());
-    ExpectSameCounters(reference.stats, first.stats, false, "tile " + std::to_string(tile));
-    FrameStats sum;
-    for (const auto& ts : first.tile_stats) sum.Add(ts);
-    sum.tiles = first.stats.tiles;
-    ExpectSameCounters(sum, first.stats, true, "tile sums, tile " + std::to_string(tile));
-    for (int threads : {2, 3, 8}) {
-      Frame f;
-      ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(threads), &f).ok());
-      ExpectSameCounters(first.stats, f.stats, true, std::to_string(threads) + " threads, tile " + std::to_string(tile));
-      EXPECT_GT(f.stats.max_tile_ms, 0);
-      EXPECT_LE(f.stats.mean_tile_ms, f.stats.max_tile_ms);
+  for (Roots roots : {Roots::kSampled, Roots::kExact}) {
+    RenderOptions o = Options(100, 150, roots == Roots::kSampled ? RayMode::kQuantized : RayMode::kExact, Precision::kFloat);
+    o.roots = roots;
+    o.bound_skip = BoundSkip::kOn;  // the bound decides sampled pairs
+    const Frame reference = r.Render(o, KernelsNamed("auto")).value();
+    EXPECT_EQ(reference.stats.pairs_bounded > 0, roots == Roots::kSampled);
+    EXPECT_EQ(reference.stats.work.pairs_discarded > 0, roots == Roots::kExact);
+    EXPECT_GT(reference.stats.relevant_rays, 0);
+    for (int tile : {16, 33, 64, 150}) {
+      o.tile = tile;
+      const std::string what = std::string(roots == Roots::kSampled ? "sampled" : "exact") + " roots, tile " + std::to_string(tile);
+      Frame first;
+      ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(1), &first).ok());
+      ExpectSameCounters(reference.stats, first.stats, false, what);
+      FrameStats sum;
+      for (const auto& ts : first.tile_stats) sum.Add(ts);
+      sum.tiles = first.stats.tiles;
+      ExpectSameCounters(sum, first.stats, true, "tile sums, " + what);
+      for (int threads : {2, 3, 8}) {
+        Frame f;
+        ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(threads), &f).ok());
+        ExpectSameCounters(first.stats, f.stats, true, std::to_string(threads) + " threads, " + what);
+        EXPECT_GT(f.stats.max_tile_ms, 0);
+        EXPECT_LE(f.stats.mean_tile_ms, f.stats.max_tile_ms);
+      }
     }
+  }
+}
+
+TEST(Render, BatchedPairsCountWhatThePerCubeWalkComputes) {
+  // Exact roots find crossings a batch of pairs at a time, and pairs queued behind a hit on
+  // their pixel are discarded; sampled roots with the direct crossing find them per cube, with
+  // nothing queued behind a hit. On these smooth volumes sampling finds every first crossing in
+  // the same cube as the exact roots (the same hit pixels; not so on the blocks, whose crossings
+  // lie on cube faces), so the pairs up to each pixel's hit are the same: ray_cube_pairs must
+  // agree, and the discarded pairs are counted apart.
+  for (const char* name : {"sphere:33", "sphere:20", "ml:41"}) {
+    Result<Volume> v = MakeBuiltin(name);
+    ASSERT_TRUE(v.ok());
+    Renderer r(v.value());
+    RenderOptions o = Options(0.5, 160, RayMode::kExact, Precision::kFloat);
+    o.roots = Roots::kSampled;
+    o.crossing = Crossing::kDirect;
+    o.bound_skip = BoundSkip::kOff;
+    auto sampled = r.Render(o, KernelsNamed("auto"));
+    o.roots = Roots::kExact;
+    auto exact = r.Render(o, KernelsNamed("auto"));
+    ASSERT_TRUE(sampled.ok() && exact.ok());
+    const test::FrameDiff d = test::DiffFrames(sampled.value(), exact.value(), 0.05);
+    EXPECT_EQ(d.coverage, 0) << name;
+    EXPECT_EQ(sampled->stats.ray_cube_pairs, exact->stats.ray_cube_pairs) << name;
+    EXPECT_EQ(sampled->stats.work.pairs_discarded, 0) << name;
+    EXPECT_GT(exact->stats.work.pairs_discarded, 0) << name;
   }
 }
 

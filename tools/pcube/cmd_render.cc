@@ -324,7 +324,8 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     // What the tiles did: depends on the tile size (render.h, TraversalWork), unlike the counters above.
     j["work"] = {{"cubes_visited", st.work.cubes_visited}, {"cubes_culled", st.work.cubes_culled},
                  {"cubes_idle", st.work.cubes_idle},       {"cubes_eager", st.work.cubes_eager},
-                 {"nodes_visited", st.work.nodes_visited}, {"nodes_culled", st.work.nodes_culled},
+                 {"pairs_discarded", st.work.pairs_discarded}, {"nodes_visited", st.work.nodes_visited},
+                 {"nodes_culled", st.work.nodes_culled},
                  {"nodes_outside_tile", st.work.nodes_outside}, {"nodes_occluded", st.work.nodes_occluded}};
     j["octree_bytes"] = octree_bytes;
     j["volume_bytes"] = volume->byte_size();

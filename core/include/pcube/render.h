@@ -76,6 +76,7 @@ struct TraversalWork {
   std::int64_t cubes_culled = 0;     // cubes of bricked leaves skipped by their own control net
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
   std::int64_t cubes_eager = 0;      // of those, S computed anyway (lazy_coefficients = false)
+  std::int64_t pairs_discarded = 0;  // pairs batched behind an earlier pair's hit on their pixel
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
   std::int64_t nodes_culled = 0;     // octree nodes (leaves included) skipped by their bounds
   std::int64_t nodes_outside = 0;    // nodes skipped because they project outside the tile

@@ -1,0 +1,38 @@
+// What every stage of a frame reads (internal to the renderer): the volume and its octree, the
+// options, the view, the kernel, the quantized rays when the frame uses them, and the frame the
+// stages write. One per frame, shared read-only by all tiles.
+#pragma once
+
+#include <cstdint>
+
+#include "pcube/camera.h"
+#include "pcube/filter.h"
+#include "pcube/kernel.h"
+#include "pcube/octree.h"
+#include "pcube/quantization.h"
+#include "pcube/render.h"
+#include "pcube/volume.h"
+
+namespace pcube {
+
+template <typename T>
+struct FrameContext {
+  const Volume& volume;
+  const MinMaxOctree& octree;
+  const RenderOptions& opt;
+  const View& view;
+  const CubeKernel<T>& kernel;
+  const QuantizedRays<T>* qrays;  // null for exact rays
+  Frame& frame;
+
+  // A cube's centre in index space: voxel-centred for the quadratic filter, cell-centred for
+  // trilinear (CubeCentreOffset).
+  Vec3 Centre(std::int64_t ci, std::int64_t cj, std::int64_t ck) const {
+    const double o = CubeCentreOffset(opt.filter);
+    return {static_cast<double>(ci) + o, static_cast<double>(cj) + o, static_cast<double>(ck) + o};
+  }
+  // The polynomial crossing works on C_n from the quantized rays' K tables.
+  bool UsesK() const { return opt.crossing == Crossing::kPolynomial; }
+};
+
+}  // namespace pcube

@@ -1,0 +1,254 @@
+#include "frame_walk.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace pcube {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+}  // namespace
+
+template <typename T>
+FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), crossings_(ctx), hits_(ctx) {
+  const MinMaxOctree& octree = ctx.octree;
+  const RenderOptions& opt = ctx.opt;
+  for (int a = 0; a < 3; ++a) {
+    cubes_[a] = CubeCount(opt.filter, ctx.volume.dims()[a]);
+    flip_[a] = ctx.view.dir[a] < 0 ? 1 : 0;
+  }
+  iso_code_ = octree.IsoCode(opt.iso);
+  leaf_edge_ = octree.leaf_edge();
+  // A leaf's codes cull where hi_code < iso_code and count as inside where lo_code > iso_code;
+  // for a cube's own net range (of P - iso) the same decisions are these two thresholds.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  cull_below_ = iso_code_ == 0 ? -kInf : iso_code_ > 65535 ? kInf : octree.CodeValue(iso_code_ - 1) - opt.iso;
+  inside_from_ = iso_code_ >= 65535 ? kInf : octree.CodeValue(iso_code_ + 1) - opt.iso;
+  cube_extent_a_ = 0.5, cube_extent_b_ = 0.5;
+  for (int a = 0; a < 3; ++a) {
+    cube_extent_a_ += 0.5 * std::fabs(ctx.view.inverse[0][a]);
+    cube_extent_b_ += 0.5 * std::fabs(ctx.view.inverse[1][a]);
+  }
+  PrepareLevels();
+}
+
+template <typename T>
+void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
+  const auto t0 = Clock::now();
+  Frame& frame = ctx_.frame;
+  const MinMaxOctree& octree = ctx_.octree;
+  // The tile clears its own hit flags (every pixel belongs to one tile, and a tile reads only
+  // its own): cleared by the frame's thread instead, every line of the buffer would start the
+  // frame in that thread's cache and move to the tile's.
+  for (int y = tile.y0; y < tile.y1; ++y) {
+    std::uint8_t* row = frame.hit.data() + static_cast<std::size_t>(y) * frame.width;
+    std::fill(row + tile.x0, row + tile.x1, std::uint8_t{0});
+  }
+  sc.batch.Clear();
+  if (octree.levels() > 0) {
+    // The root's full box: 2^(levels-1) cubes per axis from cube 0.
+    const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree.levels() - 1)) * leaf_edge_ - 1);
+    const double o = CubeCentreOffset(ctx_.opt.filter);
+    double ac, bc, tc;
+    ctx_.view.Project({half + o, half + o, half + o}, &ac, &bc, &tc);
+    Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
+    WriteBatch(tile, sc, st);  // what the walk left queued
+  }
+  const auto t1 = Clock::now();
+  st.relevant_rays += hits_.Shade(tile);
+  const auto t2 = Clock::now();
+  st.traverse_ms += Ms(t0, t1);
+  st.shade_ms += Ms(t1, t2);
+}
+
+// Front to back: children in binary order of their coordinates flipped by the sign of the view
+// direction on each axis (a linear extension of the order in which any ray meets them).
+// Nodes are walked with the centre and footprint of their full (unclipped) box, 2^level cubes
+// per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
+// the parent's by per-level offsets (no projection per node).
+template <typename T>
+void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
+                         Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+  const auto& d = ctx_.octree.LevelDims(level);
+  if (x >= d[0] || y >= d[1] || z >= d[2]) return;
+  if (tile.remaining == 0) return;
+  std::uint32_t lo, hi;
+  ctx_.octree.Codes(level, x, y, z, &lo, &hi);
+  bool culled = hi < iso_code_;
+  // A node entirely above iso that does not touch the domain boundary is only reached by rays
+  // that already hit in the cube before it (the field is continuous). "Above" by at least one
+  // code step: where the bound equals iso (the control net reaches its minimum at a corner,
+  // e.g. (0 + 200)/2 = 100 = iso), the cube before would meet iso exactly at their common
+  // face, and rounding must not decide whether that ray hits there or far behind.
+  if (!culled && ctx_.opt.cull_inside && lo > iso_code_) {
+    const std::int64_t c[3] = {x, y, z};
+    bool boundary = false;
+    for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
+    culled = !boundary;
+  }
+  if (culled) {
+    st.work.nodes_culled++;
+    return;
+  }
+  if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
+  if (level == 0) {
+    ProcessLeaf(x, y, z, tile, sc, st);
+    return;
+  }
+  st.work.nodes_visited++;
+  const double* off = child_offset_[level].data();
+  for (int o = 0; o < 8; ++o) {
+    const int oct = ((o & 1) ^ flip_[0]) | ((((o >> 1) & 1) ^ flip_[1]) << 1) | ((((o >> 2) & 1) ^ flip_[2]) << 2);
+    Visit(level - 1, 2 * x + (oct & 1), 2 * y + ((oct >> 1) & 1), 2 * z + (oct >> 2), ac + off[3 * oct],
+          bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
+  }
+}
+
+// Whether a node or cube centred at pixel (a, b) with footprint half extents (ea, eb) can be
+// skipped: it projects outside the tile (half a pixel of margin covers quantized centres), or
+// — the traversal being front to back for every ray, so a pixel with a hit cannot get an
+// earlier one — its whole footprint in the tile is already hit.
+template <typename T>
+bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
+  if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
+    st.work.nodes_outside++;
+    return true;
+  }
+  // Clamped to the tile before the conversion: zoomed in, a node's footprint can span more
+  // pixels than an int holds.
+  auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
+  if (ctx_.opt.occlusion &&
+      tile.Covered(pixel(std::ceil(a - ea), tile.x0, tile.x1), pixel(std::floor(a + ea), tile.x0 - 1, tile.x1),
+                   pixel(std::ceil(b - eb), tile.y0, tile.y1), pixel(std::floor(b + eb), tile.y0 - 1, tile.y1))) {
+    st.work.nodes_occluded++;
+    return true;
+  }
+  return false;
+}
+
+// Per level: the footprint's half extents in pixels and the projected offsets from a node's
+// centre to its children's (index (bz·4 + by·2 + bx)·3 + {a, b, t}).
+template <typename T>
+void FrameWalk<T>::PrepareLevels() {
+  const View& view = ctx_.view;
+  const int levels = ctx_.octree.levels();
+  extent_a_.resize(levels);
+  extent_b_.resize(levels);
+  child_offset_.resize(levels);
+  for (int l = 0; l < levels; ++l) {
+    const double half = 0.5 * static_cast<double>((std::int64_t{1} << l) * leaf_edge_);
+    double ea = 0.5, eb = 0.5;
+    for (int a = 0; a < 3; ++a) {
+      ea += std::fabs(view.inverse[0][a]) * half;
+      eb += std::fabs(view.inverse[1][a]) * half;
+    }
+    extent_a_[l] = ea, extent_b_[l] = eb;
+    for (int oct = 0; oct < 8; ++oct) {
+      const double step = l > 0 ? 0.5 * static_cast<double>((std::int64_t{1} << (l - 1)) * leaf_edge_) : 0;
+      const Vec3 delta{((oct & 1) ? step : -step), (((oct >> 1) & 1) ? step : -step), ((oct >> 2) ? step : -step)};
+      for (int r = 0; r < 3; ++r) {
+        child_offset_[l][3 * oct + r] = view.inverse[r][0] * delta[0] + view.inverse[r][1] * delta[1] + view.inverse[r][2] * delta[2];
+      }
+    }
+  }
+}
+
+// The cubes of a leaf, front to back (each axis in the direction of the view). A one-cube
+// leaf's bounds were tested by Visit; a brick's cubes are tested one by one against their own
+// control net's range (LeafBlock, from the brick's samples gathered once), by the same rule and
+// code thresholds as a one-cube leaf, so that every leaf size culls the same cubes; then their
+// footprints against the tile and its coverage.
+template <typename T>
+void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
+                               FrameStats& st) const {
+  const int e = leaf_edge_;
+  if (e == 1) {
+    ProcessCubeAt(x, y, z, nullptr, tile, sc, st);
+    return;
+  }
+  LeafBlock<T>& block = sc.block;
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso);
+  // Each cube's verdict from its net range, for the whole brick in one branch-free pass:
+  // 0 below the isovalue, 1 above it (culled unless on the domain's boundary), 2 to visit.
+  const int count = e * e * e;
+  std::uint8_t* verdict = sc.verdict;
+  const T* lo = block.lows();
+  const T* hi = block.highs();
+  const bool inside = ctx_.opt.cull_inside;
+  for (int c = 0; c < count; ++c) {
+    const bool below = static_cast<double>(hi[c]) <= cull_below_;
+    const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
+    verdict[c] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
+  }
+  const int in_grid = static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e));  // cubes of a row
+  for (int kk = 0; kk < e; ++kk) {
+    const int k = flip_[2] ? e - 1 - kk : kk;
+    const std::int64_t ck = z * e + k;
+    if (ck >= cubes_[2]) continue;
+    for (int jj = 0; jj < e; ++jj) {
+      const int j = flip_[1] ? e - 1 - jj : jj;
+      const std::int64_t cj = y * e + j;
+      if (cj >= cubes_[1]) continue;
+      const std::uint8_t* row = verdict + (k * e + j) * e;
+      int any = 0;
+      for (int i = 0; i < in_grid; ++i) any |= row[i];
+      if (any == 0) {  // the whole row lies below the isovalue
+        st.work.cubes_culled += in_grid;
+        continue;
+      }
+      for (int ii = 0; ii < e; ++ii) {
+        const int i = flip_[0] ? e - 1 - ii : ii;
+        const std::int64_t ci = x * e + i;
+        if (ci >= cubes_[0]) continue;
+        const bool culled = row[i] == 0 || (row[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
+                                                            cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+        if (culled) {
+          st.work.cubes_culled++;
+          continue;
+        }
+        T support[kSupport];
+        block.Support(i, j, k, support);
+        ProcessCubeAt(ci, cj, ck, support, tile, sc, st);
+      }
+    }
+  }
+}
+
+// A cube reached by the walk: its centre's projection from its own index (not accumulated
+// along the walk, so that a cube's arithmetic does not depend on the leaf size or the path to
+// it); a brick's cube then has its footprint tested (Visit tested a one-cube leaf's).
+template <typename T>
+void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Tile& tile,
+                                 Scratch<T>& sc, FrameStats& st) const {
+  double a, b, t;
+  ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
+  if (leaf_edge_ > 1 && FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) return;
+  ProcessCube(ci, cj, ck, a, b, t, gathered, tile, sc, st);
+}
+
+// The cube's pairs queued and given what of their crossings needs the cube; the batch written
+// once it is full (or after every cube, where the crossings are found per cube).
+template <typename T>
+void FrameWalk<T>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
+                               const T* gathered, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+  const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, tile, sc, st);
+  if (n == 0) return;
+  crossings_.Cube(n, sc, st);
+  if (!crossings_.Batched() || sc.batch.size() >= PairBatch<T>::kFlushPairs) WriteBatch(tile, sc, st);
+}
+
+template <typename T>
+void FrameWalk<T>::WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+  crossings_.Flush(sc.batch);
+  hits_.Write(sc.batch, tile, st);
+  sc.batch.Clear();
+}
+
+template class FrameWalk<float>;
+template class FrameWalk<double>;
+
+}  // namespace pcube

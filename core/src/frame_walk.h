@@ -1,0 +1,60 @@
+// The walk: one tile of the frame, its octree front to back (paper §4.1), each reached cube's
+// pairs queued, their crossings found and written a batch at a time (internal to the renderer).
+//
+// A short loop over the stages: Visit culls a node by its codes, skips it when its footprint
+// lies outside the tile or is all hit, and descends; a leaf's cubes go to the pair batcher
+// (pair_batching.h), the crossing stage (crossing.h) and, once the batch is full, the hit
+// writer (hit_writing.h). The coverage that occlusion tests reads is that of the batches written
+// so far: a node behind a queued, not yet written hit is walked (and its pairs discarded), never
+// skipped wrongly.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "pcube/render.h"
+#include "crossing.h"
+#include "frame_context.h"
+#include "frame_scratch.h"
+#include "hit_writing.h"
+#include "pair_batching.h"
+#include "tile_coverage.h"
+
+namespace pcube {
+
+template <typename T>
+class FrameWalk {
+ public:
+  explicit FrameWalk(const FrameContext<T>& ctx);
+
+  // Walks, writes and shades the tile; its counters and times go to st.
+  void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const;
+
+ private:
+  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
+             Scratch<T>& sc, FrameStats& st) const;
+  bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
+  void PrepareLevels();
+  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Tile& tile, Scratch<T>& sc,
+                     FrameStats& st) const;
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
+                   Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+
+  const FrameContext<T>& ctx_;
+  PairBatcher<T> batcher_;
+  PairCrossings<T> crossings_;
+  HitWriter<T> hits_;
+  std::int64_t cubes_[3];
+  int flip_[3];
+  std::uint32_t iso_code_ = 0;
+  int leaf_edge_ = 1;
+  double cull_below_ = 0, inside_from_ = 0;  // bricked leaves: a cube's net range against iso
+  double cube_extent_a_ = 0, cube_extent_b_ = 0;
+  std::vector<double> extent_a_, extent_b_;
+  std::vector<std::array<double, 24>> child_offset_;
+};
+
+}  // namespace pcube

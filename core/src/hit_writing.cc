@@ -1,0 +1,148 @@
+#include "hit_writing.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "pcube/filter.h"
+
+namespace pcube {
+
+template <typename T>
+void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) const {
+  Frame& frame = ctx_.frame;
+  const View& view = ctx_.view;
+  const int width = frame.width;
+  for (std::size_t r = 0; r < b.size(); ++r) {
+    const std::int32_t p = b.pixel[r];
+    if (frame.hit[p]) {  // queued behind this batch's hit on the pixel
+      st.work.pairs_discarded++;
+      continue;
+    }
+    st.ray_cube_pairs++;
+    const double tau = static_cast<double>(b.tau[r]);
+    if (tau < 0) continue;
+    const auto& cube = b.cubes[static_cast<std::size_t>(b.cube[r])];
+    const double s0 = b.s0[r], s1 = b.s1[r];
+    const double t = cube.tc + s0 + tau * (s1 - s0);
+    const int px = p % width, py = p / width;
+    const Vec3 pos = view.RayPoint(px, py, t);
+    const Vec3 centre = ctx_.Centre(cube.i, cube.j, cube.k);
+    Point3<T> local;
+    for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
+    Vec3 g = Gradient(cube.i, cube.j, cube.k, cube.s, local);
+    const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if (len > 0 && std::isfinite(len)) {  // the value-range check (Renderer::Render) keeps it finite
+      for (double& x : g) x /= len;
+    } else {
+      g = {-view.forward[0], -view.forward[1], -view.forward[2]};  // flat field: face the viewer
+    }
+    frame.hit[p] = tau == 0 ? HitFlag(px, py, t) : 1;
+    tile.MarkHit(px, py);
+    frame.t[p] = static_cast<float>(t);
+    for (int i = 0; i < 3; ++i) {
+      frame.position[3 * p + i] = static_cast<float>(pos[i]);
+      frame.normal[3 * p + i] = static_cast<float>(g[i]);
+    }
+    tile.remaining--;
+  }
+}
+
+// ∇h in index space: analytic (eq. 5) for the quadratic filter; for trilinear, the trilinear
+// interpolation of the central-difference gradients at the cell's 8 corners (the paper's
+// ray-casting comparison).
+template <typename T>
+Vec3 HitWriter<T>::Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const {
+  if (ctx_.opt.filter == Filter::kQuadratic) {
+    Point3<T> g;
+    ctx_.kernel.Gradients(s, &local, 1, &g);
+    return {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])};
+  }
+  // The cell's local coordinates run over [−½, ½] per axis (f(u) = (P0 + P1)/2 + (P1 − P0)·u),
+  // so the trilinear weights of the corners are ½ − u and ½ + u: 24 multiply-adds in double
+  // on the eight corner gradients, instead of three monomial transforms and evaluations.
+  std::array<double, 3> cd[8];
+  CornerGradients(ctx_.volume, ci, cj, ck, cd);
+  double w[3][2];
+  for (int i = 0; i < 3; ++i) {
+    const double u = static_cast<double>(local.v[i]);
+    w[i][0] = 0.5 - u, w[i][1] = 0.5 + u;
+  }
+  Vec3 g{0, 0, 0};
+  for (int c = 0; c < 2; ++c)
+    for (int b = 0; b < 2; ++b)
+      for (int a = 0; a < 2; ++a) {
+        const double weight = w[0][a] * w[1][b] * w[2][c];
+        for (int i = 0; i < 3; ++i) g[i] += weight * cd[a + 2 * b + 4 * c][i];
+      }
+  return g;
+}
+
+template <typename T>
+std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
+  Frame& frame = ctx_.frame;
+  const auto& sp = ctx_.view.spacing;
+  const unsigned char* bg = shader_.background();
+  std::int64_t hits = 0;
+  for (int py = tile.y0; py < tile.y1; ++py)
+    for (int px = tile.x0; px < tile.x1; ++px) {
+      const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
+      unsigned char* rgb = &frame.rgb[3 * p];
+      if (!frame.hit[p]) {
+        rgb[0] = bg[0], rgb[1] = bg[1], rgb[2] = bg[2];
+        continue;
+      }
+      ++hits;
+      // World-space gradient = index gradient / spacing; the outward normal points to lower values.
+      Vec3 n{};
+      double len = 0;
+      for (int i = 0; i < 3; ++i) {
+        n[i] = -static_cast<double>(frame.normal[3 * p + i]) / sp[i];
+        len += n[i] * n[i];
+      }
+      len = std::sqrt(len);
+      for (double& x : n) x /= len > 0 && std::isfinite(len) ? len : 1;
+      CapNormal(frame.hit[p], &n);
+      shader_.ShadeHit(n, frame.t[p], rgb);
+    }
+  return hits;
+}
+
+// Frame::hit value of a hit at a cube's entry, at ray parameter t: 2 + axis when the pixel's
+// ray enters the domain there through the face perpendicular to that axis (a cap), else 1.
+// Decided on the pixel's own ray, within the quantized rays' error (0.05 voxel), so the same
+// for every kernel and for quantized and exact rays.
+template <typename T>
+std::uint8_t HitWriter<T>::HitFlag(int px, int py, double t) const {
+  const View& view = ctx_.view;
+  const Vec3 o = view.RayPoint(px, py, 0);
+  double entry = -1e300;
+  int axis = -1;
+  for (int a = 0; a < 3; ++a) {
+    const double d = view.dir[a];
+    if (d == 0) continue;
+    const double lo = DomainLow(ctx_.opt.filter), hi = DomainHigh(ctx_.opt.filter, ctx_.volume.dims()[a]);
+    const double ta = ((d > 0 ? lo : hi) - o[a]) / d;
+    if (ta > entry) entry = ta, axis = a;
+  }
+  if (axis < 0) return 1;
+  return std::fabs(t - entry) * std::fabs(view.dir[axis]) <= 0.05 ? static_cast<std::uint8_t>(2 + axis) : 1;
+}
+
+// A ray that enters the domain where the field is already at or above the isovalue hits the
+// domain's face: the visible surface there is that face (a cap, as where a clipping plane cuts
+// a solid), so it is shaded with the face's normal. The field's gradient lies nearly in the
+// face there and its sign against the view is decided by rounding, which made SIMD and scalar
+// shading differ on the whole cap. The AOV keeps the gradient.
+template <typename T>
+void HitWriter<T>::CapNormal(std::uint8_t flag, Vec3* n) const {
+  if (flag < 2) return;
+  const int a = flag - 2;
+  *n = {0, 0, 0};
+  (*n)[a] = ctx_.view.dir[a] > 0 ? -1 : 1;  // index and world axes are parallel
+}
+
+template class HitWriter<float>;
+template class HitWriter<double>;
+
+}  // namespace pcube

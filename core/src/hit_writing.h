@@ -1,0 +1,38 @@
+// Hit writing: a batch's crossings into the frame's buffers, and a finished tile's pixels shaded
+// (internal to the renderer).
+#pragma once
+
+#include <cstdint>
+
+#include "pcube/render.h"
+#include "pcube/shading.h"
+#include "frame_context.h"
+#include "pair_batch.h"
+#include "tile_coverage.h"
+
+namespace pcube {
+
+template <typename T>
+class HitWriter {
+ public:
+  explicit HitWriter(const FrameContext<T>& ctx) : ctx_(ctx), shader_(ctx.opt.shading, ctx.view) {}
+
+  // The batch's pairs in walk order: the first pair of a pixel with a crossing is its hit (t,
+  // position, the analytic normal, the cap flag) and marks the tile's coverage; pairs of a pixel
+  // that an earlier pair of the batch hit are discarded (work.pairs_discarded) and not counted
+  // in ray_cube_pairs, which so counts what the per-cube walk computed: the same for any batch,
+  // tile size and thread count.
+  void Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) const;
+  // Shades the tile's pixels; returns how many have a hit (the tile's relevant rays).
+  std::int64_t Shade(const Tile& tile) const;
+
+ private:
+  Vec3 Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const;
+  std::uint8_t HitFlag(int px, int py, double t) const;
+  void CapNormal(std::uint8_t flag, Vec3* n) const;
+
+  const FrameContext<T>& ctx_;
+  FrameShader shader_;
+};
+
+}  // namespace pcube

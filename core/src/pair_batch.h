@@ -1,0 +1,53 @@
+// Ray-cube pairs queued across cubes (internal to the renderer).
+//
+// The walk meets about one or two pending pixels per cube, so a crossing kernel called per cube
+// runs its vector lanes nearly empty. The pairs of consecutive cubes are queued instead, each
+// cube's S_ijk kept with them, and their crossings found in one call per batch. Order makes this
+// exact: the walk is front to back for every ray, so among a pixel's queued pairs the first one
+// (in walk order) with a crossing holds the first crossing along the ray — the hit the per-cube
+// walk would have written. Pairs queued behind it are discarded when the batch is written (the
+// hit stage, hit_writing.h); pixels hit by an earlier batch are never queued.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "pcube/filter.h"
+#include "pcube/kernel.h"
+
+namespace pcube {
+
+template <typename T>
+struct PairBatch {
+  // Pairs that make a batch worth a kernel call: one vector of the widest target's float lanes.
+  // A larger batch fills the lanes no better and queues more pairs behind hits not yet written
+  // (each costs its C_n and roots, and its cube's S): a ray meets about two cubes before its hit.
+  static constexpr std::size_t kFlushPairs = 16;
+
+  struct Cube {
+    std::int64_t i, j, k;  // cube index
+    double tc;             // ray parameter of the cube centre's projection
+    T s[kSupport];         // S_ijk (eq. 1b)
+  };
+  std::vector<Cube> cubes;
+  // Per pair, in walk order:
+  std::vector<std::int32_t> pixel;  // frame pixel
+  std::vector<std::int32_t> cube;   // index into cubes
+  std::vector<double> s0, s1;       // the ray's parameter interval in the cube, relative to tc
+  std::vector<T> c;                 // C_n, kRayCoefficients a pair (crossings found per batch)
+  std::vector<T> tau;               // first crossing in [0, 1] of the interval, < 0 for none
+
+  std::size_t size() const { return pixel.size(); }
+  void Clear() {
+    cubes.clear();
+    pixel.clear();
+    cube.clear();
+    s0.clear();
+    s1.clear();
+    c.clear();
+    tau.clear();
+  }
+};
+
+}  // namespace pcube

@@ -1,0 +1,112 @@
+#include "pair_batching.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pcube/camera.h"
+#include "pcube/filter.h"
+
+namespace pcube {
+
+template <typename T>
+std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
+                                  const T* gathered, const Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+  PairBatch<T>& b = sc.batch;
+  const std::size_t first = b.size();
+  const auto cube = static_cast<std::int32_t>(b.cubes.size());
+  sc.k.clear();
+  sc.segment.clear();
+  if (ctx_.qrays != nullptr) {
+    QueueQuantized(ac, bc, cube, tile, sc);
+  } else {
+    QueueExact(ac, bc, cube, tile, sc);
+  }
+  const std::size_t n = b.size() - first;
+  auto coefficients = [&](T* s) {
+    T own[kSupport];
+    const T* support = gathered;
+    if (support == nullptr) {
+      GatherSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.opt.iso, own);
+      support = own;
+    }
+    ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
+  };
+  if (n == 0) {  // S is computed only for cubes that some pending ray crosses
+    st.work.cubes_idle++;
+    if (!ctx_.opt.lazy_coefficients) {  // the comparison switch: S for every cube reached
+      T s[kSupport];
+      coefficients(s);
+      st.work.cubes_eager++;
+      sc.sink += s[0];
+    }
+    return 0;
+  }
+  st.work.cubes_visited++;
+  b.cubes.emplace_back();
+  typename PairBatch<T>::Cube& c = b.cubes.back();
+  c.i = ci, c.j = cj, c.k = ck, c.tc = tc;
+  coefficients(c.s);
+  return n;
+}
+
+template <typename T>
+void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const {
+  PairBatch<T>& b = sc.batch;
+  const QuantizedRays<T>& q = *ctx_.qrays;
+  const int width = ctx_.frame.width;
+  const double fla = std::floor(ac), flb = std::floor(bc);
+  const auto ia = static_cast<std::int64_t>(fla), ib = static_cast<std::int64_t>(flb);
+  const typename QuantizedRays<T>::PixelEntry *begin, *end;
+  q.Pixels(ac - fla, bc - flb, &begin, &end);
+  for (auto* e = begin; e != end; ++e) {
+    const std::int64_t px = ia + e->da, py = ib + e->db;
+    if (px < tile.x0 || px >= tile.x1 || py < tile.y0 || py >= tile.y1) continue;
+    const auto p = static_cast<std::int32_t>(py * width + px);
+    if (ctx_.frame.hit[p]) continue;
+    const auto& ray = q.ray(e->ray);
+    b.pixel.push_back(p);
+    b.cube.push_back(cube);
+    b.s0.push_back(ray.s0);
+    b.s1.push_back(ray.s1);
+    if (ctx_.UsesK()) {
+      sc.k.push_back(q.K(e->ray));
+    } else {
+      sc.segment.push_back(ray.segment);
+    }
+  }
+}
+
+template <typename T>
+void PairBatcher<T>::QueueExact(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const {
+  PairBatch<T>& b = sc.batch;
+  const View& view = ctx_.view;
+  const int width = ctx_.frame.width;
+  const auto pa0 = std::max<std::int64_t>(tile.x0, static_cast<std::int64_t>(std::ceil(ac + hex_.a_min)));
+  const auto pa1 = std::min<std::int64_t>(tile.x1 - 1, static_cast<std::int64_t>(std::floor(ac + hex_.a_max)));
+  const auto pb0 = std::max<std::int64_t>(tile.y0, static_cast<std::int64_t>(std::ceil(bc + hex_.b_min)));
+  const auto pb1 = std::min<std::int64_t>(tile.y1 - 1, static_cast<std::int64_t>(std::floor(bc + hex_.b_max)));
+  for (std::int64_t py = pb0; py <= pb1; ++py)
+    for (std::int64_t px = pa0; px <= pa1; ++px) {
+      const auto p = static_cast<std::int32_t>(py * width + px);
+      if (ctx_.frame.hit[p]) continue;
+      const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
+      double q[3], s0, s1;
+      for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
+      if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
+      Segment<T> seg;
+      for (int i = 0; i < 3; ++i) {
+        seg.entry[i] = static_cast<T>(q[i] + s0 * view.dir[i]);
+        seg.delta[i] = static_cast<T>((s1 - s0) * view.dir[i]);
+      }
+      b.pixel.push_back(p);
+      b.cube.push_back(cube);
+      b.s0.push_back(s0);
+      b.s1.push_back(s1);
+      sc.segment.push_back(seg);
+    }
+}
+
+template class PairBatcher<float>;
+template class PairBatcher<double>;
+
+}  // namespace pcube

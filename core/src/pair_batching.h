@@ -1,0 +1,38 @@
+// Pair batching: a cube reached by the walk puts its pending rays into the slot's batch
+// (pair_batch.h), with its S_ijk when it has any (internal to the renderer).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "pcube/quantization.h"
+#include "pcube/render.h"
+#include "frame_context.h"
+#include "frame_scratch.h"
+#include "tile_coverage.h"
+
+namespace pcube {
+
+template <typename T>
+class PairBatcher {
+ public:
+  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), hex_(TemplateHexagon(ctx.view)) {}
+
+  // Queues the cube (ci, cj, ck), centred at pixel (ac, bc) and ray parameter tc: a pair for
+  // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
+  // quantized pixel lists, or each pixel's own ray clipped to the cube. The cube's rays go to
+  // the slot's per-cube buffers too (segments, or K tables for the polynomial crossing), for the
+  // crossing stage. `gathered`: the cube's support minus iso, or null to gather it here. S is
+  // computed only for a cube with a pair (eq. 1b); returns the number of pairs queued.
+  std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
+                    const Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+
+ private:
+  void QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  void QueueExact(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+
+  const FrameContext<T>& ctx_;
+  HexagonBounds hex_;
+};
+
+}  // namespace pcube

@@ -1,0 +1,39 @@
+// A tile of the frame and the bitmap of its pixels that already have a hit (internal to the
+// renderer): one bit per pixel, rows of `words` 64-bit words, so that a footprint is tested for
+// full coverage in O(rows) word operations.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+
+namespace pcube {
+
+struct Tile {
+  int x0, y0, x1, y1;
+  std::int64_t remaining;  // pixels of the tile without a hit yet
+  int words = 0;
+  std::uint64_t* coverage = nullptr;
+
+  void MarkHit(int px, int py) {
+    const int x = px - x0, y = py - y0;
+    coverage[static_cast<std::size_t>(y) * words + x / 64] |= std::uint64_t{1} << (x % 64);
+  }
+  // Whether every pixel of the tile-clipped rectangle [ax0, ax1] × [ay0, ay1] has a hit.
+  bool Covered(int ax0, int ax1, int ay0, int ay1) const {
+    ax0 = std::max(ax0, x0) - x0, ax1 = std::min(ax1, x1 - 1) - x0;
+    ay0 = std::max(ay0, y0) - y0, ay1 = std::min(ay1, y1 - 1) - y0;
+    if (ax0 > ax1 || ay0 > ay1) return true;  // nothing of it lies in the tile
+    for (int y = ay0; y <= ay1; ++y) {
+      const std::uint64_t* row = coverage + static_cast<std::size_t>(y) * words;
+      for (int w = ax0 / 64; w <= ax1 / 64; ++w) {
+        const int lo = w == ax0 / 64 ? ax0 % 64 : 0, hi = w == ax1 / 64 ? ax1 % 64 : 63;
+        const std::uint64_t mask = (hi == 63 ? ~std::uint64_t{0} : ((std::uint64_t{1} << (hi + 1)) - 1)) & ~((std::uint64_t{1} << lo) - 1);
+        if ((row[w] & mask) != mask) return false;
+      }
+    }
+    return true;
+  }
+};
+
+}  // namespace pcube
