@@ -19,3 +19,21 @@ target_compile_definitions(pcube_numerics PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_
 add_executable(pcube_resampled pcube_resampled.cc)
 target_link_libraries(pcube_resampled PRIVATE pcube::pcube)
 target_compile_definitions(pcube_resampled PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+
+# The peers pcube is compared with (bench/peers/peers.py, bench/PEERS.md), built only where
+# their Debian packages are installed (`tools/setup.sh --peers`): VolPack's shear-warp and
+# Embree 3 ray tracing a Flying Edges mesh. Neither is linked into pcube.
+find_library(PCUBE_VOLPACK_LIBRARY volpack)
+find_path(PCUBE_VOLPACK_INCLUDE volpack.h)
+if(PCUBE_VOLPACK_LIBRARY AND PCUBE_VOLPACK_INCLUDE)
+  enable_language(C)
+  add_executable(pcube_peer_volpack peers/volpack_frame.c)
+  target_include_directories(pcube_peer_volpack PRIVATE ${PCUBE_VOLPACK_INCLUDE})
+  target_link_libraries(pcube_peer_volpack PRIVATE ${PCUBE_VOLPACK_LIBRARY} m)
+endif()
+find_package(embree 3 CONFIG QUIET)
+if(embree_FOUND)
+  find_package(Threads REQUIRED)
+  add_executable(pcube_peer_embree peers/embree_frame.cc)
+  target_link_libraries(pcube_peer_embree PRIVATE embree Threads::Threads)
+endif()

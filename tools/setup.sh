@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages pcube needs (idempotent; silent when everything is present).
 # Used by tools/quickstart.sh; safe to run on its own. `--fuzz` adds clang and its libFuzzer
-# runtime for the preset `fuzz` (tools/fuzz.sh).
+# runtime for the preset `fuzz` (tools/fuzz.sh); `--peers` the renderers pcube is compared with
+# (bench/peers/peers.py: VolPack, Embree 3, VTK's Python module and numpy for Debian's python3).
 set -euo pipefail
 
 packages=(
@@ -14,9 +15,12 @@ packages=(
   libcli11-dev                   # command-line parsing of the pcube program
   python3                        # tools/results_table.py and its test (standard library only)
 )
-if [ "${1:-}" = "--fuzz" ]; then
-  packages+=(clang libclang-rt-14-dev)  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
-fi
+case "${1:-}" in
+  --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
+  --peers) packages+=(libvolpack1-dev libembree-dev python3-vtk9 python3-numpy) ;;
+  "") ;;
+  *) echo "setup: unknown option ${1} (--fuzz or --peers)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${packages[@]}"; do
