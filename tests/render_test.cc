@@ -412,6 +412,9 @@ TEST(Render, InsideCullingDoesNotChangeTheImage) {
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
   RenderOptions o = Options(100, 96, RayMode::kExact);
+  // Occlusion skipping off: behind the blocks' faces it skips most of the interiors too (their
+  // footprints are all hit by then), which would hide what this skip does alone.
+  o.occlusion = false;
   auto on = r.Render(o, KernelsNamed("auto"));
   o.cull_inside = false;
   auto off = r.Render(o, KernelsNamed("auto"));
@@ -808,6 +811,23 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
         EXPECT_LE(f.stats.mean_tile_ms, f.stats.max_tile_ms);
       }
     }
+  }
+}
+
+TEST(Render, ExactRaysVisitOnlyCubesOverPixelCentres) {
+  // A pixel's own ray crosses a cube only where the pixel's centre lies in the cube's
+  // projection, so with exact rays a footprint needs no margin beyond rounding: zoomed out, where
+  // a cube is a fraction of a pixel, the walk reaches few cubes without a pending ray (with the
+  // quantized rays' half-pixel margin every cube reached would cover some pixel centre).
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  for (int size : {24, 64}) {
+    RenderOptions o = Options(0.5, size, RayMode::kExact, Precision::kFloat);
+    auto f = r.Render(o, KernelsNamed("auto"));
+    ASSERT_TRUE(f.ok());
+    EXPECT_GT(f->stats.work.cubes_visited, 0);
+    // (Half a pixel of margin: more idle cubes than visited ones at both sizes.)
+    EXPECT_LE(4 * f->stats.work.cubes_idle, f->stats.work.cubes_visited) << size;
   }
 }
 

@@ -28,7 +28,14 @@ FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), 
   constexpr double kInf = std::numeric_limits<double>::infinity();
   cull_below_ = iso_code_ == 0 ? -kInf : iso_code_ > 65535 ? kInf : octree.CodeValue(iso_code_ - 1) - opt.iso;
   inside_from_ = iso_code_ >= 65535 ? kInf : octree.CodeValue(iso_code_ + 1) - opt.iso;
-  cube_extent_a_ = 0.5, cube_extent_b_ = 0.5;
+  // A footprint is the projected box's bounding rectangle widened by a margin: half a pixel for
+  // the quantized rays, whose pixel lists hold the pixels of a cube centre's quantized sub-pixel
+  // cell (quantization.h); for exact rays only the rounding of the walk's accumulated centres
+  // (far below 1e-3 pixel at any zoom the camera accepts), since a pixel's own ray crosses a
+  // box only where its centre lies inside the box's projection. Zoomed out, where cubes are
+  // smaller than pixels, most cubes then cover no pixel centre and are skipped unvisited.
+  margin_ = ctx.qrays != nullptr ? 0.5 : 1e-3;
+  cube_extent_a_ = margin_, cube_extent_b_ = margin_;
   for (int a = 0; a < 3; ++a) {
     cube_extent_a_ += 0.5 * std::fabs(ctx.view.inverse[0][a]);
     cube_extent_b_ += 0.5 * std::fabs(ctx.view.inverse[1][a]);
@@ -109,21 +116,21 @@ void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t
 }
 
 // Whether a node or cube centred at pixel (a, b) with footprint half extents (ea, eb) can be
-// skipped: it projects outside the tile (half a pixel of margin covers quantized centres), or
-// — the traversal being front to back for every ray, so a pixel with a hit cannot get an
-// earlier one — its whole footprint in the tile is already hit.
+// skipped: its footprint holds no pixel centre of the tile (outside), or — the traversal being
+// front to back for every ray, so a pixel with a hit cannot get an earlier one — every pixel of
+// the tile it holds already has a hit (occluded).
 template <typename T>
 bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
-  if (a + ea < tile.x0 || a - ea > tile.x1 - 1 || b + eb < tile.y0 || b - eb > tile.y1 - 1) {
+  // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
+  // node's footprint can span more pixels than an int holds.
+  auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
+  const int ax0 = pixel(std::ceil(a - ea), tile.x0, tile.x1), ax1 = pixel(std::floor(a + ea), tile.x0 - 1, tile.x1 - 1);
+  const int ay0 = pixel(std::ceil(b - eb), tile.y0, tile.y1), ay1 = pixel(std::floor(b + eb), tile.y0 - 1, tile.y1 - 1);
+  if (ax0 > ax1 || ay0 > ay1) {
     st.work.nodes_outside++;
     return true;
   }
-  // Clamped to the tile before the conversion: zoomed in, a node's footprint can span more
-  // pixels than an int holds.
-  auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
-  if (ctx_.opt.occlusion &&
-      tile.Covered(pixel(std::ceil(a - ea), tile.x0, tile.x1), pixel(std::floor(a + ea), tile.x0 - 1, tile.x1),
-                   pixel(std::ceil(b - eb), tile.y0, tile.y1), pixel(std::floor(b + eb), tile.y0 - 1, tile.y1))) {
+  if (ctx_.opt.occlusion && tile.Covered(ax0, ax1, ay0, ay1)) {
     st.work.nodes_occluded++;
     return true;
   }
@@ -141,7 +148,7 @@ void FrameWalk<T>::PrepareLevels() {
   child_offset_.resize(levels);
   for (int l = 0; l < levels; ++l) {
     const double half = 0.5 * static_cast<double>((std::int64_t{1} << l) * leaf_edge_);
-    double ea = 0.5, eb = 0.5;
+    double ea = margin_, eb = margin_;
     for (int a = 0; a < 3; ++a) {
       ea += std::fabs(view.inverse[0][a]) * half;
       eb += std::fabs(view.inverse[1][a]) * half;

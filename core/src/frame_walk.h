@@ -52,6 +52,7 @@ class FrameWalk {
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
   double cull_below_ = 0, inside_from_ = 0;  // bricked leaves: a cube's net range against iso
+  double margin_ = 0.5;  // of a footprint, in pixels (the constructor says why)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;
