@@ -456,7 +456,9 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/leaf/<scene>: A one-cube octree leaves (the paper's), B bricks of 4³ cubes whose
 //     cubes are tested from their samples (ratio: what the brick's 1/57 of the octree costs a frame);
 //   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
-//     never missing a thin surface costs).
+//     never missing a thin surface costs);
+//   Alternating/pixels/<scene>: A 512², B 128² of the same view (ratio: the small frame's share,
+//     issue 16's "pixels, not voxels" target of ≤ 0.15).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
@@ -470,6 +472,16 @@ void RegisterAlternatingRows() {
     RenderOptions sampled = one, exact = one;
     sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;
     RegisterAlternating("Alternating/roots/" + scene.name, {renderer, sampled, 1, volume}, {renderer, exact, 1, volume});
+  }
+  // Pixels, not voxels: the same view at 512² (A) and 128² (B); ratio is the small frame's share.
+  const Scene ml256{"ml:256", "", 0.5, {0, 1, 0}, {0, 0, 1}};
+  for (const Scene& scene : {kHeadFace, kHeadSkull, kBrain, ml256}) {
+    auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
+    if (!volume) continue;
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
+    RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
   }
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
