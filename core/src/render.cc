@@ -7,8 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
-#include <optional>
 
 #include "pcube/kernel.h"
 #include "pcube/quantization.h"
