@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <malloc.h>
 #include <new>
 
 #include "pcube/io.h"
@@ -15,13 +16,27 @@
 namespace {
 std::atomic<bool> g_counting{false};
 std::atomic<long> g_allocations{0};
+// Live bytes of the blocks allocated while counting (malloc_usable_size: what the block
+// really holds), and their peak.
+std::atomic<long long> g_live{0}, g_peak{0};
 
 void* Allocate(std::size_t n, std::size_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (g_counting.load(std::memory_order_relaxed)) {
+    g_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
   if (n == 0) n = 1;
   void* p = align <= alignof(std::max_align_t) ? std::malloc(n) : std::aligned_alloc(align, (n + align - 1) / align * align);
   if (!p) throw std::bad_alloc();
+  if (g_counting.load(std::memory_order_relaxed)) {
+    const long long live = g_live.fetch_add(static_cast<long long>(malloc_usable_size(p))) + static_cast<long long>(malloc_usable_size(p));
+    for (long long peak = g_peak.load(); live > peak && !g_peak.compare_exchange_weak(peak, live);) {
+    }
+  }
   return p;
+}
+void Free(void* p) {
+  if (p && g_counting.load(std::memory_order_relaxed)) g_live.fetch_sub(static_cast<long long>(malloc_usable_size(p)));
+  std::free(p);
 }
 }  // namespace
 
@@ -29,20 +44,22 @@ void* operator new(std::size_t n) { return Allocate(n, alignof(std::max_align_t)
 void* operator new[](std::size_t n) { return Allocate(n, alignof(std::max_align_t)); }
 void* operator new(std::size_t n, std::align_val_t a) { return Allocate(n, static_cast<std::size_t>(a)); }
 void* operator new[](std::size_t n, std::align_val_t a) { return Allocate(n, static_cast<std::size_t>(a)); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { Free(p); }
+void operator delete[](void* p) noexcept { Free(p); }
+void operator delete(void* p, std::size_t) noexcept { Free(p); }
+void operator delete[](void* p, std::size_t) noexcept { Free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { Free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { Free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { Free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { Free(p); }
 
 namespace pcube {
 namespace {
 
 long AllocationsOfOneFrame(Renderer& r, const RenderOptions& o, TileExecutor& executor, Frame* f) {
   g_allocations = 0;
+  g_live = 0;
+  g_peak = 0;
   g_counting = true;
   const Status st = r.Render(o, KernelsNamed("auto"), executor, f);
   g_counting = false;
@@ -72,6 +89,41 @@ TEST(Allocation, ARepeatedFrameAllocatesAFewTimesWhateverTheTilesAndCubes) {
       EXPECT_GT(f.stats.ray_cube_pairs, 1000);  // the frame did real work
     }
   }
+}
+
+TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {
+  // EstimateFrameMemory (what --max-memory checks before a frame) must not undercount: the peak
+  // of the bytes a fresh Renderer's first frame holds — buffers, tables, each slot's scratch,
+  // its batch of pairs and its brick block, with what vector growth holds for a moment — lies
+  // within the estimate's frame, tables and tiles, for both ray modes and precisions, one-cube
+  // and bricked leaves, and small and large tiles.
+  const Volume ml = MakeMarschnerLobb(41);
+  for (RayMode rays : {RayMode::kExact, RayMode::kQuantized})
+    for (Precision precision : {Precision::kFloat, Precision::kDouble})
+      for (int leaf : {1, 8})
+        for (int tile : {32, 512}) {
+          RenderOptions o;
+          o.iso = 0.5;
+          o.rays = rays;
+          o.precision = precision;
+          o.leaf_edge = leaf;
+          o.tile = tile;
+          o.camera.width = o.camera.height = 400;
+          o.camera.zoom = 3;  // cubes of several pixels: large per-cube ray buffers
+          Renderer r(ml);
+          r.Octree(o.filter, leaf);  // built outside the count, as the estimate's octree_built says
+          auto serial = MakeSerialExecutor();
+          const auto estimate = EstimateFrameMemory(ml, o, 1, true);
+          ASSERT_TRUE(estimate.ok());
+          Frame f;
+          AllocationsOfOneFrame(r, o, *serial, &f);
+          const long long used = g_peak.load();
+          const std::uint64_t allowed = estimate->frame + estimate->tables + estimate->tiles;
+          EXPECT_LE(static_cast<std::uint64_t>(used), allowed)
+              << (rays == RayMode::kExact ? "exact" : "quantized") << (precision == Precision::kFloat ? " float" : " double")
+              << ", leaf " << leaf << ", tile " << tile;
+          EXPECT_GT(f.stats.ray_cube_pairs, 1000);
+        }
 }
 
 }  // namespace

@@ -91,9 +91,12 @@ bool QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool 
   rows_.resize(static_cast<std::size_t>(subdivisions));
   const int da_lo = static_cast<int>(std::floor(h.a_min)), da_hi = static_cast<int>(std::ceil(h.a_max)) + 1;
   const int db_lo = static_cast<int>(std::floor(h.b_min)), db_hi = static_cast<int>(std::ceil(h.b_max)) + 1;
+  // Each row is gathered in a vector of its own and copied into the table at its exact size: a
+  // row grown by push_back would keep up to twice the entries it holds, and the tables are the
+  // largest thing a quantized frame allocates (EstimateFrameMemory counts the entries, plus one
+  // row being gathered per thread).
   auto build_row = [&](int qb) {
-    std::vector<PixelEntry>& row = rows_[static_cast<std::size_t>(qb)];
-    row.clear();
+    std::vector<PixelEntry> row;
     std::uint32_t* start = &list_start_[static_cast<std::size_t>(qb) * (subdivisions + 1)];
     for (int qa = 0; qa < subdivisions; ++qa) {
       start[qa] = static_cast<std::uint32_t>(row.size());
@@ -109,6 +112,9 @@ bool QuantizedRays<T>::Build(const View& view, int subdivisions, int rays, bool 
         }
     }
     start[subdivisions] = static_cast<std::uint32_t>(row.size());
+    std::vector<PixelEntry>& table = rows_[static_cast<std::size_t>(qb)];
+    if (table.capacity() > 2 * row.size() + 64) std::vector<PixelEntry>().swap(table);  // a much smaller view now
+    table.assign(row.begin(), row.end());
   };
   if (parallel_rows) {
     parallel_rows(subdivisions, build_row);

@@ -197,7 +197,10 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   const HexagonBounds hex = TemplateHexagon(view.value());
   const double footprint = (hex.a_max - hex.a_min + 2) * (hex.b_max - hex.b_min + 2);
   if (o.rays == RayMode::kQuantized) {
-    const double lists = static_cast<double>(o.subdivisions) * o.subdivisions * footprint * static_cast<double>(sizeof(QuantizedRays<float>::PixelEntry));
+    // The pixel lists' entries, and one row of them being gathered per thread (quantization.cc),
+    // up to twice its entries while it grows.
+    const double entry = static_cast<double>(sizeof(QuantizedRays<float>::PixelEntry));
+    const double lists = static_cast<double>(o.subdivisions) * footprint * entry * (o.subdivisions + 2.0 * std::max(threads, 1));
     const double rays = static_cast<double>(o.ray_table) * o.ray_table * static_cast<double>(64 + real * (kKTableSize + 8));
     m.tables = static_cast<std::uint64_t>(std::min(lists + rays, 1e19));
   }
