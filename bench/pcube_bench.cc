@@ -750,9 +750,8 @@ void RegisterCacheSharing() {}
 // scene's up axis, from the front view of ../shared/data/README.md) and reports the mean, min
 // and max frame time in seconds, as the paper's columns, beside the paper's own numbers.
 // Settings "paper": the paper's parameters (16 steps, 64² sub-positions, 64² quantized rays) run
-// as the paper does — scalar reference kernel, C_n then h(t). "pcube": pcube's best settings —
-// 16 steps, exact rays (faster and more accurate than quantized ones here), the best kernel,
-// the direct crossing.
+// as the paper does — scalar reference kernel, C_n then h(t). "pcube": pcube's defaults — exact
+// roots, exact rays (faster and more accurate than quantized ones here), the best kernel.
 // A missing dataset is replaced by a synthetic stand-in of the same size, labelled as such.
 void RegisterTables() {
   struct PaperRow {

@@ -65,9 +65,9 @@ def main():
                          and k[2] == "pcube" and k[3] == "1thread") + ".\n")
     out.append("Settings: *paper* = the paper's parameters (16 steps per cube, 64² sub-positions, 64² "
                "precomputed rays, orthographic) run the paper's way (scalar reference kernel, C_n then "
-               "h(t)); *pcube* = pcube's best settings: 16 steps, exact rays (each pixel's own ray, "
-               "faster and more accurate than quantized ones in pcube, see the sweep below), the best "
-               "SIMD kernel and the direct crossing.\n")
+               "h(t)); *pcube* = pcube's defaults: exact roots (Bernstein subdivision: no crossing "
+               "missed), exact rays (each pixel's own ray, faster and more accurate than quantized ones "
+               "in pcube, see the sweep below) and the best SIMD kernel.\n")
     out.append("## Table 1: seconds per frame, mean (min – max)\n")
     out.append("| scene | image | paper | paper settings, 1 thread | pcube, 1 thread | pcube, all threads "
                "| speedup (mean, all threads) | ≥ 250×? |")
