@@ -4,6 +4,7 @@
 #include <random>
 
 #include "pcube/filter.h"
+#include "pcube/kernel_registry.h"
 #include "pcube/octree.h"
 #include "test_util.h"
 
@@ -65,6 +66,43 @@ TEST(MinMaxOctree, BrickedLeavesBoundEveryCubeTheyHold) {
   const Volume v = test::RandomVolume({64, 64, 64}, SampleType::kUInt8, 0, 255, 80);
   EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes() * 40, MinMaxOctree(v, Filter::kQuadratic, 1).bytes());
   EXPECT_LT(MinMaxOctree(v, Filter::kQuadratic, 4).bytes(), v.byte_size() / 10);
+}
+
+TEST(MinMaxOctree, BrickBoundsAreTheSameWithEveryKernel) {
+  // The leaves' bounds come from the kernel's BrickNetRanges when the octree is given kernels
+  // (Renderer::Render gives its own) — bricked leaves, and one-cube leaves of integer samples
+  // (found 8³ cubes at a time): every compiled target must give the scalar reference's codes,
+  // at every level, for integer (float kernels) and float32 samples (double kernels).
+  std::uint32_t seed = 90;
+  for (SampleType type : {SampleType::kUInt16, SampleType::kFloat32}) {
+    const Volume v = test::RandomVolume({19, 12, 10}, type, type == SampleType::kFloat32 ? -3 : 0,
+                                        type == SampleType::kFloat32 ? 3 : 4000, seed++);
+    for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+      for (int leaf : {1, 2, 4, 8}) {
+        const MinMaxOctree reference(v, f, leaf);
+        std::vector<std::string> names;
+        for (const KernelTarget& t : KernelTargets())
+          if (t.supported) names.push_back(t.name);
+        ASSERT_FALSE(names.empty());
+        for (const std::string& name : names) {
+          const Kernels kernels = MakeKernels(name).value();
+          const MinMaxOctree octree(v, f, leaf, &kernels);
+          ASSERT_EQ(octree.levels(), reference.levels());
+          for (int level = 0; level < octree.levels(); ++level) {
+            const auto d = octree.LevelDims(level);
+            for (std::int64_t k = 0; k < d[2]; ++k)
+              for (std::int64_t j = 0; j < d[1]; ++j)
+                for (std::int64_t i = 0; i < d[0]; ++i) {
+                  std::uint32_t lo, hi, rlo, rhi;
+                  octree.Codes(level, i, j, k, &lo, &hi);
+                  reference.Codes(level, i, j, k, &rlo, &rhi);
+                  ASSERT_EQ(lo, rlo) << name << " leaf " << leaf << " level " << level;
+                  ASSERT_EQ(hi, rhi) << name << " leaf " << leaf << " level " << level;
+                }
+          }
+        }
+      }
+  }
 }
 
 // fn(i, j, k, lo, hi) for every cube's leaf bound (one-cube leaves).
@@ -149,16 +187,17 @@ TEST(MinMaxOctree, HalvedNetsAreTighterThanTheNetAndStillHoldTheField) {
 }
 
 TEST(MinMaxOctree, LeafBoundsEqualTheControlNetOfEachSupport) {
-  // The octree computes the nets row by row; ControlNetRange (filter.h) from a gathered support.
-  // Both must give every leaf the same codes, for both filters and every sample type.
+  // The octree computes the nets 8³ cubes at a time (integer samples) or row by row (float32);
+  // ControlNetRange (filter.h) from a gathered support. Both must give every leaf the same
+  // codes, for both filters and every sample type (the 11×10×9 grid spans two 8³ blocks per axis, the second cut).
   std::uint32_t seed = 120;
   for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
     for (SampleType t : {SampleType::kUInt8, SampleType::kUInt16, SampleType::kInt16, SampleType::kFloat32}) {
-      const Volume v = test::RandomVolume({7, 6, 5}, t, t == SampleType::kInt16 ? -3000 : 0, 3000, seed++);
+      const Volume v = test::RandomVolume({11, 10, 9}, t, t == SampleType::kInt16 ? -3000 : 0, 3000, seed++);
       const MinMaxOctree octree(v, f);
-      for (std::int64_t k = 0; k < CubeCount(f, 5); ++k)
-        for (std::int64_t j = 0; j < CubeCount(f, 6); ++j)
-          for (std::int64_t i = 0; i < CubeCount(f, 7); ++i) {
+      for (std::int64_t k = 0; k < CubeCount(f, 9); ++k)
+        for (std::int64_t j = 0; j < CubeCount(f, 10); ++j)
+          for (std::int64_t i = 0; i < CubeCount(f, 11); ++i) {
             double support[kSupport], lo, hi;
             GatherSupport(v, f, i, j, k, 0.0, support);
             ControlNetRange(f, support, &lo, &hi);

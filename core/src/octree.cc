@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <type_traits>
 
 #include "leaf_block.h"
@@ -108,7 +109,8 @@ void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filt
 
 }  // namespace
 
-MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) : filter_(filter), leaf_edge_(leaf_edge) {
+MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, const Kernels* kernels)
+    : filter_(filter), leaf_edge_(leaf_edge) {
   const auto& d = volume.dims();
   const std::array<std::int64_t, 3> cubes{CubeCount(filter, d[0]), CubeCount(filter, d[1]), CubeCount(filter, d[2])};
   const VoxelIndex n = volume.voxel_count();
@@ -144,7 +146,41 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
     levels_[0][2 * slot + 1] = HighCode(hi);
   };
   const std::array<std::int64_t, 3>& leaves = layout_.dims[0];
-  if (leaf_edge == 1) {
+  // The kernel whose BrickNetRanges finds a block of cubes' net ranges (the given one, else the
+  // scalar reference's): in float for integer samples (exact: ≤ 16 bits times dyadic weights),
+  // in double for float32 ones.
+  auto brick_kernel = [kernels](auto zero) {
+    using T = decltype(zero);
+    std::shared_ptr<const CubeKernel<T>> kernel;
+    if (kernels != nullptr) {
+      if constexpr (std::is_same_v<T, float>) {
+        kernel = kernels->f;
+      } else {
+        kernel = kernels->d;
+      }
+    }
+    if (!kernel) kernel = MakeScalarKernel<T>();
+    return kernel;
+  };
+  if (leaf_edge == 1 && integral) {
+    // One cube per leaf, integer samples: the cubes' net ranges a block of 8³ at a time, the
+    // cubes along x in the kernel's lanes — exactly ControlNetRange's values (float is exact
+    // here), so the same codes as the row-by-row pass below.
+    const auto kernel = brick_kernel(0.0f);
+    LeafBlock<float> block;
+    constexpr int e = LeafBlock<float>::kMaxEdge;
+    for (std::int64_t bz = 0; bz < cubes[2]; bz += e)
+      for (std::int64_t by = 0; by < cubes[1]; by += e)
+        for (std::int64_t bx = 0; bx < cubes[0]; bx += e) {
+          block.Fill(volume, filter, *kernel, bx, by, bz, e, 0.0);
+          const int nx = static_cast<int>(std::min<std::int64_t>(e, cubes[0] - bx));
+          const int ny = static_cast<int>(std::min<std::int64_t>(e, cubes[1] - by));
+          const int nz = static_cast<int>(std::min<std::int64_t>(e, cubes[2] - bz));
+          for (int k = 0; k < nz; ++k)
+            for (int j = 0; j < ny; ++j)
+              for (int i = 0; i < nx; ++i) store_leaf(bx + i, by + j, bz + k, block.lo(i, j, k), block.hi(i, j, k));
+        }
+  } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.
     std::vector<double> row_lo, row_hi, scratch;
     volume.Visit([&](const auto* p) {
@@ -155,12 +191,10 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge) :
         }
     });
   } else {
-    // A brick of cubes: the range of its cubes' control nets, found together (LeafBlock, the
-    // scalar kernel's BrickNetRanges), in double for float32 samples and in float for integer
-    // ones (exact: ≤ 16 bits times dyadic weights).
+    // A brick of cubes: the range of its cubes' control nets, found together (LeafBlock).
     auto bricks = [&](auto zero) {
       using T = decltype(zero);
-      const auto kernel = MakeScalarKernel<T>();
+      const auto kernel = brick_kernel(zero);
       LeafBlock<T> block;
       for (std::int64_t lz = 0; lz < leaves[2]; ++lz)
         for (std::int64_t ly = 0; ly < leaves[1]; ++ly)

@@ -231,17 +231,17 @@ Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge) {
+const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
   for (const auto& o : octrees_)
     if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
-  octrees_.push_back(std::make_unique<MinMaxOctree>(*volume_, filter, leaf_edge));
+  octrees_.push_back(std::make_unique<MinMaxOctree>(*volume_, filter, leaf_edge, kernels));
   return *octrees_.back();
 }
 
 Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor, Frame* frame) {
   Status valid = ValidateOptions(options);
   if (!valid.ok()) return valid;
-  const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge);
+  const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge, &kernels);
   if (!octree.samples_finite()) return Status::Error(volume_->name() + ": the volume has NaN or infinite samples");
   if (Status s = CheckValueRange(volume_->name(), octree.sample_min(), octree.sample_max(), options.iso, options.precision); !s.ok()) {
     return s;

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "pcube/filter.h"
+#include "pcube/kernel.h"
 #include "pcube/volume.h"
 
 namespace pcube {
@@ -39,7 +40,9 @@ class MinMaxOctree {
   // by the union of its cubes' nets (found a brick at a time, core/src/leaf_block.h); the
   // renderer tests the cubes of a brick it enters against their own nets again, with these
   // codes' thresholds, so that every leaf size culls the same cubes.
-  MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1);
+  // kernels: whose BrickNetRanges finds the bricks' bounds (null: the scalar reference; every
+  // kernel gives the same values, so the same codes).
+  MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1, const Kernels* kernels = nullptr);
 
   Filter filter() const { return filter_; }
   int leaf_edge() const { return leaf_edge_; }

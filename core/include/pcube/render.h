@@ -141,8 +141,9 @@ class Renderer {
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
   const Volume& volume() const { return *volume_; }
-  // The octree for a filter and leaf size, built on first use.
-  const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge);
+  // The octree for a filter and leaf size, built on first use (bricked leaves with `kernels`'
+  // BrickNetRanges when given: the same octree, built faster; Render passes its own).
+  const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge, const Kernels* kernels = nullptr);
   // Renders one frame into `frame` with `kernels` (the one of the options' precision) and
   // `executor`, reusing the frame's buffers (no allocation or page faults when the size is
   // unchanged: render loops and benchmarks should keep one Frame). Fails with a message naming
