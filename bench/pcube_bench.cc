@@ -514,6 +514,31 @@ void RegisterAlternatingRows() {
   }
 }
 
+// OctreeBuild/<scene>/leaf:<N>/<kernel>: building the min-max octree (once per volume and
+// filter, before the first frame), its leaves' net ranges through the scalar reference
+// ("scalar") or the best kernel ("auto", what Renderer::Render hands it). Counter: bytes.
+void RegisterOctreeBuild() {
+  for (const Scene& scene : {kHeadFace, kBrain}) {
+    auto volume = LoadSceneVolume(scene.name, scene.file, "octree build");
+    if (!volume) continue;
+    for (int leaf : {1, 4})
+      for (const char* kernel : {"scalar", "auto"}) {
+        const std::string name = "OctreeBuild/" + scene.name + "/leaf:" + std::to_string(leaf) + "/" + kernel;
+        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+          const Kernels& kernels = KernelsNamed(kernel);
+          std::size_t bytes = 0;
+          for (auto _ : state) {
+            const MinMaxOctree octree(*volume, Filter::kQuadratic, leaf, &kernels);
+            bytes = octree.bytes();
+            benchmark::DoNotOptimize(bytes);
+          }
+          state.counters["bytes"] = static_cast<double>(bytes);
+          state.SetLabel(kernels.f->Name());
+        })->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+      }
+  }
+}
+
 // Efficiency/<scene>: the frame against its own arithmetic (issue 16's targets 1 and 2), 512²,
 // one thread, the scene's default options, the best kernels ("auto"). In each iteration, one
 // after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
@@ -879,6 +904,7 @@ int main(int argc, char** argv) {
   pcube::RegisterSkips();
   pcube::RegisterAlternatingRows();
   pcube::RegisterEfficiency();
+  pcube::RegisterOctreeBuild();
   pcube::RegisterTwins();
   pcube::RegisterCores();
   pcube::RegisterCacheSharing();
