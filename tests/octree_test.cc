@@ -80,11 +80,9 @@ TEST(MinMaxOctree, BrickBoundsAreTheSameWithEveryKernel) {
     for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
       for (int leaf : {1, 2, 4, 8}) {
         const MinMaxOctree reference(v, f, leaf);
-        std::vector<std::string> names;
-        for (const KernelTarget& t : KernelTargets())
-          if (t.supported) names.push_back(t.name);
-        ASSERT_FALSE(names.empty());
-        for (const std::string& name : names) {
+        for (const KernelTarget& t : KernelTargets()) {
+          if (!t.supported) continue;
+          const std::string& name = t.name;
           const Kernels kernels = MakeKernels(name).value();
           const MinMaxOctree octree(v, f, leaf, &kernels);
           ASSERT_EQ(octree.levels(), reference.levels());

@@ -31,7 +31,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 BIN = os.path.join(ROOT, "build", "release", "bin")
@@ -78,16 +77,20 @@ def read_nrrd(path, np):
 
 
 def write_png(path, pixels, np):
-    """An 8-bit RGB PNG (zlib and struct only)."""
+    """An 8-bit RGB PNG, rows top first (VTK's PNG writer; VTK's rows start at the bottom)."""
+    from vtkmodules.util import numpy_support
+    from vtkmodules.vtkCommonDataModel import vtkImageData
+    from vtkmodules.vtkIOImage import vtkPNGWriter
+
     h, w, _ = pixels.shape
-    raw = b"".join(b"\0" + pixels[y].astype(np.uint8).tobytes() for y in range(h))
-
-    def chunk(kind, payload):
-        return struct.pack(">I", len(payload)) + kind + payload + struct.pack(">I", zlib.crc32(kind + payload) & 0xFFFFFFFF)
-
-    with open(path, "wb") as out:
-        out.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
-                  chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+    image = vtkImageData()
+    image.SetDimensions(w, h, 1)
+    rows = np.ascontiguousarray(pixels[::-1].astype(np.uint8)).reshape(-1, 3)
+    image.GetPointData().SetScalars(numpy_support.numpy_to_vtk(rows, deep=True))
+    writer = vtkPNGWriter()
+    writer.SetFileName(path)
+    writer.SetInputData(image)
+    writer.Write()
 
 
 def read_pgm(path, np):
@@ -99,46 +102,19 @@ def read_pgm(path, np):
 
 
 def read_png(path, np):
-    """The 8-bit RGB PNGs pcube writes (non-interlaced, filters 0-4)."""
-    data = open(path, "rb").read()
-    pos, idat, w, h = 8, b"", 0, 0
-    while pos < len(data):
-        (length,) = struct.unpack(">I", data[pos:pos + 4])
-        kind, payload = data[pos + 4:pos + 8], data[pos + 8:pos + 8 + length]
-        if kind == b"IHDR":
-            w, h = struct.unpack(">II", payload[:8])
-            if payload[8] != 8 or payload[9] != 2:
-                fail(f"{path}: not 8-bit RGB")
-        elif kind == b"IDAT":
-            idat += payload
-        pos += 12 + length
-    raw = zlib.decompress(idat)
-    stride = 3 * w
-    out = np.zeros((h, stride), dtype=np.int32)
-    prev = np.zeros(stride, dtype=np.int32)
-    for y in range(h):
-        kind = raw[y * (stride + 1)]
-        line = np.frombuffer(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)], dtype=np.uint8).astype(np.int32)
-        cur = np.zeros(stride, dtype=np.int32)
-        for x in range(stride):
-            a = cur[x - 3] if x >= 3 else 0
-            b = prev[x]
-            c = prev[x - 3] if x >= 3 else 0
-            if kind == 0:
-                p = 0
-            elif kind == 1:
-                p = a
-            elif kind == 2:
-                p = b
-            elif kind == 3:
-                p = (a + b) // 2
-            else:
-                pa, pb, pc = abs(b - c), abs(a - c), abs(a + b - 2 * c)
-                p = a if pa <= pb and pa <= pc else b if pb <= pc else c
-            cur[x] = (line[x] + p) & 255
-        out[y] = cur
-        prev = cur
-    return out.reshape(h, w, 3)
+    """The 8-bit RGB PNGs pcube writes, rows top first (VTK's PNG reader)."""
+    from vtkmodules.util import numpy_support
+    from vtkmodules.vtkIOImage import vtkPNGReader
+
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    image = reader.GetOutput()
+    w, h, _ = image.GetDimensions()
+    if w == 0 or h == 0:
+        fail(f"{path}: not a PNG VTK can read")
+    pixels = numpy_support.vtk_to_numpy(image.GetPointData().GetScalars()).reshape(h, w, -1)[:, :, :3]
+    return pixels[::-1].astype(np.int32)
 
 
 def run(cmd):

@@ -3,6 +3,7 @@
 // stages write. One per frame, shared read-only by all tiles.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 
 #include "pcube/camera.h"
@@ -14,6 +15,12 @@
 #include "pcube/volume.h"
 
 namespace pcube {
+
+// The frame's and the tiles' phase times (FrameStats' *_ms).
+using FrameClock = std::chrono::steady_clock;
+inline double ElapsedMs(FrameClock::time_point a, FrameClock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
 
 template <typename T>
 struct FrameContext {

@@ -1,17 +1,10 @@
 #include "frame_walk.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 
 namespace pcube {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
-
-}  // namespace
 
 template <typename T>
 FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), crossings_(ctx), hits_(ctx) {
@@ -45,7 +38,7 @@ FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), 
 
 template <typename T>
 void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
-  const auto t0 = Clock::now();
+  const auto t0 = FrameClock::now();
   Frame& frame = ctx_.frame;
   const MinMaxOctree& octree = ctx_.octree;
   // The tile clears its own hit flags (every pixel belongs to one tile, and a tile reads only
@@ -65,11 +58,11 @@ void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
     Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
     WriteBatch(tile, sc, st);  // what the walk left queued
   }
-  const auto t1 = Clock::now();
+  const auto t1 = FrameClock::now();
   st.relevant_rays += hits_.Shade(tile);
-  const auto t2 = Clock::now();
-  st.traverse_ms += Ms(t0, t1);
-  st.shade_ms += Ms(t1, t2);
+  const auto t2 = FrameClock::now();
+  st.traverse_ms += ElapsedMs(t0, t1);
+  st.shade_ms += ElapsedMs(t1, t2);
 }
 
 // Front to back: children in binary order of their coordinates flipped by the sign of the view

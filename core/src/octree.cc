@@ -145,11 +145,11 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     levels_[0][2 * slot] = LowCode(lo);
     levels_[0][2 * slot + 1] = HighCode(hi);
   };
-  const std::array<std::int64_t, 3>& leaves = layout_.dims[0];
-  // The kernel whose BrickNetRanges finds a block of cubes' net ranges (the given one, else the
-  // scalar reference's): in float for integer samples (exact: ≤ 16 bits times dyadic weights),
-  // in double for float32 ones.
-  auto brick_kernel = [kernels](auto zero) {
+  // Every block of edge³ cubes from cube 0 (the last ones cut by the grid): its samples and its
+  // cubes' net ranges found together (LeafBlock) by the given kernel's BrickNetRanges, else the
+  // scalar reference's — in float for integer samples (exact: ≤ 16 bits times dyadic weights),
+  // in double for float32 ones; then visit(first cube, block, cubes of the block in the grid).
+  auto for_each_block = [&](auto zero, int edge, const auto& visit) {
     using T = decltype(zero);
     std::shared_ptr<const CubeKernel<T>> kernel;
     if (kernels != nullptr) {
@@ -160,26 +160,26 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
       }
     }
     if (!kernel) kernel = MakeScalarKernel<T>();
-    return kernel;
+    LeafBlock<T> block;
+    for (std::int64_t bz = 0; bz < cubes[2]; bz += edge)
+      for (std::int64_t by = 0; by < cubes[1]; by += edge)
+        for (std::int64_t bx = 0; bx < cubes[0]; bx += edge) {
+          block.Fill(volume, filter, *kernel, bx, by, bz, edge, 0.0);
+          const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(edge, cubes[0] - bx)),
+                                  static_cast<int>(std::min<std::int64_t>(edge, cubes[1] - by)),
+                                  static_cast<int>(std::min<std::int64_t>(edge, cubes[2] - bz))};
+          visit(bx, by, bz, block, in_grid);
+        }
   };
   if (leaf_edge == 1 && integral) {
     // One cube per leaf, integer samples: the cubes' net ranges a block of 8³ at a time, the
     // cubes along x in the kernel's lanes — exactly ControlNetRange's values (float is exact
     // here), so the same codes as the row-by-row pass below.
-    const auto kernel = brick_kernel(0.0f);
-    LeafBlock<float> block;
-    constexpr int e = LeafBlock<float>::kMaxEdge;
-    for (std::int64_t bz = 0; bz < cubes[2]; bz += e)
-      for (std::int64_t by = 0; by < cubes[1]; by += e)
-        for (std::int64_t bx = 0; bx < cubes[0]; bx += e) {
-          block.Fill(volume, filter, *kernel, bx, by, bz, e, 0.0);
-          const int nx = static_cast<int>(std::min<std::int64_t>(e, cubes[0] - bx));
-          const int ny = static_cast<int>(std::min<std::int64_t>(e, cubes[1] - by));
-          const int nz = static_cast<int>(std::min<std::int64_t>(e, cubes[2] - bz));
-          for (int k = 0; k < nz; ++k)
-            for (int j = 0; j < ny; ++j)
-              for (int i = 0; i < nx; ++i) store_leaf(bx + i, by + j, bz + k, block.lo(i, j, k), block.hi(i, j, k));
-        }
+    for_each_block(0.0f, LeafBlock<float>::kMaxEdge, [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
+      for (int k = 0; k < in_grid[2]; ++k)
+        for (int j = 0; j < in_grid[1]; ++j)
+          for (int i = 0; i < in_grid[0]; ++i) store_leaf(bx + i, by + j, bz + k, block.lo(i, j, k), block.hi(i, j, k));
+    });
   } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.
     std::vector<double> row_lo, row_hi, scratch;
@@ -191,29 +191,21 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
         }
     });
   } else {
-    // A brick of cubes: the range of its cubes' control nets, found together (LeafBlock).
+    // A brick of cubes per leaf: the range of its cubes' control nets.
     auto bricks = [&](auto zero) {
       using T = decltype(zero);
-      const auto kernel = brick_kernel(zero);
-      LeafBlock<T> block;
-      for (std::int64_t lz = 0; lz < leaves[2]; ++lz)
-        for (std::int64_t ly = 0; ly < leaves[1]; ++ly)
-          for (std::int64_t lx = 0; lx < leaves[0]; ++lx) {
-            block.Fill(volume, filter, *kernel, lx * leaf_edge, ly * leaf_edge, lz * leaf_edge, leaf_edge, 0.0);
-            T mn = std::numeric_limits<T>::infinity(), mx = -mn;
-            const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[0] - lx * leaf_edge)),
-                              static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[1] - ly * leaf_edge)),
-                              static_cast<int>(std::min<std::int64_t>(leaf_edge, cubes[2] - lz * leaf_edge))};
-            for (int k = 0; k < in_grid[2]; ++k)
-              for (int j = 0; j < in_grid[1]; ++j)
-                for (int i = 0; i < in_grid[0]; ++i) mn = std::min(mn, block.lo(i, j, k)), mx = std::max(mx, block.hi(i, j, k));
-            store_leaf(lx, ly, lz, static_cast<double>(mn), static_cast<double>(mx));
-          }
+      for_each_block(zero, leaf_edge, [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
+        T mn = std::numeric_limits<T>::infinity(), mx = -mn;
+        for (int k = 0; k < in_grid[2]; ++k)
+          for (int j = 0; j < in_grid[1]; ++j)
+            for (int i = 0; i < in_grid[0]; ++i) mn = std::min(mn, block.lo(i, j, k)), mx = std::max(mx, block.hi(i, j, k));
+        store_leaf(bx / leaf_edge, by / leaf_edge, bz / leaf_edge, static_cast<double>(mn), static_cast<double>(mx));
+      });
     };
-    if (volume.type() == SampleType::kFloat32) {
-      bricks(0.0);
-    } else {
+    if (integral) {
       bricks(0.0f);
+    } else {
+      bricks(0.0);
     }
   }
   // Coarser levels: each node bounds its up to 8 children.

@@ -4,7 +4,6 @@
 #include "pcube/render.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -19,11 +18,6 @@
 namespace pcube {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-
 class SerialExecutor final : public TileExecutor {
  public:
   int Slots() const override { return 1; }
@@ -35,7 +29,7 @@ class SerialExecutor final : public TileExecutor {
 template <typename T>
 Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const CubeKernel<T>* kernel,
                   TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, Frame& frame) {
-  const auto start = Clock::now();
+  const auto start = FrameClock::now();
   if (kernel == nullptr) {
     return Status::Error(std::string("--precision ") + (sizeof(T) == 4 ? "float" : "double") + ": no kernel was given for it");
   }
@@ -61,7 +55,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
                  });
     qrays = &tables;
   }
-  const auto setup_end = Clock::now();
+  const auto setup_end = FrameClock::now();
 
   const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame};
   const FrameWalk<T> walk(context);
@@ -96,12 +90,12 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   }
   st.mean_tile_ms = tiles > 0 ? (st.traverse_ms + st.shade_ms) / tiles : 0;
 
-  st.setup_ms = Ms(start, setup_end);
+  st.setup_ms = ElapsedMs(start, setup_end);
   st.table_bytes = qrays ? qrays->bytes() : 0;
   st.tiles = tiles;
   st.threads = executor.Slots();
   st.kernel = kernel->Name();
-  st.total_ms = Ms(start, Clock::now());
+  st.total_ms = ElapsedMs(start, FrameClock::now());
   return Status();
 }
 
