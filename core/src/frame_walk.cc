@@ -116,9 +116,8 @@ template <typename T>
 bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
   // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
   // node's footprint can span more pixels than an int holds.
-  auto pixel = [](double v, int lo, int hi) { return static_cast<int>(std::clamp(v, double(lo), double(hi))); };
-  const int ax0 = pixel(std::ceil(a - ea), tile.x0, tile.x1), ax1 = pixel(std::floor(a + ea), tile.x0 - 1, tile.x1 - 1);
-  const int ay0 = pixel(std::ceil(b - eb), tile.y0, tile.y1), ay1 = pixel(std::floor(b + eb), tile.y0 - 1, tile.y1 - 1);
+  const int ax0 = FirstCentre(a - ea, tile.x0, tile.x1 - 1), ax1 = LastCentre(a + ea, tile.x0, tile.x1 - 1);
+  const int ay0 = FirstCentre(b - eb, tile.y0, tile.y1 - 1), ay1 = LastCentre(b + eb, tile.y0, tile.y1 - 1);
   if (ax0 > ax1 || ay0 > ay1) {
     st.work.nodes_outside++;
     return true;
@@ -167,7 +166,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
                                FrameStats& st) const {
   const int e = leaf_edge_;
   if (e == 1) {
-    ProcessCubeAt(x, y, z, nullptr, tile, sc, st);
+    ProcessCubeAt(x, y, z, tile, sc, st);
     return;
   }
   LeafBlock<T>& block = sc.block;
@@ -210,24 +209,28 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
           st.work.cubes_culled++;
           continue;
         }
+        // The footprint first: most cubes of a brick zoomed out, and those behind the tile's
+        // hits, need no support.
+        double a, b, t;
+        ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
+        if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
         T support[kSupport];
         block.Support(i, j, k, support);
-        ProcessCubeAt(ci, cj, ck, support, tile, sc, st);
+        ProcessCube(ci, cj, ck, a, b, t, support, tile, sc, st);
       }
     }
   }
 }
 
-// A cube reached by the walk: its centre's projection from its own index (not accumulated
-// along the walk, so that a cube's arithmetic does not depend on the leaf size or the path to
-// it); a brick's cube then has its footprint tested (Visit tested a one-cube leaf's).
+// A one-cube leaf reached by the walk (Visit tested its footprint): its centre's projection
+// from its own index, not accumulated along the walk, so that a cube's arithmetic does not
+// depend on the leaf size or the path to it (a brick's cubes are projected the same way).
 template <typename T>
-void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Tile& tile,
-                                 Scratch<T>& sc, FrameStats& st) const {
+void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc,
+                                 FrameStats& st) const {
   double a, b, t;
   ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
-  if (leaf_edge_ > 1 && FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) return;
-  ProcessCube(ci, cj, ck, a, b, t, gathered, tile, sc, st);
+  ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
 }
 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written

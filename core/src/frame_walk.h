@@ -37,8 +37,7 @@ class FrameWalk {
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
   void PrepareLevels();
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
-  void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Tile& tile, Scratch<T>& sc,
-                     FrameStats& st) const;
+  void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
                    Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;

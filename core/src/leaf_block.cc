@@ -26,6 +26,14 @@ void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>
   // are contiguous: a loop without the clamped indices, which the compiler vectorizes.
   const bool contiguous = at[0][w - 1] - at[0][0] == w - 1;
   volume.Visit([&](const auto* p) {
+    // The block's w² rows lie in as many cache lines, far apart in a volume of any size: asked
+    // for all at once, their loads overlap instead of each waiting behind the conversions.
+    for (int z = 0; z < w; ++z)
+      for (int y = 0; y < w; ++y) {
+        const auto* row = p + d[0] * (at[1][y] + d[1] * at[2][z]);
+        __builtin_prefetch(row + at[0][0]);
+        __builtin_prefetch(row + at[0][w - 1]);
+      }
     T* out = samples_.data();
     for (int z = 0; z < w; ++z)
       for (int y = 0; y < w; ++y, out += w) {

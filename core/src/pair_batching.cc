@@ -81,12 +81,10 @@ void PairBatcher<T>::QueueExact(double ac, double bc, std::int32_t cube, const T
   PairBatch<T>& b = sc.batch;
   const View& view = ctx_.view;
   const int width = ctx_.frame.width;
-  const auto pa0 = std::max<std::int64_t>(tile.x0, static_cast<std::int64_t>(std::ceil(ac + hex_.a_min)));
-  const auto pa1 = std::min<std::int64_t>(tile.x1 - 1, static_cast<std::int64_t>(std::floor(ac + hex_.a_max)));
-  const auto pb0 = std::max<std::int64_t>(tile.y0, static_cast<std::int64_t>(std::ceil(bc + hex_.b_min)));
-  const auto pb1 = std::min<std::int64_t>(tile.y1 - 1, static_cast<std::int64_t>(std::floor(bc + hex_.b_max)));
-  for (std::int64_t py = pb0; py <= pb1; ++py)
-    for (std::int64_t px = pa0; px <= pa1; ++px) {
+  const int pa0 = FirstCentre(ac + hex_.a_min, tile.x0, tile.x1 - 1), pa1 = LastCentre(ac + hex_.a_max, tile.x0, tile.x1 - 1);
+  const int pb0 = FirstCentre(bc + hex_.b_min, tile.y0, tile.y1 - 1), pb1 = LastCentre(bc + hex_.b_max, tile.y0, tile.y1 - 1);
+  for (int py = pb0; py <= pb1; ++py)
+    for (int px = pa0; px <= pa1; ++px) {
       const auto p = static_cast<std::int32_t>(py * width + px);
       if (ctx_.frame.hit[p]) continue;
       const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;

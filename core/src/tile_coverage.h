@@ -9,6 +9,22 @@
 
 namespace pcube {
 
+// The first and the last pixel centre of [v - e, v + e] on one axis, clamped to [lo - 1, hi + 1]
+// (first > last: none): ceil and floor of the clamped ends, by truncation, since the baseline
+// x86-64 has no rounding instruction and std::ceil/std::floor are library calls there — taken
+// for every node and cube the walk meets. Clamping first is exact (the bounds are integers), and
+// keeps the conversion inside int's range for footprints of any size.
+inline int FirstCentre(double v, int lo, int hi) {
+  v = std::clamp(v, double(lo), double(hi) + 1);
+  const int i = static_cast<int>(v);
+  return i + (static_cast<double>(i) < v);
+}
+inline int LastCentre(double v, int lo, int hi) {
+  v = std::clamp(v, double(lo) - 1, double(hi));
+  const int i = static_cast<int>(v);
+  return i - (static_cast<double>(i) > v);
+}
+
 struct Tile {
   int x0, y0, x1, y1;
   std::int64_t remaining;  // pixels of the tile without a hit yet
