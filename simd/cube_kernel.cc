@@ -559,8 +559,8 @@ void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_
 // pass in vectors over the cubes along x (up to E lanes), the y and z passes over one line of
 // x points (4·E lanes: the cubes along x times their 4 halved-net points).
 template <typename T, int E>
-void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp, T* HWY_RESTRICT lo,
-                          T* HWY_RESTRICT hi) {
+void QuadraticBrickRanges(const T* HWY_RESTRICT s, const std::uint8_t* rows, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp,
+                          T* HWY_RESTRICT lo, T* HWY_RESTRICT hi) {
   constexpr int w = E + 2, row = 4 * E;
   const hn::CappedTag<T, E> dx;
   const hn::CappedTag<T, row> d;
@@ -573,6 +573,7 @@ void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
     hn::StoreU(hn::Add(hn::Mul(half, b), hn::Mul(half, c)), tag, out3);
   };
   for (int zy = 0; zy < w * w; ++zy) {
+    if (!BrickSampleRowWanted(BrickSliceRows(rows, E, 3, zy / w), 3, zy % w)) continue;
     const T* r = s + zy * w;
     T* out = xp + zy * row;
     for (int i = 0; i < E; i += nx) {
@@ -582,6 +583,7 @@ void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
   }
   for (int z = 0; z < w; ++z)
     for (int j = 0; j < E; ++j) {
+      if (((BrickSliceRows(rows, E, 3, z) >> j) & 1) == 0) continue;
       const T* r0 = xp + (z * w + j) * row;
       T* out = yp + (z * E + j) * 4 * row;
       for (int m = 0; m < row; m += n) {
@@ -594,6 +596,7 @@ void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
   const auto half = hn::Set(d, T(0.5)), quarter = hn::Set(d, T(0.25)), three = hn::Set(d, T(0.75));
   for (int k = 0; k < E; ++k)
     for (int j = 0; j < E; ++j) {
+      if (rows != nullptr && ((rows[k] >> j) & 1) == 0) continue;
       const T* r0 = yp + k * plane + j * line;
       for (int m = 0; m < row; m += n) {
         auto low = hn::Set(d, std::numeric_limits<T>::infinity()), high = hn::Neg(low);
@@ -617,8 +620,8 @@ void QuadraticBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
 
 // Trilinear: sliding minima and maxima of width 2 along x, y and z, vectors over the cubes along x.
 template <typename T, int E>
-void TrilinearBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp, T* HWY_RESTRICT lo,
-                          T* HWY_RESTRICT hi) {
+void TrilinearBrickRanges(const T* HWY_RESTRICT s, const std::uint8_t* rows, T* HWY_RESTRICT xp, T* HWY_RESTRICT yp,
+                          T* HWY_RESTRICT lo, T* HWY_RESTRICT hi) {
   constexpr int w = E + 1;
   const hn::CappedTag<T, E> d;
   const int n = static_cast<int>(hn::Lanes(d));
@@ -638,7 +641,7 @@ void TrilinearBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
       }
   for (int k = 0; k < E; ++k)
     for (int j = 0; j < E; ++j)
-      for (int i = 0; i < E; i += n) {
+      for (int i = 0; i < E && (rows == nullptr || ((rows[k] >> j) & 1) != 0); i += n) {
         const T* r0 = yp + (k * E + j) * 2 * E;
         const T* r1 = r0 + E * 2 * E;
         hn::StoreU(hn::Min(hn::LoadU(d, r0 + i), hn::LoadU(d, r1 + i)), d, lo + (k * E + j) * E + i);
@@ -647,22 +650,22 @@ void TrilinearBrickRanges(const T* HWY_RESTRICT s, T* HWY_RESTRICT xp, T* HWY_RE
 }
 
 template <typename T, int E>
-void BrickRanges(Filter f, const T* s, T* scratch, T* lo, T* hi) {
+void BrickRanges(Filter f, const T* s, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
   T* xp = scratch;
   T* yp = scratch + BrickXPointCount(E);
   if (f == Filter::kQuadratic) {
-    QuadraticBrickRanges<T, E>(s, xp, yp, lo, hi);
+    QuadraticBrickRanges<T, E>(s, rows, xp, yp, lo, hi);
   } else {
-    TrilinearBrickRanges<T, E>(s, xp, yp, lo, hi);
+    TrilinearBrickRanges<T, E>(s, rows, xp, yp, lo, hi);
   }
 }
 
 template <typename T>
-void BrickNetRangesImpl(Filter f, int edge, const T* s, T* scratch, T* lo, T* hi) {
+void BrickNetRangesImpl(Filter f, int edge, const T* s, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
   switch (edge) {
-    case 2: BrickRanges<T, 2>(f, s, scratch, lo, hi); break;
-    case 4: BrickRanges<T, 4>(f, s, scratch, lo, hi); break;
-    default: BrickRanges<T, 8>(f, s, scratch, lo, hi); break;
+    case 2: BrickRanges<T, 2>(f, s, rows, scratch, lo, hi); break;
+    case 4: BrickRanges<T, 4>(f, s, rows, scratch, lo, hi); break;
+    default: BrickRanges<T, 8>(f, s, rows, scratch, lo, hi); break;
   }
 }
 
@@ -693,8 +696,8 @@ class HwyKernel final : public CubeKernel<T> {
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     PointsImpl<T, false>(s, local, count, value, nullptr);
   }
-  void BrickNetRanges(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) const override {
-    BrickNetRangesImpl(f, edge, samples, scratch, lo, hi);
+  void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
+    BrickNetRangesImpl(f, edge, samples, rows, scratch, lo, hi);
   }
 };
 

@@ -509,8 +509,8 @@ void CheckBrickNetRanges(const CubeKernel<T>& kernel) {
         for (T& v : samples) v = integral ? static_cast<T>(sample(rng) - 100.5) : static_cast<T>(real(rng));
         const std::size_t cubes = static_cast<std::size_t>(edge * edge * edge);
         std::vector<T> lo(cubes), hi(cubes), ref_lo(cubes), ref_hi(cubes);
-        kernel.BrickNetRanges(f, edge, samples.data(), scratch.data(), lo.data(), hi.data());
-        reference->BrickNetRanges(f, edge, samples.data(), scratch.data(), ref_lo.data(), ref_hi.data());
+        kernel.BrickNetRanges(f, edge, samples.data(), nullptr, scratch.data(), lo.data(), hi.data());
+        reference->BrickNetRanges(f, edge, samples.data(), nullptr, scratch.data(), ref_lo.data(), ref_hi.data());
         const double tol = integral ? 0.0 : 8 * static_cast<double>(std::numeric_limits<T>::epsilon()) * 3;
         for (std::size_t c = 0; c < cubes; ++c) {
           ASSERT_NEAR(lo[c], ref_lo[c], tol) << FilterName(f) << " edge " << edge << " cube " << c;
@@ -518,6 +518,62 @@ void CheckBrickNetRanges(const CubeKernel<T>& kernel) {
           ASSERT_LE(lo[c], hi[c]);
         }
       }
+}
+
+// Asked for some rows only, a kernel gives those rows' cubes the ranges it gives them asked for
+// all, leaves the other cubes' lo/hi alone and reads no sample outside the flagged supports
+// (those are NaN here: one read would spread into a flagged range).
+template <typename T>
+void CheckBrickNetRangesOfSomeRows(const CubeKernel<T>& kernel) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> real(-3, 3);
+  std::bernoulli_distribution flag(0.3);
+  const T kUntouched = T(1e30);
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+    for (int edge : {2, 4, 8})
+      for (int trial = 0; trial < 4; ++trial) {
+        const int n = SupportWidth(f), w = edge + n - 1;
+        std::vector<T> samples(static_cast<std::size_t>(w * w * w)), scratch(BrickScratchSize(edge));
+        for (T& v : samples) v = static_cast<T>(real(rng));
+        std::vector<std::uint8_t> rows(static_cast<std::size_t>(edge));  // bit j of rows[k]: row (j, k)
+        auto flagged = [&](int j, int k) { return ((rows[static_cast<std::size_t>(k)] >> j) & 1) != 0; };
+        for (int k = 0; k < edge; ++k)
+          for (int j = 0; j < edge; ++j)
+            if (flag(rng)) rows[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(rows[static_cast<std::size_t>(k)] | (1u << j));
+        rows[static_cast<std::size_t>(trial % edge)] |= static_cast<std::uint8_t>(1u << (trial % edge));
+        const std::size_t cubes = static_cast<std::size_t>(edge * edge * edge);
+        std::vector<T> all_lo(cubes), all_hi(cubes), lo(cubes, kUntouched), hi(cubes, kUntouched);
+        kernel.BrickNetRanges(f, edge, samples.data(), nullptr, scratch.data(), all_lo.data(), all_hi.data());
+        // Samples in no flagged cube's support: sample row (y, z) with x any.
+        for (int z = 0; z < w; ++z)
+          for (int y = 0; y < w; ++y) {
+            bool held = false;
+            for (int k = std::max(0, z - n + 1); k <= std::min(edge - 1, z); ++k)
+              for (int j = std::max(0, y - n + 1); j <= std::min(edge - 1, y); ++j) held |= flagged(j, k);
+            if (!held)
+              for (int x = 0; x < w; ++x) samples[static_cast<std::size_t>(x + w * (y + w * z))] = std::numeric_limits<T>::quiet_NaN();
+          }
+        // A fresh scratch: what the full call left there must not stand in for skipped work.
+        std::fill(scratch.begin(), scratch.end(), std::numeric_limits<T>::quiet_NaN());
+        kernel.BrickNetRanges(f, edge, samples.data(), rows.data(), scratch.data(), lo.data(), hi.data());
+        for (int k = 0; k < edge; ++k)
+          for (int j = 0; j < edge; ++j)
+            for (int i = 0; i < edge; ++i) {
+              const std::size_t c = static_cast<std::size_t>(i + edge * (j + edge * k));
+              ASSERT_EQ(lo[c], flagged(j, k) ? all_lo[c] : kUntouched) << FilterName(f) << " edge " << edge << " cube " << c;
+              ASSERT_EQ(hi[c], flagged(j, k) ? all_hi[c] : kUntouched) << FilterName(f) << " edge " << edge << " cube " << c;
+            }
+      }
+}
+
+TEST(ScalarKernel, BrickNetRangesOfSomeRows) {
+  CheckBrickNetRangesOfSomeRows<float>(*MakeScalarKernel<float>());
+  CheckBrickNetRangesOfSomeRows<double>(*MakeScalarKernel<double>());
+}
+
+TEST_P(SimdKernel, BrickNetRangesOfSomeRows) {
+  CheckBrickNetRangesOfSomeRows<float>(*Make<float>(GetParam()));
+  CheckBrickNetRangesOfSomeRows<double>(*Make<double>(GetParam()));
 }
 
 TEST_P(SimdKernel, BrickNetRangesMatchTheReference) {

@@ -30,12 +30,13 @@ struct NetPoints {
 
 // The quadratic net ranges of an E³ brick from its (E + 2)³ samples.
 template <typename T, int E>
-void QuadraticRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
+void QuadraticRanges(const T* s, const std::uint8_t* rows, T* xp, T* yp, T* lo, T* hi) {
   static_assert(kHalvedNetPoints == 4, "NetPoints names the four points");
   using N = NetPoints<T>;
   constexpr int w = E + 2;
   // x: X[z][y][q][i] over every sample row.
   for (int zy = 0; zy < w * w; ++zy) {
+    if (!BrickSampleRowWanted(BrickSliceRows(rows, E, 3, zy / w), 3, zy % w)) continue;
     const T* r = s + zy * w;
     T* out = xp + zy * kQ * E;
     for (int i = 0; i < E; ++i) {
@@ -49,6 +50,7 @@ void QuadraticRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
   constexpr int row = kQ * E;  // one sample row's x points
   for (int z = 0; z < w; ++z)
     for (int j = 0; j < E; ++j) {
+      if (((BrickSliceRows(rows, E, 3, z) >> j) & 1) == 0) continue;
       const T* r0 = xp + (z * w + j) * row;
       const T* r1 = r0 + row;
       const T* r2 = r1 + row;
@@ -65,6 +67,7 @@ void QuadraticRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
   constexpr int line = kQ * row;       // one (z, j) of Y: the points (qy, qx, i)
   for (int k = 0; k < E; ++k)
     for (int j = 0; j < E; ++j) {
+      if (rows != nullptr && ((rows[k] >> j) & 1) == 0) continue;
       const T* r0 = yp + k * plane + j * line;
       const T* r1 = r0 + plane;
       const T* r2 = r1 + plane;
@@ -89,7 +92,7 @@ void QuadraticRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
 
 // Trilinear: the range of each cell's 8 corners, as sliding minima and maxima of width 2.
 template <typename T, int E>
-void TrilinearRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
+void TrilinearRanges(const T* s, const std::uint8_t* rows, T* xp, T* yp, T* lo, T* hi) {
   constexpr int w = E + 1;
   // x: per sample row, [zy][0 = min, 1 = max][i].
   for (int zy = 0; zy < w * w; ++zy) {
@@ -107,6 +110,7 @@ void TrilinearRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
     }
   for (int k = 0; k < E; ++k)
     for (int j = 0; j < E; ++j) {
+      if (rows != nullptr && ((rows[k] >> j) & 1) == 0) continue;
       const T* r0 = yp + (k * E + j) * 2 * E;
       const T* r1 = r0 + E * 2 * E;
       for (int i = 0; i < E; ++i) {
@@ -117,28 +121,28 @@ void TrilinearRanges(const T* s, T* xp, T* yp, T* lo, T* hi) {
 }
 
 template <typename T, int E>
-void Ranges(Filter filter, const T* s, T* xp, T* yp, T* lo, T* hi) {
+void Ranges(Filter filter, const T* s, const std::uint8_t* rows, T* xp, T* yp, T* lo, T* hi) {
   if (filter == Filter::kQuadratic) {
-    QuadraticRanges<T, E>(s, xp, yp, lo, hi);
+    QuadraticRanges<T, E>(s, rows, xp, yp, lo, hi);
   } else {
-    TrilinearRanges<T, E>(s, xp, yp, lo, hi);
+    TrilinearRanges<T, E>(s, rows, xp, yp, lo, hi);
   }
 }
 
 }  // namespace
 
 template <typename T>
-void BrickNetRangesRef(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) {
+void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
   T* xp = scratch;
   T* yp = scratch + BrickXPointCount(edge);
   switch (edge) {
-    case 2: Ranges<T, 2>(f, samples, xp, yp, lo, hi); break;
-    case 4: Ranges<T, 4>(f, samples, xp, yp, lo, hi); break;
-    default: Ranges<T, 8>(f, samples, xp, yp, lo, hi); break;
+    case 2: Ranges<T, 2>(f, samples, rows, xp, yp, lo, hi); break;
+    case 4: Ranges<T, 4>(f, samples, rows, xp, yp, lo, hi); break;
+    default: Ranges<T, 8>(f, samples, rows, xp, yp, lo, hi); break;
   }
 }
 
-template void BrickNetRangesRef<float>(Filter, int, const float*, float*, float*, float*);
-template void BrickNetRangesRef<double>(Filter, int, const double*, double*, double*, double*);
+template void BrickNetRangesRef<float>(Filter, int, const float*, const std::uint8_t*, float*, float*, float*);
+template void BrickNetRangesRef<double>(Filter, int, const double*, const std::uint8_t*, double*, double*, double*);
 
 }  // namespace pcube

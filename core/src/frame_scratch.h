@@ -25,7 +25,6 @@ struct alignas(64) Scratch {
   PairBatch<T> batch;
   std::vector<std::uint64_t> coverage;  // the tile's (Tile::coverage)
   LeafBlock<T> block;  // bricked leaves: the leaf's samples and its cubes' net ranges
-  std::uint8_t verdict[LeafBlock<T>::kMaxEdge * LeafBlock<T>::kMaxEdge * LeafBlock<T>::kMaxEdge];  // and what each cube needs
   T sink = 0;  // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 

@@ -157,10 +157,12 @@ void FrameWalk<T>::PrepareLevels() {
 }
 
 // The cubes of a leaf, front to back (each axis in the direction of the view). A one-cube
-// leaf's bounds were tested by Visit; a brick's cubes are tested one by one against their own
-// control net's range (LeafBlock, from the brick's samples gathered once), by the same rule and
-// code thresholds as a one-cube leaf, so that every leaf size culls the same cubes; then their
-// footprints against the tile and its coverage.
+// leaf's bounds and footprint were tested by Visit. A brick's rows of cubes (along x) have their
+// footprints tested first, against the tile and its coverage: zoomed out many hold no pixel
+// centre, and behind the tile's hits many have nothing left to find. Only the other rows have
+// their samples gathered and their cubes' control-net ranges found (LeafBlock); each of their
+// cubes is then tested by the same rule and code thresholds as a one-cube leaf, so that every
+// leaf size culls the same cubes, and by its own footprint.
 template <typename T>
 void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
                                FrameStats& st) const {
@@ -169,48 +171,62 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
     ProcessCubeAt(x, y, z, tile, sc, st);
     return;
   }
+  const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e)),
+                          static_cast<int>(std::min<std::int64_t>(e, cubes_[1] - y * e)),
+                          static_cast<int>(std::min<std::int64_t>(e, cubes_[2] - z * e))};
+  // A row's footprint: the box of its in-grid cubes, centred between its first and last.
+  const double half_row = 0.5 * (in_grid[0] - 1);
+  const double row_ea = cube_extent_a_ + std::fabs(ctx_.view.inverse[0][0]) * half_row;
+  const double row_eb = cube_extent_b_ + std::fabs(ctx_.view.inverse[1][0]) * half_row;
+  std::uint8_t rows[LeafBlock<T>::kMaxEdge] = {};  // bit j of rows[k]: row (j, k)
+  bool any = false;
+  for (int k = 0; k < in_grid[2]; ++k)
+    for (int j = 0; j < in_grid[1]; ++j) {
+      const Vec3 c = ctx_.Centre(x * e, y * e + j, z * e + k);
+      double a, b, t;
+      ctx_.view.Project({c[0] + half_row, c[1], c[2]}, &a, &b, &t);
+      if (FootprintSkipped(tile, a, b, row_ea, row_eb, st)) continue;
+      rows[k] = static_cast<std::uint8_t>(rows[k] | (1u << j));
+      any = true;
+    }
+  if (!any) return;
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso);
-  // Each cube's verdict from its net range, for the whole brick in one branch-free pass:
-  // 0 below the isovalue, 1 above it (culled unless on the domain's boundary), 2 to visit.
-  const int count = e * e * e;
-  std::uint8_t* verdict = sc.verdict;
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows);
   const T* lo = block.lows();
   const T* hi = block.highs();
   const bool inside = ctx_.opt.cull_inside;
-  for (int c = 0; c < count; ++c) {
-    const bool below = static_cast<double>(hi[c]) <= cull_below_;
-    const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
-    verdict[c] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
-  }
-  const int in_grid = static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e));  // cubes of a row
-  for (int kk = 0; kk < e; ++kk) {
-    const int k = flip_[2] ? e - 1 - kk : kk;
+  for (int kk = 0; kk < in_grid[2]; ++kk) {
+    const int k = flip_[2] ? in_grid[2] - 1 - kk : kk;
     const std::int64_t ck = z * e + k;
-    if (ck >= cubes_[2]) continue;
-    for (int jj = 0; jj < e; ++jj) {
-      const int j = flip_[1] ? e - 1 - jj : jj;
+    for (int jj = 0; jj < in_grid[1]; ++jj) {
+      const int j = flip_[1] ? in_grid[1] - 1 - jj : jj;
+      if (((rows[k] >> j) & 1) == 0) continue;
       const std::int64_t cj = y * e + j;
-      if (cj >= cubes_[1]) continue;
-      const std::uint8_t* row = verdict + (k * e + j) * e;
-      int any = 0;
-      for (int i = 0; i < in_grid; ++i) any |= row[i];
-      if (any == 0) {  // the whole row lies below the isovalue
-        st.work.cubes_culled += in_grid;
+      // Each cube's verdict from its net range, the row in one branch-free pass: 0 below the
+      // isovalue, 1 above it (culled unless on the domain's boundary), 2 to visit.
+      std::uint8_t verdict[LeafBlock<T>::kMaxEdge];
+      int to_visit = 0;
+      for (int i = 0; i < in_grid[0]; ++i) {
+        const int c = i + e * (j + e * k);
+        const bool below = static_cast<double>(hi[c]) <= cull_below_;
+        const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
+        verdict[i] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
+        to_visit |= verdict[i];
+      }
+      if (to_visit == 0) {  // the whole row lies below the isovalue
+        st.work.cubes_culled += in_grid[0];
         continue;
       }
-      for (int ii = 0; ii < e; ++ii) {
-        const int i = flip_[0] ? e - 1 - ii : ii;
+      for (int ii = 0; ii < in_grid[0]; ++ii) {
+        const int i = flip_[0] ? in_grid[0] - 1 - ii : ii;
         const std::int64_t ci = x * e + i;
-        if (ci >= cubes_[0]) continue;
-        const bool culled = row[i] == 0 || (row[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
-                                                            cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+        const bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
+                                                                    cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
         if (culled) {
           st.work.cubes_culled++;
           continue;
         }
-        // The footprint first: most cubes of a brick zoomed out, and those behind the tile's
-        // hits, need no support.
+        // The footprint before the support: a cube of a row with pending pixels may have none.
         double a, b, t;
         ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
         if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;

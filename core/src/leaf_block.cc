@@ -2,12 +2,13 @@
 #include "leaf_block.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace pcube {
 
 template <typename T>
-void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj, std::int64_t ck, int edge,
-                        double iso) {
+void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj,
+                        std::int64_t ck, int edge, double iso, const std::uint8_t* rows) {
   filter_ = filter;
   edge_ = edge;
   width_ = edge + SupportWidth(filter) - 1;
@@ -25,28 +26,49 @@ void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>
   // Inside the grid along x (every brick but the first and the last of a row) the row's samples
   // are contiguous: a loop without the clamped indices, which the compiler vectorizes.
   const bool contiguous = at[0][w - 1] - at[0][0] == w - 1;
+  const int support = SupportWidth(filter);
+  bool wanted[(kMaxEdge + 2) * (kMaxEdge + 2)];  // per sample row (y, z)
+  for (int z = 0; z < w; ++z) {
+    const std::uint32_t slice_rows = BrickSliceRows(rows, edge, support, z);
+    for (int y = 0; y < w; ++y) wanted[y + w * z] = BrickSampleRowWanted(slice_rows, support, y);
+  }
   volume.Visit([&](const auto* p) {
     // The block's w² rows lie in as many cache lines, far apart in a volume of any size: asked
     // for all at once, their loads overlap instead of each waiting behind the conversions.
     for (int z = 0; z < w; ++z)
       for (int y = 0; y < w; ++y) {
+        if (!wanted[y + w * z]) continue;
         const auto* row = p + d[0] * (at[1][y] + d[1] * at[2][z]);
         __builtin_prefetch(row + at[0][0]);
         __builtin_prefetch(row + at[0][w - 1]);
       }
-    T* out = samples_.data();
-    for (int z = 0; z < w; ++z)
-      for (int y = 0; y < w; ++y, out += w) {
-        const auto* row = p + d[0] * (at[1][y] + d[1] * at[2][z]);
-        if (contiguous) {
-          const auto* src = row + at[0][0];
-          for (int x = 0; x < w; ++x) out[x] = static_cast<T>(static_cast<double>(src[x]) - iso);
-        } else {
-          for (int x = 0; x < w; ++x) out[x] = static_cast<T>(static_cast<double>(row[at[0][x]]) - iso);
+    // The rows' widths as compile-time counts (every leaf size and filter), so that the
+    // contiguous rows' conversions are unrolled and vectorized.
+    auto rows_of = [&](auto width) {
+      constexpr int W = decltype(width)::value;
+      T* out = samples_.data();
+      for (int z = 0; z < W; ++z)
+        for (int y = 0; y < W; ++y, out += W) {
+          if (!wanted[y + W * z]) continue;
+          const auto* row = p + d[0] * (at[1][y] + d[1] * at[2][z]);
+          if (contiguous) {
+            const auto* src = row + at[0][0];
+            for (int x = 0; x < W; ++x) out[x] = static_cast<T>(static_cast<double>(src[x]) - iso);
+          } else {
+            for (int x = 0; x < W; ++x) out[x] = static_cast<T>(static_cast<double>(row[at[0][x]]) - iso);
+          }
         }
-      }
+    };
+    switch (w) {
+      case 3: rows_of(std::integral_constant<int, 3>()); break;
+      case 4: rows_of(std::integral_constant<int, 4>()); break;
+      case 5: rows_of(std::integral_constant<int, 5>()); break;
+      case 6: rows_of(std::integral_constant<int, 6>()); break;
+      case 9: rows_of(std::integral_constant<int, 9>()); break;
+      default: rows_of(std::integral_constant<int, kMaxEdge + 2>()); break;
+    }
   });
-  kernel.BrickNetRanges(filter, edge, samples_.data(), scratch_.data(), lo_.data(), hi_.data());
+  kernel.BrickNetRanges(filter, edge, samples_.data(), rows, scratch_.data(), lo_.data(), hi_.data());
 }
 
 template <typename T>

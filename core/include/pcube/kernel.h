@@ -18,6 +18,7 @@
 
 #include <array>
 #include <cstddef>
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -113,7 +114,13 @@ class CubeKernel {
   // (trilinear) samples minus iso, x fastest, the first one the first cube's first support
   // sample; lo/hi[i + edge·(j + edge·k)] receive cube (i, j, k)'s range, the values
   // ControlNetRange (filter.h) gives for its support; `scratch` holds BrickScratchSize(edge).
-  virtual void BrickNetRanges(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi) const = 0;
+  // `rows`: null for every cube, else `edge` bit masks, bit j of rows[k] flagging the row of
+  // cubes (j, k) along x: only the cubes of the flagged rows get their range (the others' lo/hi
+  // are left as they are), and samples that no flagged cube's support holds change nothing (they
+  // need not be valid) — a walk asks for the rows with a pending pixel and gathers only their
+  // samples.
+  virtual void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo,
+                              T* hi) const = 0;
 };
 
 // Values of scratch BrickNetRanges needs: first the halved net's x points of every sample row
@@ -125,6 +132,20 @@ constexpr std::size_t BrickXPointCount(int edge) {
 constexpr std::size_t BrickScratchSize(int edge) {
   const auto e = static_cast<std::size_t>(edge), w = e + 2;
   return BrickXPointCount(edge) + w * e * 16 * e;
+}
+
+// BrickNetRanges' row flags, for the passes along y and x: the rows j whose cubes' supports
+// (`width` samples per axis from their own index) reach sample slice z, as a bit mask; and
+// whether sample row (y, z) is in a flagged row's support.
+inline std::uint32_t BrickSliceRows(const std::uint8_t* rows, int edge, int width, int z) {
+  if (rows == nullptr) return ~std::uint32_t{0};
+  std::uint32_t mask = 0;
+  for (int k = std::max(0, z - width + 1); k <= std::min(edge - 1, z); ++k) mask |= rows[k];
+  return mask;
+}
+inline bool BrickSampleRowWanted(std::uint32_t slice_rows, int width, int y) {
+  const std::uint32_t upto_y = (std::uint32_t{2} << y) - 1, below = (std::uint32_t{1} << std::max(0, y - width + 1)) - 1;
+  return (slice_rows & upto_y & ~below) != 0;
 }
 
 // The scalar reference: plain loops, the fallback and the oracle for every other kernel.
@@ -150,6 +171,6 @@ template <typename T> T FirstCrossingDirectRef(const T* s, const Segment<T>& seg
 template <typename T> T EvaluateMonomial(const T* s, const T* local);
 template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
 template <typename T> T EvaluateRayPolynomial(const T* c, T t);
-template <typename T> void BrickNetRangesRef(Filter f, int edge, const T* samples, T* scratch, T* lo, T* hi);
+template <typename T> void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi);
 
 }  // namespace pcube
