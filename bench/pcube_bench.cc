@@ -10,7 +10,9 @@
 #include <chrono>
 #include <cstdlib>
 #include <map>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -419,8 +421,14 @@ struct Way {
   std::shared_ptr<const Volume> volume;  // the renderer's volume, kept alive with the row
   std::string kernel = "auto";
 };
-void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bool speedup = false) {
+// `make` gives the two ways when the row first runs: a large built-in volume is made (and its
+// octree built) only when its row is selected.
+void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Way, Way>()> make, bool speedup = false) {
+  auto made = std::make_shared<std::optional<std::pair<Way, Way>>>();
   benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
+    if (!made->has_value()) *made = make();
+    const Way& a = (*made)->first;
+    const Way& b = (*made)->second;
     auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
     Frame fa, fb;
     const Kernels &ka = KernelsNamed(a.kernel), &kb = KernelsNamed(b.kernel);
@@ -445,6 +453,9 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
     state.SetLabel(fb.stats.kernel);
   })->UseRealTime()->Unit(benchmark::kMillisecond);
 }
+void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bool speedup = false) {
+  RegisterAlternatingMade(name, [=] { return std::make_pair(a, b); }, speedup);
+}
 
 // Alternating rows (512², one thread unless named, exact rays, pcube's defaults):
 //   Alternating/prefilter/<scene>: A the samples, B --prefilter's coefficients (ratio: the
@@ -453,25 +464,38 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     float32 (ratio: what the coefficients' type alone costs);
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
 //     speedup; `speedup` = 1/ratio is reported too);
-//   Alternating/leaf/<scene>: A one-cube octree leaves (the paper's), B bricks of 4³ cubes whose
-//     cubes are tested from their samples (ratio: what the brick's 1/57 of the octree costs a frame);
+//   Alternating/leaf:<N>/<scene>/<size>: A one-cube octree leaves (the paper's), B bricks of N³
+//     cubes whose cubes are tested from their samples, N = 4 and 8, at 512² and 128² (ratio: what
+//     the brick's 1/57 or 1/455 of the octree costs a frame, full size and zoomed out);
 //   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
 //     never missing a thin surface costs);
-//   Alternating/pixels/<scene>: A 512², B 128² of the same view (ratio: the small frame's share,
-//     issue 16's "pixels, not voxels" target of ≤ 0.15).
+//   Alternating/pixels/<scene>: A 512², B 128² of the same view, also on ml:512 (ratio: the small frame's share,
+//     issue 16's "pixels, not voxels" target of ≤ 0.15);
+//   Alternating/bound/<scene>/<kernel>: sampled roots, A without the Bernstein-bound skip, B with
+//     it (ratio: what deciding pairs by their bound saves, or costs, with the scalar reference and
+//     with the best kernel — README's reason for `--bound-skip auto`).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    RenderOptions one = SceneOptions(scene, 512), brick = one;
-    one.leaf_edge = 1, brick.leaf_edge = 4;
-    renderer->Octree(Filter::kQuadratic, 1);
-    renderer->Octree(Filter::kQuadratic, 4);
-    RegisterAlternating("Alternating/leaf/" + scene.name, {renderer, one, 1, volume}, {renderer, brick, 1, volume});
+    for (int leaf : {1, 4, 8}) renderer->Octree(Filter::kQuadratic, leaf);
+    for (int leaf : {4, 8})
+      for (int size : {512, 128}) {
+        RenderOptions one = SceneOptions(scene, size), brick = one;
+        one.leaf_edge = 1, brick.leaf_edge = leaf;
+        RegisterAlternating("Alternating/leaf:" + std::to_string(leaf) + "/" + scene.name + "/" + std::to_string(size),
+                            {renderer, one, 1, volume}, {renderer, brick, 1, volume});
+      }
+    RenderOptions one = SceneOptions(scene, 512);
     RenderOptions sampled = one, exact = one;
     sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;
     RegisterAlternating("Alternating/roots/" + scene.name, {renderer, sampled, 1, volume}, {renderer, exact, 1, volume});
+    RenderOptions unbounded = sampled, bounded = sampled;
+    unbounded.bound_skip = BoundSkip::kOff, bounded.bound_skip = BoundSkip::kOn;
+    for (const std::string kernel : {"scalar", "auto"})
+      RegisterAlternating("Alternating/bound/" + scene.name + "/" + kernel, {renderer, unbounded, 1, volume, kernel},
+                          {renderer, bounded, 1, volume, kernel});
   }
   // Pixels, not voxels: the same view at 512² (A) and 128² (B); ratio is the small frame's share.
   const Scene ml256{"ml:256", "", 0.5, {0, 1, 0}, {0, 0, 1}};
@@ -483,6 +507,15 @@ void RegisterAlternatingRows() {
     const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
     RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
   }
+  // A built-in volume at 512³ (0.5 GB of float32, a 0.6 GB octree; about a minute to make),
+  // made only when the row runs.
+  const Scene ml512{"ml:512", "", 0.5, {0, 1, 0}, {0, 0, 1}};
+  RegisterAlternatingMade("Alternating/pixels/" + ml512.name, [ml512] {
+    auto volume = LoadSceneVolume(ml512.name, ml512.file, "alternating");
+    auto renderer = std::make_shared<Renderer>(*volume);
+    renderer->Octree(Filter::kQuadratic);
+    return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume}, Way{renderer, SceneOptions(ml512, 128), 1, volume});
+  });
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");

@@ -55,7 +55,7 @@ void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
     const double o = CubeCentreOffset(ctx_.opt.filter);
     double ac, bc, tc;
     ctx_.view.Project({half + o, half + o, half + o}, &ac, &bc, &tc);
-    Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
+    if (tile.remaining > 0 && !Culled(octree.levels() - 1, 0, 0, 0, st)) Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
     WriteBatch(tile, sc, st);  // what the walk left queued
   }
   const auto t1 = FrameClock::now();
@@ -65,35 +65,40 @@ void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   st.shade_ms += ElapsedMs(t1, t2);
 }
 
-// Front to back: children in binary order of their coordinates flipped by the sign of the view
-// direction on each axis (a linear extension of the order in which any ray meets them).
-// Nodes are walked with the centre and footprint of their full (unclipped) box, 2^level cubes
-// per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
-// the parent's by per-level offsets (no projection per node).
+// Whether node (x, y, z) at `level` is left out by its codes: outside the grid (the pyramid's
+// nodes cover whole powers of two), wholly below the isovalue, or — a node entirely above it
+// that does not touch the domain boundary — only reached by rays that already hit in the cube
+// before it (the field is continuous). "Above" by at least one code step: where the bound
+// equals iso (the control net reaches its minimum at a corner, e.g. (0 + 200)/2 = 100 = iso),
+// the cube before would meet iso exactly at their common face, and rounding must not decide
+// whether that ray hits there or far behind. Tested by the parent, before a call per child.
 template <typename T>
-void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
-                         Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const {
   const auto& d = ctx_.octree.LevelDims(level);
-  if (x >= d[0] || y >= d[1] || z >= d[2]) return;
-  if (tile.remaining == 0) return;
+  if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
   std::uint32_t lo, hi;
   ctx_.octree.Codes(level, x, y, z, &lo, &hi);
   bool culled = hi < iso_code_;
-  // A node entirely above iso that does not touch the domain boundary is only reached by rays
-  // that already hit in the cube before it (the field is continuous). "Above" by at least one
-  // code step: where the bound equals iso (the control net reaches its minimum at a corner,
-  // e.g. (0 + 200)/2 = 100 = iso), the cube before would meet iso exactly at their common
-  // face, and rounding must not decide whether that ray hits there or far behind.
   if (!culled && ctx_.opt.cull_inside && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
     for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
     culled = !boundary;
   }
-  if (culled) {
-    st.work.nodes_culled++;
-    return;
-  }
+  if (culled) st.work.nodes_culled++;
+  return culled;
+}
+
+// Front to back: children in binary order of their coordinates flipped by the sign of the view
+// direction on each axis (a linear extension of the order in which any ray meets them).
+// Nodes are walked with the centre and footprint of their full (unclipped) box, 2^level cubes
+// per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
+// the parent's by per-level offsets (no projection per node). A visited node is one its parent
+// found not culled (Culled).
+template <typename T>
+void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
+                         Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+  if (tile.remaining == 0) return;
   if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
   if (level == 0) {
     ProcessLeaf(x, y, z, tile, sc, st);
@@ -103,8 +108,10 @@ void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t
   const double* off = child_offset_[level].data();
   for (int o = 0; o < 8; ++o) {
     const int oct = ((o & 1) ^ flip_[0]) | ((((o >> 1) & 1) ^ flip_[1]) << 1) | ((((o >> 2) & 1) ^ flip_[2]) << 2);
-    Visit(level - 1, 2 * x + (oct & 1), 2 * y + ((oct >> 1) & 1), 2 * z + (oct >> 2), ac + off[3 * oct],
-          bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
+    const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
+    if (tile.remaining == 0) return;
+    if (Culled(level - 1, cx, cy, cz, st)) continue;
+    Visit(level - 1, cx, cy, cz, ac + off[3 * oct], bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
   }
 }
 

@@ -34,6 +34,7 @@ class FrameWalk {
  private:
   void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
              Scratch<T>& sc, FrameStats& st) const;
+  bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const;
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
   void PrepareLevels();
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
