@@ -251,6 +251,10 @@ std::string DataDir() {
 
 // The scene's volume: a built-in (empty `file`) or a file under DataDir(); null with a note on
 // stderr naming the rows (`rows`) that are then skipped.
+// The octrees the rows render with are built outside the timed frames, by the best kernels
+// (the same codes as the reference's, sooner).
+const Kernels* BestKernels() { return &KernelsNamed("auto"); }
+
 std::shared_ptr<Volume> LoadSceneVolume(const std::string& name, const std::string& file, const char* rows) {
   if (file.empty()) return std::make_shared<Volume>(MakeBuiltin(name).value());
   auto v = ReadVolumeFile(DataDir() + "/" + file);
@@ -270,7 +274,7 @@ void RegisterFrames() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);  // built once per volume, outside the timed frames
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());  // built once per volume, outside the timed frames
     // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel;
     // Marschner–Lobb also from above (the sweep's view), where rays graze the ripples' crests
     // and a third of the pairs cross: the case that costs exact mode the most.
@@ -388,7 +392,7 @@ void RegisterScaling() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "scaling");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     auto one_thread_ms = std::make_shared<std::vector<double>>();  // the 1-thread row's repetitions
     for (int threads = 1; threads <= max_threads; ++threads) {
       const std::string name = "Scaling/" + scene->name + "/" + std::to_string(size) + "/threads:" + std::to_string(threads);
@@ -479,7 +483,7 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    for (int leaf : {1, 4, 8}) renderer->Octree(Filter::kQuadratic, leaf);
+    for (int leaf : {1, 4, 8}) renderer->Octree(Filter::kQuadratic, leaf, BestKernels());
     for (int leaf : {4, 8})
       for (int size : {512, 128}) {
         RenderOptions one = SceneOptions(scene, size), brick = one;
@@ -503,7 +507,7 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
     RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
   }
@@ -513,7 +517,7 @@ void RegisterAlternatingRows() {
   RegisterAlternatingMade("Alternating/pixels/" + ml512.name, [ml512] {
     auto volume = LoadSceneVolume(ml512.name, ml512.file, "alternating");
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume}, Way{renderer, SceneOptions(ml512, 128), 1, volume});
   });
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
@@ -523,8 +527,8 @@ void RegisterAlternatingRows() {
     auto plain = std::make_shared<Renderer>(*volume);
     auto coefficients = std::make_shared<Volume>(PrefilterQuadratic(*volume));
     auto prefiltered = std::make_shared<Renderer>(*coefficients);
-    plain->Octree(Filter::kQuadratic);
-    prefiltered->Octree(Filter::kQuadratic);
+    plain->Octree(Filter::kQuadratic, 1, BestKernels());
+    prefiltered->Octree(Filter::kQuadratic, 1, BestKernels());
     const RenderOptions o = SceneOptions(scene, 512);
     RegisterAlternating("Alternating/prefilter/" + scene.name, {plain, o, 1, volume}, {prefiltered, o, 1, coefficients});
     if (volume->type() != SampleType::kFloat32) {
@@ -535,7 +539,7 @@ void RegisterAlternatingRows() {
         for (std::int64_t j = 0; j < d[1]; ++j)
           for (std::int64_t i = 0; i < d[0]; ++i) as_float->Set(i, j, k, volume->At(i, j, k));
       auto float_renderer = std::make_shared<Renderer>(*as_float);
-      float_renderer->Octree(Filter::kQuadratic);
+      float_renderer->Octree(Filter::kQuadratic, 1, BestKernels());
       RegisterAlternating("Alternating/float32/" + scene.name, {plain, o, 1, volume}, {float_renderer, o, 1, as_float});
     }
     if (scene.name == "brain") continue;
@@ -586,7 +590,7 @@ void RegisterEfficiency() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "efficiency");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     benchmark::RegisterBenchmark(("Efficiency/" + scene.name + "/512").c_str(), [=](benchmark::State& state) {
       const RenderOptions o = SceneOptions(scene, 512);
       const Kernels& best = KernelsNamed("auto");
@@ -644,8 +648,8 @@ void RegisterTwins() {
   auto volume = LoadSceneVolume(scene.name, scene.file, "twins");
   if (!volume || DefaultThreadCount() < 2) return;
   auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
-  first->Octree(Filter::kQuadratic);
-  second->Octree(Filter::kQuadratic);
+  first->Octree(Filter::kQuadratic, 1, BestKernels());
+  second->Octree(Filter::kQuadratic, 1, BestKernels());
   benchmark::RegisterBenchmark("Twins/ml/512", [=](benchmark::State& state) {
     const RenderOptions o = SceneOptions(scene, 512);
     constexpr int kFrames = 16;
@@ -711,7 +715,7 @@ void RegisterCores() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "cores");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     const std::string name = "Cores/" + scene->name + "/" + std::to_string(size);
     benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
       const RenderOptions o = SceneOptions(*scene, size);
@@ -864,7 +868,7 @@ void RegisterTables() {
       }
     }
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic);
+    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
     for (int s = 0; s < 3; ++s) {
       for (const char* settings : {"paper", "pcube"}) {
         for (int threads : {1, 0}) {

@@ -109,6 +109,35 @@ void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filt
 
 }  // namespace
 
+// The three code functions first clamp the quotient into the code range, so that the loops that
+// correct its rounding run at most a few steps whatever the value: a double code above 2^53 no
+// longer changes when decremented, which made an isovalue of 1e300 spin forever. NaN compares
+// false everywhere and ends at the first clamp. Inside those clamps floor and ceil are
+// truncations (q ≥ 0, resp. > -1, and below 2^16): no library call (baseline x86-64 has no
+// rounding instruction), and with integer codes no division, for each of the build's two codes
+// a leaf — the build calls these inline, the members below are the same functions.
+namespace {
+inline std::uint16_t LowCodeOf(double offset, double scale, double v) {
+  const double q = scale == 1 ? v - offset : (v - offset) / scale;
+  if (!(q >= 0)) return 0;
+  if (!(q < 65536)) return 65535;
+  double c = static_cast<double>(static_cast<std::int32_t>(q));  // floor
+  while (c > 0 && offset + scale * c > v) c -= 1;
+  while (c < 65535 && offset + scale * (c + 1) <= v) c += 1;  // q rounded down onto c
+  return static_cast<std::uint16_t>(c);
+}
+inline std::uint16_t HighCodeOf(double offset, double scale, double v) {
+  const double q = scale == 1 ? v - offset : (v - offset) / scale;
+  if (!(q > -1)) return 0;
+  if (!(q <= 65535)) return 65535;
+  const double t = static_cast<double>(static_cast<std::int32_t>(q));  // toward zero
+  double c = std::max(0.0, t < q ? t + 1 : t);                        // ceil, at least 0
+  while (c < 65535 && offset + scale * c < v) c += 1;
+  while (c > 0 && offset + scale * (c - 1) >= v) c -= 1;  // q rounded up onto c
+  return static_cast<std::uint16_t>(c);
+}
+}  // namespace
+
 MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, const Kernels* kernels)
     : filter_(filter), leaf_edge_(leaf_edge) {
   const auto& d = volume.dims();
@@ -142,8 +171,8 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
   // The leaves' codes, written straight into their slots: no per-cube storage besides them.
   auto store_leaf = [this](std::int64_t x, std::int64_t y, std::int64_t z, double lo, double hi) {
     const std::int64_t slot = Slot(0, x, y, z);
-    levels_[0][2 * slot] = LowCode(lo);
-    levels_[0][2 * slot + 1] = HighCode(hi);
+    levels_[0][2 * slot] = LowCodeOf(offset_, scale_, lo);
+    levels_[0][2 * slot + 1] = HighCodeOf(offset_, scale_, hi);
   };
   // Every block of edge³ cubes from cube 0 (the last ones cut by the grid): its samples and its
   // cubes' net ranges found together (LeafBlock) by the given kernel's BrickNetRanges, else the
@@ -251,29 +280,8 @@ MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes
   return l;
 }
 
-// The three code functions first clamp the quotient into the code range, so that the loops that
-// correct its rounding run at most a few steps whatever the value: a double code above 2^53 no
-// longer changes when decremented, which made an isovalue of 1e300 spin forever. NaN compares
-// false everywhere and ends at the first clamp.
-std::uint16_t MinMaxOctree::LowCode(double v) const {
-  const double q = (v - offset_) / scale_;
-  if (!(q >= 0)) return 0;
-  if (!(q < 65536)) return 65535;
-  double c = std::floor(q);
-  while (c > 0 && offset_ + scale_ * c > v) c -= 1;
-  while (c < 65535 && offset_ + scale_ * (c + 1) <= v) c += 1;  // q rounded down onto c
-  return static_cast<std::uint16_t>(c);
-}
-
-std::uint16_t MinMaxOctree::HighCode(double v) const {
-  const double q = (v - offset_) / scale_;
-  if (!(q > -1)) return 0;
-  if (!(q <= 65535)) return 65535;
-  double c = std::max(0.0, std::ceil(q));
-  while (c < 65535 && offset_ + scale_ * c < v) c += 1;
-  while (c > 0 && offset_ + scale_ * (c - 1) >= v) c -= 1;  // q rounded up onto c
-  return static_cast<std::uint16_t>(c);
-}
+std::uint16_t MinMaxOctree::LowCode(double v) const { return LowCodeOf(offset_, scale_, v); }
+std::uint16_t MinMaxOctree::HighCode(double v) const { return HighCodeOf(offset_, scale_, v); }
 
 std::uint32_t MinMaxOctree::IsoCode(double iso) const {
   if (!(iso > offset_)) return 0;

@@ -259,7 +259,8 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   const Volume* volume = &setup.volume;
   auto executor = MakeTileExecutor(g.threads);
   Renderer renderer(*volume);
-  const std::size_t octree_bytes = renderer.Octree(opt.filter, opt.leaf_edge).bytes();
+  // Built with the frame's kernels (their BrickNetRanges), as Render would: the same codes, sooner.
+  const std::size_t octree_bytes = renderer.Octree(opt.filter, opt.leaf_edge, &setup.kernels).bytes();
   std::vector<double> frames_ms;
   Frame frame;
   for (int i = 0; i < g.frames; ++i) {

@@ -48,7 +48,7 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against,
   }
   auto executor = MakeTileExecutor(setup.threads);
   Renderer renderer(setup.volume);
-  renderer.Octree(opt.filter, opt.leaf_edge);
+  renderer.Octree(opt.filter, opt.leaf_edge, &setup.kernels);  // every kernel gives the same codes
   Frame ref, test;
   double ref_ms = 1e300, test_ms = 1e300;
   for (int i = 0; i < setup.frames; ++i) {  // best of --frames for the timing line
