@@ -2,7 +2,9 @@
 // paper's sampling misses, and random volumes against an independent fine march of eq. (1a).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "pcube/camera.h"
@@ -253,6 +255,55 @@ TEST(ExactRoots, RandomVolumesMissNothingAgainstAFineMarch) {
 // march (within a step), and every hit off the domain faces lies on the isosurface within
 // 1e-4 of the data range. Quantized rays: near the exact-ray frame (coverage on 0.5% of the
 // hits; positions within 0.05 voxel but for 5% of grazing hits, all within 0.5).
+// The float pipeline's exact roots against the double pipeline's (the scalar reference in
+// double): where both hit the surface (caps aside), the hit points agree to 1e-5 voxel at the
+// 99th percentile, and coverage differs on at most 0.1% of the hit pixels (rays grazing a
+// surface, where one rounding finds a double root the other does not).
+TEST(ExactRoots, FloatHitsLieWithin1e5VoxelOfTheDoubleFrame) {
+  struct Case {
+    const char* name;
+    double iso;
+    Vec3 dir;
+  };
+  for (const Case& c : {Case{"ml:41", 0.5, Vec3{0.2, 0.5, -1}}, Case{"sphere:33", 0.5, Vec3{-0.3, 0.5, 1}},
+                        Case{"blocks:40", 100, Vec3{0.7, 0.2, 1}}}) {
+    Result<Volume> v = MakeBuiltin(c.name);
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    Renderer r(v.value());
+    RenderOptions o;
+    o.iso = c.iso;
+    o.roots = Roots::kExact;
+    o.rays = RayMode::kExact;
+    o.camera.width = o.camera.height = 160;
+    o.camera.dir = c.dir;
+    o.precision = Precision::kFloat;
+    auto single = r.Render(o, KernelsNamed("auto"));
+    o.precision = Precision::kDouble;
+    auto twice = r.Render(o, KernelsNamed("scalar"));
+    ASSERT_TRUE(single.ok() && twice.ok());
+    std::vector<double> distance;
+    std::int64_t hits = 0, coverage = 0;
+    for (std::size_t p = 0; p < single->hit.size(); ++p) {
+      hits += twice->hit[p] != 0;
+      coverage += (single->hit[p] != 0) != (twice->hit[p] != 0);
+      if (single->hit[p] != 1 || twice->hit[p] != 1) continue;
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double d = static_cast<double>(single->position[3 * p + a]) - static_cast<double>(twice->position[3 * p + a]);
+        d2 += d * d;
+      }
+      distance.push_back(std::sqrt(d2));
+    }
+    ASSERT_GT(distance.size(), 1000u) << c.name;
+    std::sort(distance.begin(), distance.end());
+    const double p99 = distance[distance.size() * 99 / 100];
+    std::printf("%s: %zu surface hits, float vs double: median %.2e p99 %.2e max %.2e voxel; coverage differs on %lld\n", c.name,
+                distance.size(), distance[distance.size() / 2], p99, distance.back(), static_cast<long long>(coverage));
+    EXPECT_LE(p99, 1e-5) << c.name;
+    EXPECT_LE(coverage, hits / 1000) << c.name;
+  }
+}
+
 TEST(ExactRoots, EveryFilterRayModeAndPrefilterAgreeWithAFineMarch) {
   // A wavy blob well inside the domain (no caps): 5 − |p − c| plus ripples of 0.8.
   Volume ml({14, 14, 14}, SampleType::kFloat32, {1, 1, 1});
