@@ -696,6 +696,33 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
   EXPECT_TRUE(SameFrame(back.value(), expect.value()));
 }
 
+TEST(Render, EightBitSamplesGiveTheImageOfTheSameValuesInSixteenBits) {
+  // 8-bit volumes take each sample's P - iso from a 256-entry table (one-cube leaves and bricks
+  // alike); 16-bit ones convert every sample. The same values must give the same frame, bit for
+  // bit, at an isovalue that is no sample value and at one that is.
+  Result<Volume> blocks = MakeBuiltin("blocks:40");
+  ASSERT_TRUE(blocks.ok());
+  ASSERT_EQ(blocks->type(), SampleType::kUInt8);
+  Volume wide(blocks->dims(), SampleType::kUInt16, blocks->spacing());
+  const auto& d = blocks->dims();
+  for (std::int64_t k = 0; k < d[2]; ++k)
+    for (std::int64_t j = 0; j < d[1]; ++j)
+      for (std::int64_t i = 0; i < d[0]; ++i) wide.Set(i, j, k, blocks->At(i, j, k));
+  Renderer narrow_renderer(blocks.value()), wide_renderer(wide);
+  for (double iso : {100.3, 100.0})
+    for (Precision precision : {Precision::kFloat, Precision::kDouble})
+      for (int leaf : {1, 4}) {
+        RenderOptions o = Options(iso, 90, RayMode::kExact, precision);
+        o.camera.dir = {0.3, 1, 0.45};
+        o.leaf_edge = leaf;
+        auto a = narrow_renderer.Render(o, KernelsNamed("auto"));
+        auto b = wide_renderer.Render(o, KernelsNamed("auto"));
+        ASSERT_TRUE(a.ok() && b.ok());
+        EXPECT_GT(a->stats.relevant_rays, 500);
+        EXPECT_TRUE(SameFrame(a.value(), b.value())) << "iso " << iso << " leaf " << leaf;
+      }
+}
+
 TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
   // S is computed lazily: cubes reached with no pending ray in their footprint are counted idle
   // and skipped. Computing S for them too changes nothing in the image.
