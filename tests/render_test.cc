@@ -697,9 +697,9 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
 }
 
 TEST(Render, EightBitSamplesGiveTheImageOfTheSameValuesInSixteenBits) {
-  // 8-bit volumes take each sample's P - iso from a 256-entry table (one-cube leaves and bricks
-  // alike); 16-bit ones convert every sample. The same values must give the same frame, bit for
-  // bit, at an isovalue that is no sample value and at one that is.
+  // 8-bit volumes take each cube's support, P - iso, from a 256-entry table; 16-bit ones convert
+  // every sample (as bricks do for both). The same values must give the same frame, bit for bit,
+  // at an isovalue that is no sample value and at one that is.
   Result<Volume> blocks = MakeBuiltin("blocks:40");
   ASSERT_TRUE(blocks.ok());
   ASSERT_EQ(blocks->type(), SampleType::kUInt8);

@@ -32,8 +32,8 @@ struct FrameContext {
   const QuantizedRays<T>* qrays;  // null for exact rays
   Frame& frame;
   // 8-bit volumes: P - iso for each of the 256 sample values, rounded as GatherSupport rounds
-  // (in double, then once to T), so that a cube's support is 27 loads instead of 27 conversions;
-  // null for other sample types.
+  // (in double, then once to T), so that a one-cube leaf's support is 27 loads instead of 27
+  // conversions (a brick's contiguous rows convert as fast); null for other sample types.
   const T* byte_values = nullptr;
 
   // A cube's centre in index space: voxel-centred for the quadratic filter, cell-centred for

@@ -198,7 +198,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
     }
   if (!any) return;
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows, ctx_.byte_values);
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows);
   const T* lo = block.lows();
   const T* hi = block.highs();
   const bool inside = ctx_.opt.cull_inside;

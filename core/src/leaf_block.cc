@@ -8,7 +8,7 @@ namespace pcube {
 
 template <typename T>
 void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj,
-                        std::int64_t ck, int edge, double iso, const std::uint8_t* rows, const T* byte_values) {
+                        std::int64_t ck, int edge, double iso, const std::uint8_t* rows) {
   filter_ = filter;
   edge_ = edge;
   width_ = edge + SupportWidth(filter) - 1;
@@ -51,12 +51,6 @@ void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>
         for (int y = 0; y < W; ++y, out += W) {
           if (!wanted[y + W * z]) continue;
           const auto* row = p + d[0] * (at[1][y] + d[1] * at[2][z]);
-          if constexpr (std::is_same_v<std::decay_t<decltype(*p)>, std::uint8_t>) {
-            if (byte_values != nullptr) {
-              for (int x = 0; x < W; ++x) out[x] = byte_values[row[at[0][x]]];
-              continue;
-            }
-          }
           if (contiguous) {
             const auto* src = row + at[0][0];
             for (int x = 0; x < W; ++x) out[x] = static_cast<T>(static_cast<double>(src[x]) - iso);

@@ -28,10 +28,9 @@ class LeafBlock {
   // the net range of each of its cubes. Cubes past the grid's edge get bounds of clamped samples
   // (the caller skips them).
   // `rows` (BrickNetRanges' row masks, or null for all): only the flagged rows' cubes get their
-  // bounds, and only their supports' samples are gathered. `byte_values`: for 8-bit volumes, the
-  // 256 values of P - iso so rounded (FrameContext::byte_values), or null to convert each sample.
+  // bounds, and only their supports' samples are gathered.
   void Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj,
-            std::int64_t ck, int edge, double iso, const std::uint8_t* rows = nullptr, const T* byte_values = nullptr);
+            std::int64_t ck, int edge, double iso, const std::uint8_t* rows = nullptr);
   // Net range of the cube at (i, j, k) inside the leaf.
   T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
   T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }
