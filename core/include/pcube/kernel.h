@@ -16,9 +16,9 @@
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
-#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
