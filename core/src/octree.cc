@@ -204,10 +204,19 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     // One cube per leaf, integer samples: the cubes' net ranges a block of 8³ at a time, the
     // cubes along x in the kernel's lanes — exactly ControlNetRange's values (float is exact
     // here), so the same codes as the row-by-row pass below.
+    // A block is one brick of level 0's storage (kBrickLevels = 3: 8³ leaves in Morton order),
+    // so a cube's slot is the block's first slot or'ed with its Morton code inside the block.
+    static_assert(LeafBlock<float>::kMaxEdge == 1 << kBrickLevels, "a block is one storage brick");
+    std::uint16_t* codes = levels_[0].data();
     for_each_block(0.0f, LeafBlock<float>::kMaxEdge, [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
+      const std::int64_t first = Slot(0, bx, by, bz);
       for (int k = 0; k < in_grid[2]; ++k)
         for (int j = 0; j < in_grid[1]; ++j)
-          for (int i = 0; i < in_grid[0]; ++i) store_leaf(bx + i, by + j, bz + k, block.lo(i, j, k), block.hi(i, j, k));
+          for (int i = 0; i < in_grid[0]; ++i) {
+            const std::int64_t slot = first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2);
+            codes[2 * slot] = LowCodeOf(offset_, scale_, block.lo(i, j, k));
+            codes[2 * slot + 1] = HighCodeOf(offset_, scale_, block.hi(i, j, k));
+          }
     });
   } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.
