@@ -1,5 +1,6 @@
 // Filter weights, support gathering and direct (eq. 1a) evaluation of the field.
 #include "pcube/filter.h"
+#include "support_gather.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,9 +18,14 @@ std::array<double, 3> FilterWeights(Filter f, double u) {
   return {0.5 - u, 0.5 + u, 0.0};
 }
 
-template <typename T>
-void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
-                   double iso, T* out) {
+namespace {
+
+// A cube's support in GatherSupport's layout, value(samples, index) giving each sample's P - iso:
+// row starts of the support, then three (or two) samples per row; the clamped indices make
+// border cubes repeat edge samples, as the field's definition asks.
+template <typename T, typename Sample, typename Value>
+void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p,
+                const Value& value, T* out) {
   const auto& d = v.dims();
   const int w = SupportWidth(f);
   std::int64_t ix[3], iy[3], iz[3];
@@ -28,24 +34,36 @@ void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, 
     iy[a] = std::clamp<std::int64_t>(SupportStart(f, cj) + a, 0, d[1] - 1);
     iz[a] = std::clamp<std::int64_t>(SupportStart(f, ck) + a, 0, d[2] - 1);
   }
-  v.Visit([&](const auto* p) {
-    // Row starts of the support, then three (or two) samples per row: the clamped indices make
-    // border cubes repeat edge samples, as the field's definition asks.
-    for (int c = 0; c < 3; ++c) {
-      for (int b = 0; b < 3; ++b) {
-        T* row = out + 3 * b + 9 * c;
-        if (b >= w || c >= w) {
-          row[0] = row[1] = row[2] = 0;
-          continue;
-        }
-        const auto* src = p + d[0] * (iy[b] + d[1] * iz[c]);
-        // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
-        row[0] = static_cast<T>(static_cast<double>(src[ix[0]]) - iso);
-        row[1] = static_cast<T>(static_cast<double>(src[ix[1]]) - iso);
-        row[2] = w == 3 ? static_cast<T>(static_cast<double>(src[ix[2]]) - iso) : T(0);
+  for (int c = 0; c < 3; ++c) {
+    for (int b = 0; b < 3; ++b) {
+      T* row = out + 3 * b + 9 * c;
+      if (b >= w || c >= w) {
+        row[0] = row[1] = row[2] = 0;
+        continue;
       }
+      const Sample* src = p + d[0] * (iy[b] + d[1] * iz[c]);
+      row[0] = value(src, ix[0]);
+      row[1] = value(src, ix[1]);
+      row[2] = w == 3 ? value(src, ix[2]) : T(0);
     }
+  }
+}
+
+}  // namespace
+
+template <typename T>
+void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
+                   double iso, T* out) {
+  v.Visit([&](const auto* p) {
+    // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
+    GatherRows(v, f, ci, cj, ck, p, [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); }, out);
   });
+}
+
+template <typename T>
+void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values,
+                       T* out) {
+  GatherRows(v, f, ci, cj, ck, v.bytes(), [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; }, out);
 }
 
 template <typename T>
@@ -90,6 +108,8 @@ template void ControlNetRange<double>(Filter, const double*, double*, double*);
 
 template void GatherSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, float*);
 template void GatherSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, double*);
+template void GatherByteSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const float*, float*);
+template void GatherByteSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const double*, double*);
 
 std::int64_t CubeOf(Filter f, double p, std::int64_t n) {
   const std::int64_t cubes = CubeCount(f, n);

@@ -5,39 +5,9 @@
 
 #include "pcube/camera.h"
 #include "pcube/filter.h"
+#include "support_gather.h"
 
 namespace pcube {
-
-namespace {
-
-// GatherSupport (filter.h) for an 8-bit volume, each sample's P - iso looked up in `values`
-// (FrameContext::byte_values): the same 27 values in the same layout.
-template <typename T>
-void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
-  const auto& d = v.dims();
-  const int w = SupportWidth(f);
-  std::int64_t ix[3], iy[3], iz[3];
-  for (int a = 0; a < 3; ++a) {
-    ix[a] = std::clamp<std::int64_t>(SupportStart(f, ci) + a, 0, d[0] - 1);
-    iy[a] = std::clamp<std::int64_t>(SupportStart(f, cj) + a, 0, d[1] - 1);
-    iz[a] = std::clamp<std::int64_t>(SupportStart(f, ck) + a, 0, d[2] - 1);
-  }
-  const std::uint8_t* p = v.bytes();
-  for (int c = 0; c < 3; ++c)
-    for (int b = 0; b < 3; ++b) {
-      T* row = out + 3 * b + 9 * c;
-      if (b >= w || c >= w) {
-        row[0] = row[1] = row[2] = 0;
-        continue;
-      }
-      const std::uint8_t* src = p + d[0] * (iy[b] + d[1] * iz[c]);
-      row[0] = values[src[ix[0]]];
-      row[1] = values[src[ix[1]]];
-      row[2] = w == 3 ? values[src[ix[2]]] : T(0);
-    }
-}
-
-}  // namespace
 
 template <typename T>
 std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
