@@ -94,11 +94,10 @@ bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_
 // Nodes are walked with the centre and footprint of their full (unclipped) box, 2^level cubes
 // per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
 // the parent's by per-level offsets (no projection per node). A visited node is one its parent
-// found not culled (Culled).
+// found not culled (Culled) while the tile still had pixels without a hit.
 template <typename T>
 void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
                          Tile& tile, Scratch<T>& sc, FrameStats& st) const {
-  if (tile.remaining == 0) return;
   if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
   if (level == 0) {
     ProcessLeaf(x, y, z, tile, sc, st);

@@ -169,10 +169,12 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     levels_.push_back(std::move(storage));
   }
   // The leaves' codes, written straight into their slots: no per-cube storage besides them.
-  auto store_leaf = [this](std::int64_t x, std::int64_t y, std::int64_t z, double lo, double hi) {
-    const std::int64_t slot = Slot(0, x, y, z);
+  auto store_slot = [this](std::int64_t slot, double lo, double hi) {
     levels_[0][2 * slot] = LowCodeOf(offset_, scale_, lo);
     levels_[0][2 * slot + 1] = HighCodeOf(offset_, scale_, hi);
+  };
+  auto store_leaf = [this, &store_slot](std::int64_t x, std::int64_t y, std::int64_t z, double lo, double hi) {
+    store_slot(Slot(0, x, y, z), lo, hi);
   };
   // Every block of edge³ cubes from cube 0 (the last ones cut by the grid): its samples and its
   // cubes' net ranges found together (LeafBlock) by the given kernel's BrickNetRanges, else the
@@ -207,16 +209,12 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     // A block is one brick of level 0's storage (kBrickLevels = 3: 8³ leaves in Morton order),
     // so a cube's slot is the block's first slot or'ed with its Morton code inside the block.
     static_assert(LeafBlock<float>::kMaxEdge == 1 << kBrickLevels, "a block is one storage brick");
-    std::uint16_t* codes = levels_[0].data();
     for_each_block(0.0f, LeafBlock<float>::kMaxEdge, [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
       const std::int64_t first = Slot(0, bx, by, bz);
       for (int k = 0; k < in_grid[2]; ++k)
         for (int j = 0; j < in_grid[1]; ++j)
-          for (int i = 0; i < in_grid[0]; ++i) {
-            const std::int64_t slot = first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2);
-            codes[2 * slot] = LowCodeOf(offset_, scale_, block.lo(i, j, k));
-            codes[2 * slot + 1] = HighCodeOf(offset_, scale_, block.hi(i, j, k));
-          }
+          for (int i = 0; i < in_grid[0]; ++i)
+            store_slot(first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2), block.lo(i, j, k), block.hi(i, j, k));
     });
   } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.
