@@ -8,6 +8,7 @@ option(PCUBE_BUILD_TOOLS "Build the pcube command-line program" ON)
 option(PCUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PCUBE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(PCUBE_FUZZ "Build the libFuzzer programs (clang; preset fuzz)" OFF)
+option(PCUBE_DCHECKS "Check core's and simd's internal invariants (PCUBE_DCHECK) in this build" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,6 +25,10 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(TBB CONFIG REQUIRED)
+
+if(PCUBE_DCHECKS)
+  add_compile_definitions(PCUBE_DCHECKS)  # this build's targets only: not exported to consumers
+endif()
 
 include(GNUInstallDirs)
 add_subdirectory(core)

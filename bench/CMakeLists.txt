@@ -1,7 +1,10 @@
 # pcube_bench: Google Benchmark programs (kernels per pair, whole frames).
 find_package(benchmark CONFIG REQUIRED)
-add_executable(pcube_bench pcube_bench.cc)
-target_link_libraries(pcube_bench PRIVATE pcube::pcube benchmark::benchmark)
+# simd_bench.cc: Highway code only the benchmark runs (the FMA peak loop, the losing K layout).
+find_package(hwy CONFIG REQUIRED)
+add_executable(pcube_bench pcube_bench.cc simd_bench.cc)
+target_include_directories(pcube_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pcube_bench PRIVATE pcube::pcube benchmark::benchmark hwy::hwy)
 # Default location of the shared real volumes (overridable at run time with PCUBE_DATA).
 target_compile_definitions(pcube_bench PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 

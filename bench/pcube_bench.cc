@@ -29,8 +29,10 @@
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
-#include "pcube/simd_bench.h"
-#include "pcube/simd_kernels.h"
+#include "simd_bench.h"
+#include "pcube/internal/simd_kernels.h"
+#include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/octree.h"
 
 namespace pcube {
 namespace {
@@ -212,7 +214,7 @@ bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptio
 // loop; returns the mean frame time in ms, or a negative value when a frame failed (row skipped).
 double MeanFrameMs(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor,
                    Frame* frame, const Kernels& kernels = KernelsNamed("auto")) {
-  renderer.Render(o, kernels, executor, frame);
+  if (!RenderOrSkip(state, renderer, o, executor, frame, nullptr, kernels)) return -1;
   double total_ms = 0;
   for (auto _ : state) {
     double ms = 0;
@@ -274,7 +276,7 @@ void RegisterFrames() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());  // built once per volume, outside the timed frames
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());  // built once per volume, outside the timed frames
     // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel;
     // Marschner–Lobb also from above (the sweep's view), where rays graze the ripples' crests
     // and a third of the pairs cross: the case that costs exact mode the most.
@@ -289,7 +291,8 @@ void RegisterFrames() {
           o.rays = RayMode::kQuantized;
           auto executor = MakeTileExecutor(1);
           Frame frame;
-          renderer->Render(o, KernelsNamed("auto"), *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
+          // Warm-up: buffers, tables and workers exist before timing.
+          if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
           for (auto _ : state) {
             if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
           }
@@ -312,7 +315,8 @@ void RegisterFrames() {
             o.roots = Roots::kSampled;
             auto executor = MakeTileExecutor(threads);
             Frame frame;
-            renderer->Render(o, kernels, *executor, &frame);  // warm-up: buffers, tables and workers exist before timing
+            // Warm-up: buffers, tables and workers exist before timing.
+            if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
             for (auto _ : state) {
               if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
             }
@@ -344,14 +348,14 @@ void RegisterSkips() {
   };
   const Variant variants[] = {
       {"all", nullptr, [](RenderOptions&) {}},
-      {"no-occlusion", "all", [](RenderOptions& o) { o.occlusion = false; }},
-      {"no-cull-inside", "all", [](RenderOptions& o) { o.cull_inside = false; }},
+      {"no-occlusion", "all", [](RenderOptions& o) { o.experimental.occlusion = false; }},
+      {"no-cull-inside", "all", [](RenderOptions& o) { o.experimental.cull_inside = false; }},
       {"leaf4", "all", [](RenderOptions& o) { o.leaf_edge = 4; }},
-      {"eager-coefficients", "all", [](RenderOptions& o) { o.lazy_coefficients = false; }},
-      {"bound-on-simd", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }},
-      {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }},
-      {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.bound_skip = BoundSkip::kOn; }, "scalar"},
-      {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.bound_skip = BoundSkip::kOff; }, "scalar"},
+      {"eager-coefficients", "all", [](RenderOptions& o) { o.experimental.lazy_coefficients = false; }},
+      {"bound-on-simd", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }},
+      {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOff; }},
+      {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }, "scalar"},
+      {"bound-off-scalar", "bound-on-scalar", [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOff; }, "scalar"},
   };
   for (const Scene& scene : scenes) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "skip");
@@ -392,7 +396,7 @@ void RegisterScaling() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "scaling");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     auto one_thread_ms = std::make_shared<std::vector<double>>();  // the 1-thread row's repetitions
     for (int threads = 1; threads <= max_threads; ++threads) {
       const std::string name = "Scaling/" + scene->name + "/" + std::to_string(size) + "/threads:" + std::to_string(threads);
@@ -436,8 +440,9 @@ void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Wa
     auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
     Frame fa, fb;
     const Kernels &ka = KernelsNamed(a.kernel), &kb = KernelsNamed(b.kernel);
-    a.renderer->Render(a.options, ka, *ea, &fa);  // warm-up: buffers, tables and workers exist
-    b.renderer->Render(b.options, kb, *eb, &fb);
+    // Warm-up: buffers, tables and workers exist.
+    if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, nullptr, ka)) return;
+    if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, nullptr, kb)) return;
     std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
     for (auto _ : state) {
       double ma = 0, mb = 0;
@@ -483,7 +488,7 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    for (int leaf : {1, 4, 8}) renderer->Octree(Filter::kQuadratic, leaf, BestKernels());
+    for (int leaf : {1, 4, 8}) renderer->BuildAcceleration(Filter::kQuadratic, leaf, BestKernels());
     for (int leaf : {4, 8})
       for (int size : {512, 128}) {
         RenderOptions one = SceneOptions(scene, size), brick = one;
@@ -496,7 +501,7 @@ void RegisterAlternatingRows() {
     sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;
     RegisterAlternating("Alternating/roots/" + scene.name, {renderer, sampled, 1, volume}, {renderer, exact, 1, volume});
     RenderOptions unbounded = sampled, bounded = sampled;
-    unbounded.bound_skip = BoundSkip::kOff, bounded.bound_skip = BoundSkip::kOn;
+    unbounded.experimental.bound_skip = BoundSkip::kOff, bounded.experimental.bound_skip = BoundSkip::kOn;
     for (const std::string kernel : {"scalar", "auto"})
       RegisterAlternating("Alternating/bound/" + scene.name + "/" + kernel, {renderer, unbounded, 1, volume, kernel},
                           {renderer, bounded, 1, volume, kernel});
@@ -507,7 +512,7 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
     RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
   }
@@ -517,7 +522,7 @@ void RegisterAlternatingRows() {
   RegisterAlternatingMade("Alternating/pixels/" + ml512.name, [ml512] {
     auto volume = LoadSceneVolume(ml512.name, ml512.file, "alternating");
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume}, Way{renderer, SceneOptions(ml512, 128), 1, volume});
   });
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
@@ -527,8 +532,8 @@ void RegisterAlternatingRows() {
     auto plain = std::make_shared<Renderer>(*volume);
     auto coefficients = std::make_shared<Volume>(PrefilterQuadratic(*volume));
     auto prefiltered = std::make_shared<Renderer>(*coefficients);
-    plain->Octree(Filter::kQuadratic, 1, BestKernels());
-    prefiltered->Octree(Filter::kQuadratic, 1, BestKernels());
+    plain->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    prefiltered->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     const RenderOptions o = SceneOptions(scene, 512);
     RegisterAlternating("Alternating/prefilter/" + scene.name, {plain, o, 1, volume}, {prefiltered, o, 1, coefficients});
     if (volume->type() != SampleType::kFloat32) {
@@ -539,7 +544,7 @@ void RegisterAlternatingRows() {
         for (std::int64_t j = 0; j < d[1]; ++j)
           for (std::int64_t i = 0; i < d[0]; ++i) as_float->Set(i, j, k, volume->At(i, j, k));
       auto float_renderer = std::make_shared<Renderer>(*as_float);
-      float_renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+      float_renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
       RegisterAlternating("Alternating/float32/" + scene.name, {plain, o, 1, volume}, {float_renderer, o, 1, as_float});
     }
     if (scene.name == "brain") continue;
@@ -590,15 +595,15 @@ void RegisterEfficiency() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "efficiency");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     benchmark::RegisterBenchmark(("Efficiency/" + scene.name + "/512").c_str(), [=](benchmark::State& state) {
       const RenderOptions o = SceneOptions(scene, 512);
       const Kernels& best = KernelsNamed("auto");
       const Kernels& scalar = KernelsNamed("scalar");
       auto executor = MakeTileExecutor(1);
       Frame frame, reference;
-      renderer->Render(o, best, *executor, &frame);  // warm-up
-      renderer->Render(o, scalar, *executor, &reference);
+      if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, best)) return;  // warm-up
+      if (!RenderOrSkip(state, *renderer, o, *executor, &reference, nullptr, scalar)) return;
       Inputs in;
       std::vector<double> frame_ms, floor_ms, scalar_ms, ratio, speedup;
       for (auto _ : state) {
@@ -648,27 +653,33 @@ void RegisterTwins() {
   auto volume = LoadSceneVolume(scene.name, scene.file, "twins");
   if (!volume || DefaultThreadCount() < 2) return;
   auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
-  first->Octree(Filter::kQuadratic, 1, BestKernels());
-  second->Octree(Filter::kQuadratic, 1, BestKernels());
+  first->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+  second->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
   benchmark::RegisterBenchmark("Twins/ml/512", [=](benchmark::State& state) {
     const RenderOptions o = SceneOptions(scene, 512);
     constexpr int kFrames = 16;
+    // Runs on two threads at once: returns the first failure instead of reporting it to `state`.
     auto frames = [&](Renderer& r, std::vector<double>* ms) {
       auto executor = MakeTileExecutor(1);
       Frame f;
-      r.Render(o, KernelsNamed("auto"), *executor, &f);
+      PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
       for (int i = 0; i < kFrames; ++i) {
-        r.Render(o, KernelsNamed("auto"), *executor, &f);
+        PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
         ms->push_back(f.stats.traverse_ms + f.stats.shade_ms);
       }
+      return Status();
     };
     std::vector<double> alone, twins;
     for (auto _ : state) {
-      frames(*first, &alone);
+      Status mine = frames(*first, &alone), theirs;
       std::vector<double> other;
-      std::thread partner([&] { frames(*second, &other); });
-      frames(*first, &twins);
+      std::thread partner([&] { theirs = frames(*second, &other); });
+      if (mine.ok()) mine = frames(*first, &twins);
       partner.join();
+      if (!mine.ok() || !theirs.ok()) {
+        state.SkipWithError((mine.ok() ? theirs : mine).message().c_str());
+        return;
+      }
     }
     (void)volume;
     state.counters["alone_ms"] = Median(alone);
@@ -715,7 +726,7 @@ void RegisterCores() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "cores");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     const std::string name = "Cores/" + scene->name + "/" + std::to_string(size);
     benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
       const RenderOptions o = SceneOptions(*scene, size);
@@ -723,8 +734,8 @@ void RegisterCores() {
       auto all = MakeTileExecutor(static_cast<int>(cpus.size()));
       Frame f1, fa;
       // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
-      renderer->Render(o, KernelsNamed("auto"), *all, &fa);
-      renderer->Render(o, KernelsNamed("auto"), *one, &f1);
+      if (!RenderOrSkip(state, *renderer, o, *all, &fa)) return;
+      if (!RenderOrSkip(state, *renderer, o, *one, &f1)) return;
       std::vector<std::vector<double>> core_ms(cpus.size());
       std::vector<double> all_ms;
       for (auto _ : state) {
@@ -868,7 +879,7 @@ void RegisterTables() {
       }
     }
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->Octree(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     for (int s = 0; s < 3; ++s) {
       for (const char* settings : {"paper", "pcube"}) {
         for (int threads : {1, 0}) {
@@ -890,7 +901,7 @@ void RegisterTables() {
             const Kernels& kernels = KernelsNamed(paper ? "scalar" : "auto");
             auto executor = MakeTileExecutor(threads);
             Frame frame;
-            renderer->Render(o, kernels, *executor, &frame);  // warm-up
+            if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;  // warm-up
             double sum = 0, lo = 1e300, hi = 0;
             FrameStats front;
             int frames = 0;

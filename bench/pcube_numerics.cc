@@ -26,12 +26,14 @@
 #include <vector>
 
 #include "pcube/camera.h"
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/render.h"
+#include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/synthetic.h"
 
 namespace pcube {
 namespace {
@@ -142,7 +144,7 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
     // Double reference.
     double sd[kSupport], cd[kRayCoefficients], kd[kKTableSize];
     CubeCoefficientsRef(Filter::kQuadratic, pd, sd);
-    RayPolynomialFromSegment(sd, seg_d, cd);
+    RayPolynomialFromSegmentRef(sd, seg_d, cd);
     RayKTable(seg_d, kd);
     int step_d = -1;
     FirstCrossingRef(cd, kSteps, &step_d);
@@ -155,11 +157,11 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
     for (int i = 0; i < kSupport; ++i) e->s.Add((sf[i] - sd[i]) / range);
     for (int i = 0; i < kKTableSize; ++i) e->k.Add(kf[i] - kd[i]);
     float c[kVariants][kRayCoefficients];
-    RayPolynomialFromSegment(sf, seg_f, c[kPcube]);
+    RayPolynomialFromSegmentRef(sf, seg_f, c[kPcube]);
     {
       float sr[kSupport];
       CubeCoefficientsRef(Filter::kQuadratic, rawf, sr);
-      RayPolynomialFromSegment(sr, seg_f, c[kIsoAfter]);
+      RayPolynomialFromSegmentRef(sr, seg_f, c[kIsoAfter]);
       c[kIsoAfter][0] = c[kIsoAfter][0] - float(cs.iso);
     }
     {
@@ -167,9 +169,9 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
       CornerCoefficients(pf, sc);
       Segment<float> corner = seg_f;
       for (int a = 0; a < 3; ++a) corner.entry[a] = float(seg_d.entry[a] + 0.5);
-      RayPolynomialFromSegment(sc, corner, c[kCorner]);
+      RayPolynomialFromSegmentRef(sc, corner, c[kCorner]);
     }
-    RayPolynomialFromK(sf, kf, c[kKTable]);
+    RayPolynomialFromKRef(sf, kf, c[kKTable]);
     for (int n = 0; n < kRayCoefficients; ++n) e->c.Add((c[kPcube][n] - cd[n]) / range);
     float bern[kRayCoefficients];
     MonomialToBernstein(c[kPcube], bern);
@@ -178,7 +180,7 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
       auto h_at = [&](float t) -> float {
         if (var == kDirect) {
           const float u[3] = {seg_f.entry[0] + t * seg_f.delta[0], seg_f.entry[1] + t * seg_f.delta[1], seg_f.entry[2] + t * seg_f.delta[2]};
-          return EvaluateMonomial(sf, u);
+          return EvaluateRef(sf, u);
         }
         if (var == kBernstein) return DeCasteljau(bern, t);
         return EvaluateRayPolynomial(c[var], t);
@@ -203,8 +205,8 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
       }
     }
     // Exact first root, its point and the normal there.
-    const double td = ExactFirstCrossing(cd);
-    const float tf = ExactFirstCrossing(c[kPcube]);
+    const double td = ExactFirstCrossingRef(cd);
+    const float tf = ExactFirstCrossingRef(c[kPcube]);
     if (td >= 0 && tf >= 0) {
       ++e->crossings;
       e->tau_exact.Add(tf - td);
@@ -213,8 +215,8 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
       const float uf[3] = {float(ud[0]), float(ud[1]), float(ud[2])};
       double gd[3];
       float gf[3];
-      GradientMonomial(sd, ud, gd);
-      GradientMonomial(sf, uf, gf);
+      GradientRef(sd, ud, gd);
+      GradientRef(sf, uf, gf);
       const double nd = std::sqrt(gd[0] * gd[0] + gd[1] * gd[1] + gd[2] * gd[2]);
       const double nf = std::sqrt(double(gf[0]) * gf[0] + double(gf[1]) * gf[1] + double(gf[2]) * gf[2]);
       if (nd > 1e-9 * range && nf > 0) {

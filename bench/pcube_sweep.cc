@@ -21,6 +21,7 @@
 #include "pcube/parallel.h"
 #include "pcube/prefilter.h"
 #include "pcube/render.h"
+#include "pcube/internal/synthetic.h"
 
 namespace pcube {
 namespace {

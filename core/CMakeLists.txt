@@ -5,8 +5,11 @@ add_library(pcube_core STATIC
   src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/builtin.cc src/write.cc src/output_files.cc)
 add_library(pcube::core ALIAS pcube_core)
 set_target_properties(pcube_core PROPERTIES EXPORT_NAME core OUTPUT_NAME pcube_core)
+# include/: the installed API. internal/ (pcube/internal/...): headers shared inside this build
+# (simd, tools, tests, bench) and never installed.
 target_include_directories(pcube_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/internal>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(pcube_core PUBLIC cxx_std_20)
 # core builds without Highway: its renderer is handed its kernels (pcube/kernel.h, Kernels).

@@ -37,9 +37,10 @@
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
 #include "kernel_tables.h"
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 #include "pcube/kernel.h"
-#include "pcube/simd_kernels.h"
+#include "pcube/internal/simd_kernels.h"
+#include "pcube/internal/kernel_reference.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace pcube::simd {
@@ -462,7 +463,7 @@ HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t coun
     if (!hn::AllFalse(d, subdivide)) {
       hn::Store(hn::IfThenElseZero(subdivide, hn::Set(d, T(1))), d, scalar_lanes);
       for (std::size_t l = 0; l < live; ++l)
-        if (scalar_lanes[l] != 0) tau[r0 + l] = ExactFirstCrossing(c + (r0 + l) * kRayCoefficients);
+        if (scalar_lanes[l] != 0) tau[r0 + l] = ExactFirstCrossingRef(c + (r0 + l) * kRayCoefficients);
     }
   }
 }

@@ -7,7 +7,7 @@
 #include <mutex>
 
 #include "pcube/kernel_registry.h"
-#include "pcube/simd_kernels.h"
+#include "pcube/internal/simd_kernels.h"
 
 namespace pcube {
 namespace {

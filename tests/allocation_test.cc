@@ -12,6 +12,7 @@
 #include "pcube/io.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/render.h"
+#include "pcube/internal/synthetic.h"
 
 namespace {
 std::atomic<bool> g_counting{false};
@@ -111,7 +112,7 @@ TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {
           o.camera.width = o.camera.height = 400;
           o.camera.zoom = 3;  // cubes of several pixels: large per-cube ray buffers
           Renderer r(ml);
-          r.Octree(o.filter, leaf);  // built outside the count, as the estimate's octree_built says
+          r.BuildAcceleration(o.filter, leaf);  // built outside the count, as the estimate's octree_built says
           auto serial = MakeSerialExecutor();
           const auto estimate = EstimateFrameMemory(ml, o, 1, true);
           ASSERT_TRUE(estimate.ok());

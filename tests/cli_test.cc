@@ -16,6 +16,7 @@
 #include "pcube/filter.h"
 #include "pcube/io.h"
 #include "pcube/prefilter.h"
+#include "pcube/internal/synthetic.h"
 #include "cli_fixture.h"
 #include "test_util.h"
 
@@ -286,7 +287,13 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"render --size 20000x10" + out, "--size"},
       {"render --dir 0,0,0" + out, "--dir"},
       {"render --up 0,2,0" + out, "parallel"},
-      {"render --filter cubic" + out, "--filter"},
+      {"render --filter cubic" + out, "--filter: unknown filter 'cubic' (choose quadratic or trilinear)"},
+      {"render --rays Exact" + out, "--rays: unknown ray mode 'Exact' (choose quantized or exact)"},
+      {"render --precision half" + out, "--precision: unknown precision 'half'"},
+      {"render --crossing none" + out, "--crossing: unknown crossing 'none'"},
+      {"render --roots" + std::string(" ''") + out, "--roots: unknown root finder ''"},
+      {"render --bound-skip maybe" + out, "--bound-skip: unknown bound-skip setting 'maybe' (choose auto, on or off)"},
+      {"verify --filter cubic", "--filter: unknown filter"},
       {"render --kernel warp9" + out, "--kernel"},
       {"render --depth-cue -1" + out, "--depth-cue"},
       {"render --material 1,2,0" + out, "--material"},
@@ -317,6 +324,21 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
     EXPECT_EQ(Slurp(Path("keep.png")), "precious") << c.args;
     EXPECT_EQ(Outputs(), (std::vector<std::string>{"bad.nrrd", "double.nrrd", "huge.nrrd", "keep.png", "nan.nrrd"})) << c.args;
   }
+}
+
+// The switches that only measure a skip (ExperimentalOptions) stay out of --help; --help-all
+// lists them, and both forms accept them.
+TEST_F(CliTest, ExperimentalSwitchesAreListedByHelpAllOnly) {
+  const CliRun help = Pcube("render --help"), all = Pcube("render --help-all");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_EQ(all.code, 0);
+  for (const char* option : {"--no-cull-inside", "--no-occlusion", "--eager-coefficients", "--bound-skip"}) {
+    EXPECT_EQ(help.out.find(option), std::string::npos) << option;
+    EXPECT_NE(all.out.find(option), std::string::npos) << option;
+  }
+  EXPECT_NE(help.out.find("--leaf"), std::string::npos);  // a measured choice, not an experiment
+  EXPECT_NE(all.out.find("Experimental"), std::string::npos);
+  EXPECT_EQ(Pcube("render ml:9 --size 8 --no-occlusion --bound-skip on").code, 0);
 }
 
 TEST_F(CliTest, FilesWithoutIsoRenderAtOtsusThreshold) {

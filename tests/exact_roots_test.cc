@@ -8,12 +8,13 @@
 #include <random>
 
 #include "pcube/camera.h"
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/prefilter.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/render.h"
+#include "pcube/internal/kernel_reference.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -52,11 +53,11 @@ TEST(ExactRoots, BernsteinFormEvaluatesTheSamePolynomial) {
 TEST(ExactRoots, FindsTheFirstCrossingOfConstructedPolynomials) {
   // h = -(t-0.3)(t-0.31)(...) variants; h - iso ≥ 0 between the two close roots.
   const auto narrow = FromRoots({0.3, 0.31}, -1.0);  // above iso only on [0.3, 0.31]
-  EXPECT_NEAR(ExactFirstCrossing(narrow.data()), 0.3, 1e-10);
+  EXPECT_NEAR(ExactFirstCrossingRef(narrow.data()), 0.3, 1e-10);
   double tau_sampled = FirstCrossingRef(narrow.data(), 16);
   EXPECT_EQ(tau_sampled, kNoCrossing);  // between samples 4/16 and 5/16: the paper misses it
   const auto touch = FromRoots({0.55, 0.55}, -1.0);  // -(t-0.55)²: touches iso at 0.55
-  EXPECT_NEAR(ExactFirstCrossing(touch.data()), 0.55, 1e-6);
+  EXPECT_NEAR(ExactFirstCrossingRef(touch.data()), 0.55, 1e-6);
   // Touches with exact coefficients, where h = 0 only at r and rounding decides the sign of
   // every Bernstein coefficient near it (which used to lose the touch in two cases of three):
   // found within twice √(64ε·Σ|c| / |h″|) of r (the band, loosened by the hull), in double and float.
@@ -65,21 +66,21 @@ TEST(ExactRoots, FindsTheFirstCrossingOfConstructedPolynomials) {
     float f[7];
     for (int i = 0; i < 7; ++i) f[i] = static_cast<float>(c[i]);
     const double mag = r * r + 2 * r + 1;
-    EXPECT_NEAR(ExactFirstCrossing(c), r, 2 * std::sqrt(64 * 2.2e-16 * mag / 2) + 1e-12) << r;
-    EXPECT_NEAR(ExactFirstCrossing(f), r, 2 * std::sqrt(64 * 1.2e-7 * mag / 2) + 1e-6) << r;
+    EXPECT_NEAR(ExactFirstCrossingRef(c), r, 2 * std::sqrt(64 * 2.2e-16 * mag / 2) + 1e-12) << r;
+    EXPECT_NEAR(ExactFirstCrossingRef(f), r, 2 * std::sqrt(64 * 1.2e-7 * mag / 2) + 1e-6) << r;
   }
   const auto at_end = FromRoots({1.0}, 1.0);  // t - 1: reaches iso at t = 1 exactly
-  EXPECT_NEAR(ExactFirstCrossing(at_end.data()), 1.0, 1e-10);
+  EXPECT_NEAR(ExactFirstCrossingRef(at_end.data()), 1.0, 1e-10);
   const auto never = FromRoots({1.2, -0.4}, 1.0);  // (t-1.2)(t+0.4) < 0 on [0,1]
-  EXPECT_EQ(ExactFirstCrossing(never.data()), kNoCrossing);
+  EXPECT_EQ(ExactFirstCrossingRef(never.data()), kNoCrossing);
   const auto above = FromRoots({-0.1}, 1.0);  // t + 0.1 ≥ 0 at entry
-  EXPECT_EQ(ExactFirstCrossing(above.data()), 0.0);
+  EXPECT_EQ(ExactFirstCrossingRef(above.data()), 0.0);
   const auto several = FromRoots({0.2, 0.4, 0.6, 0.8, 0.9, 0.95}, -1.0);  // sign changes at each
-  EXPECT_NEAR(ExactFirstCrossing(several.data()), 0.2, 1e-10);
+  EXPECT_NEAR(ExactFirstCrossingRef(several.data()), 0.2, 1e-10);
   // Float: within the stated 2^-20 in t.
   float nf[7];
   for (int i = 0; i < 7; ++i) nf[i] = static_cast<float>(narrow[i]);
-  EXPECT_NEAR(ExactFirstCrossing(nf), 0.3f, 4.0f / (1 << 20));
+  EXPECT_NEAR(ExactFirstCrossingRef(nf), 0.3f, 4.0f / (1 << 20));
 }
 
 // Newton in a bracket with one crossing converges in a few steps in float, also when the step
@@ -123,7 +124,7 @@ TEST(ExactRoots, RandomPolynomialsAgreeWithAFineScan) {
     double c[7];
     for (double& x : c) x = u(rng);
     c[0] = -std::fabs(c[0]) - 1e-3;
-    const double exact = ExactFirstCrossing(c);
+    const double exact = ExactFirstCrossingRef(c);
     double scan = kNoCrossing;
     const int n = 200000;
     for (int i = 1; i <= n; ++i) {

@@ -8,6 +8,7 @@
 
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
+#include "pcube/internal/kernel_reference.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -75,8 +76,8 @@ void FieldFromCube(const Volume& v, Filter f, const std::int64_t c[3], const dou
   GatherSupport(v, f, c[0], c[1], c[2], 0.0, support);
   CubeCoefficientsRef(f, support, s);
   for (int a = 0; a < 3; ++a) local[a] = static_cast<T>(p[a] - (static_cast<double>(c[a]) + CubeCentreOffset(f)));
-  *h = static_cast<double>(EvaluateMonomial(s, local));
-  GradientMonomial(s, local, grad);
+  *h = static_cast<double>(EvaluateRef(s, local));
+  GradientRef(s, local, grad);
   for (int a = 0; a < 3; ++a) g[a] = static_cast<double>(grad[a]);
 }
 

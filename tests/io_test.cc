@@ -11,6 +11,7 @@
 #include <limits>
 
 #include "pcube/io.h"
+#include "pcube/internal/synthetic.h"
 #include "test_util.h"
 
 namespace pcube {

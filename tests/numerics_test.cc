@@ -27,9 +27,11 @@
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/kernel_registry.h"
-#include "pcube/octree.h"
+#include "pcube/internal/octree.h"
 #include "pcube/render.h"
-#include "pcube/simd_kernels.h"
+#include "pcube/internal/simd_kernels.h"
+#include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/synthetic.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -336,7 +338,7 @@ void CheckDegenerateSegments(const CubeKernel<T>& k) {
       auto h_at = [&](double t) {
         const double p[3] = {segs[r].entry[0] + t * double(segs[r].delta[0]), segs[r].entry[1] + t * double(segs[r].delta[1]),
                              segs[r].entry[2] + t * double(segs[r].delta[2])};
-        return EvaluateMonomial(sd, p);
+        return EvaluateRef(sd, p);
       };
       if (r < 9) {  // zero length: a hit at t = 0 exactly when h(entry) ≥ iso
         const double h0 = h_at(0);

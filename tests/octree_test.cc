@@ -5,7 +5,7 @@
 
 #include "pcube/filter.h"
 #include "pcube/kernel_registry.h"
-#include "pcube/octree.h"
+#include "pcube/internal/octree.h"
 #include "test_util.h"
 
 namespace pcube {

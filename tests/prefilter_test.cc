@@ -8,8 +8,9 @@
 
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
-#include "pcube/octree.h"
+#include "pcube/internal/octree.h"
 #include "pcube/prefilter.h"
+#include "pcube/internal/kernel_reference.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -68,9 +69,9 @@ TEST(Prefilter, StaysC1AcrossCubeFaces) {
     CubeCoefficientsRef(Filter::kQuadratic, pb, sb);
     double la[3], lb[3];
     for (int i = 0; i < 3; ++i) la[i] = p[i] - static_cast<double>(a[i]), lb[i] = p[i] - static_cast<double>(b[i]);
-    GradientMonomial(sa, la, ga);
-    GradientMonomial(sb, lb, gb);
-    EXPECT_NEAR(EvaluateMonomial(sa, la), EvaluateMonomial(sb, lb), 1e-6 * 65535);
+    GradientRef(sa, la, ga);
+    GradientRef(sb, lb, gb);
+    EXPECT_NEAR(EvaluateRef(sa, la), EvaluateRef(sb, lb), 1e-6 * 65535);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(ga[i], gb[i], 1e-6 * 65535);
   }
 }

@@ -6,6 +6,7 @@
 
 #include "pcube/camera.h"
 #include "pcube/kernel.h"
+#include "pcube/internal/kernel_reference.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -65,7 +66,7 @@ TEST(RayPolynomial, AxisAlignedRaysHaveDegreeTwo) {
   GatherSupport(v, Filter::kQuadratic, 1, 1, 1, 0.0, support);
   CubeCoefficientsRef(Filter::kQuadratic, support, s);
   const Segment<double> seg{{-0.5, 0.1, -0.2}, {1.0, 0.0, 0.0}};
-  RayPolynomialFromSegment(s, seg, c);
+  RayPolynomialFromSegmentRef(s, seg, c);
   for (int n = 3; n < kRayCoefficients; ++n) EXPECT_EQ(c[n], 0.0);
 }
 
@@ -130,8 +131,8 @@ TEST(Kernel, FloatMatchesDoubleWithinStatedBound) {
     for (double x : sd) scale += std::fabs(x);
     CubeCoefficientsRef(Filter::kQuadratic, sd, sdd);
     CubeCoefficientsRef(Filter::kQuadratic, sf, sff);
-    RayPolynomialFromSegment(sdd, seg, cd);
-    RayPolynomialFromSegment(sff, segf, cf);
+    RayPolynomialFromSegmentRef(sdd, seg, cd);
+    RayPolynomialFromSegmentRef(sff, segf, cf);
     for (int n = 0; n < kRayCoefficients; ++n) EXPECT_NEAR(cf[n], cd[n], 1e-6 * scale);
   }
 }

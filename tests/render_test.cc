@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -11,9 +12,10 @@
 
 #include "pcube/io.h"
 #include "pcube/parallel.h"
-#include "pcube/quantization.h"
+#include "pcube/internal/quantization.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/render.h"
+#include "pcube/internal/synthetic.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -414,9 +416,9 @@ TEST(Render, InsideCullingDoesNotChangeTheImage) {
   RenderOptions o = Options(100, 96, RayMode::kExact);
   // Occlusion skipping off: behind the blocks' faces it skips most of the interiors too (their
   // footprints are all hit by then), which would hide what this skip does alone.
-  o.occlusion = false;
+  o.experimental.occlusion = false;
   auto on = r.Render(o, KernelsNamed("auto"));
-  o.cull_inside = false;
+  o.experimental.cull_inside = false;
   auto off = r.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(on.ok() && off.ok());
   EXPECT_EQ(on->hit, off->hit);
@@ -604,7 +606,7 @@ TEST(Render, OcclusionSkipsWorkButNotPixels) {
   for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
     RenderOptions o = Options(100, 120, rays, Precision::kFloat);
     auto on = r.Render(o, KernelsNamed("auto"));
-    o.occlusion = false;
+    o.experimental.occlusion = false;
     auto off = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(on.ok() && off.ok());
     EXPECT_TRUE(SameFrame(on.value(), off.value()));
@@ -630,9 +632,9 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
         RenderOptions o = Options(v == &ml ? 0.5 : 100, 120, rays, Precision::kFloat);
         o.roots = Roots::kSampled;
         o.crossing = crossing;
-        o.bound_skip = BoundSkip::kOn;
+        o.experimental.bound_skip = BoundSkip::kOn;
         auto on = r.Render(o, KernelsNamed("auto"));
-        o.bound_skip = BoundSkip::kOff;
+        o.experimental.bound_skip = BoundSkip::kOff;
         auto off = r.Render(o, KernelsNamed("auto"));
         ASSERT_TRUE(on.ok() && off.ok());
         EXPECT_GT(on->stats.pairs_bounded, on->stats.ray_cube_pairs / 2);  // most pairs need no sampling
@@ -733,7 +735,7 @@ TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
     RenderOptions o = Options(100, 100, RayMode::kExact, Precision::kFloat);
     o.leaf_edge = leaf;
     auto lazy = r.Render(o, KernelsNamed("auto"));
-    o.lazy_coefficients = false;
+    o.experimental.lazy_coefficients = false;
     auto eager = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(lazy.ok() && eager.ok());
     EXPECT_TRUE(SameFrame(lazy.value(), eager.value()));
@@ -815,7 +817,7 @@ TEST(Render, StatisticsAreDeterministicAndTilesAddUp) {
   for (Roots roots : {Roots::kSampled, Roots::kExact}) {
     RenderOptions o = Options(100, 150, roots == Roots::kSampled ? RayMode::kQuantized : RayMode::kExact, Precision::kFloat);
     o.roots = roots;
-    o.bound_skip = BoundSkip::kOn;  // the bound decides sampled pairs
+    o.experimental.bound_skip = BoundSkip::kOn;  // the bound decides sampled pairs
     const Frame reference = r.Render(o, KernelsNamed("auto")).value();
     EXPECT_EQ(reference.stats.pairs_bounded > 0, roots == Roots::kSampled);
     EXPECT_EQ(reference.stats.work.pairs_discarded > 0, roots == Roots::kExact);
@@ -872,7 +874,7 @@ TEST(Render, BatchedPairsCountWhatThePerCubeWalkComputes) {
     RenderOptions o = Options(0.5, 160, RayMode::kExact, Precision::kFloat);
     o.roots = Roots::kSampled;
     o.crossing = Crossing::kDirect;
-    o.bound_skip = BoundSkip::kOff;
+    o.experimental.bound_skip = BoundSkip::kOff;
     auto sampled = r.Render(o, KernelsNamed("auto"));
     o.roots = Roots::kExact;
     auto exact = r.Render(o, KernelsNamed("auto"));
@@ -1050,6 +1052,36 @@ TEST(Shading, NaNNeverBecomesATableIndex) {
   unsigned char near[3];
   shader.ShadeHit({0, -1, 0}, 0, near);
   EXPECT_EQ(std::vector<int>(rgb, rgb + 3), std::vector<int>(near, near + 3));
+}
+
+// Every option enum's name parses back to it; any other name (another case, empty, a prefix)
+// is refused with the choices listed, never mapped to a default.
+template <typename E, typename NameFn, typename ParseFn>
+void ExpectNamesRoundTrip(std::initializer_list<E> values, NameFn name, ParseFn parse) {
+  for (E e : values) {
+    const std::string text(name(e));
+    auto back = parse(text);
+    ASSERT_TRUE(back.ok()) << text;
+    EXPECT_EQ(back.value(), e) << text;
+    for (const std::string& bad : {std::string(), text.substr(0, 1), text + "x", std::string(1, static_cast<char>(std::toupper(text[0]))) + text.substr(1)}) {
+      auto refused = parse(bad);
+      EXPECT_FALSE(refused.ok()) << "'" << bad << "'";
+      if (!refused.ok()) {
+        EXPECT_NE(refused.status().message().find("'" + bad + "'"), std::string::npos) << refused.status().message();
+        EXPECT_NE(refused.status().message().find(text), std::string::npos) << refused.status().message();
+      }
+    }
+  }
+}
+
+TEST(Options, EnumNamesParseBackAndNothingElseDoes) {
+  ExpectNamesRoundTrip({Filter::kQuadratic, Filter::kTrilinear}, FilterName, ParseFilter);
+  ExpectNamesRoundTrip({RayMode::kQuantized, RayMode::kExact}, RayModeName, ParseRayMode);
+  ExpectNamesRoundTrip({Precision::kFloat, Precision::kDouble}, PrecisionName, ParsePrecision);
+  ExpectNamesRoundTrip({Crossing::kPolynomial, Crossing::kDirect}, CrossingName, ParseCrossing);
+  ExpectNamesRoundTrip({Roots::kSampled, Roots::kExact}, RootsName, ParseRoots);
+  ExpectNamesRoundTrip({BoundSkip::kAuto, BoundSkip::kOn, BoundSkip::kOff}, BoundSkipName, ParseBoundSkip);
+  EXPECT_EQ(ParseBoundSkip("sometimes").status().message(), "unknown bound-skip setting 'sometimes' (choose auto, on or off)");
 }
 
 }  // namespace

@@ -16,12 +16,14 @@
 
 #include "pcube/aligned.h"
 #include "pcube/camera.h"
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/render.h"
-#include "pcube/simd_kernels.h"
+#include "pcube/internal/simd_kernels.h"
+#include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/synthetic.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -129,7 +131,7 @@ void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
       k.RayPolynomialsFromK(s, kp.data(), count, c_k.data());
       k.RayPolynomialsFromSegments(s, segs.data(), count, c_s.data());
       for (std::size_t r = 0; r < count; ++r) {
-        RayPolynomialFromK(s, kp[r], &c_ref[r * kRayCoefficients]);
+        RayPolynomialFromKRef(s, kp[r], &c_ref[r * kRayCoefficients]);
         // Error scale: K itself sums mixed-sign products of the segment's coordinates, so the
         // magnitude is Σ |S_ijk| · K̄_ijkn with K̄ the table of |entry| and |delta|.
         Segment<double> abs_seg;
@@ -302,9 +304,9 @@ void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
     k.Evaluate(s, pts.data(), count, h.data());
     for (std::size_t r = 0; r < count; ++r) {
       T gr[3];
-      GradientMonomial(s, pts[r].v, gr);
+      GradientRef(s, pts[r].v, gr);
       for (int a = 0; a < 3; ++a) EXPECT_NEAR(g[r].v[a], gr[a], 64 * Eps<T>() * mag + 1e-30);
-      EXPECT_NEAR(h[r], EvaluateMonomial(s, pts[r].v), 64 * Eps<T>() * mag + 1e-30);
+      EXPECT_NEAR(h[r], EvaluateRef(s, pts[r].v), 64 * Eps<T>() * mag + 1e-30);
     }
   }
 }

@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "pcube/kernel.h"
+#include "pcube/internal/kernel_reference.h"
 
 namespace pcube {
 namespace {

@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "pcube/io.h"
+#include "pcube/internal/synthetic.h"
 
 namespace pcube {
 namespace {

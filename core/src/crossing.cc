@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 
 namespace pcube {
 
@@ -10,7 +10,7 @@ template <typename T>
 PairCrossings<T>::PairCrossings(const FrameContext<T>& ctx) : ctx_(ctx) {
   const RenderOptions& o = ctx.opt;
   bound_skip_ = o.roots == Roots::kSampled &&
-                (o.bound_skip == BoundSkip::kOn || (o.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
+                (o.experimental.bound_skip == BoundSkip::kOn || (o.experimental.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
   batched_ = o.roots == Roots::kExact || (!bound_skip_ && o.crossing == Crossing::kPolynomial);
 }
 

@@ -1,5 +1,6 @@
 // Filter weights, support gathering and direct (eq. 1a) evaluation of the field.
 #include "pcube/filter.h"
+#include "pcube/internal/enum_names.h"
 #include "support_gather.h"
 
 #include <algorithm>
@@ -8,7 +9,12 @@
 
 namespace pcube {
 
-std::string_view FilterName(Filter f) { return f == Filter::kQuadratic ? "quadratic" : "trilinear"; }
+namespace {
+constexpr internal::EnumNames<Filter, 2> kFilters{{{Filter::kQuadratic, "quadratic"}, {Filter::kTrilinear, "trilinear"}}};
+}  // namespace
+
+std::string_view FilterName(Filter f) { return internal::EnumName(kFilters, f); }
+Result<Filter> ParseFilter(std::string_view name) { return internal::ParseEnum(kFilters, "filter", name); }
 
 std::array<double, 3> FilterWeights(Filter f, double u) {
   if (f == Filter::kQuadratic) {

@@ -9,8 +9,8 @@
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
-#include "pcube/octree.h"
-#include "pcube/quantization.h"
+#include "pcube/internal/octree.h"
+#include "pcube/internal/quantization.h"
 #include "pcube/render.h"
 #include "pcube/volume.h"
 

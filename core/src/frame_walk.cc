@@ -79,7 +79,7 @@ bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_
   std::uint32_t lo, hi;
   ctx_.octree.Codes(level, x, y, z, &lo, &hi);
   bool culled = hi < iso_code_;
-  if (!culled && ctx_.opt.cull_inside && lo > iso_code_) {
+  if (!culled && ctx_.opt.experimental.cull_inside && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
     for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
@@ -128,7 +128,7 @@ bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double
     st.work.nodes_outside++;
     return true;
   }
-  if (ctx_.opt.occlusion && tile.Covered(ax0, ax1, ay0, ay1)) {
+  if (ctx_.opt.experimental.occlusion && tile.Covered(ax0, ax1, ay0, ay1)) {
     st.work.nodes_occluded++;
     return true;
   }
@@ -200,7 +200,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
   block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows);
   const T* lo = block.lows();
   const T* hi = block.highs();
-  const bool inside = ctx_.opt.cull_inside;
+  const bool inside = ctx_.opt.experimental.cull_inside;
   for (int kk = 0; kk < in_grid[2]; ++kk) {
     const int k = flip_[2] ? in_grid[2] - 1 - kk : kk;
     const std::int64_t ck = z * e + k;

@@ -1,8 +1,9 @@
 // The scalar reference kernel: plain loops over the paper's equations, in float or double.
 #include <memory>
 
-#include "pcube/exact_roots.h"
+#include "pcube/internal/exact_roots.h"
 #include "pcube/kernel.h"
+#include "pcube/internal/kernel_reference.h"
 
 namespace pcube {
 namespace {
@@ -27,10 +28,10 @@ class ScalarKernel final : public CubeKernel<T> {
   std::string Name() const override { return "scalar"; }
   void CubeCoefficients(Filter f, const T* support, T* s) const override { CubeCoefficientsRef(f, support, s); }
   void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const override {
-    for (std::size_t r = 0; r < count; ++r) RayPolynomialFromK(s, k[r], c + r * kRayCoefficients);
+    for (std::size_t r = 0; r < count; ++r) RayPolynomialFromKRef(s, k[r], c + r * kRayCoefficients);
   }
   void RayPolynomialsFromSegments(const T* s, const Segment<T>* seg, std::size_t count, T* c) const override {
-    for (std::size_t r = 0; r < count; ++r) RayPolynomialFromSegment(s, seg[r], c + r * kRayCoefficients);
+    for (std::size_t r = 0; r < count; ++r) RayPolynomialFromSegmentRef(s, seg[r], c + r * kRayCoefficients);
   }
   void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
     for (std::size_t r = 0; r < count; ++r) {
@@ -42,13 +43,13 @@ class ScalarKernel final : public CubeKernel<T> {
     for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingDirectRef(s, seg[r], steps, step ? step + r : nullptr);
   }
   void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
-    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossing(c + r * kRayCoefficients);
+    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossingRef(c + r * kRayCoefficients);
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
-    for (std::size_t r = 0; r < count; ++r) GradientMonomial(s, local[r].v, grad[r].v);
+    for (std::size_t r = 0; r < count; ++r) GradientRef(s, local[r].v, grad[r].v);
   }
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
-    for (std::size_t r = 0; r < count; ++r) value[r] = EvaluateMonomial(s, local[r].v);
+    for (std::size_t r = 0; r < count; ++r) value[r] = EvaluateRef(s, local[r].v);
   }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     BrickNetRangesRef(f, edge, samples, rows, scratch, lo, hi);
@@ -107,7 +108,7 @@ void RayKTable(const Segment<T>& seg, T* k) {
 }
 
 template <typename T>
-void RayPolynomialFromK(const T* s, const T* k, T* c) {
+void RayPolynomialFromKRef(const T* s, const T* k, T* c) {
   // Row by row: row ijk holds K_ijk0..K_ijk(width-1); C_n sums in ijk order as eq. (6) reads.
   T acc[8] = {};
   for (int ijk = 0; ijk < kSupport; ++ijk) {
@@ -119,7 +120,7 @@ void RayPolynomialFromK(const T* s, const T* k, T* c) {
 }
 
 template <typename T>
-void RayPolynomialFromSegment(const T* s, const Segment<T>& seg, T* c) {
+void RayPolynomialFromSegmentRef(const T* s, const Segment<T>& seg, T* c) {
   T px[3][3], py[3][3], pz[3][3];
   AxisPowers(seg.entry[0], seg.delta[0], px);
   AxisPowers(seg.entry[1], seg.delta[1], py);
@@ -183,13 +184,13 @@ T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step
   return SampledCrossing<T>(
       [&](T t) {
         const T u[3] = {seg.entry[0] + t * seg.delta[0], seg.entry[1] + t * seg.delta[1], seg.entry[2] + t * seg.delta[2]};
-        return EvaluateMonomial(s, u);
+        return EvaluateRef(s, u);
       },
       steps, step);
 }
 
 template <typename T>
-T EvaluateMonomial(const T* s, const T* u) {
+T EvaluateRef(const T* s, const T* u) {
   const T x[3] = {1, u[0], u[0] * u[0]}, y[3] = {1, u[1], u[1] * u[1]}, z[3] = {1, u[2], u[2] * u[2]};
   T h = 0;
   for (int k = 0; k < 3; ++k)
@@ -199,7 +200,7 @@ T EvaluateMonomial(const T* s, const T* u) {
 }
 
 template <typename T>
-void GradientMonomial(const T* s, const T* u, T* g) {
+void GradientRef(const T* s, const T* u, T* g) {
   // Eq. (5): ∂/∂x Σ S_ijk x^i y^j z^k = Σ i S_ijk x^(i-1) y^j z^k, and likewise for y, z.
   const T p[3][3] = {{1, u[0], u[0] * u[0]}, {1, u[1], u[1] * u[1]}, {1, u[2], u[2] * u[2]}};
   const T dp[3][3] = {{0, 1, 2 * u[0]}, {0, 1, 2 * u[1]}, {0, 1, 2 * u[2]}};
@@ -223,12 +224,12 @@ std::unique_ptr<CubeKernel<T>> MakeScalarKernel() {
 #define PCUBE_INSTANTIATE(T)                                                               \
   template void CubeCoefficientsRef<T>(Filter, const T*, T*);                              \
   template void RayKTable<T>(const Segment<T>&, T*);                                       \
-  template void RayPolynomialFromK<T>(const T*, const T*, T*);                             \
-  template void RayPolynomialFromSegment<T>(const T*, const Segment<T>&, T*);              \
+  template void RayPolynomialFromKRef<T>(const T*, const T*, T*);                             \
+  template void RayPolynomialFromSegmentRef<T>(const T*, const Segment<T>&, T*);              \
   template T FirstCrossingRef<T>(const T*, int, int*);                                     \
   template T FirstCrossingDirectRef<T>(const T*, const Segment<T>&, int, int*);             \
-  template T EvaluateMonomial<T>(const T*, const T*);                                      \
-  template void GradientMonomial<T>(const T*, const T*, T*);                               \
+  template T EvaluateRef<T>(const T*, const T*);                                      \
+  template void GradientRef<T>(const T*, const T*, T*);                               \
   template T EvaluateRayPolynomial<T>(const T*, T);                                        \
   template std::unique_ptr<CubeKernel<T>> MakeScalarKernel<T>();
 PCUBE_INSTANTIATE(float)

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <type_traits>
+#include "pcube/internal/kernel_reference.h"
 
 namespace pcube {
 

@@ -1,5 +1,5 @@
 // Min-max pyramid over the cubes' supports (paper §4.3).
-#include "pcube/octree.h"
+#include "pcube/internal/octree.h"
 
 #include <algorithm>
 #include <cmath>

@@ -38,7 +38,7 @@ std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t
   };
   if (n == 0) {  // S is computed only for cubes that some pending ray crosses
     st.work.cubes_idle++;
-    if (!ctx_.opt.lazy_coefficients) {  // the comparison switch: S for every cube reached
+    if (!ctx_.opt.experimental.lazy_coefficients) {  // the comparison switch: S for every cube reached
       T s[kSupport];
       coefficients(s);
       st.work.cubes_eager++;

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "pcube/quantization.h"
+#include "pcube/internal/quantization.h"
 #include "pcube/render.h"
 #include "frame_context.h"
 #include "frame_scratch.h"

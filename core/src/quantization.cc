@@ -1,5 +1,6 @@
 // Template hexagon, pixel lists per sub-pixel position and the precomputed ray table (§4.2).
-#include "pcube/quantization.h"
+#include "pcube/internal/quantization.h"
+#include "pcube/internal/kernel_reference.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -8,7 +8,9 @@
 #include <cstdio>
 
 #include "pcube/kernel.h"
-#include "pcube/quantization.h"
+#include "pcube/internal/enum_names.h"
+#include "pcube/internal/octree.h"
+#include "pcube/internal/quantization.h"
 #include "frame_context.h"
 #include "frame_scratch.h"
 #include "frame_walk.h"
@@ -157,9 +159,28 @@ Status CheckValueRange(const std::string& name, double lo, double hi, double iso
   return Status();
 }
 
+namespace {
+constexpr internal::EnumNames<RayMode, 2> kRayModes{{{RayMode::kQuantized, "quantized"}, {RayMode::kExact, "exact"}}};
+constexpr internal::EnumNames<Precision, 2> kPrecisions{{{Precision::kFloat, "float"}, {Precision::kDouble, "double"}}};
+constexpr internal::EnumNames<Crossing, 2> kCrossings{{{Crossing::kPolynomial, "polynomial"}, {Crossing::kDirect, "direct"}}};
+constexpr internal::EnumNames<Roots, 2> kRoots{{{Roots::kSampled, "sampled"}, {Roots::kExact, "exact"}}};
+constexpr internal::EnumNames<BoundSkip, 3> kBoundSkips{{{BoundSkip::kAuto, "auto"}, {BoundSkip::kOn, "on"}, {BoundSkip::kOff, "off"}}};
+}  // namespace
+
+std::string_view RayModeName(RayMode mode) { return internal::EnumName(kRayModes, mode); }
+std::string_view PrecisionName(Precision p) { return internal::EnumName(kPrecisions, p); }
+std::string_view CrossingName(Crossing c) { return internal::EnumName(kCrossings, c); }
+std::string_view RootsName(Roots r) { return internal::EnumName(kRoots, r); }
+std::string_view BoundSkipName(BoundSkip b) { return internal::EnumName(kBoundSkips, b); }
+Result<RayMode> ParseRayMode(std::string_view name) { return internal::ParseEnum(kRayModes, "ray mode", name); }
+Result<Precision> ParsePrecision(std::string_view name) { return internal::ParseEnum(kPrecisions, "precision", name); }
+Result<Crossing> ParseCrossing(std::string_view name) { return internal::ParseEnum(kCrossings, "crossing", name); }
+Result<Roots> ParseRoots(std::string_view name) { return internal::ParseEnum(kRoots, "root finder", name); }
+Result<BoundSkip> ParseBoundSkip(std::string_view name) { return internal::ParseEnum(kBoundSkips, "bound-skip setting", name); }
+
 Status ValidateOptions(const RenderOptions& o) {
   if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
-  if (Status s = ValidateCamera(o.camera); !s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ValidateCamera(o.camera));
   if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
   if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
   if (o.ray_table < 1 || o.ray_table > 4096) return Status::Error("--ray-table: must be between 1 and 4096");
@@ -176,7 +197,7 @@ std::uint64_t FrameBufferBytes(int width, int height) {
 }
 
 Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOptions& o, int threads, bool octree_built) {
-  if (Status s = ValidateOptions(o); !s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ValidateOptions(o));
   auto view = MakeView(volume, o.camera);
   if (!view.ok()) return view.status();
   FrameMemory m;
@@ -218,38 +239,50 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
 }
 
 
-struct Renderer::TileScratch {
-  std::vector<Scratch<float>> float_slots;    // frames in float precision
-  std::vector<Scratch<double>> double_slots;  // and in double
+struct Renderer::State {
+  explicit State(const Volume& v) : volume(&v) {}
+  const Volume* volume;
+  std::vector<std::unique_ptr<MinMaxOctree>> octrees;
+  // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
+  QuantizedRays<float> rays_float;
+  QuantizedRays<double> rays_double;
+  // The tiles' scratch buffers, one set per executor thread slot, kept from frame to frame so
+  // that a frame allocates nothing per slot.
+  std::vector<Scratch<float>> float_slots;
+  std::vector<Scratch<double>> double_slots;
+
+  const MinMaxOctree& Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
+    for (const auto& o : octrees)
+      if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
+    octrees.push_back(std::make_unique<MinMaxOctree>(*volume, filter, leaf_edge, kernels));
+    return *octrees.back();
+  }
 };
 
-Renderer::Renderer(const Volume& volume) : volume_(&volume), scratch_(std::make_unique<TileScratch>()) {}
+Renderer::Renderer(const Volume& volume) : state_(std::make_unique<State>(volume)) {}
 Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-const MinMaxOctree& Renderer::Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
-  for (const auto& o : octrees_)
-    if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
-  octrees_.push_back(std::make_unique<MinMaxOctree>(*volume_, filter, leaf_edge, kernels));
-  return *octrees_.back();
+const Volume& Renderer::volume() const { return *state_->volume; }
+
+std::size_t Renderer::BuildAcceleration(Filter filter, int leaf_edge, const Kernels* kernels) {
+  return state_->Octree(filter, leaf_edge, kernels).bytes();
 }
 
 Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor, Frame* frame) {
-  Status valid = ValidateOptions(options);
-  if (!valid.ok()) return valid;
-  const MinMaxOctree& octree = Octree(options.filter, options.leaf_edge, &kernels);
-  if (!octree.samples_finite()) return Status::Error(volume_->name() + ": the volume has NaN or infinite samples");
-  if (Status s = CheckValueRange(volume_->name(), octree.sample_min(), octree.sample_max(), options.iso, options.precision); !s.ok()) {
-    return s;
-  }
+  PCUBE_RETURN_IF_ERROR(ValidateOptions(options));
+  State& st = *state_;
+  const Volume& volume = *st.volume;
+  const MinMaxOctree& octree = st.Octree(options.filter, options.leaf_edge, &kernels);
+  if (!octree.samples_finite()) return Status::Error(volume.name() + ": the volume has NaN or infinite samples");
+  PCUBE_RETURN_IF_ERROR(CheckValueRange(volume.name(), octree.sample_min(), octree.sample_max(), options.iso, options.precision));
   RenderOptions effective = options;
   effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
-  if (!scratch_) scratch_ = std::make_unique<TileScratch>();  // a Renderer assigned from a moved-from one
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(*volume_, octree, effective, kernels.d.get(), executor, rays_double_, scratch_->double_slots, *frame);
+    return RenderWith<double>(volume, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, *frame);
   }
-  return RenderWith<float>(*volume_, octree, effective, kernels.f.get(), executor, rays_float_, scratch_->float_slots, *frame);
+  return RenderWith<float>(volume, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor) {

@@ -7,8 +7,24 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${WO
 if(rc)
   message(FATAL_ERROR "cmake --install failed: ${rc}")
 endif()
+# Only the API is installed: no internal header, no benchmark helper.
+file(GLOB_RECURSE installed RELATIVE "${WORK_DIR}/prefix/include" "${WORK_DIR}/prefix/include/*")
+set(expected pcube/aligned.h pcube/camera.h pcube/filter.h pcube/io.h pcube/kernel.h pcube/kernel_registry.h
+    pcube/output_files.h pcube/parallel.h pcube/prefilter.h pcube/render.h pcube/shading.h pcube/status.h pcube/volume.h)
+list(SORT installed)
+if(NOT installed STREQUAL expected)
+  message(FATAL_ERROR "installed headers: ${installed}\nexpected the API only: ${expected}")
+endif()
+# Every installed header on its own, in one translation unit each.
+set(all_headers "")
+foreach(header IN LISTS installed)
+  string(MAKE_C_IDENTIFIER "${header}" stem)
+  file(WRITE "${WORK_DIR}/headers/${stem}.cc" "#include \"${header}\"\n")
+  list(APPEND all_headers "${WORK_DIR}/headers/${stem}.cc")
+endforeach()
 execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build" -G Ninja
-                "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release RESULT_VARIABLE rc)
+                "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix" -DCMAKE_BUILD_TYPE=Release "-DPCUBE_ALL_HEADERS=${all_headers}"
+                RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "configuring the consumer failed: ${rc}")
 endif()
@@ -16,7 +32,10 @@ execute_process(COMMAND ${CMAKE_COMMAND} --build "${WORK_DIR}/build" RESULT_VARI
 if(rc)
   message(FATAL_ERROR "building the consumer failed: ${rc}")
 endif()
-execute_process(COMMAND "${WORK_DIR}/build/consumer" RESULT_VARIABLE rc)
+execute_process(COMMAND "${WORK_DIR}/build/consumer" WORKING_DIRECTORY "${WORK_DIR}" RESULT_VARIABLE rc)
 if(rc)
   message(FATAL_ERROR "the consumer failed: ${rc}")
+endif()
+if(NOT EXISTS "${WORK_DIR}/isosurface.png")
+  message(FATAL_ERROR "the consumer wrote no isosurface.png")
 endif()

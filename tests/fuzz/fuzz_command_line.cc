@@ -38,17 +38,17 @@ int FuzzCommandLine(const std::uint8_t* data, std::size_t size) {
   }
   // Options that parse must be options the renderer accepts; a refusal must say why, naming
   // an option or the input.
-  auto check = [](const cli::InputOptions& in, CLI::App& app) {
+  auto check = [](const cli::InputOptions& in, const cli::RenderFlags& flags, CLI::App& app) {
     cli::RenderSetup setup;
-    const Status s = cli::ParseRenderOptions(in, app, &setup);
+    const Status s = cli::ParseRenderOptions(in, flags, app, &setup);
     if (s.ok()) {
       if (!ValidateOptions(setup.options).ok()) std::abort();
     } else if (s.message().empty()) {
       std::abort();
     }
   };
-  if (cl->render->parsed()) check(cl->render_in, *cl->render);
-  if (cl->verify->parsed()) check(cl->verify_in, *cl->verify);
+  if (cl->render->parsed()) check(cl->render_in, cl->render_flags, *cl->render);
+  if (cl->verify->parsed()) check(cl->verify_in, cl->verify_flags, *cl->verify);
   return 0;
 }
 

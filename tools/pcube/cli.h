@@ -49,10 +49,29 @@ std::uint64_t DefaultMemoryLimit();
 // "1.5 GiB"-style text for messages.
 std::string ByteText(std::uint64_t bytes);
 
+// What `pcube render` and `pcube verify` were told, as typed: AddRenderOptions binds one of
+// these per subcommand (each CommandLine its own, so nothing a parse set outlives it) and
+// ParseRenderOptions turns it into a RenderSetup. Defaults are the RenderOptions defaults.
+struct RenderFlags {
+  double iso = 0;
+  std::string size = "512", dir = "0,1,0", up = "0,0,1";
+  double azimuth = 0, elevation = 0, zoom = 1;
+  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "exact";
+  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
+  bool prefilter = false;
+  std::string out, aov, stats, max_memory;
+  std::string light, material, background;
+  double depth_cue = 0;
+  // ExperimentalOptions (render.h): listed by --help-all only.
+  bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false;
+  std::string bound_skip = "auto";
+};
+
 // The parsed render options and the loaded volume, shared by `render` and `verify`.
 struct RenderSetup {
   RenderOptions options;
   Kernels kernels;                     // --kernel, made once the name checked out
+  std::string kernel_name;             // --kernel as given
   InputPlan input;
   Volume volume;
   std::string iso_source;
@@ -64,19 +83,30 @@ struct RenderSetup {
   double prefilter_ms = 0;        // --prefilter: time and memory of the coefficient volume
   std::size_t prefilter_bytes = 0;
 };
-// The options come from the variables AddRenderOptions bound; `app` is the parsed subcommand.
-// ParseRenderOptions checks and converts every option, alone and in combination, and resolves
-// the outputs, without reading the input; BuildRenderSetup does that, then loads the volume,
-// checks the outputs against its files, prefilters it with --prefilter and holds the run to
-// the memory limit. `frame_copies`: frames held at once (verify: 2); `output_bytes_per_pixel`:
-// what the requested outputs add per pixel.
-Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSetup* out);
-Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_copies, RenderSetup* out);
+// Binds `flags` to the render options of `app`; `experimental`: list the ExperimentalOptions
+// switches in the help (--help-all) instead of hiding them (they are accepted either way).
+void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental);
+// `app` is the parsed subcommand (which options were given). ParseRenderOptions checks and
+// converts every option, alone and in combination, and resolves the outputs, without reading
+// the input; BuildRenderSetup does that, then loads the volume, checks the outputs against its
+// files, prefilters it with --prefilter and holds the run to the memory limit. `frame_copies`:
+// frames held at once (verify: 2).
+Status ParseRenderOptions(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, RenderSetup* out);
+Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies,
+                        RenderSetup* out);
 
-int RunRender(const InputOptions& in, CLI::App* app);
-int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against, double position_tolerance);
-void AddRenderOptions(CLI::App* app);
-void ResetRenderOptions();  // back to the defaults before a new parse
-int RunInfo(const InputOptions& in, bool targets);
+// `pcube verify`'s own options beside the render ones.
+struct VerifyFlags {
+  std::string against = "scalar";
+  double position_tolerance = 1e-4;  // voxels
+};
+// `pcube info`'s.
+struct InfoFlags {
+  bool targets = false;
+};
+
+int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app);
+int RunVerify(const InputOptions& in, const RenderFlags& flags, const VerifyFlags& verify, const CLI::App& app);
+int RunInfo(const InputOptions& in, const InfoFlags& flags);
 
 }  // namespace pcube::cli

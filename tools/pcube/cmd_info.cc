@@ -4,12 +4,12 @@
 
 #include "cli.h"
 #include "pcube/kernel_registry.h"
-#include "pcube/octree.h"
+#include "pcube/internal/octree.h"
 
 namespace pcube::cli {
 
-int RunInfo(const InputOptions& in, bool targets) {
-  if (targets) {
+int RunInfo(const InputOptions& in, const InfoFlags& flags) {
+  if (flags.targets) {
     // Compiled Highway targets, best first, and whether this CPU runs them; "auto" picks the
     // first supported one.
     std::printf("kernel      compiled  supported\n");

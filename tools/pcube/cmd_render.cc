@@ -21,19 +21,6 @@
 namespace pcube::cli {
 namespace {
 
-struct RenderCli {
-  double iso = 0;
-  std::string size = "512", dir = "0,1,0", up = "0,0,1";
-  double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "exact";
-  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
-  bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false, prefilter = false;
-  std::string bound_skip = "auto";
-  std::string out, aov, stats, max_memory;
-  std::string light, material, background;
-  double depth_cue = 0;
-} g;
-
 std::string Join(const std::array<double, 3>& v) {
   std::ostringstream s;
   s.precision(9);
@@ -76,9 +63,8 @@ Status CheckMemory(const RenderSetup& s, std::uint64_t need, const std::string& 
 
 }  // namespace
 
-void ResetRenderOptions() { g = RenderCli{}; }
-
-void AddRenderOptions(CLI::App* app) {
+void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
+  RenderFlags& g = *flags;
   app->add_option("--iso", g.iso, "isovalue (default: 0.5 for ml/sphere, 100 for blocks, Otsu's threshold for files)");
   app->add_option("--size", g.size, "image size N or WxH")->capture_default_str();
   app->add_option("--dir", g.dir, "view direction x,y,z (world space)")->capture_default_str();
@@ -86,26 +72,22 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--azimuth", g.azimuth, "rotate the view about up (degrees)");
   app->add_option("--elevation", g.elevation, "tilt the view towards -up (degrees)");
   app->add_option("--zoom", g.zoom, "magnification (1: whole volume in view)")->capture_default_str();
-  app->add_option("--filter", g.filter, "quadratic|trilinear")->check(CLI::IsMember({"quadratic", "trilinear"}))->capture_default_str();
-  app->add_option("--rays", g.rays, "exact (each pixel's own ray) or quantized (the paper's precomputed rays)")->check(CLI::IsMember({"quantized", "exact"}))->capture_default_str();
-  app->add_option("--precision", g.precision, "float|double")->check(CLI::IsMember({"float", "double"}))->capture_default_str();
+  app->add_option("--filter", g.filter, "quadratic|trilinear")->capture_default_str();
+  app->add_option("--rays", g.rays, "exact (each pixel's own ray) or quantized (the paper's precomputed rays)")->capture_default_str();
+  app->add_option("--precision", g.precision, "float|double")->capture_default_str();
   app->add_option("--crossing", g.crossing, "polynomial (C_n, then h(t): the paper) or direct (eq. 1b at the samples)")
-      ->check(CLI::IsMember({"polynomial", "direct"}))->capture_default_str();
+      ->capture_default_str();
   app->add_option("--roots", g.roots, "exact (Bernstein subdivision: misses no crossing) or sampled (the paper's steps)")
-      ->check(CLI::IsMember({"sampled", "exact"}))->capture_default_str();
+      ->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();
   app->add_option("--ray-table", g.ray_table, "precomputed rays per axis")->capture_default_str();
   app->add_option("--kernel", g.kernel, "kernel: " + KernelNames())->capture_default_str();
   app->add_option("--threads", g.threads, "worker threads (0: all cores)")->capture_default_str();
   app->add_option("--tile", g.tile, "tile edge in pixels")->capture_default_str();
-  app->add_option("--leaf", g.leaf, "octree leaves of N³ cubes: 1 (the paper's), 2, 4 or 8")->capture_default_str();
+  app->add_option("--leaf", g.leaf, "octree leaves of N³ cubes: 1 (the paper's), 2, 4 or 8 (smaller octree, slower frames)")
+      ->capture_default_str();
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
-  app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue");
-  app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit");
-  app->add_flag("--eager-coefficients", g.eager_coefficients, "compute S for every cube reached, not only for cubes with a pending ray");
-  app->add_option("--bound-skip", g.bound_skip, "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
-      ->check(CLI::IsMember({"auto", "on", "off"}))->capture_default_str();
   app->add_flag("--prefilter", g.prefilter, "interpolating quadratic spline: prefilter the samples into B-spline coefficients");
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
@@ -115,17 +97,32 @@ void AddRenderOptions(CLI::App* app) {
   app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
   app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
   app->add_option("--depth-cue", g.depth_cue, "darkening of the far side in [0,1]");
+  // The switches that measure a skip (ExperimentalOptions): same images, slower frames.
+  const std::string group = experimental ? "Experimental (measure what a skip saves; same image)" : "";
+  app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue")->group(group);
+  app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit")->group(group);
+  app->add_flag("--eager-coefficients", g.eager_coefficients, "compute S for every cube reached, not only for cubes with a pending ray")
+      ->group(group);
+  app->add_option("--bound-skip", g.bound_skip, "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
+      ->capture_default_str()->group(group);
 }
 
-Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSetup* out) {
+// "--filter: unknown filter 'x' (choose ...)": the library's refusal, named after the option.
+template <typename E>
+Status ParseNamed(const char* option, Result<E> parsed, E* out) {
+  if (!parsed.ok()) return Status::Error(std::string(option) + ": " + parsed.status().message());
+  *out = parsed.value();
+  return Status();
+}
+
+Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CLI::App& app, RenderSetup* out) {
   RenderOptions& opt = out->options;
-  Status s = ParseSize(g.size, &opt.camera.width, &opt.camera.height);
-  if (!s.ok()) return s;
-  if (!(s = ParseVec3("--dir", g.dir, &opt.camera.dir)).ok()) return s;
-  if (!(s = ParseVec3("--up", g.up, &opt.camera.up)).ok()) return s;
-  if (!g.light.empty() && !(s = ParseVec3("--light", g.light, &opt.shading.light)).ok()) return s;
-  if (!g.material.empty() && !(s = ParseVec3("--material", g.material, &opt.shading.material)).ok()) return s;
-  if (!g.background.empty() && !(s = ParseVec3("--background", g.background, &opt.shading.background)).ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ParseSize(g.size, &opt.camera.width, &opt.camera.height));
+  PCUBE_RETURN_IF_ERROR(ParseVec3("--dir", g.dir, &opt.camera.dir));
+  PCUBE_RETURN_IF_ERROR(ParseVec3("--up", g.up, &opt.camera.up));
+  if (!g.light.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--light", g.light, &opt.shading.light));
+  if (!g.material.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--material", g.material, &opt.shading.material));
+  if (!g.background.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--background", g.background, &opt.shading.background));
   if (app.count("--depth-cue") > 0) {
     if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return Status::Error("--depth-cue: must be between 0 and 1");
     opt.shading.depth_cue = g.depth_cue;
@@ -139,32 +136,33 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   opt.camera.azimuth_deg = g.azimuth;
   opt.camera.elevation_deg = g.elevation;
   opt.camera.zoom = g.zoom;
-  opt.filter = g.filter == "trilinear" ? Filter::kTrilinear : Filter::kQuadratic;
-  opt.rays = g.rays == "exact" ? RayMode::kExact : RayMode::kQuantized;
-  opt.precision = g.precision == "double" ? Precision::kDouble : Precision::kFloat;
-  opt.crossing = g.crossing == "polynomial" ? Crossing::kPolynomial : Crossing::kDirect;
-  opt.roots = g.roots == "exact" ? Roots::kExact : Roots::kSampled;
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--filter", ParseFilter(g.filter), &opt.filter));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--rays", ParseRayMode(g.rays), &opt.rays));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--precision", ParsePrecision(g.precision), &opt.precision));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--crossing", ParseCrossing(g.crossing), &opt.crossing));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--roots", ParseRoots(g.roots), &opt.roots));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--bound-skip", ParseBoundSkip(g.bound_skip), &opt.experimental.bound_skip));
   opt.steps = g.steps;
   opt.subdivisions = g.subdivisions;
   opt.ray_table = g.ray_table;
   opt.tile = g.tile;
   opt.leaf_edge = g.leaf;
-  opt.cull_inside = !g.no_cull_inside;
-  opt.occlusion = !g.no_occlusion;
-  opt.lazy_coefficients = !g.eager_coefficients;
-  opt.bound_skip = g.bound_skip == "on" ? BoundSkip::kOn : g.bound_skip == "off" ? BoundSkip::kOff : BoundSkip::kAuto;
+  opt.experimental.cull_inside = !g.no_cull_inside;
+  opt.experimental.occlusion = !g.no_occlusion;
+  opt.experimental.lazy_coefficients = !g.eager_coefficients;
   // Validate the volume-independent options before loading a (possibly large) volume.
   const bool iso_given = app.count("--iso") > 0;
   opt.iso = iso_given ? g.iso : 0.0;
-  if (!(s = ValidateOptions(opt)).ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ValidateOptions(opt));
   auto kernels = MakeKernels(g.kernel);
   if (!kernels.ok()) return kernels.status();
   out->kernels = std::move(kernels).value();
+  out->kernel_name = g.kernel;
   if (g.prefilter && opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
   out->prefilter = g.prefilter;
-  if (!(s = ParseInputOptions(in, &out->input)).ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ParseInputOptions(in, &out->input));
   out->memory_limit = DefaultMemoryLimit();
-  if (!g.max_memory.empty() && !(s = ParseByteSize("--max-memory", g.max_memory, &out->memory_limit)).ok()) return s;
+  if (!g.max_memory.empty()) PCUBE_RETURN_IF_ERROR(ParseByteSize("--max-memory", g.max_memory, &out->memory_limit));
   // Outputs: resolved and checked now (a regular file or a new name in a writable folder), and
   // against each other and the input path; against the input's data files once it is read.
   out->out = g.out, out->aov = g.aov, out->stats = g.stats;
@@ -178,28 +176,25 @@ Status ParseRenderOptions(const InputOptions& in, const CLI::App& app, RenderSet
   std::vector<std::string> inputs;
   std::error_code ec;
   if (std::filesystem::exists(std::filesystem::symlink_status(in.input, ec))) inputs.push_back(in.input);
-  if (!(s = CheckOutputsDistinct(out->outputs, inputs)).ok()) return s;
+  PCUBE_RETURN_IF_ERROR(CheckOutputsDistinct(out->outputs, inputs));
   out->threads = g.threads;
   out->frames = g.frames;
   return Status();
 }
 
-Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_copies, RenderSetup* out) {
-  Status s = ParseRenderOptions(in, app, out);
-  if (!s.ok()) return s;
+Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies,
+                        RenderSetup* out) {
+  PCUBE_RETURN_IF_ERROR(ParseRenderOptions(in, flags, app, out));
   RenderOptions& opt = out->options;
   const int threads = out->threads > 0 ? out->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // What the frame buffers and outputs alone need is known before anything is read.
   const std::uint64_t per_frame = FrameBufferBytes(opt.camera.width, opt.camera.height);
-  if (!(s = CheckMemory(*out, per_frame * static_cast<std::uint64_t>(frame_copies) + OutputBytes(*out, opt.camera.width, opt.camera.height),
-                        "--size " + std::to_string(opt.camera.width) + "x" + std::to_string(opt.camera.height)))
-           .ok()) {
-    return s;
-  }
+  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, per_frame * static_cast<std::uint64_t>(frame_copies) + OutputBytes(*out, opt.camera.width, opt.camera.height),
+                                    "--size " + std::to_string(opt.camera.width) + "x" + std::to_string(opt.camera.height)));
   auto volume = LoadInput(out->input);
   if (!volume.ok()) return volume.status();
   out->volume = std::move(volume).value();
-  if (!(s = CheckOutputsDistinct(out->outputs, out->volume.source_files())).ok()) return s;
+  PCUBE_RETURN_IF_ERROR(CheckOutputsDistinct(out->outputs, out->volume.source_files()));
   const bool iso_given = app.count("--iso") > 0;
   out->iso_source = "given";
   if (!iso_given) {
@@ -218,11 +213,8 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_c
   const std::uint64_t need = out->volume.byte_size() + prefilter_bytes + memory->octree + memory->tables + memory->tiles +
                              memory->frame * static_cast<std::uint64_t>(frame_copies) +
                              OutputBytes(*out, opt.camera.width, opt.camera.height);
-  if (!(s = CheckMemory(*out, need, "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
-                                        ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"))
-           .ok()) {
-    return s;
-  }
+  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, need, "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
+                                                    ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"));
   if (out->prefilter) {
     // The solve's inverse has row sums of at most 2 per axis ((6 - 2)/8 is the diagonal's
     // dominance), so coefficients stay within 8 times the samples' magnitude: refuse what
@@ -246,24 +238,24 @@ Status BuildRenderSetup(const InputOptions& in, const CLI::App& app, int frame_c
   return Status();
 }
 
-int RunRender(const InputOptions& in, CLI::App* app) {
+int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app) {
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
     return kExitBadInput;
   };
   RenderSetup setup;
-  Status s = BuildRenderSetup(in, *app, 1, &setup);
+  Status s = BuildRenderSetup(in, flags, app, 1, &setup);
   if (!s.ok()) return fail(s);
   RenderOptions& opt = setup.options;
   const std::string& iso_source = setup.iso_source;
   const Volume* volume = &setup.volume;
-  auto executor = MakeTileExecutor(g.threads);
+  auto executor = MakeTileExecutor(setup.threads);
   Renderer renderer(*volume);
   // Built with the frame's kernels (their BrickNetRanges), as Render would: the same codes, sooner.
-  const std::size_t octree_bytes = renderer.Octree(opt.filter, opt.leaf_edge, &setup.kernels).bytes();
+  const std::size_t octree_bytes = renderer.BuildAcceleration(opt.filter, opt.leaf_edge, &setup.kernels);
   std::vector<double> frames_ms;
   Frame frame;
-  for (int i = 0; i < g.frames; ++i) {
+  for (int i = 0; i < setup.frames; ++i) {
     if (!(s = renderer.Render(opt, setup.kernels, *executor, &frame)).ok()) return fail(s);
     frames_ms.push_back(frame.stats.total_ms);
   }
@@ -272,17 +264,19 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
                                           : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
   const FrameStats& st = frame.stats;
+  const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
+      crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
   const auto& d = volume->dims();
   std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, %s, kernel %s, %d thread%s\n",
               volume->name().c_str(), static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
               std::string(SampleTypeName(volume->type())).c_str(), opt.iso, iso_source.c_str(), frame.width, frame.height,
-              g.filter.c_str(), g.rays.c_str(), g.precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
-  if (g.prefilter) {
+              filter.c_str(), rays.c_str(), precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
+  if (setup.prefilter) {
     std::printf("prefilter: interpolating quadratic B-spline coefficients in %.1f ms, %zu bytes (float32)\n",
                 setup.prefilter_ms, setup.prefilter_bytes);
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
-              median, g.frames, g.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
+              median, setup.frames, setup.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
   std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
               "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",
               static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
@@ -294,12 +288,12 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   // Every output is produced in memory first and written together at the end (output_files.h):
   // a run that fails leaves no file behind, and replaces none.
   std::vector<std::uint8_t> png, aov, stats;
-  if (!g.out.empty()) {
+  if (!setup.out.empty()) {
     auto encoded = EncodePng(frame.width, frame.height, frame.rgb.data(), frame.rgb.size());
-    if (!encoded.ok()) return fail(Status::Error("--out " + g.out + ": " + encoded.status().message()));
+    if (!encoded.ok()) return fail(Status::Error("--out " + setup.out + ": " + encoded.status().message()));
     png = std::move(encoded).value();
   }
-  if (!g.aov.empty()) {
+  if (!setup.aov.empty()) {
     const View& v = frame.view;
     std::ostringstream iso, unit;
     iso.precision(17);
@@ -308,10 +302,10 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     unit << v.length_unit;
     aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
                             {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
-                            {"pcube_filter", g.filter}, {"pcube_rays", g.rays}, {"pcube_steps", std::to_string(opt.steps)},
-                            {"pcube_crossing", g.crossing}, {"pcube_roots", g.roots}, {"pcube_precision", g.precision}});
+                            {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
+                            {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
   }
-  if (!g.stats.empty()) {
+  if (!setup.stats.empty()) {
     nlohmann::json j;
     j["input"] = volume->name();
     j["dims"] = {d[0], d[1], d[2]};
@@ -339,10 +333,11 @@ int RunRender(const InputOptions& in, CLI::App* app) {
     j["threads"] = st.threads;
     j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
                     {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
-                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", g.filter},
-                    {"rays", g.rays}, {"precision", g.precision}, {"crossing", g.crossing}, {"roots", g.roots}, {"steps", opt.steps},
-                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", g.kernel},
-                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", g.prefilter}, {"cull_inside", opt.cull_inside}, {"occlusion", opt.occlusion}, {"bound_skip", g.bound_skip}, {"frames", g.frames}};
+                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
+                    {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
+                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
+                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter}, {"cull_inside", opt.experimental.cull_inside},
+                    {"occlusion", opt.experimental.occlusion}, {"bound_skip", bound_skip}, {"frames", setup.frames}};
     // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
     const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     stats.assign(text.begin(), text.end());
@@ -353,7 +348,7 @@ int RunRender(const InputOptions& in, CLI::App* app) {
   }
   if (!(s = WriteOutputsTogether(contents)).ok()) return fail(s);
   for (const OutputTarget& t : setup.outputs) std::printf("wrote %s\n", t.path.c_str());
-  if (g.out.empty()) std::printf("no --out given: image not written\n");
+  if (setup.out.empty()) std::printf("no --out given: image not written\n");
   return kExitOk;
 }
 

@@ -21,7 +21,9 @@ double Percentile(std::vector<double> v, double q) {
 
 }  // namespace
 
-int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against, double position_tolerance) {
+int RunVerify(const InputOptions& in, const RenderFlags& flags, const VerifyFlags& verify, const CLI::App& app) {
+  const std::string& against = verify.against;
+  const double position_tolerance = verify.position_tolerance;
   RenderSetup setup;
   Status s = CheckKernel(against);
   if (!s.ok()) {
@@ -32,10 +34,10 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against,
   if (s.ok() && !(position_tolerance >= 0 && position_tolerance <= 1e3)) {
     s = Status::Error("--tolerance: must be a distance in voxels from 0 to 1000");
   }
-  if (s.ok() && app->count("--out") + app->count("--aov") + app->count("--stats") > 0) {
+  if (s.ok() && app.count("--out") + app.count("--aov") + app.count("--stats") > 0) {
     s = Status::Error("--out, --aov and --stats: verify writes no files (render them with 'pcube render')");
   }
-  if (s.ok()) s = BuildRenderSetup(in, *app, 2, &setup);
+  if (s.ok()) s = BuildRenderSetup(in, flags, app, 2, &setup);
   if (!s.ok()) {
     std::fprintf(stderr, "pcube verify: %s\n", s.message().c_str());
     return kExitBadInput;
@@ -48,7 +50,7 @@ int RunVerify(const InputOptions& in, CLI::App* app, const std::string& against,
   }
   auto executor = MakeTileExecutor(setup.threads);
   Renderer renderer(setup.volume);
-  renderer.Octree(opt.filter, opt.leaf_edge, &setup.kernels);  // every kernel gives the same codes
+  renderer.BuildAcceleration(opt.filter, opt.leaf_edge, &setup.kernels);  // every kernel gives the same codes
   Frame ref, test;
   double ref_ms = 1e300, test_ms = 1e300;
   for (int i = 0; i < setup.frames; ++i) {  // best of --frames for the timing line

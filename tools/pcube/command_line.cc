@@ -4,27 +4,29 @@
 #include <cstdio>
 #include <exception>
 #include <new>
+#include <string_view>
 
 namespace pcube::cli {
 
-std::unique_ptr<CommandLine> MakeCommandLine() {
+std::unique_ptr<CommandLine> MakeCommandLine(bool experimental) {
   auto cl = std::make_unique<CommandLine>();
   CLI::App& app = cl->app;
   app.require_subcommand(1);
-  ResetRenderOptions();
+  // --help-all: main() has made this command line with `experimental`; here it is --help.
+  app.set_help_all_flag("--help-all", "help, with the experimental switches that measure a skip");
   cl->render = app.add_subcommand("render", "render an isosurface");
   cl->render_in.Add(cl->render);
-  AddRenderOptions(cl->render);
+  AddRenderOptions(cl->render, &cl->render_flags, experimental);
   cl->verify = app.add_subcommand("verify", "render with the scalar reference and a SIMD kernel (--kernel) and compare");
   cl->verify_in.Add(cl->verify);
-  AddRenderOptions(cl->verify);
-  cl->verify->add_option("--against", cl->against, "reference kernel")->capture_default_str();
-  cl->verify->add_option("--tolerance", cl->position_tolerance,
+  AddRenderOptions(cl->verify, &cl->verify_flags, experimental);
+  cl->verify->add_option("--against", cl->verify_only.against, "reference kernel")->capture_default_str();
+  cl->verify->add_option("--tolerance", cl->verify_only.position_tolerance,
                          "hit positions farther apart than this (voxels) count as differing")
       ->capture_default_str();
   cl->info = app.add_subcommand("info", "describe a volume");
   cl->info_in.Add(cl->info);
-  cl->info->add_flag("--targets", cl->targets, "list the compiled and supported kernels");
+  cl->info->add_flag("--targets", cl->info_flags.targets, "list the compiled and supported kernels");
   return cl;
 }
 
@@ -46,11 +48,17 @@ std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const
   return std::nullopt;
 }
 
+bool WantsHelpAll(int argc, const char* const* argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--help-all") return true;
+  return false;
+}
+
 int RunCommandLine(CommandLine& cl) {
   try {
-    if (cl.render->parsed()) return RunRender(cl.render_in, cl.render);
-    if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify, cl.against, cl.position_tolerance);
-    return RunInfo(cl.info_in, cl.targets);
+    if (cl.render->parsed()) return RunRender(cl.render_in, cl.render_flags, *cl.render);
+    if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify_flags, cl.verify_only, *cl.verify);
+    return RunInfo(cl.info_in, cl.info_flags);
   } catch (const std::bad_alloc&) {
     // The memory limit (--max-memory) is checked before anything large is allocated; this is
     // what is left: the system refused less than the limit allows.

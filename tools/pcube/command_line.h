@@ -11,23 +11,27 @@
 
 namespace pcube::cli {
 
+// Each subcommand's options live in their own structs, bound by MakeCommandLine.
 struct CommandLine {
   CLI::App app{"pcube: isosurfaces of volume data with parametric cubes (Mora, Jessel, Caubet 2001)"};
   InputOptions render_in, verify_in, info_in;
-  std::string against = "scalar";
-  double position_tolerance = 1e-4;  // verify: voxels
-  bool targets = false;
+  RenderFlags render_flags, verify_flags;
+  VerifyFlags verify_only;
+  InfoFlags info_flags;
   CLI::App* render = nullptr;
   CLI::App* verify = nullptr;
   CLI::App* info = nullptr;
 };
 
-// The subcommands render, verify and info with all their options (render options reset to
-// their defaults).
-std::unique_ptr<CommandLine> MakeCommandLine();
+// The subcommands render, verify and info with all their options at their defaults.
+// `experimental`: list the ExperimentalOptions switches in the help (--help-all).
+std::unique_ptr<CommandLine> MakeCommandLine(bool experimental = false);
 // Parses argv. Returns an exit code when the program should stop here (help printed: 0; bad
-// usage, message on stderr: 2), nothing when a subcommand is ready to run.
+// usage, message on stderr: 2), nothing when a subcommand is ready to run. --help-all is
+// --help with the experimental switches listed.
 std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const* argv);
+// Whether argv asks for --help-all (main() then makes the command line with `experimental`).
+bool WantsHelpAll(int argc, const char* const* argv);
 // Runs the parsed subcommand; internal errors become exit code 1 with a message.
 int RunCommandLine(CommandLine& cl);
 

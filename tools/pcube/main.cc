@@ -5,7 +5,7 @@
 int main(int argc, char** argv) {
   using namespace pcube::cli;
   pcube::InstallOutputSignalCleanup();  // SIGINT/SIGTERM while writing: no temporary file left
-  auto cl = MakeCommandLine();
+  auto cl = MakeCommandLine(WantsHelpAll(argc, argv));
   if (const auto code = ParseCommandLine(*cl, argc, argv)) return *code;
   return RunCommandLine(*cl);
 }

@@ -17,12 +17,14 @@
 #include <cstdint>
 #include <string_view>
 
+#include "pcube/status.h"
 #include "pcube/volume.h"
 
 namespace pcube {
 
 enum class Filter { kQuadratic, kTrilinear };
-std::string_view FilterName(Filter f);
+std::string_view FilterName(Filter f);         // "quadratic", "trilinear"
+Result<Filter> ParseFilter(std::string_view name);  // refuses other names, listing the choices
 
 inline constexpr int kSupport = 27;  // 3×3×3 slots, x fastest: slot a + 3b + 9c
 inline constexpr int kRayDegree = 6;

@@ -46,15 +46,6 @@ Result<Volume> MakeBuiltin(const std::string& name);
 double BuiltinIsovalue(const std::string& name);
 std::vector<std::string> BuiltinNames();
 
-// Seeded smooth random field (uniform noise, three 3-tap box passes per axis) spanning exactly
-// [lo, hi], rounded for integer types: the stress tests' and pcube_numerics' synthetic data.
-Volume MakeSmoothNoise(const std::array<std::int64_t, 3>& dims, SampleType type, double lo, double hi,
-                       std::uint32_t seed);
-
-// Marschner–Lobb test signal at (x,y,z) in [-1,1]³ with fM = 6, α = 0.25.
-double MarschnerLobb(double x, double y, double z);
-Volume MakeMarschnerLobb(int n);
-
 // Writes one file atomically, with the checks and temporary file of output_files.h (a regular
 // file or a new name; renamed into place when complete), so a failure never leaves a partial
 // output and never truncates an existing file.

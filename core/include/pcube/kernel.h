@@ -16,7 +16,6 @@
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -100,7 +99,7 @@ class CubeKernel {
   virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau,
                                     int* step) const = 0;
 
-  // The exact first crossing of each polynomial (pcube/exact_roots.h): the first t ∈ [0,1]
+  // The exact first crossing of each polynomial (core/internal/pcube/internal/exact_roots.h): the first t ∈ [0,1]
   // with h(t) ≥ iso, tangent touches included; kNoCrossing when there is none.
   virtual void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const = 0;
 
@@ -134,20 +133,6 @@ constexpr std::size_t BrickScratchSize(int edge) {
   return BrickXPointCount(edge) + w * e * 16 * e;
 }
 
-// BrickNetRanges' row flags, for the passes along y and x: the rows j whose cubes' supports
-// (`width` samples per axis from their own index) reach sample slice z, as a bit mask; and
-// whether sample row (y, z) is in a flagged row's support.
-inline std::uint32_t BrickSliceRows(const std::uint8_t* rows, int edge, int width, int z) {
-  if (rows == nullptr) return ~std::uint32_t{0};
-  std::uint32_t mask = 0;
-  for (int k = std::max(0, z - width + 1); k <= std::min(edge - 1, z); ++k) mask |= rows[k];
-  return mask;
-}
-inline bool BrickSampleRowWanted(std::uint32_t slice_rows, int width, int y) {
-  const std::uint32_t upto_y = (std::uint32_t{2} << y) - 1, below = (std::uint32_t{1} << std::max(0, y - width + 1)) - 1;
-  return (slice_rows & upto_y & ~below) != 0;
-}
-
 // The scalar reference: plain loops, the fallback and the oracle for every other kernel.
 template <typename T>
 std::unique_ptr<CubeKernel<T>> MakeScalarKernel();
@@ -160,17 +145,5 @@ struct Kernels {
   std::shared_ptr<const CubeKernel<double>> d;
 };
 Kernels ScalarKernels();
-
-// Free functions behind the scalar kernel, usable without a kernel object.
-template <typename T> void CubeCoefficientsRef(Filter f, const T* support, T* s);
-template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // kKTableSize K for one ray
-template <typename T> void RayPolynomialFromK(const T* s, const T* k, T* c);
-template <typename T> void RayPolynomialFromSegment(const T* s, const Segment<T>& seg, T* c);
-template <typename T> T FirstCrossingRef(const T* c, int steps, int* step = nullptr);
-template <typename T> T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step = nullptr);
-template <typename T> T EvaluateMonomial(const T* s, const T* local);
-template <typename T> void GradientMonomial(const T* s, const T* local, T* grad);
-template <typename T> T EvaluateRayPolynomial(const T* c, T t);
-template <typename T> void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi);
 
 }  // namespace pcube

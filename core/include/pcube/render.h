@@ -8,14 +8,13 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pcube/aligned.h"
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
-#include "pcube/octree.h"
-#include "pcube/quantization.h"
 #include "pcube/shading.h"
 #include "pcube/status.h"
 #include "pcube/volume.h"
@@ -31,40 +30,65 @@ enum class Precision { kFloat, kDouble };
 enum class Crossing { kPolynomial, kDirect };
 // Sampled: the paper's N steps per cube with the linear refinement (eq. 4); it can miss a
 // surface that enters and leaves between two steps. Exact: the first crossing of the ray's
-// polynomial by Bernstein subdivision (pcube/exact_roots.h), which cannot.
+// polynomial by Bernstein subdivision (core/internal/pcube/internal/exact_roots.h), which cannot.
 enum class Roots { kSampled, kExact };
+// Sampled roots: whether C_n is formed first and each pair decided from the range of its
+// Bernstein coefficients (ExperimentalOptions::bound_skip).
 enum class BoundSkip { kAuto, kOn, kOff };
+
+// The enums' names, as the CLI takes them and the statistics and AOV headers write them, and
+// their parsers, which refuse every other name with a message listing the choices.
+std::string_view RayModeName(RayMode mode);      // "quantized", "exact"
+std::string_view PrecisionName(Precision p);     // "float", "double"
+std::string_view CrossingName(Crossing c);       // "polynomial", "direct"
+std::string_view RootsName(Roots r);             // "sampled", "exact"
+std::string_view BoundSkipName(BoundSkip b);     // "auto", "on", "off"
+Result<RayMode> ParseRayMode(std::string_view name);
+Result<Precision> ParsePrecision(std::string_view name);
+Result<Crossing> ParseCrossing(std::string_view name);
+Result<Roots> ParseRoots(std::string_view name);
+Result<BoundSkip> ParseBoundSkip(std::string_view name);
+
+// Switches that turn one of the frame's skips off, so that a benchmark can measure what it
+// saves (pcube_bench's Skips rows; `pcube render --help-all`). Every setting gives the same
+// image; a frame for a user leaves them at their defaults.
+struct ExperimentalOptions {
+  bool cull_inside = true;  // skip interior octree nodes entirely above the isovalue
+  bool occlusion = true;    // skip nodes and cubes whose footprint in the tile is all hit
+  // Sampled roots: form C_n first and decide each pair from the range of its Bernstein
+  // coefficients (h lies in their hull on [0, 1]): all < 0 → no crossing, b_0 = h(0) ≥ 0 → hit
+  // at entry; only the remaining pairs are sampled (exact roots always do this). kAuto: on for
+  // the scalar kernel, off for the SIMD kernels, whose sampling is cheaper than the bound
+  // (bench rows Alternating/bound/<scene>/{scalar,auto}).
+  BoundSkip bound_skip = BoundSkip::kAuto;
+  // S of a cube is computed only once a pending ray is found in its footprint (and then shared
+  // by all its rays). false: also for every cube reached without one, as a walk that computes S
+  // on entry would (counted in TraversalWork::cubes_eager).
+  bool lazy_coefficients = true;
+};
 
 struct RenderOptions {
   double iso = 0.5;
   Filter filter = Filter::kQuadratic;
-  // Exact rays by default: measured both faster and ~50× more accurate than the paper's 64²
-  // quantized rays in pcube (bench/RESULTS.md, "Run time against error"); kQuantized is §4.2.
+  // Exact rays by default, each pixel's own ray (faster and more accurate than the paper's 64²
+  // quantized rays: bench/RESULTS.md, "Run time against error"); kQuantized is §4.2.
   RayMode rays = RayMode::kExact;
   Precision precision = Precision::kFloat;
   Crossing crossing = Crossing::kDirect;  // sampled roots only; exact roots always form C_n
-  // Exact roots by default: no thin surface is missed, for 1.04–1.06× the sampled frame
-  // (bench rows Alternating/roots); kSampled is the paper's 16 steps per cube.
+  // Exact roots by default: no thin surface is missed (bench rows Alternating/roots give the
+  // cost against kSampled, the paper's 16 steps per cube).
   Roots roots = Roots::kExact;
   int steps = 16;          // samples per cube along each ray (paper: 16)
   int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
   int tile = 64;           // tile edge in pixels
-  bool cull_inside = true; // skip interior octree nodes entirely above the isovalue
-  bool occlusion = true;   // skip nodes and cubes whose footprint in the tile is all hit
-  // Sampled roots: form C_n first and decide each pair from the range of its Bernstein
-  // coefficients (h lies in their hull on [0, 1]): all < 0 → no crossing, b_0 = h(0) ≥ 0 → hit
-  // at entry; only the remaining pairs are sampled. (Exact roots always do this.) kAuto: on for
-  // the scalar kernel, where it saves 44% of the CT head's frame, off for the SIMD kernels,
-  // whose 8 ns per sampled pair it cannot beat (README "What each skip saves").
-  BoundSkip bound_skip = BoundSkip::kAuto;
-  // S of a cube is computed only once a pending ray is found in its footprint (and then shared
-  // by all its rays). false: also for every cube reached without one, as a walk that computes S
-  // on entry would (counted in cubes_eager) — the switch that measures this skip.
-  bool lazy_coefficients = true;
-  int leaf_edge = 1;       // octree leaves of leaf_edge³ cubes (1: the paper's one per cube)
+  // Octree leaves of leaf_edge³ cubes: 1 (the paper's one per cube) or bricks of 2, 4 or 8,
+  // whose octree takes a fraction of the memory for somewhat slower frames (bench rows
+  // Alternating/leaf:4 and leaf:8, `pcube info` gives the sizes).
+  int leaf_edge = 1;
   CameraParams camera;
   ShadingParams shading;
+  ExperimentalOptions experimental;
 };
 
 // The work the tiles did to find the frame. Every tile walks the octree over its own part of the
@@ -75,7 +99,7 @@ struct TraversalWork {
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // cubes of bricked leaves skipped by their own control net
   std::int64_t cubes_idle = 0;       // leaves reached whose footprint had no pending ray
-  std::int64_t cubes_eager = 0;      // of those, S computed anyway (lazy_coefficients = false)
+  std::int64_t cubes_eager = 0;      // of those, S computed anyway (experimental.lazy_coefficients false)
   std::int64_t pairs_discarded = 0;  // pairs batched behind an earlier pair's hit on their pixel
   std::int64_t nodes_visited = 0;    // octree nodes (all levels) entered
   std::int64_t nodes_culled = 0;     // octree nodes (leaves included) skipped by their bounds
@@ -132,18 +156,20 @@ class TileExecutor {
 };
 std::unique_ptr<TileExecutor> MakeSerialExecutor();
 
-// Holds a volume and its octree (built once per filter; isovalue-free), and the per-frame
-// tables. Render calls on one Renderer must not overlap (frames are parallel inside).
+// Holds a volume and its acceleration structures (a min-max octree per filter and leaf size,
+// built on first use; isovalue-free), and the per-frame tables and scratch. Render calls on one
+// Renderer must not overlap (frames are parallel inside).
 class Renderer {
  public:
   explicit Renderer(const Volume& volume);
   ~Renderer();
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;
-  const Volume& volume() const { return *volume_; }
-  // The octree for a filter and leaf size, built on first use (bricked leaves with `kernels`'
-  // BrickNetRanges when given: the same octree, built faster; Render passes its own).
-  const MinMaxOctree& Octree(Filter filter, int leaf_edge = RenderOptions().leaf_edge, const Kernels* kernels = nullptr);
+  const Volume& volume() const;
+  // Builds the octree a frame of `filter` and `leaf_edge` walks, unless it is built, and returns
+  // its size in bytes: a program calls it to take the build out of its first frame. `kernels`:
+  // whose BrickNetRanges finds the bounds (the same octree, built faster; Render passes its own).
+  std::size_t BuildAcceleration(Filter filter, int leaf_edge = RenderOptions().leaf_edge, const Kernels* kernels = nullptr);
   // Renders one frame into `frame` with `kernels` (the one of the options' precision) and
   // `executor`, reusing the frame's buffers (no allocation or page faults when the size is
   // unchanged: render loops and benchmarks should keep one Frame). Fails with a message naming
@@ -155,15 +181,8 @@ class Renderer {
   Result<Frame> Render(const RenderOptions& options);
 
  private:
-  const Volume* volume_;
-  std::vector<std::unique_ptr<MinMaxOctree>> octrees_;
-  // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
-  QuantizedRays<float> rays_float_;
-  QuantizedRays<double> rays_double_;
-  // The tiles' scratch buffers, one set per executor thread slot, kept from frame to frame so
-  // that a frame allocates nothing per slot (render.cc).
-  struct TileScratch;
-  std::unique_ptr<TileScratch> scratch_;
+  struct State;  // the octrees, quantization tables and per-slot scratch (render.cc)
+  std::unique_ptr<State> state_;
 };
 
 // What a frame of `options` needs besides the volume, estimated from above without allocating

@@ -1,5 +1,6 @@
 // Error results at the library boundary: a Status carries a message that names the file or
 // option and the problem; Result<T> is a value or a Status. No exception escapes the public API.
+// Both are [[nodiscard]]: a call whose Status is dropped does not compile without a warning.
 #pragma once
 
 #include <optional>
@@ -8,7 +9,7 @@
 
 namespace pcube {
 
-class Status {
+class [[nodiscard]] Status {
  public:
   Status() = default;  // OK
   static Status Error(std::string message) { return Status(std::move(message)); }
@@ -24,7 +25,7 @@ class Status {
 };
 
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}  // NOLINT(runtime/explicit)
   Result(Status status) : status_(std::move(status)) {}  // NOLINT(runtime/explicit)
@@ -42,3 +43,11 @@ class Result {
 };
 
 }  // namespace pcube
+
+// Returns the Status of `expr` from the enclosing function when it is an error:
+//   PCUBE_RETURN_IF_ERROR(ParseVec3("--dir", text, &dir));
+#define PCUBE_RETURN_IF_ERROR(expr)                          \
+  do {                                                       \
+    if (::pcube::Status pcube_status_ = (expr); !pcube_status_.ok()) \
+      return pcube_status_;                                  \
+  } while (false)

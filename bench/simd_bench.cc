@@ -1,5 +1,5 @@
 // Highway code used only by pcube_bench: the FMA peak loop and the losing "rows" layout of
-// eq. (6). See include/pcube/simd_bench.h and simd/README.md.
+// eq. (6). See simd_bench.h and simd/README.md.
 #ifndef HWY_DISABLED_TARGETS
 #define HWY_DISABLED_TARGETS (HWY_SVE | HWY_SVE2 | HWY_SVE_256 | HWY_SVE2_128 | HWY_RVV)
 #endif
@@ -7,11 +7,11 @@
 #include <cstring>
 
 #undef HWY_TARGET_INCLUDE
-#define HWY_TARGET_INCLUDE "bench_helpers.cc"
+#define HWY_TARGET_INCLUDE "simd_bench.cc"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
 #include "pcube/kernel.h"
-#include "pcube/simd_bench.h"
+#include "simd_bench.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace pcube::simd {

@@ -159,7 +159,7 @@ inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, T band
 
 // The first t ∈ [0,1] with h(t) - iso ≥ 0 for c = C_0..C_6 of h - iso, or kNoCrossing.
 template <typename T>
-inline T ExactFirstCrossing(const T* c) {
+inline T ExactFirstCrossingRef(const T* c) {
   if (c[0] >= 0) return 0;
   T b[kRayCoefficients];
   MonomialToBernstein(c, b);
