@@ -41,6 +41,7 @@
 #include "pcube/kernel.h"
 #include "pcube/internal/simd_kernels.h"
 #include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/debug_check.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace pcube::simd {
@@ -698,6 +699,7 @@ class HwyKernel final : public CubeKernel<T> {
     PointsImpl<T, false>(s, local, count, value, nullptr);
   }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
+    PCUBE_DCHECK(edge == 2 || edge == 4 || edge == 8);
     BrickNetRangesImpl(f, edge, samples, rows, scratch, lo, hi);
   }
 };

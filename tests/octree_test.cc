@@ -5,6 +5,7 @@
 
 #include "pcube/filter.h"
 #include "pcube/kernel_registry.h"
+#include "pcube/internal/kernel_reference.h"
 #include "pcube/internal/octree.h"
 #include "test_util.h"
 
@@ -304,6 +305,17 @@ TEST(MinMaxOctree, CodesMeetTheirContractsAtEveryCodeBoundary) {
     EXPECT_GT(checked, 50000);
   }
 }
+
+// The test presets build with PCUBE_DCHECKS: an invariant broken inside core stops the program
+// with the condition named, instead of reading past a buffer.
+#if defined(PCUBE_DCHECKS)
+TEST(DebugChecks, ABrickOfAnUnsupportedEdgeStopsTheReference) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  std::vector<float> samples(5 * 5 * 5, 1.0f), scratch(BrickScratchSize(8)), lo(27), hi(27);
+  EXPECT_DEATH(BrickNetRangesRef<float>(Filter::kQuadratic, 3, samples.data(), nullptr, scratch.data(), lo.data(), hi.data()),
+               "PCUBE_DCHECK\\(edge == 2");
+}
+#endif
 
 }  // namespace
 }  // namespace pcube

@@ -13,6 +13,7 @@
 
 #include "pcube/kernel.h"
 #include "pcube/internal/kernel_reference.h"
+#include "pcube/internal/debug_check.h"
 
 namespace pcube {
 namespace {
@@ -134,6 +135,7 @@ void Ranges(Filter filter, const T* s, const std::uint8_t* rows, T* xp, T* yp, T
 
 template <typename T>
 void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
+  PCUBE_DCHECK(edge == 2 || edge == 4 || edge == 8);
   T* xp = scratch;
   T* yp = scratch + BrickXPointCount(edge);
   switch (edge) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "pcube/filter.h"
+#include "pcube/internal/debug_check.h"
 
 namespace pcube {
 
@@ -22,6 +23,7 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
     st.ray_cube_pairs++;
     const double tau = static_cast<double>(b.tau[r]);
     if (tau < 0) continue;
+    PCUBE_DCHECK(tau <= 1);  // the crossing kernels return a crossing in [0, 1] of the interval
     const auto& cube = b.cubes[static_cast<std::size_t>(b.cube[r])];
     const double s0 = b.s0[r], s1 = b.s1[r];
     const double t = cube.tc + s0 + tau * (s1 - s0);

@@ -6,6 +6,7 @@
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "support_gather.h"
+#include "pcube/internal/debug_check.h"
 
 namespace pcube {
 
@@ -101,6 +102,7 @@ void PairBatcher<T>::QueueExact(double ac, double bc, std::int32_t cube, const T
         seg.entry[i] = static_cast<T>(q[i] + s0 * view.dir[i]);
         seg.delta[i] = static_cast<T>((s1 - s0) * view.dir[i]);
       }
+      PCUBE_DCHECK(s0 <= s1);
       b.pixel.push_back(p);
       b.cube.push_back(cube);
       b.s0.push_back(s0);

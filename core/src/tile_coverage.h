@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "pcube/internal/debug_check.h"
+
 namespace pcube {
 
 // The first and the last pixel centre of [v - e, v + e] on one axis, clamped to [lo - 1, hi + 1]
@@ -32,6 +34,7 @@ struct Tile {
   std::uint64_t* coverage = nullptr;
 
   void MarkHit(int px, int py) {
+    PCUBE_DCHECK(px >= x0 && px < x1 && py >= y0 && py < y1);  // a tile writes its own pixels only
     const int x = px - x0, y = py - y0;
     coverage[static_cast<std::size_t>(y) * words + x / 64] |= std::uint64_t{1} << (x % 64);
   }

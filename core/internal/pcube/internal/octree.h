@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "pcube/filter.h"
+#include "pcube/internal/debug_check.h"
 #include "pcube/kernel.h"
 #include "pcube/volume.h"
 
@@ -97,6 +98,8 @@ class MinMaxOctree {
 
  private:
   std::int64_t Slot(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
+    PCUBE_DCHECK(level >= 0 && level < levels());
+    PCUBE_DCHECK(x >= 0 && y >= 0 && z >= 0 && x < layout_.dims[level][0] && y < layout_.dims[level][1] && z < layout_.dims[level][2]);
     return Slot(layout_.bricks[level], level, x, y, z);
   }
   // Bits 0..2 of v moved to bits 0, 3, 6.
