@@ -212,8 +212,8 @@ bool RenderOrSkip(benchmark::State& state, Renderer& renderer, const RenderOptio
 
 // A warm-up frame (buffers, tables, workers and octrees exist before timing), then the timed
 // loop; returns the mean frame time in ms, or a negative value when a frame failed (row skipped).
-double MeanFrameMs(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor,
-                   Frame* frame, const Kernels& kernels = KernelsNamed("auto")) {
+double MeanFrameMs(benchmark::State& state, Renderer& renderer, const RenderOptions& o, TileExecutor& executor, Frame* frame,
+                   const Kernels& kernels = KernelsNamed("auto")) {
   if (!RenderOrSkip(state, renderer, o, executor, frame, nullptr, kernels)) return -1;
   double total_ms = 0;
   for (auto _ : state) {
@@ -261,8 +261,8 @@ std::shared_ptr<Volume> LoadSceneVolume(const std::string& name, const std::stri
   if (file.empty()) return std::make_shared<Volume>(MakeBuiltin(name).value());
   auto v = ReadVolumeFile(DataDir() + "/" + file);
   if (!v.ok()) {
-    std::fprintf(stderr, "pcube_bench: %s not available (%s); its %s rows are skipped\n", name.c_str(),
-                 v.status().message().c_str(), rows);
+    std::fprintf(stderr, "pcube_bench: %s not available (%s); its %s rows are skipped\n", name.c_str(), v.status().message().c_str(),
+                 rows);
     return nullptr;
   }
   return std::make_shared<Volume>(std::move(v).value());
@@ -285,22 +285,25 @@ void RegisterFrames() {
     for (const Scene& view : root_views) {
       for (const char* roots : {"sampled", "exact"}) {
         const std::string name = "Roots/" + view.name + "/512/" + roots;
-        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-          RenderOptions o = SceneOptions(view, 512);
-          o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
-          o.rays = RayMode::kQuantized;
-          auto executor = MakeTileExecutor(1);
-          Frame frame;
-          // Warm-up: buffers, tables and workers exist before timing.
-          if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
-          for (auto _ : state) {
-            if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
-          }
-          (void)volume;
-          state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
-          state.counters["ray_cube_pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
-          state.SetLabel(frame.stats.kernel);
-        })->UseRealTime()->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(name.c_str(),
+                                     [=](benchmark::State& state) {
+                                       RenderOptions o = SceneOptions(view, 512);
+                                       o.roots = std::string(roots) == "exact" ? Roots::kExact : Roots::kSampled;
+                                       o.rays = RayMode::kQuantized;
+                                       auto executor = MakeTileExecutor(1);
+                                       Frame frame;
+                                       // Warm-up: buffers, tables and workers exist before timing.
+                                       if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
+                                       for (auto _ : state) {
+                                         if (!RenderOrSkip(state, *renderer, o, *executor, &frame)) return;
+                                       }
+                                       (void)volume;
+                                       state.counters["relevant_rays"] = static_cast<double>(frame.stats.relevant_rays);
+                                       state.counters["ray_cube_pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+                                       state.SetLabel(frame.stats.kernel);
+                                     })
+            ->UseRealTime()
+            ->Unit(benchmark::kMillisecond);
       }
     }
     for (int size : {256, 512}) {
@@ -308,26 +311,30 @@ void RegisterFrames() {
         for (int threads : {1, 0}) {
           const std::string name = "Frame/" + scene.name + "/" + std::to_string(size) + "/" + kernel + "/" +
                                    (threads == 1 ? std::string("1thread") : std::string("allthreads"));
-          benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-            RenderOptions o = SceneOptions(scene, size);
-            const Kernels& kernels = KernelsNamed(kernel);
-            o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
-            o.roots = Roots::kSampled;
-            auto executor = MakeTileExecutor(threads);
-            Frame frame;
-            // Warm-up: buffers, tables and workers exist before timing.
-            if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
-            for (auto _ : state) {
-              if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
-            }
-            (void)volume;
-            const FrameStats& last = frame.stats;
-            state.counters["relevant_rays"] = static_cast<double>(last.relevant_rays);
-            state.counters["ray_cube_pairs"] = static_cast<double>(last.ray_cube_pairs);
-            state.counters["threads"] = last.threads;
-            state.SetLabel(last.kernel);
-            state.SetItemsProcessed(state.iterations());
-          })->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+          benchmark::RegisterBenchmark(name.c_str(),
+                                       [=](benchmark::State& state) {
+                                         RenderOptions o = SceneOptions(scene, size);
+                                         const Kernels& kernels = KernelsNamed(kernel);
+                                         o.rays = RayMode::kQuantized;  // the paper's settings, as README.md's frame table states
+                                         o.roots = Roots::kSampled;
+                                         auto executor = MakeTileExecutor(threads);
+                                         Frame frame;
+                                         // Warm-up: buffers, tables and workers exist before timing.
+                                         if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
+                                         for (auto _ : state) {
+                                           if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;
+                                         }
+                                         (void)volume;
+                                         const FrameStats& last = frame.stats;
+                                         state.counters["relevant_rays"] = static_cast<double>(last.relevant_rays);
+                                         state.counters["ray_cube_pairs"] = static_cast<double>(last.ray_cube_pairs);
+                                         state.counters["threads"] = last.threads;
+                                         state.SetLabel(last.kernel);
+                                         state.SetItemsProcessed(state.iterations());
+                                       })
+              ->UseRealTime()
+              ->MeasureProcessCPUTime()
+              ->Unit(benchmark::kMillisecond);
         }
       }
     }
@@ -364,22 +371,27 @@ void RegisterSkips() {
     auto times = std::make_shared<std::map<std::string, double>>();
     for (const Variant& variant : variants) {
       const std::string name = "Skips/" + scene.name + "/512/" + variant.name;
-      benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-        RenderOptions o = SceneOptions(scene, 512);
-        o.roots = Roots::kSampled;  // the settings of README's skip table; the Bernstein rows need sampled pairs
-        variant.set(o);
-        auto executor = MakeTileExecutor(1);
-        Frame frame;
-        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame, KernelsNamed(variant.kernel));
-        if (mean < 0) return;
-        (void)volume;
-        (*times)[variant.name] = mean;
-        if (variant.baseline && times->count(variant.baseline)) state.counters["skip_speedup"] = mean / times->at(variant.baseline);
-        state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
-        state.counters["pairs_bounded"] = static_cast<double>(frame.stats.pairs_bounded);
-        state.counters["nodes_occluded"] = static_cast<double>(frame.stats.work.nodes_occluded);
-        state.SetLabel(frame.stats.kernel);
-      })->UseRealTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          name.c_str(),
+          [=](benchmark::State& state) {
+            RenderOptions o = SceneOptions(scene, 512);
+            o.roots = Roots::kSampled;  // the settings of README's skip table; the Bernstein rows need sampled pairs
+            variant.set(o);
+            auto executor = MakeTileExecutor(1);
+            Frame frame;
+            const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame, KernelsNamed(variant.kernel));
+            if (mean < 0) return;
+            (void)volume;
+            (*times)[variant.name] = mean;
+            if (variant.baseline && times->count(variant.baseline))
+              state.counters["skip_speedup"] = mean / times->at(variant.baseline);
+            state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+            state.counters["pairs_bounded"] = static_cast<double>(frame.stats.pairs_bounded);
+            state.counters["nodes_occluded"] = static_cast<double>(frame.stats.work.nodes_occluded);
+            state.SetLabel(frame.stats.kernel);
+          })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
 }
@@ -400,20 +412,24 @@ void RegisterScaling() {
     auto one_thread_ms = std::make_shared<std::vector<double>>();  // the 1-thread row's repetitions
     for (int threads = 1; threads <= max_threads; ++threads) {
       const std::string name = "Scaling/" + scene->name + "/" + std::to_string(size) + "/threads:" + std::to_string(threads);
-      benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
-        RenderOptions o = SceneOptions(*scene, size);
-        o.rays = RayMode::kQuantized;
-        auto executor = MakeTileExecutor(threads);
-        Frame frame;
-        const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
-        if (mean < 0) return;
-        (void)volume;
-        if (threads == 1) one_thread_ms->push_back(mean);
-        if (!one_thread_ms->empty()) state.counters["speedup"] = Median(*one_thread_ms) / mean;
-        state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
-        state.counters["mean_tile_ms"] = frame.stats.mean_tile_ms;
-        state.SetLabel(frame.stats.kernel);
-      })->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(name.c_str(),
+                                   [=, scene = scene, size = size](benchmark::State& state) {
+                                     RenderOptions o = SceneOptions(*scene, size);
+                                     o.rays = RayMode::kQuantized;
+                                     auto executor = MakeTileExecutor(threads);
+                                     Frame frame;
+                                     const double mean = MeanFrameMs(state, *renderer, o, *executor, &frame);
+                                     if (mean < 0) return;
+                                     (void)volume;
+                                     if (threads == 1) one_thread_ms->push_back(mean);
+                                     if (!one_thread_ms->empty()) state.counters["speedup"] = Median(*one_thread_ms) / mean;
+                                     state.counters["max_tile_ms"] = frame.stats.max_tile_ms;
+                                     state.counters["mean_tile_ms"] = frame.stats.mean_tile_ms;
+                                     state.SetLabel(frame.stats.kernel);
+                                   })
+          ->UseRealTime()
+          ->MeasureProcessCPUTime()
+          ->Unit(benchmark::kMillisecond);
     }
   }
 }
@@ -433,37 +449,41 @@ struct Way {
 // octree built) only when its row is selected.
 void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Way, Way>()> make, bool speedup = false) {
   auto made = std::make_shared<std::optional<std::pair<Way, Way>>>();
-  benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-    if (!made->has_value()) *made = make();
-    const Way& a = (*made)->first;
-    const Way& b = (*made)->second;
-    auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
-    Frame fa, fb;
-    const Kernels &ka = KernelsNamed(a.kernel), &kb = KernelsNamed(b.kernel);
-    // Warm-up: buffers, tables and workers exist.
-    if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, nullptr, ka)) return;
-    if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, nullptr, kb)) return;
-    std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
-    for (auto _ : state) {
-      double ma = 0, mb = 0;
-      if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma, ka)) return;
-      if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb, kb)) return;
-      ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
-      tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
-      tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
-    }
-    state.counters["a_ms"] = Median(ta);
-    state.counters["b_ms"] = Median(tb);
-    state.counters["ratio"] = Median(ratio);
-    if (speedup) state.counters["speedup"] = Median(inverse);
-    // The tiles' own time summed over the frame (traversal + shading, without the serial part).
-    state.counters["a_tiles_ms"] = Median(tiles_a);
-    state.counters["b_tiles_ms"] = Median(tiles_b);
-    state.SetLabel(fb.stats.kernel);
-  })->UseRealTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark(name.c_str(),
+                               [=](benchmark::State& state) {
+                                 if (!made->has_value()) *made = make();
+                                 const Way& a = (*made)->first;
+                                 const Way& b = (*made)->second;
+                                 auto ea = MakeTileExecutor(a.threads), eb = MakeTileExecutor(b.threads);
+                                 Frame fa, fb;
+                                 const Kernels &ka = KernelsNamed(a.kernel), &kb = KernelsNamed(b.kernel);
+                                 // Warm-up: buffers, tables and workers exist.
+                                 if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, nullptr, ka)) return;
+                                 if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, nullptr, kb)) return;
+                                 std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
+                                 for (auto _ : state) {
+                                   double ma = 0, mb = 0;
+                                   if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma, ka)) return;
+                                   if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb, kb)) return;
+                                   ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
+                                   tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
+                                   tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
+                                 }
+                                 state.counters["a_ms"] = Median(ta);
+                                 state.counters["b_ms"] = Median(tb);
+                                 state.counters["ratio"] = Median(ratio);
+                                 if (speedup) state.counters["speedup"] = Median(inverse);
+                                 // The tiles' own time summed over the frame (traversal + shading, without the serial part).
+                                 state.counters["a_tiles_ms"] = Median(tiles_a);
+                                 state.counters["b_tiles_ms"] = Median(tiles_b);
+                                 state.SetLabel(fb.stats.kernel);
+                               })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bool speedup = false) {
-  RegisterAlternatingMade(name, [=] { return std::make_pair(a, b); }, speedup);
+  RegisterAlternatingMade(
+      name, [=] { return std::make_pair(a, b); }, speedup);
 }
 
 // Alternating rows (512², one thread unless named, exact rays, pcube's defaults):
@@ -566,17 +586,21 @@ void RegisterOctreeBuild() {
     for (int leaf : {1, 4})
       for (const char* kernel : {"scalar", "auto"}) {
         const std::string name = "OctreeBuild/" + scene.name + "/leaf:" + std::to_string(leaf) + "/" + kernel;
-        benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-          const Kernels& kernels = KernelsNamed(kernel);
-          std::size_t bytes = 0;
-          for (auto _ : state) {
-            const MinMaxOctree octree(*volume, Filter::kQuadratic, leaf, &kernels);
-            bytes = octree.bytes();
-            benchmark::DoNotOptimize(bytes);
-          }
-          state.counters["bytes"] = static_cast<double>(bytes);
-          state.SetLabel(kernels.f->Name());
-        })->Iterations(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(name.c_str(),
+                                     [=](benchmark::State& state) {
+                                       const Kernels& kernels = KernelsNamed(kernel);
+                                       std::size_t bytes = 0;
+                                       for (auto _ : state) {
+                                         const MinMaxOctree octree(*volume, Filter::kQuadratic, leaf, &kernels);
+                                         bytes = octree.bytes();
+                                         benchmark::DoNotOptimize(bytes);
+                                       }
+                                       state.counters["bytes"] = static_cast<double>(bytes);
+                                       state.SetLabel(kernels.f->Name());
+                                     })
+            ->Iterations(3)
+            ->UseRealTime()
+            ->Unit(benchmark::kMillisecond);
       }
   }
 }
@@ -596,50 +620,54 @@ void RegisterEfficiency() {
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
-    benchmark::RegisterBenchmark(("Efficiency/" + scene.name + "/512").c_str(), [=](benchmark::State& state) {
-      const RenderOptions o = SceneOptions(scene, 512);
-      const Kernels& best = KernelsNamed("auto");
-      const Kernels& scalar = KernelsNamed("scalar");
-      auto executor = MakeTileExecutor(1);
-      Frame frame, reference;
-      if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, best)) return;  // warm-up
-      if (!RenderOrSkip(state, *renderer, o, *executor, &reference, nullptr, scalar)) return;
-      Inputs in;
-      std::vector<double> frame_ms, floor_ms, scalar_ms, ratio, speedup;
-      for (auto _ : state) {
-        double ms = 0, ref_ms = 0;
-        if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, best)) return;
-        const std::int64_t pairs = frame.stats.ray_cube_pairs, cubes = frame.stats.work.cubes_visited;
-        const auto t0 = std::chrono::steady_clock::now();
-        for (std::int64_t done = 0; done < pairs; done += static_cast<std::int64_t>(kPairs)) {
-          const auto n = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(kPairs), pairs - done));
-          if (o.roots == Roots::kExact) {  // C_n from each pair's segment, then its exact first crossing
-            best.f->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), n, in.c.data());
-            best.f->ExactFirstCrossings(in.c.data(), n, in.tau.data());
-          } else {
-            best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
+    benchmark::RegisterBenchmark(
+        ("Efficiency/" + scene.name + "/512").c_str(),
+        [=](benchmark::State& state) {
+          const RenderOptions o = SceneOptions(scene, 512);
+          const Kernels& best = KernelsNamed("auto");
+          const Kernels& scalar = KernelsNamed("scalar");
+          auto executor = MakeTileExecutor(1);
+          Frame frame, reference;
+          if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, best)) return;  // warm-up
+          if (!RenderOrSkip(state, *renderer, o, *executor, &reference, nullptr, scalar)) return;
+          Inputs in;
+          std::vector<double> frame_ms, floor_ms, scalar_ms, ratio, speedup;
+          for (auto _ : state) {
+            double ms = 0, ref_ms = 0;
+            if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, best)) return;
+            const std::int64_t pairs = frame.stats.ray_cube_pairs, cubes = frame.stats.work.cubes_visited;
+            const auto t0 = std::chrono::steady_clock::now();
+            for (std::int64_t done = 0; done < pairs; done += static_cast<std::int64_t>(kPairs)) {
+              const auto n = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(kPairs), pairs - done));
+              if (o.roots == Roots::kExact) {  // C_n from each pair's segment, then its exact first crossing
+                best.f->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), n, in.c.data());
+                best.f->ExactFirstCrossings(in.c.data(), n, in.tau.data());
+              } else {
+                best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
+              }
+              benchmark::DoNotOptimize(in.tau.data());
+            }
+            for (std::int64_t c = 0; c < cubes; ++c) {
+              best.f->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
+              benchmark::DoNotOptimize(in.s.data());
+            }
+            const double floor = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            if (!RenderOrSkip(state, *renderer, o, *executor, &reference, &ref_ms, scalar)) return;
+            frame_ms.push_back(ms), floor_ms.push_back(floor), scalar_ms.push_back(ref_ms);
+            ratio.push_back(ms / floor), speedup.push_back(ref_ms / ms);
           }
-          benchmark::DoNotOptimize(in.tau.data());
-        }
-        for (std::int64_t c = 0; c < cubes; ++c) {
-          best.f->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
-          benchmark::DoNotOptimize(in.s.data());
-        }
-        const double floor = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        if (!RenderOrSkip(state, *renderer, o, *executor, &reference, &ref_ms, scalar)) return;
-        frame_ms.push_back(ms), floor_ms.push_back(floor), scalar_ms.push_back(ref_ms);
-        ratio.push_back(ms / floor), speedup.push_back(ref_ms / ms);
-      }
-      (void)volume;
-      state.counters["frame_ms"] = Median(frame_ms);
-      state.counters["floor_ms"] = Median(floor_ms);
-      state.counters["ratio"] = Median(ratio);
-      state.counters["scalar_ms"] = Median(scalar_ms);
-      state.counters["simd_speedup"] = Median(speedup);
-      state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
-      state.counters["cubes"] = static_cast<double>(frame.stats.work.cubes_visited);
-      state.SetLabel(frame.stats.kernel);
-    })->UseRealTime()->Unit(benchmark::kMillisecond);
+          (void)volume;
+          state.counters["frame_ms"] = Median(frame_ms);
+          state.counters["floor_ms"] = Median(floor_ms);
+          state.counters["ratio"] = Median(ratio);
+          state.counters["scalar_ms"] = Median(scalar_ms);
+          state.counters["simd_speedup"] = Median(speedup);
+          state.counters["pairs"] = static_cast<double>(frame.stats.ray_cube_pairs);
+          state.counters["cubes"] = static_cast<double>(frame.stats.work.cubes_visited);
+          state.SetLabel(frame.stats.kernel);
+        })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
   }
 }
 
@@ -655,37 +683,40 @@ void RegisterTwins() {
   auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
   first->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
   second->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
-  benchmark::RegisterBenchmark("Twins/ml/512", [=](benchmark::State& state) {
-    const RenderOptions o = SceneOptions(scene, 512);
-    constexpr int kFrames = 16;
-    // Runs on two threads at once: returns the first failure instead of reporting it to `state`.
-    auto frames = [&](Renderer& r, std::vector<double>* ms) {
-      auto executor = MakeTileExecutor(1);
-      Frame f;
-      PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
-      for (int i = 0; i < kFrames; ++i) {
-        PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
-        ms->push_back(f.stats.traverse_ms + f.stats.shade_ms);
-      }
-      return Status();
-    };
-    std::vector<double> alone, twins;
-    for (auto _ : state) {
-      Status mine = frames(*first, &alone), theirs;
-      std::vector<double> other;
-      std::thread partner([&] { theirs = frames(*second, &other); });
-      if (mine.ok()) mine = frames(*first, &twins);
-      partner.join();
-      if (!mine.ok() || !theirs.ok()) {
-        state.SkipWithError((mine.ok() ? theirs : mine).message().c_str());
-        return;
-      }
-    }
-    (void)volume;
-    state.counters["alone_ms"] = Median(alone);
-    state.counters["twins_ms"] = Median(twins);
-    state.counters["ratio"] = Median(twins) / Median(alone);
-  })->UseRealTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("Twins/ml/512",
+                               [=](benchmark::State& state) {
+                                 const RenderOptions o = SceneOptions(scene, 512);
+                                 constexpr int kFrames = 16;
+                                 // Runs on two threads at once: returns the first failure instead of reporting it to `state`.
+                                 auto frames = [&](Renderer& r, std::vector<double>* ms) {
+                                   auto executor = MakeTileExecutor(1);
+                                   Frame f;
+                                   PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
+                                   for (int i = 0; i < kFrames; ++i) {
+                                     PCUBE_RETURN_IF_ERROR(r.Render(o, KernelsNamed("auto"), *executor, &f));
+                                     ms->push_back(f.stats.traverse_ms + f.stats.shade_ms);
+                                   }
+                                   return Status();
+                                 };
+                                 std::vector<double> alone, twins;
+                                 for (auto _ : state) {
+                                   Status mine = frames(*first, &alone), theirs;
+                                   std::vector<double> other;
+                                   std::thread partner([&] { theirs = frames(*second, &other); });
+                                   if (mine.ok()) mine = frames(*first, &twins);
+                                   partner.join();
+                                   if (!mine.ok() || !theirs.ok()) {
+                                     state.SkipWithError((mine.ok() ? theirs : mine).message().c_str());
+                                     return;
+                                   }
+                                 }
+                                 (void)volume;
+                                 state.counters["alone_ms"] = Median(alone);
+                                 state.counters["twins_ms"] = Median(twins);
+                                 state.counters["ratio"] = Median(twins) / Median(alone);
+                               })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
 }
 
 // Cores/<scene>/<size>: each iteration renders a 1-thread frame pinned to each CPU the process
@@ -728,44 +759,47 @@ void RegisterCores() {
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
     const std::string name = "Cores/" + scene->name + "/" + std::to_string(size);
-    benchmark::RegisterBenchmark(name.c_str(), [=, scene = scene, size = size](benchmark::State& state) {
-      const RenderOptions o = SceneOptions(*scene, size);
-      auto one = MakeTileExecutor(1);
-      auto all = MakeTileExecutor(static_cast<int>(cpus.size()));
-      Frame f1, fa;
-      // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
-      if (!RenderOrSkip(state, *renderer, o, *all, &fa)) return;
-      if (!RenderOrSkip(state, *renderer, o, *one, &f1)) return;
-      std::vector<std::vector<double>> core_ms(cpus.size());
-      std::vector<double> all_ms;
-      for (auto _ : state) {
-        for (std::size_t k = 0; k < cpus.size(); ++k) {
-          PinThisThread(cpus[k], cpus);
-          double ms = 0;
-          const bool ok = RenderOrSkip(state, *renderer, o, *one, &f1, &ms);
-          PinThisThread(-1, cpus);
-          if (!ok) return;
-          core_ms[k].push_back(ms);
-        }
-        double ms = 0;
-        if (!RenderOrSkip(state, *renderer, o, *all, &fa, &ms)) return;
-        all_ms.push_back(ms);
-      }
-      const double all_median = Median(all_ms);
-      double fastest = 1e300, rate = 0;
-      for (std::size_t k = 0; k < cpus.size(); ++k) {
-        const double m = Median(core_ms[k]);
-        state.counters["cpu" + std::to_string(cpus[k]) + "_ms"] = m;
-        fastest = std::min(fastest, m);
-        rate += 1 / m;
-      }
-      (void)volume;
-      state.counters["all_ms"] = all_median;
-      state.counters["speedup_fastest"] = fastest / all_median;
-      state.counters["speedup_mean"] = static_cast<double>(cpus.size()) / rate / all_median;
-      state.counters["efficiency"] = 1 / rate / all_median;
-      state.SetLabel(fa.stats.kernel);
-    })->UseRealTime()->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(name.c_str(),
+                                 [=, scene = scene, size = size](benchmark::State& state) {
+                                   const RenderOptions o = SceneOptions(*scene, size);
+                                   auto one = MakeTileExecutor(1);
+                                   auto all = MakeTileExecutor(static_cast<int>(cpus.size()));
+                                   Frame f1, fa;
+                                   // The all-threads frame first: oneTBB's workers are created unpinned, before any pinning.
+                                   if (!RenderOrSkip(state, *renderer, o, *all, &fa)) return;
+                                   if (!RenderOrSkip(state, *renderer, o, *one, &f1)) return;
+                                   std::vector<std::vector<double>> core_ms(cpus.size());
+                                   std::vector<double> all_ms;
+                                   for (auto _ : state) {
+                                     for (std::size_t k = 0; k < cpus.size(); ++k) {
+                                       PinThisThread(cpus[k], cpus);
+                                       double ms = 0;
+                                       const bool ok = RenderOrSkip(state, *renderer, o, *one, &f1, &ms);
+                                       PinThisThread(-1, cpus);
+                                       if (!ok) return;
+                                       core_ms[k].push_back(ms);
+                                     }
+                                     double ms = 0;
+                                     if (!RenderOrSkip(state, *renderer, o, *all, &fa, &ms)) return;
+                                     all_ms.push_back(ms);
+                                   }
+                                   const double all_median = Median(all_ms);
+                                   double fastest = 1e300, rate = 0;
+                                   for (std::size_t k = 0; k < cpus.size(); ++k) {
+                                     const double m = Median(core_ms[k]);
+                                     state.counters["cpu" + std::to_string(cpus[k]) + "_ms"] = m;
+                                     fastest = std::min(fastest, m);
+                                     rate += 1 / m;
+                                   }
+                                   (void)volume;
+                                   state.counters["all_ms"] = all_median;
+                                   state.counters["speedup_fastest"] = fastest / all_median;
+                                   state.counters["speedup_mean"] = static_cast<double>(cpus.size()) / rate / all_median;
+                                   state.counters["efficiency"] = 1 / rate / all_median;
+                                   state.SetLabel(fa.stats.kernel);
+                                 })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
   }
 }
 
@@ -779,39 +813,44 @@ void RegisterCacheSharing() {
   if (cpus.size() < 2) return;
   for (int mb : {4}) {
     const std::string name = "Machine/cache-sharing/" + std::to_string(mb) + "MB";
-    benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-      const std::size_t lines = static_cast<std::size_t>(mb) << 14;  // 64-byte lines
-      std::vector<std::uint64_t> next(lines * 8);
-      std::vector<std::uint32_t> order(lines);
-      for (std::size_t i = 0; i < lines; ++i) order[i] = static_cast<std::uint32_t>(i);
-      std::mt19937_64 rng(7);
-      std::shuffle(order.begin(), order.end(), rng);
-      for (std::size_t i = 0; i < lines; ++i) next[order[i] * 8] = order[(i + 1) % lines] * 8;
-      std::vector<char> flush(std::size_t{256} << 20, 1);
-      auto chase_on = [&](int cpu) {
-        double ns = 0;
-        std::thread t([&] {
-          PinThisThread(cpu, cpus);
-          std::uint64_t p = order[0] * 8;
-          const auto t0 = std::chrono::steady_clock::now();
-          for (std::size_t i = 0; i < lines; ++i) p = next[p];
-          ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(lines);
-          benchmark::DoNotOptimize(p);
-        });
-        t.join();
-        return ns;
-      };
-      std::vector<double> cold, again, other;
-      for (auto _ : state) {
-        for (std::size_t i = 0; i < flush.size(); i += 64) flush[i] = static_cast<char>(flush[i] + 1);  // evict
-        cold.push_back(chase_on(cpus[0]));
-        again.push_back(chase_on(cpus[0]));
-        other.push_back(chase_on(cpus[1]));
-      }
-      state.counters["cold_ns"] = Median(cold);
-      state.counters["again_ns"] = Median(again);
-      state.counters["other_ns"] = Median(other);
-    })->Unit(benchmark::kMillisecond)->Iterations(5);
+    benchmark::RegisterBenchmark(name.c_str(),
+                                 [=](benchmark::State& state) {
+                                   const std::size_t lines = static_cast<std::size_t>(mb) << 14;  // 64-byte lines
+                                   std::vector<std::uint64_t> next(lines * 8);
+                                   std::vector<std::uint32_t> order(lines);
+                                   for (std::size_t i = 0; i < lines; ++i) order[i] = static_cast<std::uint32_t>(i);
+                                   std::mt19937_64 rng(7);
+                                   std::shuffle(order.begin(), order.end(), rng);
+                                   for (std::size_t i = 0; i < lines; ++i) next[order[i] * 8] = order[(i + 1) % lines] * 8;
+                                   std::vector<char> flush(std::size_t{256} << 20, 1);
+                                   auto chase_on = [&](int cpu) {
+                                     double ns = 0;
+                                     std::thread t([&] {
+                                       PinThisThread(cpu, cpus);
+                                       std::uint64_t p = order[0] * 8;
+                                       const auto t0 = std::chrono::steady_clock::now();
+                                       for (std::size_t i = 0; i < lines; ++i) p = next[p];
+                                       ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+                                            static_cast<double>(lines);
+                                       benchmark::DoNotOptimize(p);
+                                     });
+                                     t.join();
+                                     return ns;
+                                   };
+                                   std::vector<double> cold, again, other;
+                                   for (auto _ : state) {
+                                     for (std::size_t i = 0; i < flush.size(); i += 64)
+                                       flush[i] = static_cast<char>(flush[i] + 1);  // evict
+                                     cold.push_back(chase_on(cpus[0]));
+                                     again.push_back(chase_on(cpus[0]));
+                                     other.push_back(chase_on(cpus[1]));
+                                   }
+                                   state.counters["cold_ns"] = Median(cold);
+                                   state.counters["again_ns"] = Median(again);
+                                   state.counters["other_ns"] = Median(other);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(5);
   }
 }
 #else
@@ -834,16 +873,43 @@ void RegisterTables() {
     Vec3 dir, up;
     double mean[3], min[3], max[3];  // at 256², 512², 768² (Table 1)
     double relevant_k, total_k;      // Table 2 at 512² (thousands); 0 if not in it
-    double zoom;  // framing: the front view's relevant rays at 512² match Table 2's (the paper's
-                  // framing is not stated; pcube's default fits the bounding sphere, ~2.6× fewer)
+    double zoom;                     // framing: the front view's relevant rays at 512² match Table 2's (the paper's
+                                     // framing is not stated; pcube's default fits the bounding sphere, ~2.6× fewer)
   };
   const PaperRow rows[] = {
-      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1},
-       {0.61, 1.6, 2.9}, {0.51, 1.2, 2.2}, {0.76, 2, 3.8}, 158, 728, 1.62},
-      {"head-skull", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 90, {0, 1, 0}, {0, 0, -1},
-       {0.51, 1.0, 1.9}, {0.42, 0.8, 1.3}, {0.59, 1.3, 2.8}, 0, 0, 1.62},
-      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0},
-       {0.74, 1.7, 3.9}, {0.49, 1.1, 3.6}, {0.88, 2.1, 4.5}, 123, 901, 1.69},
+      {"head-face",
+       "unc-cthead-paperlike/unc-cthead-paperlike.nrrd",
+       40,
+       {0, 1, 0},
+       {0, 0, -1},
+       {0.61, 1.6, 2.9},
+       {0.51, 1.2, 2.2},
+       {0.76, 2, 3.8},
+       158,
+       728,
+       1.62},
+      {"head-skull",
+       "unc-cthead-paperlike/unc-cthead-paperlike.nrrd",
+       90,
+       {0, 1, 0},
+       {0, 0, -1},
+       {0.51, 1.0, 1.9},
+       {0.42, 0.8, 1.3},
+       {0.59, 1.3, 2.8},
+       0,
+       0,
+       1.62},
+      {"brain",
+       "unc-mrbrain/unc-mrbrain.nrrd",
+       1400,
+       {1, 0, 0},
+       {0, -1, 0},
+       {0.74, 1.7, 3.9},
+       {0.49, 1.1, 3.6},
+       {0.88, 2.1, 4.5},
+       123,
+       901,
+       1.69},
       {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, {0.22, 0.8, 1.9}, {0.12, 0.4, 1.2}, {0.28, 1, 2.7}, 123, 972, 1.6},
   };
   const int sizes[3] = {256, 512, 768};
@@ -863,7 +929,7 @@ void RegisterTables() {
         std::fprintf(stderr, "pcube_bench: %s not found (%s); Table rows use a synthetic stand-in\n", row.scene,
                      v.status().message().c_str());
         const std::array<std::int64_t, 3> dims = std::string(row.scene) == "brain" ? std::array<std::int64_t, 3>{256, 256, 109}
-                                                                                    : std::array<std::int64_t, 3>{256, 256, 197};
+                                                                                   : std::array<std::int64_t, 3>{256, 256, 197};
         auto stand = std::make_shared<Volume>(dims, SampleType::kFloat32, std::array<double, 3>{1, 1, 1});
         for (std::int64_t k = 0; k < dims[2]; ++k)
           for (std::int64_t j = 0; j < dims[1]; ++j)
@@ -885,55 +951,60 @@ void RegisterTables() {
         for (int threads : {1, 0}) {
           const std::string name = std::string("Table1/") + row.scene + "/" + std::to_string(sizes[s]) + "/" + settings + "/" +
                                    (threads == 1 ? "1thread" : "allthreads");
-          benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& state) {
-            RenderOptions o;
-            o.iso = iso;
-            o.camera.dir = row.dir;
-            o.camera.up = row.up;
-            o.camera.width = o.camera.height = sizes[s];
-            o.camera.zoom = row.zoom;
-            const bool paper = std::string(settings) == "paper";
-            if (paper) {
-              o.roots = Roots::kSampled;
-              o.crossing = Crossing::kPolynomial;
-              o.rays = RayMode::kQuantized;
-            }
-            const Kernels& kernels = KernelsNamed(paper ? "scalar" : "auto");
-            auto executor = MakeTileExecutor(threads);
-            Frame frame;
-            if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels)) return;  // warm-up
-            double sum = 0, lo = 1e300, hi = 0;
-            FrameStats front;
-            int frames = 0;
-            for (auto _ : state) {
-              for (int view = 0; view < 36; ++view) {
-                o.camera.azimuth_deg = 10.0 * view;
-                double ms = 0;
-                if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, kernels)) return;
-                const double sec = ms * 1e-3;
-                if (view == 0) front = frame.stats;
-                sum += sec, lo = std::min(lo, sec), hi = std::max(hi, sec), ++frames;
-              }
-            }
-            (void)volume;
-            state.counters["mean_s"] = sum / frames;
-            state.counters["min_s"] = lo;
-            state.counters["max_s"] = hi;
-            state.counters["paper_mean_s"] = row.mean[s];
-            state.counters["paper_min_s"] = row.min[s];
-            state.counters["paper_max_s"] = row.max[s];
-            state.counters["speedup_mean"] = row.mean[s] / (sum / frames);
-            state.counters["threads"] = front.threads;
-            state.counters["zoom"] = row.zoom;
-            // Table 2 (front view).
-            state.counters["relevant_rays"] = static_cast<double>(front.relevant_rays);
-            state.counters["ray_cube_pairs"] = static_cast<double>(front.ray_cube_pairs);
-            if (row.relevant_k > 0) {
-              state.counters["paper_relevant_rays"] = row.relevant_k * 1000;
-              state.counters["paper_ray_cube_pairs"] = row.total_k * 1000;
-            }
-            state.SetLabel(front.kernel + " | " + source);
-          })->Iterations(1)->UseRealTime()->Unit(benchmark::kMillisecond);
+          benchmark::RegisterBenchmark(name.c_str(),
+                                       [=](benchmark::State& state) {
+                                         RenderOptions o;
+                                         o.iso = iso;
+                                         o.camera.dir = row.dir;
+                                         o.camera.up = row.up;
+                                         o.camera.width = o.camera.height = sizes[s];
+                                         o.camera.zoom = row.zoom;
+                                         const bool paper = std::string(settings) == "paper";
+                                         if (paper) {
+                                           o.roots = Roots::kSampled;
+                                           o.crossing = Crossing::kPolynomial;
+                                           o.rays = RayMode::kQuantized;
+                                         }
+                                         const Kernels& kernels = KernelsNamed(paper ? "scalar" : "auto");
+                                         auto executor = MakeTileExecutor(threads);
+                                         Frame frame;
+                                         if (!RenderOrSkip(state, *renderer, o, *executor, &frame, nullptr, kernels))
+                                           return;  // warm-up
+                                         double sum = 0, lo = 1e300, hi = 0;
+                                         FrameStats front;
+                                         int frames = 0;
+                                         for (auto _ : state) {
+                                           for (int view = 0; view < 36; ++view) {
+                                             o.camera.azimuth_deg = 10.0 * view;
+                                             double ms = 0;
+                                             if (!RenderOrSkip(state, *renderer, o, *executor, &frame, &ms, kernels)) return;
+                                             const double sec = ms * 1e-3;
+                                             if (view == 0) front = frame.stats;
+                                             sum += sec, lo = std::min(lo, sec), hi = std::max(hi, sec), ++frames;
+                                           }
+                                         }
+                                         (void)volume;
+                                         state.counters["mean_s"] = sum / frames;
+                                         state.counters["min_s"] = lo;
+                                         state.counters["max_s"] = hi;
+                                         state.counters["paper_mean_s"] = row.mean[s];
+                                         state.counters["paper_min_s"] = row.min[s];
+                                         state.counters["paper_max_s"] = row.max[s];
+                                         state.counters["speedup_mean"] = row.mean[s] / (sum / frames);
+                                         state.counters["threads"] = front.threads;
+                                         state.counters["zoom"] = row.zoom;
+                                         // Table 2 (front view).
+                                         state.counters["relevant_rays"] = static_cast<double>(front.relevant_rays);
+                                         state.counters["ray_cube_pairs"] = static_cast<double>(front.ray_cube_pairs);
+                                         if (row.relevant_k > 0) {
+                                           state.counters["paper_relevant_rays"] = row.relevant_k * 1000;
+                                           state.counters["paper_ray_cube_pairs"] = row.total_k * 1000;
+                                         }
+                                         state.SetLabel(front.kernel + " | " + source);
+                                       })
+              ->Iterations(1)
+              ->UseRealTime()
+              ->Unit(benchmark::kMillisecond);
         }
       }
     }

@@ -138,7 +138,8 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
     for (int a = 0; a < 3; ++a) seg_d.entry[a] = q[a] + s0 * dir[a], seg_d.delta[a] = (s1 - s0) * dir[a];
     Segment<float> seg_f;
     for (int a = 0; a < 3; ++a) seg_f.entry[a] = float(seg_d.entry[a]), seg_f.delta[a] = float(seg_d.delta[a]);
-    const double seg_len = std::sqrt(seg_d.delta[0] * seg_d.delta[0] + seg_d.delta[1] * seg_d.delta[1] + seg_d.delta[2] * seg_d.delta[2]);
+    const double seg_len = std::sqrt(seg_d.delta[0] * seg_d.delta[0] + seg_d.delta[1] * seg_d.delta[1] +
+                                     seg_d.delta[2] * seg_d.delta[2]);
     ++e->pairs;
 
     // Double reference.
@@ -179,7 +180,8 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
     for (int var = 0; var < kVariants; ++var) {
       auto h_at = [&](float t) -> float {
         if (var == kDirect) {
-          const float u[3] = {seg_f.entry[0] + t * seg_f.delta[0], seg_f.entry[1] + t * seg_f.delta[1], seg_f.entry[2] + t * seg_f.delta[2]};
+          const float u[3] = {seg_f.entry[0] + t * seg_f.delta[0], seg_f.entry[1] + t * seg_f.delta[1],
+                              seg_f.entry[2] + t * seg_f.delta[2]};
           return EvaluateRef(sf, u);
         }
         if (var == kBernstein) return DeCasteljau(bern, t);
@@ -211,7 +213,8 @@ void StageStudy(const Case& cs, int pairs, std::mt19937& rng, StageErrors* e) {
       ++e->crossings;
       e->tau_exact.Add(tf - td);
       e->pos_exact.Add((tf - td) * seg_len);
-      const double ud[3] = {seg_d.entry[0] + td * seg_d.delta[0], seg_d.entry[1] + td * seg_d.delta[1], seg_d.entry[2] + td * seg_d.delta[2]};
+      const double ud[3] = {seg_d.entry[0] + td * seg_d.delta[0], seg_d.entry[1] + td * seg_d.delta[1],
+                            seg_d.entry[2] + td * seg_d.delta[2]};
       const float uf[3] = {float(ud[0]), float(ud[1]), float(ud[2])};
       double gd[3];
       float gf[3];
@@ -335,7 +338,9 @@ int main(int argc, char** argv) {
   }
   std::vector<Case> cases = Cases();
   std::printf("## Stages, float against double (%d (ray, cube) pairs per case through active cubes, %d steps)\n\n", pairs, kSteps);
-  std::printf("| case | S max/R | K max | C_n max/R | h p99/R | h max/R | sampled τ p99 | step differs | exact τ max | exact point max (voxel) | normal p99 (°) | normal max (°) |\n");
+  std::printf(
+      "| case | S max/R | K max | C_n max/R | h p99/R | h max/R | sampled τ p99 | step differs | exact τ max | exact point max "
+      "(voxel) | normal p99 (°) | normal max (°) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<StageErrors> all(cases.size());
   for (std::size_t i = 0; i < cases.size(); ++i) {
@@ -345,7 +350,8 @@ int main(int argc, char** argv) {
     StageStudy(cases[i], pairs, rng, &e);
     std::printf("| %s | %.1e | %.1e | %.1e | %.1e | %.1e | %.1e | %.3f%% | %.1e | %.1e | %.1e | %.1e |\n", cases[i].name.c_str(),
                 e.s.Max(), e.k.Max(), e.c.Max(), e.h[kPcube].Q(0.99), e.h[kPcube].Max(), e.tau[kPcube].Q(0.99),
-                100.0 * e.step_mismatch[kPcube] / std::max(e.pairs, 1), e.tau_exact.Max(), e.pos_exact.Max(), e.normal.Q(0.99), e.normal.Max());
+                100.0 * e.step_mismatch[kPcube] / std::max(e.pairs, 1), e.tau_exact.Max(), e.pos_exact.Max(), e.normal.Q(0.99),
+                e.normal.Max());
   }
   std::printf("\n## Formulations: h error at the samples (max/R) and sampled first-crossing step mismatches\n\n");
   std::printf("| case |");
@@ -361,7 +367,9 @@ int main(int argc, char** argv) {
     std::printf("\n");
   }
   std::printf("\n## Whole frames, float (auto kernel) against double (scalar), 256², exact rays and roots\n\n");
-  std::printf("| case | hits | coverage differs | position p99 (voxel) | position max | normal p99 (°) | normal max (°) |\n|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| case | hits | coverage differs | position p99 (voxel) | position max | normal p99 (°) | normal max (°) "
+      "|\n|---|---|---|---|---|---|---|\n");
   for (const Case& c : cases) {
     const FrameErrors f = FrameStudy(c);
     std::printf("| %s | %lld | %.3f%% | %.1e | %.1e | %.1e | %.1e |\n", c.name.c_str(), static_cast<long long>(f.hits), f.coverage,

@@ -60,7 +60,8 @@ Volume Subsample(const Volume& fine, bool average) {
         double sum = 0;
         for (int dz = -1; dz <= 1; ++dz)
           for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) sum += w[dx + 1] * w[dy + 1] * w[dz + 1] * fine.AtClamped(2 * i + dx, 2 * j + dy, 2 * k + dz);
+            for (int dx = -1; dx <= 1; ++dx)
+              sum += w[dx + 1] * w[dy + 1] * w[dz + 1] * fine.AtClamped(2 * i + dx, 2 * j + dy, 2 * k + dz);
         out.Set(i, j, k, fine.type() == SampleType::kFloat32 ? sum : std::round(sum));
       }
   return out;
@@ -195,7 +196,7 @@ bool PassesThroughSamples(const CubicSplineField& cubic, const Volume& v) {
 struct Reference {
   std::function<double(double, double, double)> field;
   std::array<std::int64_t, 3> dims;
-  double low;             // the field's domain: [low, dims − 1 + (−low)] per axis
+  double low;  // the field's domain: [low, dims − 1 + (−low)] per axis
   double scale;
   const char* name;
 };
@@ -299,7 +300,7 @@ int main(int argc, char** argv) {
     const Volume* volume;
     Filter filter;
   };
-  auto print_rows = [&](const std::string& scan, const Variant (&variants)[3], const std::vector<Reference>& refs) {
+  auto print_rows = [&](const std::string& scan, const Variant(&variants)[3], const std::vector<Reference>& refs) {
     for (const Variant& v : variants) {
       Frame f;
       double ms = 0;
@@ -324,15 +325,18 @@ int main(int argc, char** argv) {
   // volume they were taken from (the smoothed head for the band-limited ones: the smoothing is
   // part of the object there, and what is left is the filters' error, not detail the coarse grid
   // cannot hold). One scan at a time, so that only one set of references is in memory.
-  std::printf("CT head (`unc-cthead-paperlike`, iso %g), %d² front view (dir 0,1,0, up 0,0,-1), exact rays and roots, "
-              "one thread, median of %d frames (frame times of one run, one after another: a noisy machine ranks them "
-              "only roughly; `pcube_bench --benchmark_filter=Alternating/prefilter` measures the prefilter's cost).\n\n"
-              "**Against a finer scan.** The coarse volume has half the resolution (spacing 2). Distance from each hit to "
-              "the fine volume's isosurface, in fine voxels (|f − iso| / |∇f|, f the fine volume's field under the "
-              "reference filter), and normal error. The band-limited scans are measured against the smoothed fine "
-              "volume they were sampled from.\n\n",
-              iso, size, frames);
-  std::printf("| coarse scan | filter on the coarse volume | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
+  std::printf(
+      "CT head (`unc-cthead-paperlike`, iso %g), %d² front view (dir 0,1,0, up 0,0,-1), exact rays and roots, "
+      "one thread, median of %d frames (frame times of one run, one after another: a noisy machine ranks them "
+      "only roughly; `pcube_bench --benchmark_filter=Alternating/prefilter` measures the prefilter's cost).\n\n"
+      "**Against a finer scan.** The coarse volume has half the resolution (spacing 2). Distance from each hit to "
+      "the fine volume's isosurface, in fine voxels (|f − iso| / |∇f|, f the fine volume's field under the "
+      "reference filter), and normal error. The band-limited scans are measured against the smoothed fine "
+      "volume they were sampled from.\n\n",
+      iso, size, frames);
+  std::printf(
+      "| coarse scan | filter on the coarse volume | frame ms | reference | hits | distance median | distance p99 | normal median (°) "
+      "| normal p99 (°) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (int scan = 0; scan < 6; ++scan) {
     static constexpr double kSigma[6] = {0, 0, 0.75, 1.0, 1.5, 2.0};
@@ -363,10 +367,12 @@ int main(int argc, char** argv) {
   // filter, and each hit measured against the isosurface of the interpolating cubic B-spline of
   // the same samples — the reference a finely resampled volume would approach, evaluated
   // exactly — in voxels.
-  std::printf("\n**Against the samples' interpolating cubic spline.** The head at its own resolution, rendered by each "
-              "filter; distance from each hit to the isosurface of the interpolating cubic B-spline of the same samples "
-              "(the surface a finely resampled volume converges to under that reconstruction), in voxels.\n\n");
-  std::printf("| volume | filter | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
+  std::printf(
+      "\n**Against the samples' interpolating cubic spline.** The head at its own resolution, rendered by each "
+      "filter; distance from each hit to the isosurface of the interpolating cubic B-spline of the same samples "
+      "(the surface a finely resampled volume converges to under that reconstruction), in voxels.\n\n");
+  std::printf(
+      "| volume | filter | frame ms | reference | hits | distance median | distance p99 | normal median (°) | normal p99 (°) |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   {
     const Volume coefficients = PrefilterQuadratic(fine.value());

@@ -33,7 +33,7 @@ struct Scene {
 };
 
 struct Errors {
-  double mismatch = 0;  // share of the compared pixels whose hit/miss differs
+  double mismatch = 0;                           // share of the compared pixels whose hit/miss differs
   double rms = 0, median = 0, p99 = 0, max = 0;  // hit position error, voxels, over pixels hit in both
   double normal_median = 0, normal_p99 = 0;      // degrees
   double psnr = 0;                               // dB, shaded images (all pixels)
@@ -181,8 +181,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "pcube_sweep: cannot write %s\n", out_path.c_str());
     return 2;
   }
-  std::fprintf(csv, "scene,filter,steps,rays,precision,roots,median_ms,mismatch,pos_rms,pos_p99,pos_max,normal_p99_deg,psnr_db,"
-                    "analytic_mismatch,analytic_median,analytic_p99,analytic_normal_median_deg\n");
+  std::fprintf(csv,
+               "scene,filter,steps,rays,precision,roots,median_ms,mismatch,pos_rms,pos_p99,pos_max,normal_p99_deg,psnr_db,"
+               "analytic_mismatch,analytic_median,analytic_p99,analytic_normal_median_deg\n");
   auto executor = MakeTileExecutor(1);
   for (const Scene& sc : scenes) {
     Result<Volume> vol = sc.file.empty() ? MakeBuiltin("ml") : ReadVolumeFile(sc.file);
@@ -194,8 +195,7 @@ int main(int argc, char** argv) {
     const auto tp = std::chrono::steady_clock::now();
     const Volume coefficients = PrefilterQuadratic(vol.value());
     std::fprintf(stderr, "[%s] prefilter: %.1f ms, %zu bytes\n", sc.name.c_str(),
-                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count(),
-                 coefficients.byte_size());
+                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - tp).count(), coefficients.byte_size());
     Renderer prefiltered(coefficients);
     for (const std::string variant : {"quadratic", "trilinear", "quadratic+prefilter"}) {
       const Filter filter = variant == "trilinear" ? Filter::kTrilinear : Filter::kQuadratic;

@@ -14,7 +14,6 @@ double FmaLoop(std::int64_t target, std::int64_t iterations, float* sink);
 
 // Variant "rows": C_n as 7 dot products of length 27 (padded to 32) with a horizontal sum each,
 // K stored as 7 rows of 32 (k_rows[r] → 224 floats). Same result as RayPolynomialsFromK.
-void RayPolynomialsFromKRows(std::int64_t target, const float* s, const float* const* k_rows, std::size_t count,
-                             float* c);
+void RayPolynomialsFromKRows(std::int64_t target, const float* s, const float* const* k_rows, std::size_t count, float* c);
 
 }  // namespace pcube::simd

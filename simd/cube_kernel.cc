@@ -77,8 +77,7 @@ void CubeCoefficientsImpl(Filter f, const T* HWY_RESTRICT support, T* HWY_RESTRI
 // A and four for part B, in turn, so that every chain keeps one lane → n mapping (2N ≡ 0 mod 4
 // and 4N ≡ 0 mod 8 for N ≥ 2 lanes); HWY_SCALAR (N = 1) takes the plain loop.
 template <typename T>
-void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRICT k, std::size_t count,
-                             T* HWY_RESTRICT c) {
+void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRICT k, std::size_t count, T* HWY_RESTRICT c) {
   const hn::ScalableTag<T> d;
   const std::size_t n = hn::Lanes(d);
   if (n == 1) {  // HWY_SCALAR: one lane, plain loop over the rows
@@ -148,8 +147,8 @@ void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRI
 // Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
 // with x(t) = e + d·t and its square expanded per lane.
 template <class D, typename T>
-HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg,
-                                               std::size_t count, T* HWY_RESTRICT c) {
+HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                                               T* HWY_RESTRICT c) {
   using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[6][kMaxLanes<T>];
@@ -271,8 +270,7 @@ HWY_INLINE void CrossingOfRay(D d, const SampleTable<T>& table, T h0, const HOf&
 }
 
 template <typename T>
-void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T* HWY_RESTRICT tau,
-                        int* HWY_RESTRICT step) {
+void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T* HWY_RESTRICT tau, int* HWY_RESTRICT step) {
   const hn::ScalableTag<T> d;
   const SampleTable<T> table(steps, hn::Lanes(d));
   for (std::size_t r = 0; r < count; ++r) {
@@ -284,8 +282,8 @@ void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T
       if (step) step[r] = 0;
       continue;
     }
-    const auto c0 = hn::Set(d, cr[0]), c1 = hn::Set(d, cr[1]), c2 = hn::Set(d, cr[2]), c3 = hn::Set(d, cr[3]),
-               c4 = hn::Set(d, cr[4]), c5 = hn::Set(d, cr[5]), c6 = hn::Set(d, cr[6]);
+    const auto c0 = hn::Set(d, cr[0]), c1 = hn::Set(d, cr[1]), c2 = hn::Set(d, cr[2]), c3 = hn::Set(d, cr[3]), c4 = hn::Set(d, cr[4]),
+               c5 = hn::Set(d, cr[5]), c6 = hn::Set(d, cr[6]);
     auto horner = [&](decltype(c0) tv) HWY_ATTR {  // eq. (3)
       auto h = hn::MulAdd(c6, tv, c5);
       h = hn::MulAdd(h, tv, c4);
@@ -302,8 +300,8 @@ void FirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, int steps, T
 // Vectors over the sample points of one ray: u(t_n) = entry + t_n·delta per lane, then the
 // nested Horner of PointsImpl. 29 FMAs per vector of samples, no C_n and no K table.
 template <typename T>
-void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
-                              int steps, T* HWY_RESTRICT tau, int* HWY_RESTRICT step) {
+void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count, int steps,
+                              T* HWY_RESTRICT tau, int* HWY_RESTRICT step) {
   const hn::ScalableTag<T> d;
   using V = hn::Vec<decltype(d)>;
   const SampleTable<T> table(steps, hn::Lanes(d));
@@ -342,8 +340,8 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
 // Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
 // the same over y and z.
 template <bool kGradient, class D, typename T>
-HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
-                           T* HWY_RESTRICT value, Point3<T>* HWY_RESTRICT grad) {
+HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count, T* HWY_RESTRICT value,
+                           Point3<T>* HWY_RESTRICT grad) {
   using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[3][kMaxLanes<T>];
@@ -418,8 +416,7 @@ struct NewtonCandidates {
 };
 
 template <class D, typename T>
-HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau,
-                                  NewtonCandidates<T>& cand) {
+HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
   using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[kRayCoefficients][kMaxLanes<T>];
@@ -579,8 +576,8 @@ void QuadraticBrickRanges(const T* HWY_RESTRICT s, const std::uint8_t* rows, T* 
     const T* r = s + zy * w;
     T* out = xp + zy * row;
     for (int i = 0; i < E; i += nx) {
-      points(dx, hn::LoadU(dx, r + i), hn::LoadU(dx, r + i + 1), hn::LoadU(dx, r + i + 2), out + i, out + E + i,
-             out + 2 * E + i, out + 3 * E + i);
+      points(dx, hn::LoadU(dx, r + i), hn::LoadU(dx, r + i + 1), hn::LoadU(dx, r + i + 2), out + i, out + E + i, out + 2 * E + i,
+             out + 3 * E + i);
     }
   }
   for (int z = 0; z < w; ++z)
@@ -665,9 +662,15 @@ void BrickRanges(Filter f, const T* s, const std::uint8_t* rows, T* scratch, T* 
 template <typename T>
 void BrickNetRangesImpl(Filter f, int edge, const T* s, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
   switch (edge) {
-    case 2: BrickRanges<T, 2>(f, s, rows, scratch, lo, hi); break;
-    case 4: BrickRanges<T, 4>(f, s, rows, scratch, lo, hi); break;
-    default: BrickRanges<T, 8>(f, s, rows, scratch, lo, hi); break;
+    case 2:
+      BrickRanges<T, 2>(f, s, rows, scratch, lo, hi);
+      break;
+    case 4:
+      BrickRanges<T, 4>(f, s, rows, scratch, lo, hi);
+      break;
+    default:
+      BrickRanges<T, 8>(f, s, rows, scratch, lo, hi);
+      break;
   }
 }
 
@@ -685,13 +688,10 @@ class HwyKernel final : public CubeKernel<T> {
   void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
     FirstCrossingsImpl(c, count, steps, tau, step);
   }
-  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
-                            int* step) const override {
+  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau, int* step) const override {
     FirstCrossingsDirectImpl(s, seg, count, steps, tau, step);
   }
-  void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
-    ExactFirstCrossingsImpl(c, count, tau);
-  }
+  void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override { ExactFirstCrossingsImpl(c, count, tau); }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     PointsImpl<T, true>(s, local, count, nullptr, grad);
   }

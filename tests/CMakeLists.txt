@@ -43,3 +43,9 @@ if(Python3_Interpreter_FOUND)
 else()
   message(WARNING "python3 not found: the results_table_script test is left out (tools/setup.sh installs python3)")
 endif()
+
+# Every C++ file formatted as .clang-format says (Debian's clang-format 14; tools/setup.sh installs it).
+find_program(PCUBE_CLANG_FORMAT NAMES clang-format clang-format-14)
+add_test(NAME format
+  COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${PCUBE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)

@@ -29,7 +29,8 @@ void* Allocate(std::size_t n, std::size_t align) {
   void* p = align <= alignof(std::max_align_t) ? std::malloc(n) : std::aligned_alloc(align, (n + align - 1) / align * align);
   if (!p) throw std::bad_alloc();
   if (g_counting.load(std::memory_order_relaxed)) {
-    const long long live = g_live.fetch_add(static_cast<long long>(malloc_usable_size(p))) + static_cast<long long>(malloc_usable_size(p));
+    const long long live = g_live.fetch_add(static_cast<long long>(malloc_usable_size(p))) +
+                           static_cast<long long>(malloc_usable_size(p));
     for (long long peak = g_peak.load(); live > peak && !g_peak.compare_exchange_weak(peak, live);) {
     }
   }

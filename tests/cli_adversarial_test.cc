@@ -92,8 +92,7 @@ TEST_F(Adversarial, ValuesBeyondFloatRangeAreRefusedOrRenderedInDouble) {
   EXPECT_EQ(simd["relevant_rays"], ref["relevant_rays"]);
   // The prefilter's coefficients of 2e38 samples would overflow float32.
   WriteFloats(Path("big.raw"), std::vector<float>(512, 2e38f));
-  ExpectRefused("render " + Path("big.raw") + " --dims 8,8,8 --type float32 --iso 1e38 --prefilter --kernel scalar",
-                "--prefilter");
+  ExpectRefused("render " + Path("big.raw") + " --dims 8,8,8 --type float32 --iso 1e38 --prefilter --kernel scalar", "--prefilter");
   // Tiny values: below the float floor, refused rather than flushed to zero.
   WriteFloats(Path("tiny.raw"), std::vector<float>{0, 1e-35f, 0, 1e-35f, 0, 1e-35f, 0, 1e-35f});
   ExpectRefused("render " + Path("tiny.raw") + " --dims 2,2,2 --type float32 --iso 5e-36", "floor");
@@ -271,8 +270,8 @@ int InterruptWrite(const std::string& dir, int sig, bool* seen_temp) {
     const int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, 1);
     ::dup2(null, 2);
-    ::execl(PCUBE_CLI, "pcube", "render", "ml:9", "--size", "3000", "--threads", "1", "--aov", aov.c_str(), "--out",
-            png.c_str(), static_cast<char*>(nullptr));
+    ::execl(PCUBE_CLI, "pcube", "render", "ml:9", "--size", "3000", "--threads", "1", "--aov", aov.c_str(), "--out", png.c_str(),
+            static_cast<char*>(nullptr));
     ::_exit(127);
   }
   *seen_temp = false;
@@ -313,11 +312,16 @@ TEST_F(Adversarial, SignalsDuringTheWriteRemoveTheTemporaryFiles) {
 TEST_F(Adversarial, OptionsAreCheckedBeforeTheInputIsRead) {
   // Each bad option is named although the input does not exist (or would take long to build).
   const std::string missing = Path("nothere.nrrd");
-  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
-           {"--zoom -1", "--zoom"}, {"--dir 0,0,0", "--dir"}, {"--kernel warp9", "--kernel"},
-           {"--prefilter --filter trilinear", "--prefilter"}, {"--type float32", "--dims"},
-           {"--max-memory lots", "--max-memory"}, {"--up 0,1,0", "parallel"}, {"--out " + Path("no/x.png"), "does not exist"},
-           {"--spacing 1,0,1", "--spacing"}}) {
+  for (const auto& [args, message] :
+       std::vector<std::pair<std::string, std::string>>{{"--zoom -1", "--zoom"},
+                                                        {"--dir 0,0,0", "--dir"},
+                                                        {"--kernel warp9", "--kernel"},
+                                                        {"--prefilter --filter trilinear", "--prefilter"},
+                                                        {"--type float32", "--dims"},
+                                                        {"--max-memory lots", "--max-memory"},
+                                                        {"--up 0,1,0", "parallel"},
+                                                        {"--out " + Path("no/x.png"), "does not exist"},
+                                                        {"--spacing 1,0,1", "--spacing"}}) {
     ExpectRefused("render " + missing + " " + args, message);
     ExpectRefused("render ml:300 " + args, message);
   }

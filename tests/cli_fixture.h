@@ -104,5 +104,4 @@ class CliTest : public ::testing::Test {
   std::string dir_;
 };
 
-
 }  // namespace pcube

@@ -26,8 +26,8 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST_F(CliTest, RenderWritesImageAovAndStats) {
- const CliRun r = Pcube("render ml:21 --kernel scalar --size 48x40 --steps 8 --out " + Path("a.png") + " --aov " + Path("a.nrrd") +
-                      " --stats " + Path("a.json") + " --frames 2 --threads 1");
+  const CliRun r = Pcube("render ml:21 --kernel scalar --size 48x40 --steps 8 --out " + Path("a.png") + " --aov " + Path("a.nrrd") +
+                         " --stats " + Path("a.json") + " --frames 2 --threads 1");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("frame time: median"), std::string::npos);
   EXPECT_NE(r.out.find("relevant rays"), std::string::npos);
@@ -53,9 +53,9 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   ASSERT_TRUE(aov.ok()) << aov.status().message();
   EXPECT_EQ(aov->dims(), (std::array<std::int64_t, 3>{8, 48, 40}));
   const std::string header = Slurp(Path("a.nrrd")).substr(0, 2000);
-  for (const char* key : {"pcube_ray_origin:=", "pcube_ray_du:=", "pcube_ray_dv:=", "pcube_ray_dir:=", "pcube_iso:=0.5",
-                          "pcube_filter:=quadratic", "pcube_rays:=exact", "pcube_length_unit:=1", "pcube_steps:=8",
-                          "pcube_crossing:=", "pcube_precision:=float"}) {
+  for (const char* key :
+       {"pcube_ray_origin:=", "pcube_ray_du:=", "pcube_ray_dv:=", "pcube_ray_dir:=", "pcube_iso:=0.5", "pcube_filter:=quadratic",
+        "pcube_rays:=exact", "pcube_length_unit:=1", "pcube_steps:=8", "pcube_crossing:=", "pcube_precision:=float"}) {
     EXPECT_NE(header.find(key), std::string::npos) << key;
   }
   // The ray frame: position = origin + px·du + py·dv + t·dir, and h = iso there (eq. 1a).
@@ -91,7 +91,8 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
     } else {
       EXPECT_NEAR(h, 0.5, 0.03) << "pixel " << p;
     }
-    const double n2 = std::pow(aov->AtIndex(8 * p + 5), 2) + std::pow(aov->AtIndex(8 * p + 6), 2) + std::pow(aov->AtIndex(8 * p + 7), 2);
+    const double n2 = std::pow(aov->AtIndex(8 * p + 5), 2) + std::pow(aov->AtIndex(8 * p + 6), 2) +
+                      std::pow(aov->AtIndex(8 * p + 7), 2);
     EXPECT_NEAR(n2, 1.0, 1e-4);
   }
   EXPECT_GT(hits, 100);
@@ -111,9 +112,10 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(shaded, hits);
   const auto j = nlohmann::json::parse(Slurp(Path("a.json")));
   // Every key the README's "Statistics JSON" documents.
-  for (const char* key : {"frames_ms", "median_ms", "relevant_rays", "ray_cube_pairs", "pairs_bounded", "pairs_per_relevant_ray",
-                          "work", "octree_bytes", "volume_bytes", "table_bytes", "phases_ms", "tiles", "max_tile_ms",
-                          "mean_tile_ms", "kernel", "threads", "input", "dims", "spacing", "options"}) {
+  for (const char* key : {"frames_ms",   "median_ms",    "relevant_rays", "ray_cube_pairs", "pairs_bounded", "pairs_per_relevant_ray",
+                          "work",        "octree_bytes", "volume_bytes",  "table_bytes",    "phases_ms",     "tiles",
+                          "max_tile_ms", "mean_tile_ms", "kernel",        "threads",        "input",         "dims",
+                          "spacing",     "options"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   for (const char* key : {"cubes_visited", "cubes_culled", "cubes_idle", "cubes_eager", "nodes_visited", "nodes_culled",
@@ -138,8 +140,8 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
 TEST_F(CliTest, PrefilterRendersTheInterpolatingSpline) {
   // --prefilter: the surface is the iso-level of the spline through the samples (eq. 1a over
   // PrefilterQuadratic's coefficients), not of the approximating B-spline of the samples.
-  const CliRun r = Pcube("render ml:21 --prefilter --kernel scalar --size 48 --roots exact --dir 0,0.3,-1 --up 0,1,0 --aov " + Path("p.nrrd") +
-                         " --stats " + Path("p.json"));
+  const CliRun r = Pcube("render ml:21 --prefilter --kernel scalar --size 48 --roots exact --dir 0,0.3,-1 --up 0,1,0 --aov " +
+                         Path("p.nrrd") + " --stats " + Path("p.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("prefilter: interpolating quadratic B-spline coefficients"), std::string::npos) << r.out;
   EXPECT_EQ(nlohmann::json::parse(Slurp(Path("p.json")))["options"]["prefilter"], true);
@@ -221,9 +223,10 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
     EXPECT_EQ(r.code, 0) << options << ": " << r.err;
     return nlohmann::json::parse(Slurp(Path("o.json")));
   };
-  const auto j = stats("--threads 2 --tile 16 --leaf 2 --no-occlusion --no-cull-inside --eager-coefficients --bound-skip off "
-                       "--rays quantized --subdivisions 16 --ray-table 32 --precision double --crossing polynomial --steps 12 --roots sampled "
-                       "--kernel scalar --filter trilinear --iso 0.4 --zoom 1.5 --dir 0.2,1,0.1 --up 0,0,1 --frames 3");
+  const auto j = stats(
+      "--threads 2 --tile 16 --leaf 2 --no-occlusion --no-cull-inside --eager-coefficients --bound-skip off "
+      "--rays quantized --subdivisions 16 --ray-table 32 --precision double --crossing polynomial --steps 12 --roots sampled "
+      "--kernel scalar --filter trilinear --iso 0.4 --zoom 1.5 --dir 0.2,1,0.1 --up 0,0,1 --frames 3");
   const auto& o = j["options"];
   EXPECT_EQ(o["tile"], 16);
   EXPECT_EQ(o["leaf"], 2);
@@ -249,10 +252,10 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
   EXPECT_EQ(j["kernel"], "scalar");
   EXPECT_EQ(j["tiles"], 3 * 2);  // 40x24 in tiles of 16
   EXPECT_EQ(j["dims"], (std::vector<int>{17, 17, 17}));
-  EXPECT_GT(j["table_bytes"].get<long long>(), 0);    // quantized rays build tables
-  EXPECT_EQ(j["work"]["nodes_occluded"], 0);           // --no-occlusion
+  EXPECT_GT(j["table_bytes"].get<long long>(), 0);          // quantized rays build tables
+  EXPECT_EQ(j["work"]["nodes_occluded"], 0);                // --no-occlusion
   EXPECT_GT(j["work"]["cubes_eager"].get<long long>(), 0);  // --eager-coefficients
-  EXPECT_EQ(j["pairs_bounded"], 0);                    // --bound-skip off
+  EXPECT_EQ(j["pairs_bounded"], 0);                         // --bound-skip off
   const auto d = stats("--kernel scalar --dir 0.2,1,0.1");  // the defaults, on the same view
   EXPECT_EQ(d["options"]["tile"], 64);
   EXPECT_EQ(d["options"]["rays"], "exact");
@@ -276,7 +279,8 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
     nan.write(reinterpret_cast<const char*>(samples), sizeof(samples));
   }
   std::ofstream(Path("huge.nrrd")) << "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n\nx";
-  std::ofstream(Path("double.nrrd")) << "NRRD0004\ntype: double\ndimension: 3\nsizes: 1 1 1\nendian: little\nencoding: raw\n\n12345678";
+  std::ofstream(Path("double.nrrd"))
+      << "NRRD0004\ntype: double\ndimension: 3\nsizes: 1 1 1\nendian: little\nencoding: raw\n\n12345678";
   const std::string out = " --out " + Path("keep.png") + " --stats " + Path("s.json");
   const struct {
     std::string args, message;
@@ -405,11 +409,13 @@ TEST_F(CliTest, EveryRangeIsCheckedAtBothEnds) {
   for (const Range& r : ranges) {
     for (const char* ok : {r.lowest, r.highest}) {
       if (ok == nullptr) continue;
-      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + " " + ok);
+      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + " " +
+                               ok);
       EXPECT_EQ(run.code, 0) << r.option << " " << ok << ": " << run.err;
     }
     for (const char* bad : {r.below, r.above}) {
-      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + "=" + bad);
+      const CliRun run = Pcube(std::string("render ml:9 ") + (r.option == std::string("--size") ? "" : "--size 8 ") + r.option + "=" +
+                               bad);
       EXPECT_EQ(run.code, 2) << r.option << " " << bad;
       EXPECT_NE(run.err.find(r.option), std::string::npos) << r.option << " " << bad << ": " << run.err;
     }
@@ -476,7 +482,8 @@ TEST_F(CliTest, InfoDescribesAVolume) {
 TEST_F(CliTest, RawInputWithExplicitLayout) {
   std::vector<std::uint8_t> bytes(6 * 5 * 4 * 2);
   for (std::size_t i = 0; i < bytes.size(); i += 2) bytes[i] = static_cast<std::uint8_t>(i % 200);  // big-endian high byte
-  std::ofstream(Path("v.raw"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(Path("v.raw"), std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   const CliRun r = Pcube("info " + Path("v.raw") + " --dims 6,5,4 --type uint16 --endian big --spacing 1,1,2.5");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("6 x 5 x 4"), std::string::npos);

@@ -70,7 +70,8 @@ TEST_P(SharedData, ReadsAndRendersItsScene) {
       double lo[3] = {x[0], x[1], x[2]}, hi[3] = {x[0], x[1], x[2]};
       lo[a] -= 1e-3, hi[a] += 1e-3;
       const double g = (EvaluateFieldDirect(volume.value(), Filter::kQuadratic, hi[0], hi[1], hi[2]) -
-                        EvaluateFieldDirect(volume.value(), Filter::kQuadratic, lo[0], lo[1], lo[2])) / 2e-3;
+                        EvaluateFieldDirect(volume.value(), Filter::kQuadratic, lo[0], lo[1], lo[2])) /
+                       2e-3;
       g2 += g * g;
     }
     distance.push_back(std::fabs(h - d.iso) / std::max(std::sqrt(g2), 1e-12));
@@ -88,15 +89,24 @@ INSTANTIATE_TEST_SUITE_P(
     Volumes, SharedData,
     ::testing::Values(
         Dataset{"unc-cthead/unc-cthead.nrrd", {256, 256, 99}, SampleType::kUInt16, {1, 1, 2}, 500, {0, 1, 0}, {0, 0, -1}},
-        Dataset{"unc-cthead-paperlike/unc-cthead-paperlike.nrrd", {256, 256, 197}, SampleType::kUInt8, {1, 1, 1}, 40, {0, 1, 0}, {0, 0, -1}},
+        Dataset{"unc-cthead-paperlike/unc-cthead-paperlike.nrrd",
+                {256, 256, 197},
+                SampleType::kUInt8,
+                {1, 1, 1},
+                40,
+                {0, 1, 0},
+                {0, 0, -1}},
         Dataset{"unc-mrbrain/unc-mrbrain.nrrd", {256, 256, 109}, SampleType::kUInt16, {1, 1, 2}, 1400, {1, 0, 0}, {0, -1, 0}},
-        Dataset{"vtkjs-lidc2/vtkjs-lidc2.nrrd", {256, 256, 133}, SampleType::kUInt8, {1.40625, 1.40625, 2.5}, 60, {0, 1, 0}, {0, 0, -1}},
+        Dataset{
+            "vtkjs-lidc2/vtkjs-lidc2.nrrd", {256, 256, 133}, SampleType::kUInt8, {1.40625, 1.40625, 2.5}, 60, {0, 1, 0}, {0, 0, -1}},
         Dataset{"vtk-headsq/vtk-headsq.nrrd", {64, 64, 93}, SampleType::kInt16, {3.2, 3.2, 1.5}, 1000, {0, 1, 0}, {0, 0, 1}},
-        Dataset{"volpack-brainsmall/volpack-brainsmall.nrrd", {128, 128, 84}, SampleType::kUInt8, {2, 2, 2.6}, 40, {1, 0, 0}, {0, -1, 0}}),
+        Dataset{
+            "volpack-brainsmall/volpack-brainsmall.nrrd", {128, 128, 84}, SampleType::kUInt8, {2, 2, 2.6}, 40, {1, 0, 0}, {0, -1, 0}}),
     [](const ::testing::TestParamInfo<Dataset>& param) {
       std::string n = param.param.file;
       n = n.substr(0, n.find('/'));
-      for (char& c : n) if (c == '-') c = '_';
+      for (char& c : n)
+        if (c == '-') c = '_';
       return n;
     });
 

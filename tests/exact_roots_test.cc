@@ -41,7 +41,7 @@ TEST(ExactRoots, BernsteinFormEvaluatesTheSamePolynomial) {
     EXPECT_NEAR(b[0], c[0], 1e-14);  // B(0) = h(0)
     double sum = 0;
     for (double x : c) sum += x;
-    EXPECT_NEAR(b[6], sum, 1e-13);   // B(1) = h(1)
+    EXPECT_NEAR(b[6], sum, 1e-13);  // B(1) = h(1)
     const double t = 0.37;
     const double binom[7] = {1, 6, 15, 20, 15, 6, 1};
     double bern = 0;
@@ -55,7 +55,7 @@ TEST(ExactRoots, FindsTheFirstCrossingOfConstructedPolynomials) {
   const auto narrow = FromRoots({0.3, 0.31}, -1.0);  // above iso only on [0.3, 0.31]
   EXPECT_NEAR(ExactFirstCrossingRef(narrow.data()), 0.3, 1e-10);
   double tau_sampled = FirstCrossingRef(narrow.data(), 16);
-  EXPECT_EQ(tau_sampled, kNoCrossing);  // between samples 4/16 and 5/16: the paper misses it
+  EXPECT_EQ(tau_sampled, kNoCrossing);               // between samples 4/16 and 5/16: the paper misses it
   const auto touch = FromRoots({0.55, 0.55}, -1.0);  // -(t-0.55)²: touches iso at 0.55
   EXPECT_NEAR(ExactFirstCrossingRef(touch.data()), 0.55, 1e-6);
   // Touches with exact coefficients, where h = 0 only at r and rounding decides the sign of

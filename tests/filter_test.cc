@@ -155,7 +155,8 @@ TEST(CubeCoefficients, GradientMatchesFiniteDifferences) {
       pp[a] += e;
       pm[a] -= e;
       const double fd = (EvaluateFieldDirect(v, Filter::kQuadratic, pp[0], pp[1], pp[2]) -
-                         EvaluateFieldDirect(v, Filter::kQuadratic, pm[0], pm[1], pm[2])) / (2 * e);
+                         EvaluateFieldDirect(v, Filter::kQuadratic, pm[0], pm[1], pm[2])) /
+                        (2 * e);
       EXPECT_NEAR(g[a], fd, 1e-7);
     }
   }
@@ -199,7 +200,8 @@ TEST(Filter, CornerGradientsAreTheCentralDifferencesAtTheCellCorners) {
               for (int a = 0; a < 2; ++a) {
                 const auto want = CentralDifference(v, i + a, j + b, k + c);
                 for (int axis = 0; axis < 3; ++axis)
-                  ASSERT_EQ(g[a + 2 * b + 4 * c][axis], want[axis]) << "cell " << i << "," << j << "," << k << " corner " << a << b << c;
+                  ASSERT_EQ(g[a + 2 * b + 4 * c][axis], want[axis])
+                      << "cell " << i << "," << j << "," << k << " corner " << a << b << c;
               }
         }
   }

@@ -89,12 +89,9 @@ TEST_F(ReaderTest, NrrdAttachedRawGzipAsciiBothEndians) {
     SampleType type;
     std::string nrrd_type, encoding, endian;
   };
-  const Case cases[] = {{SampleType::kUInt8, "uchar", "raw", ""},
-                        {SampleType::kUInt16, "unsigned short", "raw", "little"},
-                        {SampleType::kUInt16, "uint16", "raw", "big"},
-                        {SampleType::kInt16, "short", "gzip", "big"},
-                        {SampleType::kInt16, "int16", "gz", "little"},
-                        {SampleType::kFloat32, "float", "gzip", "little"},
+  const Case cases[] = {{SampleType::kUInt8, "uchar", "raw", ""},      {SampleType::kUInt16, "unsigned short", "raw", "little"},
+                        {SampleType::kUInt16, "uint16", "raw", "big"}, {SampleType::kInt16, "short", "gzip", "big"},
+                        {SampleType::kInt16, "int16", "gz", "little"}, {SampleType::kFloat32, "float", "gzip", "little"},
                         {SampleType::kFloat32, "float", "raw", "big"}};
   int n = 0;
   for (const Case& c : cases) {
@@ -135,7 +132,8 @@ TEST_F(ReaderTest, NrrdSkipsAndAsciiRangesFollowTheSpec) {
   auto detached = [&](const std::string& name, const std::string& before, const std::string& skips) {
     WriteFile(Path(name + ".raw"), Bytes(before), samples);
     WriteFile(Path(name + ".nhdr"), Bytes("NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nendian: little\n"
-                                          "encoding: raw\n" + skips + "data file: " + name + ".raw\n"));
+                                          "encoding: raw\n" +
+                                          skips + "data file: " + name + ".raw\n"));
     auto v = ReadNrrd(Path(name + ".nhdr"));
     ASSERT_TRUE(v.ok()) << v.status().message();
     ExpectSamples(v.value(), SampleType::kUInt16);
@@ -172,8 +170,9 @@ TEST_F(ReaderTest, NrrdSkipsAndAsciiRangesFollowTheSpec) {
 }
 
 TEST_F(ReaderTest, MetaImageElementSizeGivesTheSpacingWhenNoElementSpacing) {
-  WriteFile(Path("s.mha"), Bytes("ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSize = 0.7 0.8 2.5\n"
-                                 "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n"),
+  WriteFile(Path("s.mha"),
+            Bytes("ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSize = 0.7 0.8 2.5\n"
+                  "ElementType = MET_UCHAR\nElementDataFile = LOCAL\n"),
             Samples(SampleType::kUInt8, false));
   auto v = ReadMetaImage(Path("s.mha"));
   ASSERT_TRUE(v.ok()) << v.status().message();
@@ -187,7 +186,8 @@ TEST_F(ReaderTest, DetachedDataOutsideTheHeadersFolderNeedsPermission) {
   const std::string header = Path("sub/v.nhdr");
   WriteFile(header, Bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\ndata file: ../secret.raw\n"));
   ExpectError(ReadNrrd(header), header, "outside the header's folder");
-  WriteFile(Path("sub/abs.nhdr"), Bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\ndata file: " + Path("secret.raw") + "\n"));
+  WriteFile(Path("sub/abs.nhdr"),
+            Bytes("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\nencoding: raw\ndata file: " + Path("secret.raw") + "\n"));
   ExpectError(ReadNrrd(Path("sub/abs.nhdr")), Path("sub/abs.nhdr"), "outside the header's folder");
   ReadOptions allow;
   allow.allow_outside_data_files = true;
@@ -212,7 +212,9 @@ TEST_F(ReaderTest, NrrdErrorsNameTheFileAndTheProblem) {
   check("corrupt-gz.nrrd", NrrdHeader("ushort", "gzip", "little"), Bytes("this is not a gzip stream at all"), "corrupt");
   auto big = Deflate(std::vector<std::uint8_t>(1000, 7), 31);
   check("long-gz.nrrd", NrrdHeader("ushort", "gzip", "little"), big, "more than");
-  check("overflow.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4000000000 4000000000 4000000000\nendian: little\nencoding: raw\n\n", raw16, "too large");
+  check("overflow.nrrd",
+        "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4000000000 4000000000 4000000000\nendian: little\nencoding: raw\n\n", raw16,
+        "too large");
   check("negative.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 -3 2\nendian: little\nencoding: raw\n\n", raw16, "sizes");
   check("type.nrrd", NrrdHeader("double", "raw", "little"), raw16, "unsupported type 'double'");
   check("enc.nrrd", NrrdHeader("ushort", "bzip2", "little"), raw16, "unsupported encoding 'bzip2'");
@@ -222,7 +224,10 @@ TEST_F(ReaderTest, NrrdErrorsNameTheFileAndTheProblem) {
   check("noendian.nrrd", "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nencoding: raw\n\n", raw16, "missing field 'endian'");
   check("dim.nrrd", "NRRD0004\ntype: ushort\ndimension: 2\nsizes: 4 6\nendian: little\nencoding: raw\n\n", raw16, "dimension 2");
   check("magic.nrrd", "PNG\n", {}, "not a NRRD file");
-  check("spacing.nrrd", NrrdHeader("ushort", "raw", "little", "spacings: 1 0 1\n").replace(NrrdHeader("ushort", "raw", "little").find("spacings: 0.5 0.5 2\n"), 20, ""), raw16, "spacing");
+  check("spacing.nrrd",
+        NrrdHeader("ushort", "raw", "little", "spacings: 1 0 1\n")
+            .replace(NrrdHeader("ushort", "raw", "little").find("spacings: 0.5 0.5 2\n"), 20, ""),
+        raw16, "spacing");
   check("line.nrrd", "NRRD0004\ntype ushort\n\n", raw16, "malformed header line");
   // NaN and Inf in float data.
   for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
@@ -253,9 +258,11 @@ TEST_F(ReaderTest, HugeDeclaredSizesFailBeforeAnyAllocation) {
       {"ascii.nrrd", header("ushort", "ascii"), Bytes("1 2 3 4 5 6 7 8"), "ascii data too short"},
       {"gzip.nrrd", header("ushort", "gzip"), Deflate(tiny, 31), "truncated data: decompressed 64 bytes"},
       {"skip.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\n" + sizes + "encoding: raw\nbyte skip: -1\n\n", tiny, "truncated data"},
-      {"local.mha", "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_USHORT\nElementDataFile = LOCAL\n", tiny,
-       "truncated data"},
-      {"zlib.mha", "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n",
+      {"local.mha", "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_USHORT\nElementDataFile = LOCAL\n",
+       tiny, "truncated data"},
+      {"zlib.mha",
+       "ObjectType = Image\nNDims = 3\nDimSize = 2048 2048 2048\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = "
+       "LOCAL\n",
        Deflate(tiny, 15), "truncated data"},
   };
   for (const Case& c : cases) {
@@ -271,8 +278,10 @@ TEST_F(ReaderTest, MetaImageLocalDetachedCompressedBigEndian) {
   WriteFile(Path("b.raw"), Samples(SampleType::kUInt16, true));
   WriteFile(Path("b.mhd"), Bytes(common + "ElementType = MET_USHORT\nElementByteOrderMSB = True\nElementDataFile = b.raw\n"));
   const auto z = Deflate(Samples(SampleType::kInt16, false), 15);
-  WriteFile(Path("c.mha"), Bytes(common + "ElementType = MET_SHORT\nCompressedData = True\nCompressedDataSize = " +
-                                 std::to_string(z.size()) + "\nElementDataFile = LOCAL\n"), z);
+  WriteFile(Path("c.mha"),
+            Bytes(common + "ElementType = MET_SHORT\nCompressedData = True\nCompressedDataSize = " + std::to_string(z.size()) +
+                  "\nElementDataFile = LOCAL\n"),
+            z);
   WriteFile(Path("d.mha"), Bytes(common + "ElementType = MET_FLOAT\nBinaryDataByteOrderMSB = False\nElementDataFile = LOCAL\n"),
             Samples(SampleType::kFloat32, false));
   const std::pair<const char*, SampleType> files[] = {
@@ -294,18 +303,22 @@ TEST_F(ReaderTest, MetaImageErrorsNameTheFileAndTheProblem) {
   };
   const auto u8 = Samples(SampleType::kUInt8, false);
   check("nodims.mha", "NDims = 3\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "missing field 'DimSize'");
-  check("type.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n", u8, "unsupported ElementType 'MET_DOUBLE'");
-  check("trunc.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {u8.begin(), u8.begin() + 10}, "truncated");
+  check("type.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_DOUBLE\nElementDataFile = LOCAL\n", u8,
+        "unsupported ElementType 'MET_DOUBLE'");
+  check("trunc.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", {u8.begin(), u8.begin() + 10},
+        "truncated");
   check("nofile.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\n", u8, "missing field 'ElementDataFile'");
   check("ndims.mha", "NDims = 2\nDimSize = 4 6\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "NDims 2");
   check("huge.mha", "NDims = 3\nDimSize = 100000 100000 100000\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n", u8, "too large");
   auto f = Samples(SampleType::kFloat32, false);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&f[0], &nan, 4);
-  check("nan.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n", f, "NaN sample at voxel (0, 0, 0)");
+  check("nan.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n", f,
+        "NaN sample at voxel (0, 0, 0)");
   check("zlib.mha", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nCompressedData = True\nElementDataFile = LOCAL\n",
         Bytes("garbage garbage"), "corrupt");
-  check("missing.mhd", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = nothere.raw\n", {}, "nothere.raw' not found");
+  check("missing.mhd", "NDims = 3\nDimSize = 4 3 2\nElementType = MET_UCHAR\nElementDataFile = nothere.raw\n", {},
+        "nothere.raw' not found");
 }
 
 TEST_F(ReaderTest, RawNeedsAnExactlyMatchingSize) {
@@ -433,7 +446,8 @@ TEST(OutputFiles, TemporaryFilesFollowNoLinkAndReplaceOnlyTheTarget) {
   std::string now((std::istreambuf_iterator<char>(written)), std::istreambuf_iterator<char>());
   EXPECT_EQ(now, "new");
   std::size_t files = 0;
-  for (const auto& e : fs::directory_iterator(dir)) files += e.path().filename().string().find("pcube-tmp-XXXXXX") == std::string::npos;
+  for (const auto& e : fs::directory_iterator(dir))
+    files += e.path().filename().string().find("pcube-tmp-XXXXXX") == std::string::npos;
   EXPECT_EQ(files, 3u);  // victim, o.png and the old-style link: no temporary left
   fs::remove_all(dir);
 }

@@ -46,8 +46,8 @@ struct Scene {
 };
 
 // The degenerate directions of the template hexagon, and one generic.
-const std::vector<Vec3> kAllDirs = {{1, 0, 0},  {0, 1, 0},  {0, 0, 1},   {0, 0, -1},       {1, 1, 0},
-                                    {1, -1, 0}, {1, 1, 1},  {-1, 1, -1}, {0.31, 0.83, 0.47}};
+const std::vector<Vec3> kAllDirs = {{1, 0, 0},  {0, 1, 0}, {0, 0, 1},   {0, 0, -1},        {1, 1, 0},
+                                    {1, -1, 0}, {1, 1, 1}, {-1, 1, -1}, {0.31, 0.83, 0.47}};
 const std::vector<Vec3> kFewDirs = {{0, 1, 0}, {1, 1, 0}, {1, 1, 1}};
 
 Volume SmoothVolume(std::array<std::int64_t, 3> dims, SampleType type, double lo, double hi, std::uint32_t seed) {
@@ -105,8 +105,8 @@ std::vector<Scene> Scenes() {
 }
 
 struct MarchResult {
-  bool inside = false;                                    // the ray crosses the domain
-  double max_g = -std::numeric_limits<double>::infinity();  // max of h − iso along the ray
+  bool inside = false;                                        // the ray crosses the domain
+  double max_g = -std::numeric_limits<double>::infinity();    // max of h − iso along the ray
   double t_strong = std::numeric_limits<double>::infinity();  // first t with h − iso ≥ δ
 };
 
@@ -276,7 +276,8 @@ TEST(Property, FastPathsAgreeWithTheDoubleReferenceOnRandomScenes) {
     o.roots = Roots::kExact;
     o.camera.width = o.camera.height = 28;
     o.camera.dir = dir;
-    o.camera.up = std::fabs(dir[2]) > 0.9 * std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+    o.camera.up = std::fabs(dir[2]) > 0.9 * std::sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]) ? Vec3{0, 1, 0}
+                                                                                                           : Vec3{0, 0, 1};
     o.precision = Precision::kDouble;
     auto ref = renderer.Render(o, ScalarKernels());
     o.precision = Precision::kFloat;

@@ -126,25 +126,25 @@ TEST(MinMaxOctree, ControlNetBoundsAreTightAtTheCubeCorners) {
   const MinMaxOctree octree(v, Filter::kQuadratic);
   int tighter = 0, cubes = 0;
   ForEachLeafBound(octree, [&](std::int64_t i, std::int64_t j, std::int64_t k, double lo, double hi) {
-        double smin = 1e300, smax = -1e300, cmin = 1e300, cmax = -1e300;
-        for (int c = -1; c <= 1; ++c)
-          for (int b = -1; b <= 1; ++b)
-            for (int a = -1; a <= 1; ++a) {
-              const double s = v.AtClamped(i + a, j + b, k + c);
-              smin = std::min(smin, s), smax = std::max(smax, s);
-            }
-        for (int c = 0; c < 8; ++c) {  // the field at the 8 corners lies inside the bound
-          const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) + ((c & 1) ? 0.5 : -0.5),
-                                               double(j) + ((c & 2) ? 0.5 : -0.5), double(k) + ((c & 4) ? 0.5 : -0.5));
-          cmin = std::min(cmin, h), cmax = std::max(cmax, h);
+    double smin = 1e300, smax = -1e300, cmin = 1e300, cmax = -1e300;
+    for (int c = -1; c <= 1; ++c)
+      for (int b = -1; b <= 1; ++b)
+        for (int a = -1; a <= 1; ++a) {
+          const double s = v.AtClamped(i + a, j + b, k + c);
+          smin = std::min(smin, s), smax = std::max(smax, s);
         }
-        EXPECT_LE(lo, cmin + 1e-9);
-        EXPECT_GE(hi, cmax - 1e-9);
-        EXPECT_GE(lo, smin);
-        EXPECT_LE(hi, smax);
-        tighter += hi < smax || lo > smin;
-        ++cubes;
-      });
+    for (int c = 0; c < 8; ++c) {  // the field at the 8 corners lies inside the bound
+      const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) + ((c & 1) ? 0.5 : -0.5),
+                                           double(j) + ((c & 2) ? 0.5 : -0.5), double(k) + ((c & 4) ? 0.5 : -0.5));
+      cmin = std::min(cmin, h), cmax = std::max(cmax, h);
+    }
+    EXPECT_LE(lo, cmin + 1e-9);
+    EXPECT_GE(hi, cmax - 1e-9);
+    EXPECT_GE(lo, smin);
+    EXPECT_LE(hi, smax);
+    tighter += hi < smax || lo > smin;
+    ++cubes;
+  });
   EXPECT_GT(tighter, cubes * 9 / 10);
 }
 
@@ -156,32 +156,31 @@ TEST(MinMaxOctree, HalvedNetsAreTighterThanTheNetAndStillHoldTheField) {
   const MinMaxOctree octree(v, Filter::kQuadratic);
   int tighter = 0, cubes = 0;
   ForEachLeafBound(octree, [&](std::int64_t i, std::int64_t j, std::int64_t k, double lo, double hi) {
-        // The 27-point net, from its definition: ((P(c-1)+P(c))/2, P(c), (P(c)+P(c+1))/2) per axis.
-        double nlo = 1e300, nhi = -1e300;
-        const double wt[3][3] = {{0.5, 0.5, 0}, {0, 1, 0}, {0, 0.5, 0.5}};
-        for (int qz = 0; qz < 3; ++qz)
-          for (int qy = 0; qy < 3; ++qy)
-            for (int qx = 0; qx < 3; ++qx) {
-              double p = 0;
-              for (int c = 0; c < 3; ++c)
-                for (int b = 0; b < 3; ++b)
-                  for (int a = 0; a < 3; ++a)
-                    p += wt[qx][a] * wt[qy][b] * wt[qz][c] * v.AtClamped(i + a - 1, j + b - 1, k + c - 1);
-              nlo = std::min(nlo, p), nhi = std::max(nhi, p);
-            }
-        EXPECT_GE(lo, std::floor(nlo));
-        EXPECT_LE(hi, std::ceil(nhi));
-        tighter += hi < std::floor(nhi) || lo > std::ceil(nlo);
-        ++cubes;
-        for (int c = 0; c <= 8; ++c)
-          for (int b = 0; b <= 8; ++b)
-            for (int a = 0; a <= 8; ++a) {
-              const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) - 0.5 + a / 8.0,
-                                                   double(j) - 0.5 + b / 8.0, double(k) - 0.5 + c / 8.0);
-              EXPECT_GE(h, lo - 1e-6) << i << "," << j << "," << k;
-              EXPECT_LE(h, hi + 1e-6) << i << "," << j << "," << k;
-            }
-      });
+    // The 27-point net, from its definition: ((P(c-1)+P(c))/2, P(c), (P(c)+P(c+1))/2) per axis.
+    double nlo = 1e300, nhi = -1e300;
+    const double wt[3][3] = {{0.5, 0.5, 0}, {0, 1, 0}, {0, 0.5, 0.5}};
+    for (int qz = 0; qz < 3; ++qz)
+      for (int qy = 0; qy < 3; ++qy)
+        for (int qx = 0; qx < 3; ++qx) {
+          double p = 0;
+          for (int c = 0; c < 3; ++c)
+            for (int b = 0; b < 3; ++b)
+              for (int a = 0; a < 3; ++a) p += wt[qx][a] * wt[qy][b] * wt[qz][c] * v.AtClamped(i + a - 1, j + b - 1, k + c - 1);
+          nlo = std::min(nlo, p), nhi = std::max(nhi, p);
+        }
+    EXPECT_GE(lo, std::floor(nlo));
+    EXPECT_LE(hi, std::ceil(nhi));
+    tighter += hi < std::floor(nhi) || lo > std::ceil(nlo);
+    ++cubes;
+    for (int c = 0; c <= 8; ++c)
+      for (int b = 0; b <= 8; ++b)
+        for (int a = 0; a <= 8; ++a) {
+          const double h = EvaluateFieldDirect(v, Filter::kQuadratic, double(i) - 0.5 + a / 8.0, double(j) - 0.5 + b / 8.0,
+                                               double(k) - 0.5 + c / 8.0);
+          EXPECT_GE(h, lo - 1e-6) << i << "," << j << "," << k;
+          EXPECT_LE(h, hi + 1e-6) << i << "," << j << "," << k;
+        }
+  });
   EXPECT_GT(tighter, cubes / 2);
 }
 
@@ -269,7 +268,6 @@ TEST(MinMaxOctree, CodesOfExtremeValuesStayInTheirRangeAndReturn) {
   nan.Set(1, 1, 1, std::nan(""));
   EXPECT_FALSE(MinMaxOctree(nan, Filter::kQuadratic).samples_finite());
 }
-
 
 TEST(MinMaxOctree, CodesMeetTheirContractsAtEveryCodeBoundary) {
   // value(c) = offset + scale·c. LowCode(x) is the largest code with value ≤ x, HighCode(x) the

@@ -463,8 +463,8 @@ TEST(Quantization, PixelListsHoldEveryPixelWhoseRayCrossesTheCube) {
                 if (!BoxInterval(q, view->dir.data(), half, &s0, &s1) || s1 - s0 < 1e-9) continue;
                 ++checked;
                 const bool listed = std::any_of(begin, end, [&](const auto& e) { return e.da == da && e.db == db; });
-                ASSERT_TRUE(listed) << "pixel (" << da << ", " << db << ") of sub-position (" << qa << ", " << qb
-                                    << ") at (" << fa << ", " << fb << ")";
+                ASSERT_TRUE(listed) << "pixel (" << da << ", " << db << ") of sub-position (" << qa << ", " << qb << ") at (" << fa
+                                    << ", " << fb << ")";
               }
           }
   }
@@ -533,13 +533,29 @@ TEST(Shading, HandComputedColours) {
       // Facing the light at the near plane: 0.93·0.9 + 0.28 etc., red and green clipped to 1.
       {{0, 0, 1}, {0, 0, 1}, 10, {1.117, 1.054, 0.946}, {255, 255, 249}},
       // 60° off the light at half depth: cue 0.775, n·l = 0.5.
-      {{0, 0, 1}, {s60, 0, 0.5}, 15, {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)}, {168, 162, 151}},
+      {{0, 0, 1},
+       {s60, 0, 0.5},
+       15,
+       {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)},
+       {168, 162, 151}},
       // The same normal facing away: shaded two-sided, the same colour.
-      {{0, 0, 1}, {-s60, 0, -0.5}, 15, {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)}, {168, 162, 151}},
+      {{0, 0, 1},
+       {-s60, 0, -0.5},
+       15,
+       {0.775 * (0.93 * 0.54 + spec60), 0.775 * (0.86 * 0.54 + spec60), 0.775 * (0.74 * 0.54 + spec60)},
+       {168, 162, 151}},
       // Beyond the far plane: the depth cue stops at 0.55.
-      {{0, 0, 1}, {s60, 0, 0.5}, 25, {0.55 * (0.93 * 0.54 + spec60), 0.55 * (0.86 * 0.54 + spec60), 0.55 * (0.74 * 0.54 + spec60)}, {143, 138, 129}},
+      {{0, 0, 1},
+       {s60, 0, 0.5},
+       25,
+       {0.55 * (0.93 * 0.54 + spec60), 0.55 * (0.86 * 0.54 + spec60), 0.55 * (0.74 * 0.54 + spec60)},
+       {143, 138, 129}},
       // Light at 45°, normal along the half vector (22.5°): full specular, n·l = cos 22.5°.
-      {{1, 0, 1}, {std::sin(M_PI / 8), 0, c225}, 10, {0.93 * (0.18 + 0.72 * c225) + 0.28, 0.86 * (0.18 + 0.72 * c225) + 0.28, 0.74 * (0.18 + 0.72 * c225) + 0.28}, {255, 255, 244}},
+      {{1, 0, 1},
+       {std::sin(M_PI / 8), 0, c225},
+       10,
+       {0.93 * (0.18 + 0.72 * c225) + 0.28, 0.86 * (0.18 + 0.72 * c225) + 0.28, 0.74 * (0.18 + 0.72 * c225) + 0.28},
+       {255, 255, 244}},
   };
   for (const Case& c : cases) {
     p.light = c.light;
@@ -677,9 +693,9 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
   View moved = view.value();
   moved.origin[0] += 3.25;  // origin only: same tables
   EXPECT_FALSE(tables.Build(moved, 16, 16, false));
-  EXPECT_TRUE(tables.Build(view.value(), 16, 16, true));   // K tables wanted now
-  EXPECT_TRUE(tables.Build(view.value(), 32, 16, true));   // sub-positions
-  EXPECT_TRUE(tables.Build(view.value(), 32, 8, true));    // ray table
+  EXPECT_TRUE(tables.Build(view.value(), 16, 16, true));  // K tables wanted now
+  EXPECT_TRUE(tables.Build(view.value(), 32, 16, true));  // sub-positions
+  EXPECT_TRUE(tables.Build(view.value(), 32, 8, true));   // ray table
   RenderOptions zoomed = o;
   zoomed.camera.zoom = 1.5;
   auto zoomed_view = MakeView(ml, zoomed.camera);
@@ -688,9 +704,9 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
 
   Renderer reused(ml);
   ASSERT_TRUE(reused.Render(o, KernelsNamed("auto")).ok());
-  auto again = reused.Render(o, KernelsNamed("auto"));          // reuses the tables
+  auto again = reused.Render(o, KernelsNamed("auto"));            // reuses the tables
   ASSERT_TRUE(reused.Render(zoomed, KernelsNamed("auto")).ok());  // rebuilds
-  auto back = reused.Render(o, KernelsNamed("auto"));           // rebuilds for the first view
+  auto back = reused.Render(o, KernelsNamed("auto"));             // rebuilds for the first view
   Renderer fresh(ml);
   auto expect = fresh.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(again.ok() && back.ok() && expect.ok());
@@ -907,26 +923,27 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   // Views along each octant's diagonal sign pattern, so that every axis is walked both ways
   // (the cubes of a brick front to back along −x, −y and −z too).
   for (const Vec3& dir : {Vec3{0.3, 1, 0.45}, Vec3{-0.45, -1, -0.3}, Vec3{-1, 0.35, -0.2}})
-  for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
-    RenderOptions o = Options(100, 110, rays, Precision::kFloat);
-    o.camera.dir = dir;
-    auto reference = r.Render(o, KernelsNamed("auto"));
-    ASSERT_TRUE(reference.ok());
-    for (int leaf : {2, 4, 8}) {
-      o.leaf_edge = leaf;
-      auto f = r.Render(o, KernelsNamed("auto"));
-      ASSERT_TRUE(f.ok());
-      if (rays == RayMode::kExact) {
-        EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
-        EXPECT_EQ(reference->stats.ray_cube_pairs, f->stats.ray_cube_pairs);
-        continue;
+    for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
+      RenderOptions o = Options(100, 110, rays, Precision::kFloat);
+      o.camera.dir = dir;
+      auto reference = r.Render(o, KernelsNamed("auto"));
+      ASSERT_TRUE(reference.ok());
+      for (int leaf : {2, 4, 8}) {
+        o.leaf_edge = leaf;
+        auto f = r.Render(o, KernelsNamed("auto"));
+        ASSERT_TRUE(f.ok());
+        if (rays == RayMode::kExact) {
+          EXPECT_TRUE(SameFrame(reference.value(), f.value()))
+              << "leaf " << leaf << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
+          EXPECT_EQ(reference->stats.ray_cube_pairs, f->stats.ray_cube_pairs);
+          continue;
+        }
+        const test::FrameDiff d = test::DiffFrames(reference.value(), f.value(), 0.05);
+        EXPECT_LE(d.coverage, d.hits / 500 + 1) << "leaf " << leaf;
+        EXPECT_LE(d.far, d.hits / 100 + 1) << "leaf " << leaf << " worst " << d.worst;
+        EXPECT_LT(d.worst, 0.25) << "leaf " << leaf;
       }
-      const test::FrameDiff d = test::DiffFrames(reference.value(), f.value(), 0.05);
-      EXPECT_LE(d.coverage, d.hits / 500 + 1) << "leaf " << leaf;
-      EXPECT_LE(d.far, d.hits / 100 + 1) << "leaf " << leaf << " worst " << d.worst;
-      EXPECT_LT(d.worst, 0.25) << "leaf " << leaf;
     }
-  }
   RenderOptions bad;
   bad.leaf_edge = 3;
   EXPECT_NE(r.Render(bad, KernelsNamed("auto")).status().message().find("--leaf"), std::string::npos);
@@ -1048,7 +1065,7 @@ TEST(Shading, NaNNeverBecomesATableIndex) {
   unsigned char rgb[3] = {7, 7, 7};
   const double nan = std::nan("");
   shader.ShadeHit({nan, nan, nan}, nan, rgb);  // crashed: NaN cast to a table index
-  shader.ShadeHit({0, -1, 0}, nan, rgb);  // a NaN depth counts as the nearest
+  shader.ShadeHit({0, -1, 0}, nan, rgb);       // a NaN depth counts as the nearest
   unsigned char near[3];
   shader.ShadeHit({0, -1, 0}, 0, near);
   EXPECT_EQ(std::vector<int>(rgb, rgb + 3), std::vector<int>(near, near + 3));
@@ -1063,7 +1080,8 @@ void ExpectNamesRoundTrip(std::initializer_list<E> values, NameFn name, ParseFn 
     auto back = parse(text);
     ASSERT_TRUE(back.ok()) << text;
     EXPECT_EQ(back.value(), e) << text;
-    for (const std::string& bad : {std::string(), text.substr(0, 1), text + "x", std::string(1, static_cast<char>(std::toupper(text[0]))) + text.substr(1)}) {
+    for (const std::string& bad :
+         {std::string(), text.substr(0, 1), text + "x", std::string(1, static_cast<char>(std::toupper(text[0]))) + text.substr(1)}) {
       auto refused = parse(bad);
       EXPECT_FALSE(refused.ok()) << "'" << bad << "'";
       if (!refused.ok()) {

@@ -60,11 +60,11 @@ std::vector<std::vector<T>> Supports(std::mt19937& rng) {
     const int kind = i % 5;
     for (int a = 0; a < kSupport; ++a) {
       double v = 0;
-      if (kind == 0) v = u16(rng) - 30000;                  // 16-bit minus an isovalue
-      if (kind == 1) v = ((a % 2) ? 65535.0 : 0.0) - 32768; // 0/65535 checkerboard
-      if (kind == 2) v = 17;                                // constant block
-      if (kind == 3) v = std::round(u8(rng)) - 100;         // 8-bit, iso on sample values
-      if (kind == 4) v = unit(rng);                         // float data near iso
+      if (kind == 0) v = u16(rng) - 30000;                   // 16-bit minus an isovalue
+      if (kind == 1) v = ((a % 2) ? 65535.0 : 0.0) - 32768;  // 0/65535 checkerboard
+      if (kind == 2) v = 17;                                 // constant block
+      if (kind == 3) v = std::round(u8(rng)) - 100;          // 8-bit, iso on sample values
+      if (kind == 4) v = unit(rng);                          // float data near iso
       p[a] = static_cast<T>(v);
     }
     out.push_back(p);
@@ -81,10 +81,10 @@ std::vector<Segment<T>> Segments(std::mt19937& rng, int count) {
   while (static_cast<int>(out.size()) < count) {
     double d[3] = {n(rng), n(rng), n(rng)}, q[3] = {u(rng), u(rng), u(rng)};
     const int kind = static_cast<int>(out.size()) % 6;
-    if (kind == 1) d[0] = 1, d[1] = d[2] = 0;                 // along x
-    if (kind == 2) d[2] = 1, d[0] = d[1] = 0, q[0] = q[1] = 0.5;  // along an edge
+    if (kind == 1) d[0] = 1, d[1] = d[2] = 0;                       // along x
+    if (kind == 2) d[2] = 1, d[0] = d[1] = 0, q[0] = q[1] = 0.5;    // along an edge
     if (kind == 3) d[0] = d[1] = d[2] = 1, q[0] = q[1] = q[2] = 0;  // diagonal through corners
-    if (kind == 4) d[0] = 0, d[1] = 1, d[2] = 0, q[0] = -0.5;  // on a face
+    if (kind == 4) d[0] = 0, d[1] = 1, d[2] = 0, q[0] = -0.5;       // on a face
     double s0, s1;
     if (!CubeInterval(q, d, &s0, &s1)) continue;
     Segment<T> s;
@@ -135,7 +135,8 @@ void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
         // Error scale: K itself sums mixed-sign products of the segment's coordinates, so the
         // magnitude is Σ |S_ijk| · K̄_ijkn with K̄ the table of |entry| and |delta|.
         Segment<double> abs_seg;
-        for (int a = 0; a < 3; ++a) abs_seg.entry[a] = std::fabs(double(segs[r].entry[a])), abs_seg.delta[a] = std::fabs(double(segs[r].delta[a]));
+        for (int a = 0; a < 3; ++a)
+          abs_seg.entry[a] = std::fabs(double(segs[r].entry[a])), abs_seg.delta[a] = std::fabs(double(segs[r].delta[a]));
         double kbar[kKTableSize];
         RayKTable(abs_seg, kbar);
         for (int n = 0; n < kRayCoefficients; ++n) {
@@ -143,7 +144,9 @@ void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
           for (int ijk = 0; ijk < kSupport; ++ijk) mag += std::fabs(double(s[ijk])) * KEntry(kbar, ijk, n);
           const double ref = c_ref[r * kRayCoefficients + n];
           EXPECT_NEAR(c_k[r * kRayCoefficients + n], ref, 8 * Eps<T>() * mag + 1e-30) << "K path n=" << n << " count=" << count;
-          EXPECT_NEAR(c_s[r * kRayCoefficients + n], ref, 32 * Eps<T>() * mag + 1e-30) << "segment path n=" << n << " r=" << r << " count=" << count << " e=" << segs[r].entry[0] << "," << segs[r].entry[1] << "," << segs[r].entry[2] << " d=" << segs[r].delta[0] << "," << segs[r].delta[1] << "," << segs[r].delta[2];
+          EXPECT_NEAR(c_s[r * kRayCoefficients + n], ref, 32 * Eps<T>() * mag + 1e-30)
+              << "segment path n=" << n << " r=" << r << " count=" << count << " e=" << segs[r].entry[0] << "," << segs[r].entry[1]
+              << "," << segs[r].entry[2] << " d=" << segs[r].delta[0] << "," << segs[r].delta[1] << "," << segs[r].delta[2];
         }
       }
     }
@@ -168,7 +171,7 @@ void CheckCrossings(const CubeKernel<T>& k, std::size_t lanes) {
         poly[0] = -static_cast<T>(static_cast<double>(1 + i % steps) * dt);
       }
       if (i % 7 == 2) poly[0] = std::fabs(poly[0]);  // starts above
-      if (i % 7 == 3) {                                // never reaches
+      if (i % 7 == 3) {                              // never reaches
         for (auto& x : poly) x = 0;
         poly[0] = T(-0.5);
       }
@@ -225,11 +228,21 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
     std::vector<T> p(kRayCoefficients, T(0));
     const double r = root(rng), scale = kind >= 10 ? 30000.0 : 1.0;
     switch (kind % 10) {
-      case 0: for (auto& x : p) x = static_cast<T>(u(rng) * scale); break;
-      case 1: p[0] = static_cast<T>(-r * scale), p[1] = static_cast<T>(scale); break;            // one root at r
-      case 2: p[0] = static_cast<T>(std::fabs(u(rng)) * scale), p[3] = static_cast<T>(u(rng)); break;  // enters above
-      case 3: p[0] = static_cast<T>(-0.5 * scale), p[4] = static_cast<T>(0.1 * scale); break;    // never reaches
-      case 4: p[0] = T(-0.25), p[1] = T(1), p[2] = T(-1); break;                                  // touch at 0.5
+      case 0:
+        for (auto& x : p) x = static_cast<T>(u(rng) * scale);
+        break;
+      case 1:
+        p[0] = static_cast<T>(-r * scale), p[1] = static_cast<T>(scale);
+        break;  // one root at r
+      case 2:
+        p[0] = static_cast<T>(std::fabs(u(rng)) * scale), p[3] = static_cast<T>(u(rng));
+        break;  // enters above
+      case 3:
+        p[0] = static_cast<T>(-0.5 * scale), p[4] = static_cast<T>(0.1 * scale);
+        break;  // never reaches
+      case 4:
+        p[0] = T(-0.25), p[1] = T(1), p[2] = T(-1);
+        break;   // touch at 0.5
       case 5: {  // (t − 0.2)(0.6 − t)(1 + t²): crosses up at 0.2, down at 0.6
         const double q[3] = {-0.12, 0.8, -1.0};
         const double w[3] = {1, 0, 1};
@@ -237,10 +250,17 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
           for (int j = 0; j < 3; ++j) p[i + j] += static_cast<T>(q[i] * w[j] * scale);
         break;
       }
-      case 6: p[0] = static_cast<T>(-scale), p[1] = static_cast<T>(scale); break;  // root at t = 1
-      case 7: p[0] = T(-0.5), p[6] = T(1); break;                                  // t⁶ = ½: a flat start
-      case 8: p[0] = T(-1e-6), p[1] = T(1); break;                                  // root just after 0
-      default: for (int i = 0; i < kRayCoefficients; ++i) p[i] = static_cast<T>((i == 0 ? -std::fabs(u(rng)) : u(rng)) * scale);
+      case 6:
+        p[0] = static_cast<T>(-scale), p[1] = static_cast<T>(scale);
+        break;  // root at t = 1
+      case 7:
+        p[0] = T(-0.5), p[6] = T(1);
+        break;  // t⁶ = ½: a flat start
+      case 8:
+        p[0] = T(-1e-6), p[1] = T(1);
+        break;  // root just after 0
+      default:
+        for (int i = 0; i < kRayCoefficients; ++i) p[i] = static_cast<T>((i == 0 ? -std::fabs(u(rng)) : u(rng)) * scale);
     }
     return p;
   };
@@ -541,7 +561,8 @@ void CheckBrickNetRangesOfSomeRows(const CubeKernel<T>& kernel) {
         auto flagged = [&](int j, int k) { return ((rows[static_cast<std::size_t>(k)] >> j) & 1) != 0; };
         for (int k = 0; k < edge; ++k)
           for (int j = 0; j < edge; ++j)
-            if (flag(rng)) rows[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(rows[static_cast<std::size_t>(k)] | (1u << j));
+            if (flag(rng))
+              rows[static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(rows[static_cast<std::size_t>(k)] | (1u << j));
         rows[static_cast<std::size_t>(trial % edge)] |= static_cast<std::uint8_t>(1u << (trial % edge));
         const std::size_t cubes = static_cast<std::size_t>(edge * edge * edge);
         std::vector<T> all_lo(cubes), all_hi(cubes), lo(cubes, kUntouched), hi(cubes, kUntouched);

@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev             # statistics JSON (written by the CLI, read by the tests)
   libcli11-dev                   # command-line parsing of the pcube program
   python3                        # tools/results_table.py and its test (standard library only)
+  clang-format                   # the formatting check of the test suite (.clang-format, clang-format 14)
 )
 case "${1:-}" in
   --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14

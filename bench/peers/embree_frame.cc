@@ -62,10 +62,10 @@ int main(int argc, char** argv) {
   if (!device) Fail("rtcNewDevice failed");
   RTCScene scene = rtcNewScene(device);
   RTCGeometry mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(
-      rtcSetNewGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), static_cast<std::size_t>(counts[0])));
-  auto* triangles = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                         3 * sizeof(std::uint32_t), static_cast<std::size_t>(counts[1])));
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                               static_cast<std::size_t>(counts[0])));
+  auto* triangles = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+      mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), static_cast<std::size_t>(counts[1])));
   if (std::fread(vertices, 3 * sizeof(float), counts[0], in) != static_cast<std::size_t>(counts[0]) ||
       std::fread(triangles, 3 * sizeof(std::uint32_t), counts[1], in) != static_cast<std::size_t>(counts[1])) {
     Fail("truncated mesh");

@@ -107,8 +107,7 @@ Result<Volume> MakeBuiltin(const std::string& name) {
   return v;
 }
 
-Volume MakeSmoothNoise(const std::array<std::int64_t, 3>& dims, SampleType type, double lo, double hi,
-                       std::uint32_t seed) {
+Volume MakeSmoothNoise(const std::array<std::int64_t, 3>& dims, SampleType type, double lo, double hi, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   const std::size_t n = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);

@@ -10,9 +10,7 @@
 namespace pcube {
 namespace {
 
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+Vec3 Cross(const Vec3& a, const Vec3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
 double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 double Norm(const Vec3& a) { return std::sqrt(Dot(a, a)); }
 Vec3 Scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
@@ -25,7 +23,6 @@ Vec3 Rotate(const Vec3& v, const Vec3& k, double angle) {
   return Add(Add(Scale(v, c), Scale(Cross(k, v), s)), Scale(k, Dot(k, v) * (1 - c)));
 }
 
-
 // The camera's orthonormal world frame (forward, right, up) after azimuth and elevation, or the
 // option that makes it impossible. Depends on the options only, so the CLI checks it before it
 // reads a volume.
@@ -35,8 +32,8 @@ Status CameraFrame(const CameraParams& cam, Vec3* forward, Vec3* right_out, Vec3
   if (!Finite(cam.up) || zero(cam.up)) return Status::Error("--up: the up vector must be a non-zero finite vector");
   if (!(cam.zoom > 0) || !(cam.zoom <= 1e6)) return Status::Error("--zoom: must be a positive number up to 1e6");
   if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384) {
-    return Status::Error("--size: image width and height must be between 1 and 16384, got " +
-                         std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    return Status::Error("--size: image width and height must be between 1 and 16384, got " + std::to_string(cam.width) + "x" +
+                         std::to_string(cam.height));
   }
   if (!std::isfinite(cam.azimuth_deg) || !std::isfinite(cam.elevation_deg)) {
     return Status::Error("--azimuth/--elevation: must be finite");
@@ -90,8 +87,8 @@ Status CheckSpacing(const std::array<double, 3>& sp) {
   const double lo = std::min({sp[0], sp[1], sp[2]}), hi = std::max({sp[0], sp[1], sp[2]});
   if (lo < hi * kMinSpacingRatio) {
     char text[160];
-    std::snprintf(text, sizeof text, "spacing %g %g %g: the axes' spacings differ by more than the supported factor of %g",
-                  sp[0], sp[1], sp[2], 1 / kMinSpacingRatio);
+    std::snprintf(text, sizeof text, "spacing %g %g %g: the axes' spacings differ by more than the supported factor of %g", sp[0],
+                  sp[1], sp[2], 1 / kMinSpacingRatio);
     return Status::Error(text);
   }
   return Status();

@@ -9,8 +9,8 @@ namespace pcube {
 template <typename T>
 PairCrossings<T>::PairCrossings(const FrameContext<T>& ctx) : ctx_(ctx) {
   const RenderOptions& o = ctx.opt;
-  bound_skip_ = o.roots == Roots::kSampled &&
-                (o.experimental.bound_skip == BoundSkip::kOn || (o.experimental.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
+  bound_skip_ = o.roots == Roots::kSampled && (o.experimental.bound_skip == BoundSkip::kOn ||
+                                               (o.experimental.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
   batched_ = o.roots == Roots::kExact || (!bound_skip_ && o.crossing == Crossing::kPolynomial);
 }
 

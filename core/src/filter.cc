@@ -30,8 +30,8 @@ namespace {
 // row starts of the support, then three (or two) samples per row; the clamped indices make
 // border cubes repeat edge samples, as the field's definition asks.
 template <typename T, typename Sample, typename Value>
-void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p,
-                const Value& value, T* out) {
+void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p, const Value& value,
+                T* out) {
   const auto& d = v.dims();
   const int w = SupportWidth(f);
   std::int64_t ix[3], iy[3], iz[3];
@@ -58,18 +58,19 @@ void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std
 }  // namespace
 
 template <typename T>
-void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
-                   double iso, T* out) {
+void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out) {
   v.Visit([&](const auto* p) {
     // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
-    GatherRows(v, f, ci, cj, ck, p, [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); }, out);
+    GatherRows(
+        v, f, ci, cj, ck, p, [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); },
+        out);
   });
 }
 
 template <typename T>
-void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values,
-                       T* out) {
-  GatherRows(v, f, ci, cj, ck, v.bytes(), [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; }, out);
+void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
+  GatherRows(
+      v, f, ci, cj, ck, v.bytes(), [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; }, out);
 }
 
 template <typename T>
@@ -96,8 +97,7 @@ void ControlNetRange(Filter f, const T* support, T* lo, T* hi) {
     for (int a = 0; a < q_n; ++a) {
       const T* p = x + a + 3 * q_n * c;  // rows b = 0, 1, 2 at stride q_n
       for (int q = 0; q < q_n; ++q)
-        y[a + q_n * q + q_n * q_n * c] =
-            T(kHalvedNet[q][0]) * p[0] + T(kHalvedNet[q][1]) * p[q_n] + T(kHalvedNet[q][2]) * p[2 * q_n];
+        y[a + q_n * q + q_n * q_n * c] = T(kHalvedNet[q][0]) * p[0] + T(kHalvedNet[q][1]) * p[q_n] + T(kHalvedNet[q][2]) * p[2 * q_n];
     }
   *lo = std::numeric_limits<T>::infinity(), *hi = -std::numeric_limits<T>::infinity();
   for (int ab = 0; ab < q_n * q_n; ++ab) {
@@ -150,8 +150,7 @@ double EvaluateFieldDirect(const Volume& v, Filter f, double x, double y, double
 }
 
 std::array<double, 3> CentralDifference(const Volume& v, std::int64_t i, std::int64_t j, std::int64_t k) {
-  return {0.5 * (v.AtClamped(i + 1, j, k) - v.AtClamped(i - 1, j, k)),
-          0.5 * (v.AtClamped(i, j + 1, k) - v.AtClamped(i, j - 1, k)),
+  return {0.5 * (v.AtClamped(i + 1, j, k) - v.AtClamped(i - 1, j, k)), 0.5 * (v.AtClamped(i, j + 1, k) - v.AtClamped(i, j - 1, k)),
           0.5 * (v.AtClamped(i, j, k + 1) - v.AtClamped(i, j, k - 1))};
 }
 

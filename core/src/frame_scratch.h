@@ -16,16 +16,16 @@ namespace pcube {
 template <typename T>
 struct alignas(64) Scratch {
   // The rays of the cube being queued (its pairs' part of the batch).
-  std::vector<const T*> k;          // quantized, polynomial crossing: K table per ray
-  std::vector<Segment<T>> segment;  // otherwise: the ray's segment in the cube
-  std::vector<T> c;                 // bound skip: the cube's C_n
+  std::vector<const T*> k;                  // quantized, polynomial crossing: K table per ray
+  std::vector<Segment<T>> segment;          // otherwise: the ray's segment in the cube
+  std::vector<T> c;                         // bound skip: the cube's C_n
   std::vector<std::uint32_t> pending;       // bound skip: pairs left to sample
   std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)
   std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   PairBatch<T> batch;
   std::vector<std::uint64_t> coverage;  // the tile's (Tile::coverage)
-  LeafBlock<T> block;  // bricked leaves: the leaf's samples and its cubes' net ranges
-  T sink = 0;  // keeps eagerly computed S (--eager-coefficients) from being optimized away
+  LeafBlock<T> block;                   // bricked leaves: the leaf's samples and its cubes' net ranges
+  T sink = 0;                           // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 
 }  // namespace pcube

@@ -96,8 +96,8 @@ bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_
 // the parent's by per-level offsets (no projection per node). A visited node is one its parent
 // found not culled (Culled) while the tile still had pixels without a hit.
 template <typename T>
-void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
-                         Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
+                         Scratch<T>& sc, FrameStats& st) const {
   if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
   if (level == 0) {
     ProcessLeaf(x, y, z, tile, sc, st);
@@ -170,8 +170,7 @@ void FrameWalk<T>::PrepareLevels() {
 // cubes is then tested by the same rule and code thresholds as a one-cube leaf, so that every
 // leaf size culls the same cubes, and by its own footprint.
 template <typename T>
-void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
-                               FrameStats& st) const {
+void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   const int e = leaf_edge_;
   if (e == 1) {
     ProcessCubeAt(x, y, z, tile, sc, st);
@@ -227,7 +226,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
         const int i = flip_[0] ? in_grid[0] - 1 - ii : ii;
         const std::int64_t ci = x * e + i;
         const bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
-                                                                    cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+                                                                     cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
         if (culled) {
           st.work.cubes_culled++;
           continue;
@@ -248,8 +247,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
 // from its own index, not accumulated along the walk, so that a cube's arithmetic does not
 // depend on the leaf size or the path to it (a brick's cubes are projected the same way).
 template <typename T>
-void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc,
-                                 FrameStats& st) const {
+void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   double a, b, t;
   ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
   ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
@@ -258,8 +256,8 @@ void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written
 // once it is full (or after every cube, where the crossings are found per cube).
 template <typename T>
-void FrameWalk<T>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                               const T* gathered, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+void FrameWalk<T>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
+                               Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, tile, sc, st);
   if (n == 0) return;
   crossings_.Cube(n, sc, st);

@@ -32,15 +32,15 @@ class FrameWalk {
   void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const;
 
  private:
-  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
-             Scratch<T>& sc, FrameStats& st) const;
+  void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile, Scratch<T>& sc,
+             FrameStats& st) const;
   bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const;
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
   void PrepareLevels();
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
-  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
-                   Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered, Tile& tile,
+                   Scratch<T>& sc, FrameStats& st) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
 
   const FrameContext<T>& ctx_;
@@ -52,7 +52,7 @@ class FrameWalk {
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
   double cull_below_ = 0, inside_from_ = 0;  // bricked leaves: a cube's net range against iso
-  double margin_ = 0.5;  // of a footprint, in pixels (the constructor says why)
+  double margin_ = 0.5;                      // of a footprint, in pixels (the constructor says why)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

@@ -40,8 +40,8 @@ std::uint64_t FileSize(const std::string& path) {
 std::vector<std::uint8_t> ReadBytes(const std::string& path, std::uint64_t offset, std::uint64_t count) {
   const std::uint64_t size = FileSize(path);
   if (offset > size || count > size - offset) {
-    Fail(path, "truncated data: expected " + std::to_string(count) + " bytes at offset " + std::to_string(offset) +
-                   ", the file has " + std::to_string(size > offset ? size - offset : 0));
+    Fail(path, "truncated data: expected " + std::to_string(count) + " bytes at offset " + std::to_string(offset) + ", the file has " +
+                   std::to_string(size > offset ? size - offset : 0));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) Fail(path, "cannot open for reading");
@@ -52,8 +52,7 @@ std::vector<std::uint8_t> ReadBytes(const std::string& path, std::uint64_t offse
   return bytes;
 }
 
-std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* data, std::size_t size,
-                                  std::uint64_t expected) {
+std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* data, std::size_t size, std::uint64_t expected) {
   z_stream zs{};
   if (inflateInit2(&zs, 15 + 32) != Z_OK) Fail(path, "zlib initialisation failed");  // 32: gzip or zlib
   std::vector<std::uint8_t> out;
@@ -93,8 +92,8 @@ std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* d
   }
   inflateEnd(&zs);
   if (out.size() != expected) {
-    Fail(path, "truncated data: decompressed " + std::to_string(out.size()) + " bytes, the header declares " +
-                   std::to_string(expected));
+    Fail(path,
+         "truncated data: decompressed " + std::to_string(out.size()) + " bytes, the header declares " + std::to_string(expected));
   }
   return out;
 }
@@ -135,8 +134,8 @@ Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& di
         const std::int64_t x = static_cast<std::int64_t>(i) % dims[0];
         const std::int64_t y = (static_cast<std::int64_t>(i) / dims[0]) % dims[1];
         const std::int64_t z = static_cast<std::int64_t>(i) / (dims[0] * dims[1]);
-        Fail(path, std::string(std::isnan(f) ? "NaN" : "Inf") + " sample at voxel (" + std::to_string(x) + ", " +
-                       std::to_string(y) + ", " + std::to_string(z) + ")");
+        Fail(path, std::string(std::isnan(f) ? "NaN" : "Inf") + " sample at voxel (" + std::to_string(x) + ", " + std::to_string(y) +
+                       ", " + std::to_string(z) + ")");
       }
     }
   }

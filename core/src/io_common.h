@@ -18,9 +18,7 @@ namespace pcube::detail {
 struct ReadError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-[[noreturn]] inline void Fail(const std::string& path, const std::string& problem) {
-  throw ReadError(path + ": " + problem);
-}
+[[noreturn]] inline void Fail(const std::string& path, const std::string& problem) { throw ReadError(path + ": " + problem); }
 
 // Runs a reader body and turns its ReadError (or an allocation failure) into a Status.
 template <typename F>
@@ -42,11 +40,9 @@ std::uint64_t FileSize(const std::string& path);
 std::vector<std::uint8_t> ReadBytes(const std::string& path, std::uint64_t offset, std::uint64_t count);
 // Inflates a gzip or zlib stream to exactly `expected` bytes; output grows with the stream, so a
 // header that claims a huge size cannot make us allocate it before the data are there.
-std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* data, std::size_t size,
-                                  std::uint64_t expected);
+std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* data, std::size_t size, std::uint64_t expected);
 // Product of dims as bytes with overflow and limit checks.
-std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
-                           std::int64_t max_voxels);
+std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type, std::int64_t max_voxels);
 // Fills a volume from raw sample bytes in the given byte order; rejects NaN/Inf floats.
 Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
                   const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw);

@@ -38,8 +38,7 @@ class ScalarKernel final : public CubeKernel<T> {
       tau[r] = FirstCrossingRef(c + r * kRayCoefficients, steps, step ? step + r : nullptr);
     }
   }
-  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau,
-                            int* step) const override {
+  void FirstCrossingsDirect(const T* s, const Segment<T>* seg, std::size_t count, int steps, T* tau, int* step) const override {
     for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingDirectRef(s, seg[r], steps, step ? step + r : nullptr);
   }
   void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
@@ -220,17 +219,16 @@ std::unique_ptr<CubeKernel<T>> MakeScalarKernel() {
   return std::make_unique<ScalarKernel<T>>();
 }
 
-
-#define PCUBE_INSTANTIATE(T)                                                               \
-  template void CubeCoefficientsRef<T>(Filter, const T*, T*);                              \
-  template void RayKTable<T>(const Segment<T>&, T*);                                       \
-  template void RayPolynomialFromKRef<T>(const T*, const T*, T*);                             \
-  template void RayPolynomialFromSegmentRef<T>(const T*, const Segment<T>&, T*);              \
-  template T FirstCrossingRef<T>(const T*, int, int*);                                     \
-  template T FirstCrossingDirectRef<T>(const T*, const Segment<T>&, int, int*);             \
-  template T EvaluateRef<T>(const T*, const T*);                                      \
-  template void GradientRef<T>(const T*, const T*, T*);                               \
-  template T EvaluateRayPolynomial<T>(const T*, T);                                        \
+#define PCUBE_INSTANTIATE(T)                                                     \
+  template void CubeCoefficientsRef<T>(Filter, const T*, T*);                    \
+  template void RayKTable<T>(const Segment<T>&, T*);                             \
+  template void RayPolynomialFromKRef<T>(const T*, const T*, T*);                \
+  template void RayPolynomialFromSegmentRef<T>(const T*, const Segment<T>&, T*); \
+  template T FirstCrossingRef<T>(const T*, int, int*);                           \
+  template T FirstCrossingDirectRef<T>(const T*, const Segment<T>&, int, int*);  \
+  template T EvaluateRef<T>(const T*, const T*);                                 \
+  template void GradientRef<T>(const T*, const T*, T*);                          \
+  template T EvaluateRayPolynomial<T>(const T*, T);                              \
   template std::unique_ptr<CubeKernel<T>> MakeScalarKernel<T>();
 PCUBE_INSTANTIATE(float)
 PCUBE_INSTANTIATE(double)

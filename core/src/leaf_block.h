@@ -29,8 +29,8 @@ class LeafBlock {
   // (the caller skips them).
   // `rows` (BrickNetRanges' row masks, or null for all): only the flagged rows' cubes get their
   // bounds, and only their supports' samples are gathered.
-  void Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj,
-            std::int64_t ck, int edge, double iso, const std::uint8_t* rows = nullptr);
+  void Fill(const Volume& volume, Filter filter, const CubeKernel<T>& kernel, std::int64_t ci, std::int64_t cj, std::int64_t ck,
+            int edge, double iso, const std::uint8_t* rows = nullptr);
   // Net range of the cube at (i, j, k) inside the leaf.
   T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
   T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }

@@ -24,8 +24,7 @@ namespace {
 // cell's 8 corner voxels.
 template <typename S>
 void NetRangeOfRow(const S* p, const std::array<std::int64_t, 3>& d, Filter filter, std::int64_t j, std::int64_t k,
-                   std::int64_t cubes_x, std::vector<double>* lo, std::vector<double>* hi,
-                   std::vector<double>* scratch) {
+                   std::int64_t cubes_x, std::vector<double>* lo, std::vector<double>* hi, std::vector<double>* scratch) {
   const std::int64_t nx = d[0];
   auto row = [&](std::int64_t y, std::int64_t z) {
     y = std::clamp<std::int64_t>(y, 0, d[1] - 1);
@@ -131,7 +130,7 @@ inline std::uint16_t HighCodeOf(double offset, double scale, double v) {
   if (!(q > -1)) return 0;
   if (!(q <= 65535)) return 65535;
   const double t = static_cast<double>(static_cast<std::int32_t>(q));  // toward zero
-  double c = std::max(0.0, t < q ? t + 1 : t);                        // ceil, at least 0
+  double c = std::max(0.0, t < q ? t + 1 : t);                         // ceil, at least 0
   while (c < 65535 && offset + scale * c < v) c += 1;
   while (c > 0 && offset + scale * (c - 1) >= v) c -= 1;  // q rounded up onto c
   return static_cast<std::uint16_t>(c);
@@ -209,13 +208,14 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     // A block is one brick of level 0's storage (kBrickLevels = 3: 8³ leaves in Morton order),
     // so a cube's slot is the block's first slot or'ed with its Morton code inside the block.
     static_assert(LeafBlock<float>::kMaxEdge == 1 << kBrickLevels, "a block is one storage brick");
-    for_each_block(0.0f, LeafBlock<float>::kMaxEdge, [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
-      const std::int64_t first = Slot(0, bx, by, bz);
-      for (int k = 0; k < in_grid[2]; ++k)
-        for (int j = 0; j < in_grid[1]; ++j)
-          for (int i = 0; i < in_grid[0]; ++i)
-            store_slot(first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2), block.lo(i, j, k), block.hi(i, j, k));
-    });
+    for_each_block(0.0f, LeafBlock<float>::kMaxEdge,
+                   [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
+                     const std::int64_t first = Slot(0, bx, by, bz);
+                     for (int k = 0; k < in_grid[2]; ++k)
+                       for (int j = 0; j < in_grid[1]; ++j)
+                         for (int i = 0; i < in_grid[0]; ++i)
+                           store_slot(first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2), block.lo(i, j, k), block.hi(i, j, k));
+                   });
   } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.
     std::vector<double> row_lo, row_hi, scratch;
@@ -270,8 +270,8 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
 
 MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes, int leaf_edge) {
   Layout l;
-  l.dims.push_back({(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge,
-                    (cubes[2] + leaf_edge - 1) / leaf_edge});
+  l.dims.push_back(
+      {(cubes[0] + leaf_edge - 1) / leaf_edge, (cubes[1] + leaf_edge - 1) / leaf_edge, (cubes[2] + leaf_edge - 1) / leaf_edge});
   while (l.dims.back()[0] > 1 || l.dims.back()[1] > 1 || l.dims.back()[2] > 1) {
     const auto c = l.dims.back();
     l.dims.push_back({(c[0] + 1) / 2, (c[1] + 1) / 2, (c[2] + 1) / 2});
@@ -301,7 +301,8 @@ std::uint32_t MinMaxOctree::IsoCode(double iso) const {
 }
 
 std::size_t MinMaxOctree::bytes() const {
-  std::size_t b = sizeof(*this) + layout_.dims.size() * (sizeof(layout_.dims[0]) + sizeof(layout_.bricks[0]) + sizeof(layout_.slots[0]));
+  std::size_t b = sizeof(*this) +
+                  layout_.dims.size() * (sizeof(layout_.dims[0]) + sizeof(layout_.bricks[0]) + sizeof(layout_.slots[0]));
   for (const auto& l : levels_) b += l.size() * sizeof(std::uint16_t);
   return b;
 }

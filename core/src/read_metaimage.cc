@@ -149,7 +149,8 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
                              std::to_string(layout.dims[1]) + "," + std::to_string(layout.dims[2]) + " of " +
                              std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
     }
-    Volume v = detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian, detail::ReadBytes(path, 0, bytes));
+    Volume v = detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian,
+                                  detail::ReadBytes(path, 0, bytes));
     v.set_source_files({path});
     return v;
   });
@@ -170,7 +171,8 @@ Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& option
   } catch (const detail::ReadError& e) {
     return Status::Error(e.what());
   }
-  return Status::Error(path + ": unknown volume format (expected .nrrd, .nhdr, .mhd or .mha; for headerless raw data give --dims and --type)");
+  return Status::Error(
+      path + ": unknown volume format (expected .nrrd, .nhdr, .mhd or .mha; for headerless raw data give --dims and --type)");
 }
 
 }  // namespace pcube

@@ -15,15 +15,22 @@ namespace {
 using detail::Fail;
 
 bool NrrdType(const std::string& t, SampleType* out) {
-  static const std::map<std::string, SampleType> kTypes = {
-      {"uchar", SampleType::kUInt8},          {"unsigned char", SampleType::kUInt8},
-      {"uint8", SampleType::kUInt8},          {"uint8_t", SampleType::kUInt8},
-      {"ushort", SampleType::kUInt16},        {"unsigned short", SampleType::kUInt16},
-      {"unsigned short int", SampleType::kUInt16}, {"uint16", SampleType::kUInt16},
-      {"uint16_t", SampleType::kUInt16},      {"short", SampleType::kInt16},
-      {"short int", SampleType::kInt16},      {"signed short", SampleType::kInt16},
-      {"signed short int", SampleType::kInt16}, {"int16", SampleType::kInt16},
-      {"int16_t", SampleType::kInt16},        {"float", SampleType::kFloat32}};
+  static const std::map<std::string, SampleType> kTypes = {{"uchar", SampleType::kUInt8},
+                                                           {"unsigned char", SampleType::kUInt8},
+                                                           {"uint8", SampleType::kUInt8},
+                                                           {"uint8_t", SampleType::kUInt8},
+                                                           {"ushort", SampleType::kUInt16},
+                                                           {"unsigned short", SampleType::kUInt16},
+                                                           {"unsigned short int", SampleType::kUInt16},
+                                                           {"uint16", SampleType::kUInt16},
+                                                           {"uint16_t", SampleType::kUInt16},
+                                                           {"short", SampleType::kInt16},
+                                                           {"short int", SampleType::kInt16},
+                                                           {"signed short", SampleType::kInt16},
+                                                           {"signed short int", SampleType::kInt16},
+                                                           {"int16", SampleType::kInt16},
+                                                           {"int16_t", SampleType::kInt16},
+                                                           {"float", SampleType::kFloat32}};
   auto it = kTypes.find(t);
   if (it == kTypes.end()) return false;
   *out = it->second;
@@ -60,14 +67,23 @@ void AsciiSamples(const std::string& path, const std::vector<std::uint8_t>& text
                   std::uint8_t* out) {
   std::int64_t lo = 0, hi = 0;
   switch (type) {
-    case SampleType::kUInt8: lo = 0, hi = 255; break;
-    case SampleType::kUInt16: lo = 0, hi = 65535; break;
-    case SampleType::kInt16: lo = -32768, hi = 32767; break;
-    case SampleType::kFloat32: break;
+    case SampleType::kUInt8:
+      lo = 0, hi = 255;
+      break;
+    case SampleType::kUInt16:
+      lo = 0, hi = 65535;
+      break;
+    case SampleType::kInt16:
+      lo = -32768, hi = 32767;
+      break;
+    case SampleType::kFloat32:
+      break;
   }
   const std::string type_name(SampleTypeName(type));
   std::size_t pos = 0;
-  auto separator = [](std::uint8_t c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',' || c == '\f' || c == '\v'; };
+  auto separator = [](std::uint8_t c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',' || c == '\f' || c == '\v';
+  };
   std::string token;
   for (std::uint64_t i = 0; i <= count; ++i) {
     while (pos < text.size() && separator(text[pos])) ++pos;
@@ -88,10 +104,12 @@ void AsciiSamples(const std::string& path, const std::vector<std::uint8_t>& text
       continue;
     }
     std::int64_t v = 0;
-    if (!detail::ParseInteger(token, std::numeric_limits<std::int64_t>::min() / 10, std::numeric_limits<std::int64_t>::max() / 10, &v)) {
+    if (!detail::ParseInteger(token, std::numeric_limits<std::int64_t>::min() / 10, std::numeric_limits<std::int64_t>::max() / 10,
+                              &v)) {
       Fail(path, shown + " is not an integer (type " + type_name + ")");
     }
-    if (v < lo || v > hi) Fail(path, shown + " is outside the range of " + type_name + " (" + std::to_string(lo) + ".." + std::to_string(hi) + ")");
+    if (v < lo || v > hi)
+      Fail(path, shown + " is outside the range of " + type_name + " (" + std::to_string(lo) + ".." + std::to_string(hi) + ")");
     if (type == SampleType::kUInt8) {
       out[i] = static_cast<std::uint8_t>(v);
     } else if (type == SampleType::kUInt16) {
@@ -108,8 +126,7 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
   // The header is text ending at the first empty line (or at the end of a detached header).
   detail::HeaderLines lines(path);
   std::string line;
-  if (!lines.Next(&line, "not a NRRD header") || line.rfind("NRRD000", 0) != 0 || line.size() != 8 || line[7] < '1' ||
-      line[7] > '5') {
+  if (!lines.Next(&line, "not a NRRD header") || line.rfind("NRRD000", 0) != 0 || line.size() != 8 || line[7] < '1' || line[7] > '5') {
     Fail(path, "not a NRRD file (missing the NRRD0001..NRRD0005 magic line)");
   }
   detail::HeaderFields fields(path);
@@ -215,7 +232,8 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
   if (encoding == kRaw) {
     std::uint64_t offset = data_offset + static_cast<std::uint64_t>(std::max<std::int64_t>(byte_skip, 0));
     if (byte_skip == -1) {
-      if (data_size < bytes) Fail(data_path, "truncated data: need " + std::to_string(bytes) + " bytes, the file has " + std::to_string(data_size));
+      if (data_size < bytes)
+        Fail(data_path, "truncated data: need " + std::to_string(bytes) + " bytes, the file has " + std::to_string(data_size));
       offset = data_size - bytes;
     }
     raw = detail::ReadBytes(data_path, offset, bytes);
@@ -229,8 +247,8 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
       // Every sample takes at least one character and one separator: check that before
       // allocating what the header claims.
       if (stored.size() / 2 + 1 < count) {
-        Fail(data_path, "ascii data too short: " + std::to_string(stored.size()) + " bytes cannot hold the " +
-                            std::to_string(count) + " samples the header declares");
+        Fail(data_path, "ascii data too short: " + std::to_string(stored.size()) + " bytes cannot hold the " + std::to_string(count) +
+                            " samples the header declares");
       }
       raw.resize(bytes);
       AsciiSamples(data_path, stored, type, count, raw.data());

@@ -51,10 +51,9 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   frame.rgb.resize(3 * pixels);
   const QuantizedRays<T>* qrays = nullptr;
   if (opt.rays == RayMode::kQuantized) {
-    tables.Build(frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial,
-                 [&executor](int count, const std::function<void(int)>& body) {
-                   executor.Run(count, [&body](int row, int) { body(row); });
-                 });
+    tables.Build(
+        frame.view, opt.subdivisions, opt.ray_table, opt.crossing == Crossing::kPolynomial,
+        [&executor](int count, const std::function<void(int)>& body) { executor.Run(count, [&body](int row, int) { body(row); }); });
     qrays = &tables;
   }
   const auto setup_end = FrameClock::now();
@@ -164,7 +163,8 @@ constexpr internal::EnumNames<RayMode, 2> kRayModes{{{RayMode::kQuantized, "quan
 constexpr internal::EnumNames<Precision, 2> kPrecisions{{{Precision::kFloat, "float"}, {Precision::kDouble, "double"}}};
 constexpr internal::EnumNames<Crossing, 2> kCrossings{{{Crossing::kPolynomial, "polynomial"}, {Crossing::kDirect, "direct"}}};
 constexpr internal::EnumNames<Roots, 2> kRoots{{{Roots::kSampled, "sampled"}, {Roots::kExact, "exact"}}};
-constexpr internal::EnumNames<BoundSkip, 3> kBoundSkips{{{BoundSkip::kAuto, "auto"}, {BoundSkip::kOn, "on"}, {BoundSkip::kOff, "off"}}};
+constexpr internal::EnumNames<BoundSkip, 3> kBoundSkips{
+    {{BoundSkip::kAuto, "auto"}, {BoundSkip::kOn, "on"}, {BoundSkip::kOff, "off"}}};
 }  // namespace
 
 std::string_view RayModeName(RayMode mode) { return internal::EnumName(kRayModes, mode); }
@@ -229,15 +229,15 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   const double batch = cube_pairs + static_cast<double>(PairBatch<float>::kFlushPairs);
   // Bricked leaves: each slot's LeafBlock (samples, the kernel's scratch, the cubes' ranges).
   const auto e = static_cast<std::uint64_t>(o.leaf_edge);
-  const std::uint64_t brick = o.leaf_edge > 1 ? real * ((e + 2) * (e + 2) * (e + 2) + BrickScratchSize(o.leaf_edge) + 2 * e * e * e) : 0;
+  const std::uint64_t brick = o.leaf_edge > 1 ? real * ((e + 2) * (e + 2) * (e + 2) + BrickScratchSize(o.leaf_edge) + 2 * e * e * e)
+                                              : 0;
   m.tiles = static_cast<std::uint64_t>(tiles_x) * tiles_y * sizeof(FrameStats) +
             static_cast<std::uint64_t>(std::max(threads, 1)) *
-                (static_cast<std::uint64_t>(batch * (56 + 36 * static_cast<double>(real)) + cube_pairs * (12 + 27 * static_cast<double>(real)) +
-                                            o.tile * (o.tile / 8.0 + 8) + 65536) +
+                (static_cast<std::uint64_t>(batch * (56 + 36 * static_cast<double>(real)) +
+                                            cube_pairs * (12 + 27 * static_cast<double>(real)) + o.tile * (o.tile / 8.0 + 8) + 65536) +
                  brick);
   return m;
 }
-
 
 struct Renderer::State {
   explicit State(const Volume& v) : volume(&v) {}

@@ -11,7 +11,6 @@ namespace pcube {
 // A cube's support as GatherSupport gives it, for an 8-bit volume, each sample's P - iso looked
 // up in `values` (its 256 values, FrameContext::byte_values) instead of converted.
 template <typename T>
-void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values,
-                       T* out);
+void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out);
 
 }  // namespace pcube

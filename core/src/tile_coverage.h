@@ -47,7 +47,8 @@ struct Tile {
       const std::uint64_t* row = coverage + static_cast<std::size_t>(y) * words;
       for (int w = ax0 / 64; w <= ax1 / 64; ++w) {
         const int lo = w == ax0 / 64 ? ax0 % 64 : 0, hi = w == ax1 / 64 ? ax1 % 64 : 63;
-        const std::uint64_t mask = (hi == 63 ? ~std::uint64_t{0} : ((std::uint64_t{1} << (hi + 1)) - 1)) & ~((std::uint64_t{1} << lo) - 1);
+        const std::uint64_t mask = (hi == 63 ? ~std::uint64_t{0} : ((std::uint64_t{1} << (hi + 1)) - 1)) &
+                                   ~((std::uint64_t{1} << lo) - 1);
         if ((row[w] & mask) != mask) return false;
       }
     }

@@ -8,20 +8,27 @@ namespace pcube {
 
 std::size_t SampleBytes(SampleType type) {
   switch (type) {
-    case SampleType::kUInt8: return 1;
+    case SampleType::kUInt8:
+      return 1;
     case SampleType::kUInt16:
-    case SampleType::kInt16: return 2;
-    case SampleType::kFloat32: return 4;
+    case SampleType::kInt16:
+      return 2;
+    case SampleType::kFloat32:
+      return 4;
   }
   return 1;
 }
 
 std::string_view SampleTypeName(SampleType type) {
   switch (type) {
-    case SampleType::kUInt8: return "uint8";
-    case SampleType::kUInt16: return "uint16";
-    case SampleType::kInt16: return "int16";
-    case SampleType::kFloat32: return "float32";
+    case SampleType::kUInt8:
+      return "uint8";
+    case SampleType::kUInt16:
+      return "uint16";
+    case SampleType::kInt16:
+      return "int16";
+    case SampleType::kFloat32:
+      return "float32";
   }
   return "?";
 }
@@ -37,8 +44,7 @@ bool ParseSampleType(std::string_view name, SampleType* type) {
 }
 
 Volume::Volume(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing)
-    : dims_(dims), spacing_(spacing), type_(type),
-      bytes_(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]) * SampleBytes(type)) {}
+    : dims_(dims), spacing_(spacing), type_(type), bytes_(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]) * SampleBytes(type)) {}
 
 double Volume::AtIndex(VoxelIndex index) const {
   return Visit([index](const auto* p) { return static_cast<double>(p[index]); });

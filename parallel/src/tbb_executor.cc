@@ -24,10 +24,13 @@ class TbbExecutor final : public TileExecutor {
   int Slots() const override { return threads_; }
   void Run(int tiles, const std::function<void(int, int)>& body) override {
     arena_.execute([&] {
-      tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& r) {
-        const int slot = tbb::this_task_arena::current_thread_index();
-        for (int t = r.begin(); t != r.end(); ++t) body(t, slot);
-      }, tbb::simple_partitioner());
+      tbb::parallel_for(
+          tbb::blocked_range<int>(0, tiles, 1),
+          [&](const tbb::blocked_range<int>& r) {
+            const int slot = tbb::this_task_arena::current_thread_index();
+            for (int t = r.begin(); t != r.end(); ++t) body(t, slot);
+          },
+          tbb::simple_partitioner());
     });
   }
 

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   auto volume = argc > 1 ? pcube::ReadVolumeFile(argv[1]) : pcube::MakeBuiltin("ml");
   auto kernels = pcube::MakeKernels("auto");  // the best SIMD target this CPU runs
   if (!volume.ok() || !kernels.ok()) return 2;
-  pcube::RenderOptions options;              // 512², exact roots, quadratic filter
+  pcube::RenderOptions options;  // 512², exact roots, quadratic filter
   options.iso = argc > 2 ? std::atof(argv[2]) : 0.5;
   pcube::Renderer renderer(volume.value());
   auto executor = pcube::MakeTileExecutor(0);  // 0: all cores

@@ -86,7 +86,8 @@ int FuzzRender(const std::uint8_t* data, std::size_t size) {
 
   const Frame& f = frame.value();
   double lo = 1e300, hi = -1e300;
-  for (VoxelIndex i = 0; i < rendered.voxel_count(); ++i) lo = std::min(lo, rendered.AtIndex(i)), hi = std::max(hi, rendered.AtIndex(i));
+  for (VoxelIndex i = 0; i < rendered.voxel_count(); ++i)
+    lo = std::min(lo, rendered.AtIndex(i)), hi = std::max(hi, rendered.AtIndex(i));
   const double iso = EffectiveIsovalue(o.iso, lo, hi);
   const double m = std::max(hi - iso, iso - lo);
   const double eps = (o.precision == Precision::kDouble ? 1e-9 : 1e-3) * m;

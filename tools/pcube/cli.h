@@ -26,8 +26,8 @@ struct InputOptions {
 // The input options checked and converted (nothing read yet).
 struct InputPlan {
   std::string input;
-  bool raw = false;          // --dims given: a headerless file
-  RawLayout layout;          // raw: dims, type, endian, spacing
+  bool raw = false;  // --dims given: a headerless file
+  RawLayout layout;  // raw: dims, type, endian, spacing
   bool spacing_given = false;
   std::array<double, 3> spacing{1, 1, 1};
   bool allow_outside_data = false;
@@ -70,17 +70,17 @@ struct RenderFlags {
 // The parsed render options and the loaded volume, shared by `render` and `verify`.
 struct RenderSetup {
   RenderOptions options;
-  Kernels kernels;                     // --kernel, made once the name checked out
-  std::string kernel_name;             // --kernel as given
+  Kernels kernels;          // --kernel, made once the name checked out
+  std::string kernel_name;  // --kernel as given
   InputPlan input;
   Volume volume;
   std::string iso_source;
   int threads = 0, frames = 1;
   bool prefilter = false;
-  std::uint64_t memory_limit = 0;      // --max-memory or DefaultMemoryLimit()
-  std::vector<OutputTarget> outputs;   // --out, --aov, --stats as given (resolved and checked)
-  std::string out, aov, stats;         // their paths ("" when not given)
-  double prefilter_ms = 0;        // --prefilter: time and memory of the coefficient volume
+  std::uint64_t memory_limit = 0;     // --max-memory or DefaultMemoryLimit()
+  std::vector<OutputTarget> outputs;  // --out, --aov, --stats as given (resolved and checked)
+  std::string out, aov, stats;        // their paths ("" when not given)
+  double prefilter_ms = 0;            // --prefilter: time and memory of the coefficient volume
   std::size_t prefilter_bytes = 0;
 };
 // Binds `flags` to the render options of `app`; `experimental`: list the ExperimentalOptions
@@ -92,8 +92,7 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental);
 // files, prefilters it with --prefilter and holds the run to the memory limit. `frame_copies`:
 // frames held at once (verify: 2).
 Status ParseRenderOptions(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, RenderSetup* out);
-Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies,
-                        RenderSetup* out);
+Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies, RenderSetup* out);
 
 // `pcube verify`'s own options beside the render ones.
 struct VerifyFlags {

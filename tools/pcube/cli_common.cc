@@ -15,20 +15,21 @@
 namespace pcube::cli {
 
 void InputOptions::Add(CLI::App* app) {
-  app->add_option("input", input, "volume file (.nrrd .nhdr .mhd .mha, or raw with --dims) or built-in: ml[:N], blocks[:N], sphere[:N]")
+  app->add_option("input", input,
+                  "volume file (.nrrd .nhdr .mhd .mha, or raw with --dims) or built-in: ml[:N], blocks[:N], sphere[:N]")
       ->capture_default_str();
   app->add_option("--dims", dims, "raw input: X,Y,Z samples");
   app->add_option("--type", type, "raw input: uint8|uint16|int16|float32")->capture_default_str();
   app->add_option("--endian", endian, "raw input: little|big")->capture_default_str();
   app->add_option("--spacing", spacing, "voxel spacing sx,sy,sz (raw input; overrides a file's)");
-  app->add_flag("--allow-outside-data", allow_outside_data,
-                "let a detached header name data files outside its own folder");
+  app->add_flag("--allow-outside-data", allow_outside_data, "let a detached header name data files outside its own folder");
 }
 
 Status ParseVec3(const std::string& option, const std::string& text, std::array<double, 3>* out) {
   std::vector<double> v;
   std::string t = text;
-  for (char& c : t) if (c == ',') c = ' ';
+  for (char& c : t)
+    if (c == ',') c = ' ';
   std::size_t pos = 0;
   while (pos < t.size()) {
     while (pos < t.size() && t[pos] == ' ') ++pos;
@@ -125,10 +126,12 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
   Status s = ParseVec3("--dims", o.dims, &d);
   if (!s.ok()) return s;
   for (int a = 0; a < 3; ++a) {
-    if (d[a] < 1 || d[a] != std::floor(d[a]) || d[a] > 1e9) return Status::Error("--dims: expected three positive integers, got '" + o.dims + "'");
+    if (d[a] < 1 || d[a] != std::floor(d[a]) || d[a] > 1e9)
+      return Status::Error("--dims: expected three positive integers, got '" + o.dims + "'");
     layout.dims[a] = static_cast<std::int64_t>(d[a]);
   }
-  if (!ParseSampleType(o.type, &layout.type)) return Status::Error("--type: expected uint8|uint16|int16|float32, got '" + o.type + "'");
+  if (!ParseSampleType(o.type, &layout.type))
+    return Status::Error("--type: expected uint8|uint16|int16|float32, got '" + o.type + "'");
   if (o.endian != "little" && o.endian != "big") return Status::Error("--endian: expected little|big, got '" + o.endian + "'");
   layout.big_endian = o.endian == "big";
   layout.spacing = out->spacing;

@@ -37,8 +37,8 @@ int RunInfo(const InputOptions& in, const InfoFlags& flags) {
   std::printf("type:        %s (%zu bytes)\n", std::string(SampleTypeName(v.type())).c_str(), v.byte_size());
   std::printf("spacing:     %g %g %g\n", sp[0], sp[1], sp[2]);
   std::printf("range:       %g .. %g, mean %g\n", s.min, s.max, s.mean);
-  std::printf("percentiles: 1%% %g, 5%% %g, 25%% %g, 50%% %g, 75%% %g, 95%% %g, 99%% %g\n", s.percentiles[0],
-              s.percentiles[1], s.percentiles[2], s.percentiles[3], s.percentiles[4], s.percentiles[5], s.percentiles[6]);
+  std::printf("percentiles: 1%% %g, 5%% %g, 25%% %g, 50%% %g, 75%% %g, 95%% %g, 99%% %g\n", s.percentiles[0], s.percentiles[1],
+              s.percentiles[2], s.percentiles[3], s.percentiles[4], s.percentiles[5], s.percentiles[6]);
   std::printf("otsu:        %g (default isovalue for files)\n", s.otsu);
   for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
     for (int leaf : {4, 1}) {

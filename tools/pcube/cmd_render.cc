@@ -92,7 +92,8 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   app->add_option("--out", g.out, "write the shaded image (PNG)");
   app->add_option("--aov", g.aov, "write the AOV buffer (NRRD float, 8×W×H)");
   app->add_option("--stats", g.stats, "write the frame statistics (JSON)");
-  app->add_option("--max-memory", g.max_memory, "refuse runs that would need more memory: bytes, or 512M, 4G ... (default: 3/4 of what this process may use)");
+  app->add_option("--max-memory", g.max_memory,
+                  "refuse runs that would need more memory: bytes, or 512M, 4G ... (default: 3/4 of what this process may use)");
   app->add_option("--light", g.light, "direction towards the light in camera space right,up,back");
   app->add_option("--material", g.material, "surface colour r,g,b in [0,1]");
   app->add_option("--background", g.background, "background colour r,g,b in [0,1]");
@@ -101,10 +102,13 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   const std::string group = experimental ? "Experimental (measure what a skip saves; same image)" : "";
   app->add_flag("--no-cull-inside", g.no_cull_inside, "do not skip interior octree nodes that lie above the isovalue")->group(group);
   app->add_flag("--no-occlusion", g.no_occlusion, "do not skip nodes whose footprint is already all hit")->group(group);
-  app->add_flag("--eager-coefficients", g.eager_coefficients, "compute S for every cube reached, not only for cubes with a pending ray")
+  app->add_flag("--eager-coefficients", g.eager_coefficients,
+                "compute S for every cube reached, not only for cubes with a pending ray")
       ->group(group);
-  app->add_option("--bound-skip", g.bound_skip, "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
-      ->capture_default_str()->group(group);
+  app->add_option("--bound-skip", g.bound_skip,
+                  "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
+      ->capture_default_str()
+      ->group(group);
 }
 
 // "--filter: unknown filter 'x' (choose ...)": the library's refusal, named after the option.
@@ -182,15 +186,15 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   return Status();
 }
 
-Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies,
-                        RenderSetup* out) {
+Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies, RenderSetup* out) {
   PCUBE_RETURN_IF_ERROR(ParseRenderOptions(in, flags, app, out));
   RenderOptions& opt = out->options;
   const int threads = out->threads > 0 ? out->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // What the frame buffers and outputs alone need is known before anything is read.
   const std::uint64_t per_frame = FrameBufferBytes(opt.camera.width, opt.camera.height);
-  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, per_frame * static_cast<std::uint64_t>(frame_copies) + OutputBytes(*out, opt.camera.width, opt.camera.height),
-                                    "--size " + std::to_string(opt.camera.width) + "x" + std::to_string(opt.camera.height)));
+  PCUBE_RETURN_IF_ERROR(
+      CheckMemory(*out, per_frame * static_cast<std::uint64_t>(frame_copies) + OutputBytes(*out, opt.camera.width, opt.camera.height),
+                  "--size " + std::to_string(opt.camera.width) + "x" + std::to_string(opt.camera.height)));
   auto volume = LoadInput(out->input);
   if (!volume.ok()) return volume.status();
   out->volume = std::move(volume).value();
@@ -213,8 +217,9 @@ Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const 
   const std::uint64_t need = out->volume.byte_size() + prefilter_bytes + memory->octree + memory->tables + memory->tiles +
                              memory->frame * static_cast<std::uint64_t>(frame_copies) +
                              OutputBytes(*out, opt.camera.width, opt.camera.height);
-  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, need, "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
-                                                    ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"));
+  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, need,
+                                    "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
+                                        ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"));
   if (out->prefilter) {
     // The solve's inverse has row sums of at most 2 per axis ((6 - 2)/8 is the diagonal's
     // dominance), so coefficients stay within 8 times the samples' magnitude: refuse what
@@ -267,23 +272,25 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
   const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
       crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
   const auto& d = volume->dims();
-  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, %s, kernel %s, %d thread%s\n",
-              volume->name().c_str(), static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
+  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, %s, kernel %s, %d thread%s\n", volume->name().c_str(),
+              static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
               std::string(SampleTypeName(volume->type())).c_str(), opt.iso, iso_source.c_str(), frame.width, frame.height,
               filter.c_str(), rays.c_str(), precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
   if (setup.prefilter) {
-    std::printf("prefilter: interpolating quadratic B-spline coefficients in %.1f ms, %zu bytes (float32)\n",
-                setup.prefilter_ms, setup.prefilter_bytes);
+    std::printf("prefilter: interpolating quadratic B-spline coefficients in %.1f ms, %zu bytes (float32)\n", setup.prefilter_ms,
+                setup.prefilter_bytes);
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
-              median, setup.frames, setup.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms, st.shade_ms);
-  std::printf("relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
-              "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",
-              static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
-              st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
-              static_cast<long long>(st.pairs_bounded), st.tiles,
-              static_cast<long long>(st.work.cubes_visited), static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled),
-              static_cast<long long>(st.work.nodes_occluded), octree_bytes);
+              median, setup.frames, setup.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms,
+              st.shade_ms);
+  std::printf(
+      "relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
+      "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",
+      static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
+      st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
+      static_cast<long long>(st.pairs_bounded), st.tiles, static_cast<long long>(st.work.cubes_visited),
+      static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled), static_cast<long long>(st.work.nodes_occluded),
+      octree_bytes);
 
   // Every output is produced in memory first and written together at the end (output_files.h):
   // a run that fails leaves no file behind, and replaces none.
@@ -300,10 +307,18 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     iso << opt.iso;
     unit.precision(17);
     unit << v.length_unit;
-    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
-                            {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
-                            {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
-                            {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
+    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)},
+                            {"pcube_ray_du", Join(v.du)},
+                            {"pcube_ray_dv", Join(v.dv)},
+                            {"pcube_ray_dir", Join(v.dir)},
+                            {"pcube_length_unit", unit.str()},
+                            {"pcube_iso", iso.str()},
+                            {"pcube_filter", filter},
+                            {"pcube_rays", rays},
+                            {"pcube_steps", std::to_string(opt.steps)},
+                            {"pcube_crossing", crossing},
+                            {"pcube_roots", roots},
+                            {"pcube_precision", precision}});
   }
   if (!setup.stats.empty()) {
     nlohmann::json j;
@@ -315,13 +330,14 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     j["relevant_rays"] = st.relevant_rays;
     j["ray_cube_pairs"] = st.ray_cube_pairs;
     j["pairs_bounded"] = st.pairs_bounded;
-    j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0;
+    j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays)
+                                                   : 0.0;
     // What the tiles did: depends on the tile size (render.h, TraversalWork), unlike the counters above.
-    j["work"] = {{"cubes_visited", st.work.cubes_visited}, {"cubes_culled", st.work.cubes_culled},
-                 {"cubes_idle", st.work.cubes_idle},       {"cubes_eager", st.work.cubes_eager},
+    j["work"] = {{"cubes_visited", st.work.cubes_visited},     {"cubes_culled", st.work.cubes_culled},
+                 {"cubes_idle", st.work.cubes_idle},           {"cubes_eager", st.work.cubes_eager},
                  {"pairs_discarded", st.work.pairs_discarded}, {"nodes_visited", st.work.nodes_visited},
-                 {"nodes_culled", st.work.nodes_culled},
-                 {"nodes_outside_tile", st.work.nodes_outside}, {"nodes_occluded", st.work.nodes_occluded}};
+                 {"nodes_culled", st.work.nodes_culled},       {"nodes_outside_tile", st.work.nodes_outside},
+                 {"nodes_occluded", st.work.nodes_occluded}};
     j["octree_bytes"] = octree_bytes;
     j["volume_bytes"] = volume->byte_size();
     j["table_bytes"] = st.table_bytes;
@@ -331,13 +347,31 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     j["mean_tile_ms"] = st.mean_tile_ms;
     j["kernel"] = st.kernel;
     j["threads"] = st.threads;
-    j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
-                    {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
-                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
-                    {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
-                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
-                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter}, {"cull_inside", opt.experimental.cull_inside},
-                    {"occlusion", opt.experimental.occlusion}, {"bound_skip", bound_skip}, {"frames", setup.frames}};
+    j["options"] = {{"iso", opt.iso},
+                    {"iso_source", iso_source},
+                    {"width", frame.width},
+                    {"height", frame.height},
+                    {"dir", opt.camera.dir},
+                    {"up", opt.camera.up},
+                    {"azimuth", opt.camera.azimuth_deg},
+                    {"elevation", opt.camera.elevation_deg},
+                    {"zoom", opt.camera.zoom},
+                    {"filter", filter},
+                    {"rays", rays},
+                    {"precision", precision},
+                    {"crossing", crossing},
+                    {"roots", roots},
+                    {"steps", opt.steps},
+                    {"subdivisions", opt.subdivisions},
+                    {"ray_table", opt.ray_table},
+                    {"kernel", setup.kernel_name},
+                    {"tile", opt.tile},
+                    {"leaf", opt.leaf_edge},
+                    {"prefilter", setup.prefilter},
+                    {"cull_inside", opt.experimental.cull_inside},
+                    {"occlusion", opt.experimental.occlusion},
+                    {"bound_skip", bound_skip},
+                    {"frames", setup.frames}};
     // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
     const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     stats.assign(text.begin(), text.end());

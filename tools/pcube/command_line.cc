@@ -21,8 +21,9 @@ std::unique_ptr<CommandLine> MakeCommandLine(bool experimental) {
   cl->verify_in.Add(cl->verify);
   AddRenderOptions(cl->verify, &cl->verify_flags, experimental);
   cl->verify->add_option("--against", cl->verify_only.against, "reference kernel")->capture_default_str();
-  cl->verify->add_option("--tolerance", cl->verify_only.position_tolerance,
-                         "hit positions farther apart than this (voxels) count as differing")
+  cl->verify
+      ->add_option("--tolerance", cl->verify_only.position_tolerance,
+                   "hit positions farther apart than this (voxels) count as differing")
       ->capture_default_str();
   cl->info = app.add_subcommand("info", "describe a volume");
   cl->info_in.Add(cl->info);
@@ -62,8 +63,9 @@ int RunCommandLine(CommandLine& cl) {
   } catch (const std::bad_alloc&) {
     // The memory limit (--max-memory) is checked before anything large is allocated; this is
     // what is left: the system refused less than the limit allows.
-    std::fprintf(stderr, "pcube: out of memory: the system refused an allocation below the --max-memory limit "
-                         "(lower --size or --max-memory); no output was written\n");
+    std::fprintf(stderr,
+                 "pcube: out of memory: the system refused an allocation below the --max-memory limit "
+                 "(lower --size or --max-memory); no output was written\n");
     return kExitBadInput;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pcube: internal error: %s\n", e.what());

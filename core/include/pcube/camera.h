@@ -21,11 +21,11 @@ using Vec3 = std::array<double, 3>;
 double AngleDegrees(const Vec3& a, const Vec3& b);
 
 struct CameraParams {
-  Vec3 dir{0, 1, 0};  // where the camera looks (world space)
-  Vec3 up{0, 0, 1};   // image up
+  Vec3 dir{0, 1, 0};         // where the camera looks (world space)
+  Vec3 up{0, 0, 1};          // image up
   double azimuth_deg = 0;    // rotation of dir about up (right-handed), applied first
   double elevation_deg = 0;  // tilt of dir towards -up (camera above the object), then
-  double zoom = 1;  // 1: the bounding sphere of the volume's domain fills the shorter image side
+  double zoom = 1;           // 1: the bounding sphere of the volume's domain fills the shorter image side
   int width = 512;
   int height = 512;
 };
@@ -79,7 +79,11 @@ inline bool BoxInterval(const double q[3], const double d[3], const double h[3],
     }
     const double inv = 1.0 / d[i];
     double ta = (-h[i] - q[i]) * inv, tb = (h[i] - q[i]) * inv;
-    if (ta > tb) { const double x = ta; ta = tb; tb = x; }
+    if (ta > tb) {
+      const double x = ta;
+      ta = tb;
+      tb = x;
+    }
     if (ta > lo) lo = ta;
     if (tb < hi) hi = tb;
   }

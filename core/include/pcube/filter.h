@@ -23,7 +23,7 @@
 namespace pcube {
 
 enum class Filter { kQuadratic, kTrilinear };
-std::string_view FilterName(Filter f);         // "quadratic", "trilinear"
+std::string_view FilterName(Filter f);              // "quadratic", "trilinear"
 Result<Filter> ParseFilter(std::string_view name);  // refuses other names, listing the choices
 
 inline constexpr int kSupport = 27;  // 3×3×3 slots, x fastest: slot a + 3b + 9c
@@ -33,9 +33,7 @@ inline constexpr int kRayCoefficients = kRayDegree + 1;
 // Offset of cube c's centre from voxel c, per axis: 0 (quadratic) or ½ (trilinear).
 inline double CubeCentreOffset(Filter f) { return f == Filter::kQuadratic ? 0.0 : 0.5; }
 // Number of cubes along an axis of n voxels: n (quadratic) or max(n-1, 0) (trilinear).
-inline std::int64_t CubeCount(Filter f, std::int64_t n) {
-  return f == Filter::kQuadratic ? n : (n > 1 ? n - 1 : 0);
-}
+inline std::int64_t CubeCount(Filter f, std::int64_t n) { return f == Filter::kQuadratic ? n : (n > 1 ? n - 1 : 0); }
 // First voxel of cube c's support along an axis: c-1 (quadratic) or c (trilinear).
 inline std::int64_t SupportStart(Filter f, std::int64_t c) { return f == Filter::kQuadratic ? c - 1 : c; }
 inline int SupportWidth(Filter f) { return f == Filter::kQuadratic ? 3 : 2; }
@@ -51,8 +49,7 @@ std::array<double, 3> FilterWeights(Filter f, double u);
 // Gathers cube (ci,cj,ck)'s support minus iso into out[27] (slot a+3b+9c; unused slots of the
 // trilinear filter are 0). Forming P - iso first keeps C_0 small near the surface (design.md).
 template <typename T>
-void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck,
-                   double iso, T* out);
+void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out);
 
 // Range of a cube's Bézier control net from its gathered support (slot a + 3b + 9c): the field
 // on the cube lies in [lo, hi] (a tensor Bézier patch lies in its net's hull; see octree.h).

@@ -64,8 +64,7 @@ Status WritePng(const std::string& path, int width, int height, const std::vecto
 // follow it.
 std::vector<std::uint8_t> NrrdFloatHeader(const std::vector<std::int64_t>& sizes,
                                           const std::vector<std::pair<std::string, std::string>>& key_values);
-Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes,
-                      const std::vector<float>& data,
+Status WriteNrrdFloat(const std::string& path, const std::vector<std::int64_t>& sizes, const std::vector<float>& data,
                       const std::vector<std::pair<std::string, std::string>>& key_values);
 
 }  // namespace pcube

@@ -84,8 +84,7 @@ class CubeKernel {
 
   // Eq. (2)+(1b) → (3) for exact rays: the same C from each ray's own segment, by contracting
   // one axis at a time (x, then y, then z) instead of forming K.
-  virtual void RayPolynomialsFromSegments(const T* s, const Segment<T>* segments, std::size_t count,
-                                          T* c) const = 0;
+  virtual void RayPolynomialsFromSegments(const T* s, const Segment<T>* segments, std::size_t count, T* c) const = 0;
 
   // Eq. (3)–(4): samples h - iso at t_n = n/steps, n = 0..steps; the first n with h(t_n) ≥ 0
   // gives τ = t_{n-1} + (t_n - t_{n-1})·(-h(t_{n-1}))/(h(t_n) - h(t_{n-1})), and τ = 0 when the
@@ -96,8 +95,7 @@ class CubeKernel {
   // The same sampled first crossing without forming C_n: eq. (1b) evaluated directly at
   // x(t_n) = entry + t_n·delta for each ray of one cube (measured faster than C_n + eq. 3 when
   // a cube has few rays, simd/README.md). Same samples, refinement and outputs as FirstCrossings.
-  virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau,
-                                    int* step) const = 0;
+  virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau, int* step) const = 0;
 
   // The exact first crossing of each polynomial (core/internal/pcube/internal/exact_roots.h): the first t ∈ [0,1]
   // with h(t) ≥ iso, tangent touches included; kNoCrossing when there is none.
@@ -118,8 +116,7 @@ class CubeKernel {
   // are left as they are), and samples that no flagged cube's support holds change nothing (they
   // need not be valid) — a walk asks for the rows with a pending pixel and gathers only their
   // samples.
-  virtual void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo,
-                              T* hi) const = 0;
+  virtual void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const = 0;
 };
 
 // Values of scratch BrickNetRanges needs: first the halved net's x points of every sample row

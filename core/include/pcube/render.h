@@ -38,11 +38,11 @@ enum class BoundSkip { kAuto, kOn, kOff };
 
 // The enums' names, as the CLI takes them and the statistics and AOV headers write them, and
 // their parsers, which refuse every other name with a message listing the choices.
-std::string_view RayModeName(RayMode mode);      // "quantized", "exact"
-std::string_view PrecisionName(Precision p);     // "float", "double"
-std::string_view CrossingName(Crossing c);       // "polynomial", "direct"
-std::string_view RootsName(Roots r);             // "sampled", "exact"
-std::string_view BoundSkipName(BoundSkip b);     // "auto", "on", "off"
+std::string_view RayModeName(RayMode mode);   // "quantized", "exact"
+std::string_view PrecisionName(Precision p);  // "float", "double"
+std::string_view CrossingName(Crossing c);    // "polynomial", "direct"
+std::string_view RootsName(Roots r);          // "sampled", "exact"
+std::string_view BoundSkipName(BoundSkip b);  // "auto", "on", "off"
 Result<RayMode> ParseRayMode(std::string_view name);
 Result<Precision> ParsePrecision(std::string_view name);
 Result<Crossing> ParseCrossing(std::string_view name);
@@ -78,10 +78,10 @@ struct RenderOptions {
   // Exact roots by default: no thin surface is missed (bench rows Alternating/roots give the
   // cost against kSampled, the paper's 16 steps per cube).
   Roots roots = Roots::kExact;
-  int steps = 16;          // samples per cube along each ray (paper: 16)
-  int subdivisions = 64;   // sub-pixel positions per axis for the pixel lists (paper: 64)
-  int ray_table = 64;      // precomputed rays per axis of the hexagon's rectangle (paper: 64)
-  int tile = 64;           // tile edge in pixels
+  int steps = 16;         // samples per cube along each ray (paper: 16)
+  int subdivisions = 64;  // sub-pixel positions per axis for the pixel lists (paper: 64)
+  int ray_table = 64;     // precomputed rays per axis of the hexagon's rectangle (paper: 64)
+  int tile = 64;          // tile edge in pixels
   // Octree leaves of leaf_edge³ cubes: 1 (the paper's one per cube) or bricks of 2, 4 or 8,
   // whose octree takes a fraction of the memory for somewhat slower frames (bench rows
   // Alternating/leaf:4 and leaf:8, `pcube info` gives the sizes).
@@ -114,14 +114,14 @@ struct TraversalWork {
 // says what the tiles did (above); the times are wall-clock, traverse_ms and shade_ms summed over
 // the tiles, max/mean_tile_ms the load balance.
 struct FrameStats {
-  std::int64_t relevant_rays = 0;    // pixels with a hit
-  std::int64_t ray_cube_pairs = 0;   // C_n computed (the paper's "total rays", Table 2)
-  std::int64_t pairs_bounded = 0;    // sampled roots: pairs the Bernstein bound decided unsampled
+  std::int64_t relevant_rays = 0;   // pixels with a hit
+  std::int64_t ray_cube_pairs = 0;  // C_n computed (the paper's "total rays", Table 2)
+  std::int64_t pairs_bounded = 0;   // sampled roots: pairs the Bernstein bound decided unsampled
   TraversalWork work;
   double setup_ms = 0;     // view, quantization tables, K
   double traverse_ms = 0;  // octree walk, S, C, crossings, normals (summed over tiles)
   double shade_ms = 0;
-  double total_ms = 0;     // wall time of the frame
+  double total_ms = 0;  // wall time of the frame
   double max_tile_ms = 0, mean_tile_ms = 0;
   std::size_t table_bytes = 0;  // quantization tables
   int tiles = 0;
@@ -139,10 +139,10 @@ struct Frame {
   int width = 0, height = 0;
   View view;
   AlignedVector<std::uint8_t> hit;  // 0 miss, 1 crossing, 2/3/4 cap: entered at or above iso through a domain face ⊥ x/y/z
-  AlignedVector<float> t;          // ray parameter of the hit (units of view.dir)
-  AlignedVector<float> position;   // 3 per pixel
-  AlignedVector<float> normal;     // 3 per pixel, unit ∇h in index space (towards higher values)
-  AlignedVector<std::uint8_t> rgb; // 3 per pixel, sRGB
+  AlignedVector<float> t;           // ray parameter of the hit (units of view.dir)
+  AlignedVector<float> position;    // 3 per pixel
+  AlignedVector<float> normal;      // 3 per pixel, unit ∇h in index space (towards higher values)
+  AlignedVector<std::uint8_t> rgb;  // 3 per pixel, sRGB
   FrameStats stats;
   std::vector<FrameStats> tile_stats;  // per tile, row-major; their counters add up to stats'
 };

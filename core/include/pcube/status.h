@@ -27,7 +27,7 @@ class [[nodiscard]] Status {
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT(runtime/explicit)
+  Result(T value) : value_(std::move(value)) {}          // NOLINT(runtime/explicit)
   Result(Status status) : status_(std::move(status)) {}  // NOLINT(runtime/explicit)
   bool ok() const { return value_.has_value(); }
   const Status& status() const { return status_; }
@@ -46,8 +46,7 @@ class [[nodiscard]] Result {
 
 // Returns the Status of `expr` from the enclosing function when it is an error:
 //   PCUBE_RETURN_IF_ERROR(ParseVec3("--dir", text, &dir));
-#define PCUBE_RETURN_IF_ERROR(expr)                          \
-  do {                                                       \
-    if (::pcube::Status pcube_status_ = (expr); !pcube_status_.ok()) \
-      return pcube_status_;                                  \
+#define PCUBE_RETURN_IF_ERROR(expr)                                                        \
+  do {                                                                                     \
+    if (::pcube::Status pcube_status_ = (expr); !pcube_status_.ok()) return pcube_status_; \
   } while (false)

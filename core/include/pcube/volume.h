@@ -63,10 +63,14 @@ class Volume {
   template <typename F>
   decltype(auto) Visit(F&& f) const {
     switch (type_) {
-      case SampleType::kUInt8: return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
-      case SampleType::kUInt16: return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
-      case SampleType::kInt16: return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
-      case SampleType::kFloat32: break;
+      case SampleType::kUInt8:
+        return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
+      case SampleType::kUInt16:
+        return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
+      case SampleType::kInt16:
+        return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
+      case SampleType::kFloat32:
+        break;
     }
     return f(reinterpret_cast<const float*>(bytes_.data()));
   }
@@ -84,7 +88,7 @@ class Volume {
 struct VolumeStats {
   double min = 0, max = 0, mean = 0;
   std::array<double, 7> percentiles{};  // 1, 5, 25, 50, 75, 95, 99
-  double otsu = 0;  // Otsu's threshold over a 1024-bin histogram: a default isovalue for scans
+  double otsu = 0;                      // Otsu's threshold over a 1024-bin histogram: a default isovalue for scans
 };
 VolumeStats ComputeStats(const Volume& volume);
 

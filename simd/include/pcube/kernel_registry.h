@@ -17,8 +17,8 @@ namespace pcube {
 template <typename T>
 Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& name);
 Result<Kernels> MakeKernels(const std::string& name);  // both precisions
-std::string KernelNames();                              // for help texts: "scalar|simd|auto|avx3|..."
-Status CheckKernel(const std::string& name);            // whether MakeKernel would succeed
+std::string KernelNames();                             // for help texts: "scalar|simd|auto|avx3|..."
+Status CheckKernel(const std::string& name);           // whether MakeKernel would succeed
 // MakeKernels(name), made once per name and kept, for programs that render many frames with
 // kernels they name in their own code (benchmarks, tests): aborts, printing the message, when
 // the name fails (a user's name goes through MakeKernels). Thread-safe.

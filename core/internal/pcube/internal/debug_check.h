@@ -7,12 +7,12 @@
 #if defined(PCUBE_DCHECKS)
 #include <cstdio>
 #include <cstdlib>
-#define PCUBE_DCHECK(cond)                                                                       \
-  do {                                                                                           \
-    if (!(cond)) {                                                                               \
-      std::fprintf(stderr, "%s:%d: PCUBE_DCHECK(%s) failed\n", __FILE__, __LINE__, #cond);       \
-      std::abort();                                                                              \
-    }                                                                                            \
+#define PCUBE_DCHECK(cond)                                                                 \
+  do {                                                                                     \
+    if (!(cond)) {                                                                         \
+      std::fprintf(stderr, "%s:%d: PCUBE_DCHECK(%s) failed\n", __FILE__, __LINE__, #cond); \
+      std::abort();                                                                        \
+    }                                                                                      \
   } while (false)
 #else
 #define PCUBE_DCHECK(cond) \

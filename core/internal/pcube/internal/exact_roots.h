@@ -137,8 +137,8 @@ inline T FirstCrossingBernstein(const T* c, const T* b, T t0, T w, T tol, T band
     hi = b[k] > hi ? b[k] : hi;
     changes += (b[k] >= 0) != (b[k - 1] >= 0);
   }
-  if (hi < -band) return T(-1);  // hull below iso (beyond rounding): no crossing here
-  if (b[0] >= 0) return t0;   // starts at or above iso
+  if (hi < -band) return T(-1);           // hull below iso (beyond rounding): no crossing here
+  if (b[0] >= 0) return t0;               // starts at or above iso
   if (w <= tol || depth > 60) return t0;  // hull reaches iso on a tiny interval: a touch
   if (changes == 1 && b[kRayDegree] >= 0) return NewtonInBracket(c, t0, t0 + w, tol, b[0], b[kRayDegree]);
   // de Casteljau at the midpoint: left coefficients l, right coefficients r.

@@ -88,8 +88,7 @@ class MinMaxOctree {
   // Storage slot of node (x,y,z) at `level` whose level has `bricks` per axis: brick index ·
   // 8^b + Morton code inside the brick, with bricks of 2^b nodes per axis, b = kBrickLevels -
   // level (b = 0 above the bricked levels).
-  static std::int64_t Slot(const std::array<std::int64_t, 3>& bricks, int level, std::int64_t x, std::int64_t y,
-                           std::int64_t z) {
+  static std::int64_t Slot(const std::array<std::int64_t, 3>& bricks, int level, std::int64_t x, std::int64_t y, std::int64_t z) {
     const int b = level < kBrickLevels ? kBrickLevels - level : 0;
     const std::int64_t brick = (x >> b) + bricks[0] * ((y >> b) + bricks[1] * (z >> b));
     const std::int64_t m = (std::int64_t{1} << b) - 1;

@@ -32,7 +32,7 @@ class QuantizedRays {
     std::int32_t ray;     // index of the representative precomputed ray
   };
   struct Ray {
-    double s0, s1;     // ray-parameter interval inside the cube, relative to the centre's t
+    double s0, s1;       // ray-parameter interval inside the cube, relative to the centre's t
     Segment<T> segment;  // local entry point and exit - entry
   };
 
@@ -76,10 +76,10 @@ class QuantizedRays {
     bool with_k = false;
     bool operator==(const Key&) const = default;
   };
-  std::optional<Key> built_;  // what the tables were last built for
-  std::vector<std::int32_t> grid_;  // precomputed-ray index per cell of the rectangle, -1: misses
-  std::vector<Ray> rays_;         // only the precomputed rays that cross the cube
-  AlignedVector<T> k_;            // kKTableSize per ray, 64-byte aligned
+  std::optional<Key> built_;                   // what the tables were last built for
+  std::vector<std::int32_t> grid_;             // precomputed-ray index per cell of the rectangle, -1: misses
+  std::vector<Ray> rays_;                      // only the precomputed rays that cross the cube
+  AlignedVector<T> k_;                         // kKTableSize per ray, 64-byte aligned
   std::vector<std::vector<PixelEntry>> rows_;  // per row qb of sub-positions, its lists in order
   std::vector<std::uint32_t> list_start_;      // per row, subdivisions + 1 offsets into rows_[qb]
 };
