@@ -96,7 +96,7 @@ Status CheckSpacing(const std::array<double, 3>& sp) {
 
 Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   Vec3 f{}, right{}, up{};
-  if (Status s = CameraFrame(cam, &f, &right, &up); !s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(CameraFrame(cam, &f, &right, &up));
   if (Status s = CheckSpacing(volume.spacing()); !s.ok()) return Status::Error(volume.name() + ": " + s.message());
   View v;
   v.width = cam.width;

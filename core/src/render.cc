@@ -287,8 +287,7 @@ Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, Ti
 
 Result<Frame> Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor) {
   Frame frame;
-  Status s = Render(options, kernels, executor, &frame);
-  if (!s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(Render(options, kernels, executor, &frame));
   return frame;
 }
 

@@ -110,8 +110,7 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
   out->allow_outside_data = o.allow_outside_data;
   if (o.input.empty()) return Status::Error("input: empty name (give a volume file or a built-in: ml[:N], blocks[:N], sphere[:N])");
   if (!o.spacing.empty()) {
-    Status s = ParseVec3("--spacing", o.spacing, &out->spacing);
-    if (!s.ok()) return s;
+    PCUBE_RETURN_IF_ERROR(ParseVec3("--spacing", o.spacing, &out->spacing));
     if (Status c = CheckSpacing(out->spacing); !c.ok()) return Status::Error("--spacing: " + c.message());
     out->spacing_given = true;
   }
@@ -123,8 +122,7 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
   out->raw = true;
   RawLayout& layout = out->layout;
   std::array<double, 3> d{};
-  Status s = ParseVec3("--dims", o.dims, &d);
-  if (!s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ParseVec3("--dims", o.dims, &d));
   for (int a = 0; a < 3; ++a) {
     if (d[a] < 1 || d[a] != std::floor(d[a]) || d[a] > 1e9)
       return Status::Error("--dims: expected three positive integers, got '" + o.dims + "'");
@@ -161,7 +159,7 @@ Result<Volume> LoadInput(const InputPlan& plan) {
 
 Result<Volume> LoadInput(const InputOptions& o) {
   InputPlan plan;
-  if (Status s = ParseInputOptions(o, &plan); !s.ok()) return s;
+  PCUBE_RETURN_IF_ERROR(ParseInputOptions(o, &plan));
   return LoadInput(plan);
 }
 
