@@ -6,8 +6,8 @@
 
 namespace pcube {
 
-template <typename T>
-FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), crossings_(ctx), hits_(ctx) {
+template <typename T, bool kExperimental>
+FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), crossings_(ctx), hits_(ctx) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -36,8 +36,8 @@ FrameWalk<T>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), 
   PrepareLevels();
 }
 
-template <typename T>
-void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   const auto t0 = FrameClock::now();
   Frame& frame = ctx_.frame;
   const MinMaxOctree& octree = ctx_.octree;
@@ -72,14 +72,14 @@ void FrameWalk<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
 // equals iso (the control net reaches its minimum at a corner, e.g. (0 + 200)/2 = 100 = iso),
 // the cube before would meet iso exactly at their common face, and rounding must not decide
 // whether that ray hits there or far behind. Tested by the parent, before a call per child.
-template <typename T>
-bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const {
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const {
   const auto& d = ctx_.octree.LevelDims(level);
   if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
   std::uint32_t lo, hi;
   ctx_.octree.Codes(level, x, y, z, &lo, &hi);
   bool culled = hi < iso_code_;
-  if (!culled && ctx_.opt.experimental.cull_inside && lo > iso_code_) {
+  if (!culled && CullInside() && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
     for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
@@ -95,9 +95,9 @@ bool FrameWalk<T>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_
 // per axis: conservative for nodes cut by the grid's edge, and the child centres follow from
 // the parent's by per-level offsets (no projection per node). A visited node is one its parent
 // found not culled (Culled) while the tile still had pixels without a hit.
-template <typename T>
-void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile,
-                         Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc,
+                                        Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
   if (level == 0) {
     ProcessLeaf(x, y, z, tile, sc, st);
@@ -118,8 +118,8 @@ void FrameWalk<T>::Visit(int level, std::int64_t x, std::int64_t y, std::int64_t
 // skipped: its footprint holds no pixel centre of the tile (outside), or — the traversal being
 // front to back for every ray, so a pixel with a hit cannot get an earlier one — every pixel of
 // the tile it holds already has a hit (occluded).
-template <typename T>
-bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
   // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
   // node's footprint can span more pixels than an int holds.
   const int ax0 = FirstCentre(a - ea, tile.x0, tile.x1 - 1), ax1 = LastCentre(a + ea, tile.x0, tile.x1 - 1);
@@ -128,7 +128,7 @@ bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double
     st.work.nodes_outside++;
     return true;
   }
-  if (ctx_.opt.experimental.occlusion && tile.Covered(ax0, ax1, ay0, ay1)) {
+  if (Occlusion() && tile.Covered(ax0, ax1, ay0, ay1)) {
     st.work.nodes_occluded++;
     return true;
   }
@@ -137,8 +137,8 @@ bool FrameWalk<T>::FootprintSkipped(const Tile& tile, double a, double b, double
 
 // Per level: the footprint's half extents in pixels and the projected offsets from a node's
 // centre to its children's (index (bz·4 + by·2 + bx)·3 + {a, b, t}).
-template <typename T>
-void FrameWalk<T>::PrepareLevels() {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::PrepareLevels() {
   const View& view = ctx_.view;
   const int levels = ctx_.octree.levels();
   extent_a_.resize(levels);
@@ -169,8 +169,9 @@ void FrameWalk<T>::PrepareLevels() {
 // their samples gathered and their cubes' control-net ranges found (LeafBlock); each of their
 // cubes is then tested by the same rule and code thresholds as a one-cube leaf, so that every
 // leaf size culls the same cubes, and by its own footprint.
-template <typename T>
-void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
+                                              FrameStats& st) const {
   const int e = leaf_edge_;
   if (e == 1) {
     ProcessCubeAt(x, y, z, tile, sc, st);
@@ -199,7 +200,7 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
   block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows);
   const T* lo = block.lows();
   const T* hi = block.highs();
-  const bool inside = ctx_.opt.experimental.cull_inside;
+  const bool inside = CullInside();
   for (int kk = 0; kk < in_grid[2]; ++kk) {
     const int k = flip_[2] ? in_grid[2] - 1 - kk : kk;
     const std::int64_t ck = z * e + k;
@@ -246,8 +247,9 @@ void FrameWalk<T>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, T
 // A one-cube leaf reached by the walk (Visit tested its footprint): its centre's projection
 // from its own index, not accumulated along the walk, so that a cube's arithmetic does not
 // depend on the leaf size or the path to it (a brick's cubes are projected the same way).
-template <typename T>
-void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc,
+                                                FrameStats& st) const {
   double a, b, t;
   ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
   ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
@@ -255,23 +257,28 @@ void FrameWalk<T>::ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t 
 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written
 // once it is full (or after every cube, where the crossings are found per cube).
-template <typename T>
-void FrameWalk<T>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
-                               Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
+                                              const T* gathered, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, tile, sc, st);
-  if (n == 0) return;
+  if (n == 0) {
+    if (!LazyCoefficients()) batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
+    return;
+  }
   crossings_.Cube(n, sc, st);
   if (!crossings_.Batched() || sc.batch.size() >= PairBatch<T>::kFlushPairs) WriteBatch(tile, sc, st);
 }
 
-template <typename T>
-void FrameWalk<T>::WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   crossings_.Flush(sc.batch);
   hits_.Write(sc.batch, tile, st);
   sc.batch.Clear();
 }
 
-template class FrameWalk<float>;
-template class FrameWalk<double>;
+template class FrameWalk<float, false>;
+template class FrameWalk<float, true>;
+template class FrameWalk<double, false>;
+template class FrameWalk<double, true>;
 
 }  // namespace pcube

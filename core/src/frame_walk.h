@@ -23,7 +23,10 @@
 
 namespace pcube {
 
-template <typename T>
+// kExperimental: false in the walk a frame with every skip on runs, where the skips are
+// constants; true in the one a frame with some ExperimentalOptions switch off runs (a benchmark
+// measuring that skip), which reads them from the options. Same walk otherwise.
+template <typename T, bool kExperimental>
 class FrameWalk {
  public:
   explicit FrameWalk(const FrameContext<T>& ctx);
@@ -42,6 +45,18 @@ class FrameWalk {
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered, Tile& tile,
                    Scratch<T>& sc, FrameStats& st) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  bool CullInside() const {
+    if constexpr (kExperimental) return ctx_.opt.experimental.cull_inside;
+    return true;
+  }
+  bool Occlusion() const {
+    if constexpr (kExperimental) return ctx_.opt.experimental.occlusion;
+    return true;
+  }
+  bool LazyCoefficients() const {
+    if constexpr (kExperimental) return ctx_.opt.experimental.lazy_coefficients;
+    return true;
+  }
 
   const FrameContext<T>& ctx_;
   PairBatcher<T> batcher_;

@@ -24,35 +24,40 @@ std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t
     QueueExact(ac, bc, cube, tile, sc);
   }
   const std::size_t n = b.size() - first;
-  auto coefficients = [&](T* s) {
-    T own[kSupport];
-    const T* support = gathered;
-    if (support == nullptr) {
-      if (ctx_.byte_values != nullptr) {
-        GatherByteSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.byte_values, own);
-      } else {
-        GatherSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.opt.iso, own);
-      }
-      support = own;
-    }
-    ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
-  };
   if (n == 0) {  // S is computed only for cubes that some pending ray crosses
     st.work.cubes_idle++;
-    if (!ctx_.opt.experimental.lazy_coefficients) {  // the comparison switch: S for every cube reached
-      T s[kSupport];
-      coefficients(s);
-      st.work.cubes_eager++;
-      sc.sink += s[0];
-    }
     return 0;
   }
   st.work.cubes_visited++;
   b.cubes.emplace_back();
   typename PairBatch<T>::Cube& c = b.cubes.back();
   c.i = ci, c.j = cj, c.k = ck, c.tc = tc;
-  coefficients(c.s);
+  Coefficients(ci, cj, ck, gathered, c.s);
   return n;
+}
+
+template <typename T>
+void PairBatcher<T>::EagerCoefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Scratch<T>& sc,
+                                       FrameStats& st) const {
+  T s[kSupport];
+  Coefficients(ci, cj, ck, gathered, s);
+  st.work.cubes_eager++;
+  sc.sink += s[0];
+}
+
+template <typename T>
+void PairBatcher<T>::Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const {
+  T own[kSupport];
+  const T* support = gathered;
+  if (support == nullptr) {
+    if (ctx_.byte_values != nullptr) {
+      GatherByteSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.byte_values, own);
+    } else {
+      GatherSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.opt.iso, own);
+    }
+    support = own;
+  }
+  ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
 }
 
 template <typename T>

@@ -26,10 +26,15 @@ class PairBatcher {
   // computed only for a cube with a pair (eq. 1b); returns the number of pairs queued.
   std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
                     const Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  // S of a cube Queue found no pair for, computed anyway and dropped (counted in cubes_eager):
+  // what ExperimentalOptions::lazy_coefficients = false measures.
+  void EagerCoefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Scratch<T>& sc, FrameStats& st) const;
 
  private:
   void QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
   void QueueExact(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  // S of cube (ci, cj, ck) (eq. 1b), from `gathered` or its support gathered here.
+  void Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const;
 
   const FrameContext<T>& ctx_;
   HexagonBounds hex_;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "pcube/kernel.h"
 #include "pcube/internal/enum_names.h"
@@ -27,6 +28,9 @@ class SerialExecutor final : public TileExecutor {
     for (int t = 0; t < tiles; ++t) body(t, 0);
   }
 };
+
+// Whether no ExperimentalOptions switch turns a skip off (bound_skip is no skip of the walk).
+bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlusion && e.lazy_coefficients; }
 
 template <typename T>
 Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const CubeKernel<T>* kernel,
@@ -62,7 +66,15 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
   const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame, bytes ? byte_values : nullptr};
-  const FrameWalk<T> walk(context);
+  // A frame with every skip on walks with the skips as constants; one with an experimental
+  // switch off, with them read from the options (frame_walk.h).
+  std::optional<FrameWalk<T, false>> walk;
+  std::optional<FrameWalk<T, true>> measuring;
+  if (AllSkipsOn(opt.experimental)) {
+    walk.emplace(context);
+  } else {
+    measuring.emplace(context);
+  }
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
@@ -84,7 +96,11 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
     sc.coverage.assign(static_cast<std::size_t>(tile.words) * (tile.y1 - tile.y0), 0);
     tile.coverage = sc.coverage.data();
     FrameStats local;  // counted on the task's own stack, stored once: no false sharing
-    walk.RenderTile(tile, sc, local);
+    if (walk) {
+      walk->RenderTile(tile, sc, local);
+    } else {
+      measuring->RenderTile(tile, sc, local);
+    }
     tile_stats[static_cast<std::size_t>(index)] = local;
   });
   FrameStats& st = frame.stats;
