@@ -53,8 +53,9 @@ struct Choice {
 
 std::vector<Choice> Choices() {
   std::vector<Choice> out = {{"reference", 0}};
-  for (const auto& t : KernelTargets())
-    if (t.supported) out.push_back({t.name, t.bit});
+  const std::int64_t supported = simd::SupportedTargetBits();
+  for (const auto& t : simd::CompiledTargets())
+    if ((supported & t.bit) != 0) out.push_back({t.name, t.bit});
   return out;
 }
 
@@ -175,8 +176,9 @@ void RegisterKernels() {
 // The best target's FMA-only loop, timed once at start-up (about 0.2 s).
 void MeasurePeak() {
   std::int64_t best = 0;
-  for (const auto& t : KernelTargets())
-    if (t.supported) {
+  const std::int64_t supported = simd::SupportedTargetBits();
+  for (const auto& t : simd::CompiledTargets())
+    if ((supported & t.bit) != 0) {
       best = t.bit;
       break;
     }

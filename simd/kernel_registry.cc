@@ -26,7 +26,7 @@ std::unique_ptr<CubeKernel<T>> MakeSimd(std::int64_t target) {
 std::vector<KernelTarget> KernelTargets() {
   std::vector<KernelTarget> out;
   const std::int64_t supported = simd::SupportedTargetBits();
-  for (const auto& t : simd::CompiledTargets()) out.push_back({t.name, t.bit, (supported & t.bit) != 0});
+  for (const auto& t : simd::CompiledTargets()) out.push_back({t.name, (supported & t.bit) != 0});
   return out;
 }
 
@@ -41,14 +41,16 @@ Result<std::unique_ptr<CubeKernel<T>>> MakeKernel(const std::string& requested) 
   std::string name = requested;
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
   if (name == "scalar") return MakeScalarKernel<T>();
-  const auto targets = KernelTargets();
-  for (const KernelTarget& t : targets) {
+  const std::int64_t supported_bits = simd::SupportedTargetBits();
+  for (const simd::CompiledTarget& t : simd::CompiledTargets()) {
+    const bool supported = (supported_bits & t.bit) != 0;
     if (name == "auto" || name == "simd") {
-      if (t.supported) return MakeSimd<T>(t.bit);
+      if (supported) return MakeSimd<T>(t.bit);
       continue;
     }
     if (name != t.name) continue;
-    if (!t.supported) return Status::Error("--kernel: target '" + t.name + "' is compiled but this CPU does not support it");
+    if (!supported)
+      return Status::Error("--kernel: target '" + std::string(t.name) + "' is compiled but this CPU does not support it");
     return MakeSimd<T>(t.bit);
   }
   if (name == "auto") return MakeScalarKernel<T>();  // no SIMD target runs here

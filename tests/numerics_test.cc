@@ -29,7 +29,6 @@
 #include "pcube/kernel_registry.h"
 #include "pcube/internal/octree.h"
 #include "pcube/render.h"
-#include "pcube/internal/simd_kernels.h"
 #include "pcube/internal/kernel_reference.h"
 #include "pcube/internal/synthetic.h"
 #include "test_util.h"
@@ -372,8 +371,8 @@ TEST(Stress, DegenerateSegmentsInEveryKernel) {
   for (const KernelTarget& t : KernelTargets()) {
     if (!t.supported) continue;
     SCOPED_TRACE(t.name);
-    CheckDegenerateSegments(*simd::MakeKernelF(t.bit));
-    CheckDegenerateSegments(*simd::MakeKernelD(t.bit));
+    CheckDegenerateSegments(*MakeKernel<float>(t.name).value());
+    CheckDegenerateSegments(*MakeKernel<double>(t.name).value());
   }
 }
 

@@ -21,7 +21,6 @@
 #include "pcube/kernel.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/render.h"
-#include "pcube/internal/simd_kernels.h"
 #include "pcube/internal/kernel_reference.h"
 #include "pcube/internal/synthetic.h"
 #include "test_util.h"
@@ -38,11 +37,9 @@ std::vector<KernelTarget> SupportedTargets() {
 
 template <typename T>
 std::unique_ptr<CubeKernel<T>> Make(const KernelTarget& t) {
-  if constexpr (sizeof(T) == 4) {
-    return simd::MakeKernelF(t.bit);
-  } else {
-    return simd::MakeKernelD(t.bit);
-  }
+  auto kernel = MakeKernel<T>(t.name);  // a supported target: always made
+  EXPECT_TRUE(kernel.ok()) << t.name;
+  return kernel.ok() ? std::move(kernel).value() : nullptr;
 }
 
 template <typename T>

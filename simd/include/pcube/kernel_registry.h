@@ -26,8 +26,7 @@ const Kernels& KernelsNamed(const std::string& name);
 
 // The Highway targets compiled into this build, best first, and whether this CPU runs them.
 struct KernelTarget {
-  std::string name;  // "avx3", "avx2", ...
-  std::int64_t bit;  // Highway's target bit
+  std::string name;  // "avx3", "avx2", ...: what MakeKernel takes
   bool supported;
 };
 std::vector<KernelTarget> KernelTargets();
