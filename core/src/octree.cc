@@ -1,4 +1,4 @@
-// Min-max pyramid over the cubes' supports (paper §4.3).
+// Min-max pyramid over the cubes' halved Bézier control nets (paper §4.3, with tighter leaf bounds: octree.h).
 #include "pcube/internal/octree.h"
 
 #include <algorithm>
