@@ -134,11 +134,20 @@ def run(cmd, log, timeout=None, env=None):
             return 124
 
 
+def configured():
+    """Whether BUILD holds a configuration with the test preset's settings (debug checks on)."""
+    cache = os.path.join(BUILD, "CMakeCache.txt")
+    if not os.path.isfile(os.path.join(BUILD, "build.ninja")) or not os.path.isfile(cache):
+        return False
+    with open(cache) as f:
+        return "PCUBE_DCHECKS:BOOL=ON" in f.read()
+
+
 def build(log):
-    if not os.path.isfile(os.path.join(BUILD, "build.ninja")):
+    if not configured():
         flags = "-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion"
         rc = run(["cmake", "-S", TREE, "-B", BUILD, "-G", "Ninja", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
-                  "-DPCUBE_BUILD_BENCH=OFF", "-DPCUBE_BUILD_TESTS=ON", f"-DCMAKE_CXX_FLAGS={flags}"], log)
+                  "-DPCUBE_BUILD_BENCH=OFF", "-DPCUBE_BUILD_TESTS=ON", "-DPCUBE_DCHECKS=ON", f"-DCMAKE_CXX_FLAGS={flags}"], log)
         if rc != 0:
             return rc
     return run(["cmake", "--build", BUILD], log + ".build", timeout=1800)
