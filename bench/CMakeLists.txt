@@ -13,7 +13,7 @@ add_executable(pcube_sweep pcube_sweep.cc)
 target_link_libraries(pcube_sweep PRIVATE pcube::pcube)
 target_compile_definitions(pcube_sweep PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 
-# pcube_numerics: float error of every stage against double (the tables of core/NUMERICS.md).
+# pcube_numerics: float error of every stage against double (the tables of docs/numerics.md).
 add_executable(pcube_numerics pcube_numerics.cc)
 target_link_libraries(pcube_numerics PRIVATE pcube::pcube)
 target_compile_definitions(pcube_numerics PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

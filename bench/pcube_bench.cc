@@ -343,7 +343,7 @@ void RegisterFrames() {
   }
 }
 
-// What each skip saves (issue: every skip has a switch and a row): one thread, 512², exact rays,
+// What each skip saves (every skip has a switch and a row): one thread, 512², exact rays,
 // 16 sampled steps. Each scene's first row keeps every skip on; a row that turns one off reports
 // `skip_speedup` = its mean time ÷ the time with the skip on, measured earlier in the same run
 // (the `all` row, or for the Bernstein bound the `bound-on` row with the same kernel).
@@ -490,7 +490,7 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 
 // Alternating rows (512², one thread unless named, exact rays, pcube's defaults):
 //   Alternating/prefilter/<scene>: A the samples, B --prefilter's coefficients (ratio: the
-//     prefilter's frame cost, issue 8's "same frame time");
+//     prefilter's frame cost);
 //   Alternating/float32/<scene> (integer scans): A the samples, B the same values stored as
 //     float32 (ratio: what the coefficients' type alone costs);
 //   Alternating/threads/<scene>/<size>: A one thread, B all threads (ratio: the inverse of the
@@ -501,7 +501,7 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
 //     never missing a thin surface costs);
 //   Alternating/pixels/<scene>: A 512², B 128² of the same view, also on ml:512 (ratio: the small frame's share,
-//     issue 16's "pixels, not voxels" target of ≤ 0.15);
+//     a frame should cost what its pixels cost, not its voxels);
 //   Alternating/bound/<scene>/<kernel>: sampled roots, A without the Bernstein-bound skip, B with
 //     it (ratio: what deciding pairs by their bound saves, or costs, with the scalar reference and
 //     with the best kernel — README's reason for `--bound-skip auto`).
@@ -607,7 +607,7 @@ void RegisterOctreeBuild() {
   }
 }
 
-// Efficiency/<scene>: the frame against its own arithmetic (issue 16's targets 1 and 2), 512²,
+// Efficiency/<scene>: the frame against its own arithmetic, 512²,
 // one thread, the scene's default options, the best kernels ("auto"). In each iteration, one
 // after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
 // through the kernel's crossing (exact roots: RayPolynomialsFromSegments and

@@ -1,5 +1,5 @@
 // pcube_numerics: the float error of every stage against double precision, and the effect of
-// the formulations core/NUMERICS.md discusses. Prints the Markdown tables quoted there.
+// the formulations docs/numerics.md discusses. Prints the Markdown tables quoted there.
 //
 //   pcube_numerics [--pairs N] [--seed S]      (PCUBE_DATA: folder of the shared volumes)
 //

@@ -398,9 +398,9 @@ void PointsImpl(const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std:
 // Horner evaluations and a division per step, 4–6 steps), so it runs in lanes, one candidate
 // pair per lane:
 //   1. Classify, vectors over the batch's rays: Bernstein coefficients (21 FMAs), the decisions
-//      above; candidates are compressed into a dense SoA batch so that the Newton lanes are full
-//      (ML seen from above: 36 rays per cube, a third of them crossing). Pairs with several
-//      sign changes (about 1% of the undecided) take the scalar subdivision of exact_roots.h.
+//      above; candidates are compressed into a dense SoA batch so that the Newton lanes are full.
+//      Pairs with several sign changes (rare: a ray crossing the surface twice within a cube)
+//      take the scalar subdivision of exact_roots.h.
 //   2. Newton in lanes, each lane the scalar NewtonInBracket step for step (the secant start,
 //      bracket update, bisection when a step leaves the bracket, the same stopping rules), until
 //      every lane has stopped. Results agree with the scalar reference within the tolerance.

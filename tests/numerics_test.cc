@@ -1,4 +1,4 @@
-// Numerical stress and property tests (core/NUMERICS.md states the bounds and why they hold):
+// Numerical stress and property tests (docs/numerics.md states the bounds and why they hold):
 //   * whole frames against an independent double-precision march of eq. (1a) along every
 //     pixel's ray, for view directions along the axes, the cube edges' diagonals and the body
 //     diagonals (the template hexagon's degenerate cases: rays in cube faces, along edges,

@@ -90,7 +90,7 @@ TEST(FirstCrossing, FindsTheFirstSampledCrossingAndRefinesLinearly) {
   const double bump[7] = {-0.14, 0.9, -1, 0, 0, 0, 0};
   kernel->FirstCrossings(bump, 1, 16, &tau, nullptr);
   EXPECT_NEAR(tau, 0.2, 2e-3);
-  // A bump narrower than one step is missed by sampling (the paper's limitation, issue 5).
+  // A bump narrower than one step is missed by sampling (the paper's limitation).
   const double narrow[7] = {-0.3599, 1.2, -1.0, 0, 0, 0, 0};  // -(t-0.59)(t-0.61), between samples
   kernel->FirstCrossings(narrow, 1, 4, &tau, nullptr);
   EXPECT_EQ(tau, kNoCrossing);

@@ -52,9 +52,8 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
   for (int i = 0; i < 3; ++i) half_[i] = hl > 0 ? h[i] / hl : 0;
   t_near_ = view.t_near;
   inv_depth_ = 1 / std::max(1e-12, view.t_far - view.t_near);
-  // The tables cost 60 µs to build (5 000 pow calls), serial work at the start of every frame
-  // (2% of a 3 ms two-thread frame): the sRGB table is built once, the power table once per
-  // shininess and thread.
+  // The tables take thousands of pow calls to build, serial work at the start of a frame: the
+  // sRGB table is built once, the power table once per shininess and thread.
   static const std::array<unsigned char, kSrgbTable + 1> srgb = [] {
     std::array<unsigned char, kSrgbTable + 1> table{};
     for (int i = 0; i <= kSrgbTable; ++i) table[i] = ToSrgb8((i + 0.5) / kSrgbTable);

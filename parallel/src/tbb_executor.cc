@@ -14,9 +14,9 @@ namespace {
 class TbbExecutor final : public TileExecutor {
  public:
   // The global_control caps oneTBB's workers at `threads` while this executor lives (process-
-  // wide, which a program embedding pcube alongside its own oneTBB work should know). With it the
-  // Scaling benchmark's CT-head rows went from 1.31× to 1.96× over one thread; single frames can
-  // still alternate between ~18 and ~27 ms (parallel/README.md), so that is not fully explained.
+  // wide, which a program embedding pcube alongside its own oneTBB work should know): without
+  // the cap, oneTBB's workers beyond the arena's compete with it for the cores (the
+  // Alternating/threads rows of pcube_bench measure the speedup).
   explicit TbbExecutor(int threads)
       : control_(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads)),
         arena_(threads),

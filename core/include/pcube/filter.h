@@ -47,7 +47,7 @@ inline double DomainHigh(Filter f, std::int64_t n) {
 std::array<double, 3> FilterWeights(Filter f, double u);
 
 // Gathers cube (ci,cj,ck)'s support minus iso into out[27] (slot a+3b+9c; unused slots of the
-// trilinear filter are 0). Forming P - iso first keeps C_0 small near the surface (design.md).
+// trilinear filter are 0). Forming P - iso first keeps C_0 small near the surface (docs/numerics.md, "support").
 template <typename T>
 void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out);
 

@@ -9,9 +9,9 @@
 //                of degree i+j+k ≤ 3 keep n = 0..3 (part A: 4 values each, in ijk order, then 3
 //                zero rows: 80 values) and the 10 rows of degree ≥ 4 keep n = 0..7 (part B: 8
 //                values each, n = 7 zero: 80 values). KRow(ijk) gives a row's place. Whole
-//                vectors of 4 or 8 coefficients, no reduction across lanes, 29% of the 27×7
-//                dense table's bytes fewer than padding every row to 8 (simd/README.md). Tables
-//                are 64-byte aligned.
+//                vectors of 4 or 8 coefficients and no reduction across lanes, in 160 values
+//                instead of the 216 of padding every row to 8 (simd/README.md compares the
+//                layouts). Tables are 64-byte aligned.
 //   C:           7 coefficients per ray, C[r·7 + n], h(t) - iso = Σ C_n t^n on t ∈ [0,1] (eq. 3).
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
 #pragma once
@@ -93,8 +93,8 @@ class CubeKernel {
   virtual void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const = 0;
 
   // The same sampled first crossing without forming C_n: eq. (1b) evaluated directly at
-  // x(t_n) = entry + t_n·delta for each ray of one cube (measured faster than C_n + eq. 3 when
-  // a cube has few rays, simd/README.md). Same samples, refinement and outputs as FirstCrossings.
+  // x(t_n) = entry + t_n·delta for each ray of one cube: no C_n to form, which pays when a cube
+  // has few rays (simd/README.md). Same samples, refinement and outputs as FirstCrossings.
   virtual void FirstCrossingsDirect(const T* s, const Segment<T>* segments, std::size_t count, int steps, T* tau, int* step) const = 0;
 
   // The exact first crossing of each polynomial (core/internal/pcube/internal/exact_roots.h): the first t ∈ [0,1]

@@ -18,8 +18,7 @@
 // per cube in all — 2.3× a 16-bit volume, near the paper's 2.5× with pointers.
 // The three finest levels are stored in bricks (8³ cubes, 4³ and 2³ nodes) in Morton order, so
 // that the 8 children of every node lie in one 32-byte run: the front-to-back walk then touches
-// one cache line per node instead of four (measured: the leaf loads were a third of the walk's
-// time on the 13 M-cube CT head). Coarser levels are linear.
+// one cache line per node instead of four. Coarser levels are linear.
 #pragma once
 
 #include <array>
