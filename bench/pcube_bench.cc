@@ -175,14 +175,9 @@ void RegisterKernels() {
 
 // The best target's FMA-only loop, timed once at start-up (about 0.2 s).
 void MeasurePeak() {
-  std::int64_t best = 0;
-  const std::int64_t supported = simd::SupportedTargetBits();
-  for (const auto& t : simd::CompiledTargets())
-    if ((supported & t.bit) != 0) {
-      best = t.bit;
-      break;
-    }
-  if (best == 0) return;
+  const std::vector<Choice> choices = Choices();  // the reference, then the supported targets, best first
+  if (choices.size() < 2) return;
+  const std::int64_t best = choices[1].bit;
   float sink = 0;
   simd::FmaLoop(best, 1 << 20, &sink);  // warm-up
   const auto t0 = std::chrono::steady_clock::now();
@@ -878,42 +873,18 @@ void RegisterTables() {
     double zoom;                     // framing: the front view's relevant rays at 512² match Table 2's (the paper's
                                      // framing is not stated; pcube's default fits the bounding sphere, ~2.6× fewer)
   };
+  // One scene per row, by hand:
+  // clang-format off
   const PaperRow rows[] = {
-      {"head-face",
-       "unc-cthead-paperlike/unc-cthead-paperlike.nrrd",
-       40,
-       {0, 1, 0},
-       {0, 0, -1},
-       {0.61, 1.6, 2.9},
-       {0.51, 1.2, 2.2},
-       {0.76, 2, 3.8},
-       158,
-       728,
-       1.62},
-      {"head-skull",
-       "unc-cthead-paperlike/unc-cthead-paperlike.nrrd",
-       90,
-       {0, 1, 0},
-       {0, 0, -1},
-       {0.51, 1.0, 1.9},
-       {0.42, 0.8, 1.3},
-       {0.59, 1.3, 2.8},
-       0,
-       0,
-       1.62},
-      {"brain",
-       "unc-mrbrain/unc-mrbrain.nrrd",
-       1400,
-       {1, 0, 0},
-       {0, -1, 0},
-       {0.74, 1.7, 3.9},
-       {0.49, 1.1, 3.6},
-       {0.88, 2.1, 4.5},
-       123,
-       901,
-       1.69},
+      {"head-face", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 40, {0, 1, 0}, {0, 0, -1},
+       {0.61, 1.6, 2.9}, {0.51, 1.2, 2.2}, {0.76, 2, 3.8}, 158, 728, 1.62},
+      {"head-skull", "unc-cthead-paperlike/unc-cthead-paperlike.nrrd", 90, {0, 1, 0}, {0, 0, -1},
+       {0.51, 1.0, 1.9}, {0.42, 0.8, 1.3}, {0.59, 1.3, 2.8}, 0, 0, 1.62},
+      {"brain", "unc-mrbrain/unc-mrbrain.nrrd", 1400, {1, 0, 0}, {0, -1, 0},
+       {0.74, 1.7, 3.9}, {0.49, 1.1, 3.6}, {0.88, 2.1, 4.5}, 123, 901, 1.69},
       {"ml", "", 0.5, {0, 1, 0}, {0, 0, 1}, {0.22, 0.8, 1.9}, {0.12, 0.4, 1.2}, {0.28, 1, 2.7}, 123, 972, 1.6},
   };
+  // clang-format on
   const int sizes[3] = {256, 512, 768};
   for (const PaperRow& row : rows) {
     std::shared_ptr<Volume> volume;

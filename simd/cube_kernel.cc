@@ -662,15 +662,9 @@ void BrickRanges(Filter f, const T* s, const std::uint8_t* rows, T* scratch, T* 
 template <typename T>
 void BrickNetRangesImpl(Filter f, int edge, const T* s, const std::uint8_t* rows, T* scratch, T* lo, T* hi) {
   switch (edge) {
-    case 2:
-      BrickRanges<T, 2>(f, s, rows, scratch, lo, hi);
-      break;
-    case 4:
-      BrickRanges<T, 4>(f, s, rows, scratch, lo, hi);
-      break;
-    default:
-      BrickRanges<T, 8>(f, s, rows, scratch, lo, hi);
-      break;
+    case 2: BrickRanges<T, 2>(f, s, rows, scratch, lo, hi); break;
+    case 4: BrickRanges<T, 4>(f, s, rows, scratch, lo, hi); break;
+    default: BrickRanges<T, 8>(f, s, rows, scratch, lo, hi); break;
   }
 }
 

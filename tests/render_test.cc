@@ -1102,5 +1102,20 @@ TEST(Options, EnumNamesParseBackAndNothingElseDoes) {
   EXPECT_EQ(ParseBoundSkip("sometimes").status().message(), "unknown bound-skip setting 'sometimes' (choose auto, on or off)");
 }
 
+// A moved-from Renderer refuses to render with a message; the one it was moved to renders.
+TEST(Render, AMovedFromRendererRefusesWithAMessage) {
+  const Volume v = MakeMarschnerLobb(17);
+  Renderer first(v);
+  RenderOptions o;
+  o.camera.width = o.camera.height = 32;
+  Renderer second(std::move(first));
+  auto moved_from = first.Render(o);  // NOLINT(bugprone-use-after-move): the case under test
+  ASSERT_FALSE(moved_from.ok());
+  EXPECT_NE(moved_from.status().message().find("moved from"), std::string::npos);
+  auto frame = second.Render(o);
+  ASSERT_TRUE(frame.ok()) << frame.status().message();
+  EXPECT_GT(frame->stats.relevant_rays, 0);
+}
+
 }  // namespace
 }  // namespace pcube

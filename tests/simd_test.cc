@@ -228,18 +228,10 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
       case 0:
         for (auto& x : p) x = static_cast<T>(u(rng) * scale);
         break;
-      case 1:
-        p[0] = static_cast<T>(-r * scale), p[1] = static_cast<T>(scale);
-        break;  // one root at r
-      case 2:
-        p[0] = static_cast<T>(std::fabs(u(rng)) * scale), p[3] = static_cast<T>(u(rng));
-        break;  // enters above
-      case 3:
-        p[0] = static_cast<T>(-0.5 * scale), p[4] = static_cast<T>(0.1 * scale);
-        break;  // never reaches
-      case 4:
-        p[0] = T(-0.25), p[1] = T(1), p[2] = T(-1);
-        break;   // touch at 0.5
+      case 1: p[0] = static_cast<T>(-r * scale), p[1] = static_cast<T>(scale); break;                  // one root at r
+      case 2: p[0] = static_cast<T>(std::fabs(u(rng)) * scale), p[3] = static_cast<T>(u(rng)); break;  // enters above
+      case 3: p[0] = static_cast<T>(-0.5 * scale), p[4] = static_cast<T>(0.1 * scale); break;          // never reaches
+      case 4: p[0] = T(-0.25), p[1] = T(1), p[2] = T(-1); break;                                       // touch at 0.5
       case 5: {  // (t − 0.2)(0.6 − t)(1 + t²): crosses up at 0.2, down at 0.6
         const double q[3] = {-0.12, 0.8, -1.0};
         const double w[3] = {1, 0, 1};
@@ -247,15 +239,9 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
           for (int j = 0; j < 3; ++j) p[i + j] += static_cast<T>(q[i] * w[j] * scale);
         break;
       }
-      case 6:
-        p[0] = static_cast<T>(-scale), p[1] = static_cast<T>(scale);
-        break;  // root at t = 1
-      case 7:
-        p[0] = T(-0.5), p[6] = T(1);
-        break;  // t⁶ = ½: a flat start
-      case 8:
-        p[0] = T(-1e-6), p[1] = T(1);
-        break;  // root just after 0
+      case 6: p[0] = static_cast<T>(-scale), p[1] = static_cast<T>(scale); break;  // root at t = 1
+      case 7: p[0] = T(-0.5), p[6] = T(1); break;                                  // t⁶ = ½: a flat start
+      case 8: p[0] = T(-1e-6), p[1] = T(1); break;                                 // root just after 0
       default:
         for (int i = 0; i < kRayCoefficients; ++i) p[i] = static_cast<T>((i == 0 ? -std::fabs(u(rng)) : u(rng)) * scale);
     }

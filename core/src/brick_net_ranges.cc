@@ -139,15 +139,9 @@ void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t*
   T* xp = scratch;
   T* yp = scratch + BrickXPointCount(edge);
   switch (edge) {
-    case 2:
-      Ranges<T, 2>(f, samples, rows, xp, yp, lo, hi);
-      break;
-    case 4:
-      Ranges<T, 4>(f, samples, rows, xp, yp, lo, hi);
-      break;
-    default:
-      Ranges<T, 8>(f, samples, rows, xp, yp, lo, hi);
-      break;
+    case 2: Ranges<T, 2>(f, samples, rows, xp, yp, lo, hi); break;
+    case 4: Ranges<T, 4>(f, samples, rows, xp, yp, lo, hi); break;
+    default: Ranges<T, 8>(f, samples, rows, xp, yp, lo, hi); break;
   }
 }
 

@@ -61,24 +61,12 @@ void LeafBlock<T>::Fill(const Volume& volume, Filter filter, const CubeKernel<T>
         }
     };
     switch (w) {
-      case 3:
-        rows_of(std::integral_constant<int, 3>());
-        break;
-      case 4:
-        rows_of(std::integral_constant<int, 4>());
-        break;
-      case 5:
-        rows_of(std::integral_constant<int, 5>());
-        break;
-      case 6:
-        rows_of(std::integral_constant<int, 6>());
-        break;
-      case 9:
-        rows_of(std::integral_constant<int, 9>());
-        break;
-      default:
-        rows_of(std::integral_constant<int, kMaxEdge + 2>());
-        break;
+      case 3: rows_of(std::integral_constant<int, 3>()); break;
+      case 4: rows_of(std::integral_constant<int, 4>()); break;
+      case 5: rows_of(std::integral_constant<int, 5>()); break;
+      case 6: rows_of(std::integral_constant<int, 6>()); break;
+      case 9: rows_of(std::integral_constant<int, 9>()); break;
+      default: rows_of(std::integral_constant<int, kMaxEdge + 2>()); break;
     }
   });
   kernel.BrickNetRanges(filter, edge, samples_.data(), rows, scratch_.data(), lo_.data(), hi_.data());

@@ -15,22 +15,17 @@ namespace {
 using detail::Fail;
 
 bool NrrdType(const std::string& t, SampleType* out) {
-  static const std::map<std::string, SampleType> kTypes = {{"uchar", SampleType::kUInt8},
-                                                           {"unsigned char", SampleType::kUInt8},
-                                                           {"uint8", SampleType::kUInt8},
-                                                           {"uint8_t", SampleType::kUInt8},
-                                                           {"ushort", SampleType::kUInt16},
-                                                           {"unsigned short", SampleType::kUInt16},
-                                                           {"unsigned short int", SampleType::kUInt16},
-                                                           {"uint16", SampleType::kUInt16},
-                                                           {"uint16_t", SampleType::kUInt16},
-                                                           {"short", SampleType::kInt16},
-                                                           {"short int", SampleType::kInt16},
-                                                           {"signed short", SampleType::kInt16},
-                                                           {"signed short int", SampleType::kInt16},
-                                                           {"int16", SampleType::kInt16},
-                                                           {"int16_t", SampleType::kInt16},
-                                                           {"float", SampleType::kFloat32}};
+  // clang-format off
+  static const std::map<std::string, SampleType> kTypes = {
+      {"uchar", SampleType::kUInt8},          {"unsigned char", SampleType::kUInt8},
+      {"uint8", SampleType::kUInt8},          {"uint8_t", SampleType::kUInt8},
+      {"ushort", SampleType::kUInt16},        {"unsigned short", SampleType::kUInt16},
+      {"unsigned short int", SampleType::kUInt16}, {"uint16", SampleType::kUInt16},
+      {"uint16_t", SampleType::kUInt16},      {"short", SampleType::kInt16},
+      {"short int", SampleType::kInt16},      {"signed short", SampleType::kInt16},
+      {"signed short int", SampleType::kInt16}, {"int16", SampleType::kInt16},
+      {"int16_t", SampleType::kInt16},        {"float", SampleType::kFloat32}};
+  // clang-format on
   auto it = kTypes.find(t);
   if (it == kTypes.end()) return false;
   *out = it->second;
@@ -67,17 +62,10 @@ void AsciiSamples(const std::string& path, const std::vector<std::uint8_t>& text
                   std::uint8_t* out) {
   std::int64_t lo = 0, hi = 0;
   switch (type) {
-    case SampleType::kUInt8:
-      lo = 0, hi = 255;
-      break;
-    case SampleType::kUInt16:
-      lo = 0, hi = 65535;
-      break;
-    case SampleType::kInt16:
-      lo = -32768, hi = 32767;
-      break;
-    case SampleType::kFloat32:
-      break;
+    case SampleType::kUInt8: lo = 0, hi = 255; break;
+    case SampleType::kUInt16: lo = 0, hi = 65535; break;
+    case SampleType::kInt16: lo = -32768, hi = 32767; break;
+    case SampleType::kFloat32: break;
   }
   const std::string type_name(SampleTypeName(type));
   std::size_t pos = 0;

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 
 #include "pcube/kernel.h"
+#include "pcube/internal/debug_check.h"
 #include "pcube/internal/enum_names.h"
 #include "pcube/internal/octree.h"
 #include "pcube/internal/quantization.h"
@@ -66,43 +66,38 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
   const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame, bytes ? byte_values : nullptr};
-  // A frame with every skip on walks with the skips as constants; one with an experimental
-  // switch off, with them read from the options (frame_walk.h).
-  std::optional<FrameWalk<T, false>> walk;
-  std::optional<FrameWalk<T, true>> measuring;
-  if (AllSkipsOn(opt.experimental)) {
-    walk.emplace(context);
-  } else {
-    measuring.emplace(context);
-  }
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
   // end). The scratch slots belong to the Renderer and keep their capacity from frame to frame,
-  // so a repeated frame allocates nothing for them (allocated per frame, every buffer grew from
-  // empty again; frame times did not measurably differ, parallel/README.md).
+  // so a repeated frame allocates nothing for them.
   std::vector<FrameStats>& tile_stats = frame.tile_stats;
   tile_stats.assign(static_cast<std::size_t>(tiles), FrameStats());
   if (scratch.size() < static_cast<std::size_t>(executor.Slots())) scratch.resize(static_cast<std::size_t>(executor.Slots()));
-  executor.Run(tiles, [&](int index, int slot) {
-    Tile tile;
-    tile.x0 = (index % tiles_x) * opt.tile;
-    tile.y0 = (index / tiles_x) * opt.tile;
-    tile.x1 = std::min(tile.x0 + opt.tile, frame.width);
-    tile.y1 = std::min(tile.y0 + opt.tile, frame.height);
-    tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
-    Scratch<T>& sc = scratch[static_cast<std::size_t>(slot)];
-    tile.words = (tile.x1 - tile.x0 + 63) / 64;
-    sc.coverage.assign(static_cast<std::size_t>(tile.words) * (tile.y1 - tile.y0), 0);
-    tile.coverage = sc.coverage.data();
-    FrameStats local;  // counted on the task's own stack, stored once: no false sharing
-    if (walk) {
-      walk->RenderTile(tile, sc, local);
-    } else {
-      measuring->RenderTile(tile, sc, local);
-    }
-    tile_stats[static_cast<std::size_t>(index)] = local;
-  });
+  auto run_tiles = [&](const auto& walk) {
+    executor.Run(tiles, [&](int index, int slot) {
+      Tile tile;
+      tile.x0 = (index % tiles_x) * opt.tile;
+      tile.y0 = (index / tiles_x) * opt.tile;
+      tile.x1 = std::min(tile.x0 + opt.tile, frame.width);
+      tile.y1 = std::min(tile.y0 + opt.tile, frame.height);
+      tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
+      Scratch<T>& sc = scratch[static_cast<std::size_t>(slot)];
+      tile.words = (tile.x1 - tile.x0 + 63) / 64;
+      sc.coverage.assign(static_cast<std::size_t>(tile.words) * (tile.y1 - tile.y0), 0);
+      tile.coverage = sc.coverage.data();
+      FrameStats local;  // counted on the task's own stack, stored once: no false sharing
+      walk.RenderTile(tile, sc, local);
+      tile_stats[static_cast<std::size_t>(index)] = local;
+    });
+  };
+  // A frame with every skip on walks with the skips as constants; one with an experimental
+  // switch off, with them read from the options (frame_walk.h).
+  if (AllSkipsOn(opt.experimental)) {
+    run_tiles(FrameWalk<T, false>(context));
+  } else {
+    run_tiles(FrameWalk<T, true>(context));
+  }
   FrameStats& st = frame.stats;
   for (const auto& ts : tile_stats) {
     st.Add(ts);
@@ -280,13 +275,18 @@ Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-const Volume& Renderer::volume() const { return *state_->volume; }
+const Volume& Renderer::volume() const {
+  PCUBE_DCHECK(state_ != nullptr);
+  return *state_->volume;
+}
 
 std::size_t Renderer::BuildAcceleration(Filter filter, int leaf_edge, const Kernels* kernels) {
+  PCUBE_DCHECK(state_ != nullptr);
   return state_->Octree(filter, leaf_edge, kernels).bytes();
 }
 
 Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor, Frame* frame) {
+  if (!state_) return Status::Error("Renderer: moved from, it holds no volume (render with the Renderer it was moved to)");
   PCUBE_RETURN_IF_ERROR(ValidateOptions(options));
   State& st = *state_;
   const Volume& volume = *st.volume;

@@ -8,27 +8,20 @@ namespace pcube {
 
 std::size_t SampleBytes(SampleType type) {
   switch (type) {
-    case SampleType::kUInt8:
-      return 1;
+    case SampleType::kUInt8: return 1;
     case SampleType::kUInt16:
-    case SampleType::kInt16:
-      return 2;
-    case SampleType::kFloat32:
-      return 4;
+    case SampleType::kInt16: return 2;
+    case SampleType::kFloat32: return 4;
   }
   return 1;
 }
 
 std::string_view SampleTypeName(SampleType type) {
   switch (type) {
-    case SampleType::kUInt8:
-      return "uint8";
-    case SampleType::kUInt16:
-      return "uint16";
-    case SampleType::kInt16:
-      return "int16";
-    case SampleType::kFloat32:
-      return "float32";
+    case SampleType::kUInt8: return "uint8";
+    case SampleType::kUInt16: return "uint16";
+    case SampleType::kInt16: return "int16";
+    case SampleType::kFloat32: return "float32";
   }
   return "?";
 }
@@ -60,9 +53,7 @@ double Volume::AtClamped(std::int64_t i, std::int64_t j, std::int64_t k) const {
 void Volume::Set(std::int64_t i, std::int64_t j, std::int64_t k, double value) {
   const VoxelIndex idx = Index(i, j, k);
   switch (type_) {
-    case SampleType::kUInt8:
-      bytes_[idx] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
-      return;
+    case SampleType::kUInt8: bytes_[idx] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L)); return;
     case SampleType::kUInt16: {
       const auto v = static_cast<std::uint16_t>(std::clamp(std::lround(value), 0L, 65535L));
       std::memcpy(&bytes_[2 * idx], &v, 2);

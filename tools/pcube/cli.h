@@ -51,20 +51,28 @@ std::string ByteText(std::uint64_t bytes);
 
 // What `pcube render` and `pcube verify` were told, as typed: AddRenderOptions binds one of
 // these per subcommand (each CommandLine its own, so nothing a parse set outlives it) and
-// ParseRenderOptions turns it into a RenderSetup. Defaults are the RenderOptions defaults.
+// ParseRenderOptions turns it into a RenderSetup. The defaults are RenderOptions' own, typed.
 struct RenderFlags {
+  static const RenderOptions& Defaults() {
+    static const RenderOptions defaults;
+    return defaults;
+  }
   double iso = 0;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
-  double azimuth = 0, elevation = 0, zoom = 1;
-  std::string filter = "quadratic", rays = "exact", precision = "float", kernel = "auto", crossing = "direct", roots = "exact";
-  int steps = 16, subdivisions = 64, ray_table = 64, threads = 0, tile = 64, frames = 1, leaf = 1;
+  double azimuth = Defaults().camera.azimuth_deg, elevation = Defaults().camera.elevation_deg, zoom = Defaults().camera.zoom;
+  std::string filter{FilterName(Defaults().filter)}, rays{RayModeName(Defaults().rays)};
+  std::string precision{PrecisionName(Defaults().precision)}, kernel = "auto";
+  std::string crossing{CrossingName(Defaults().crossing)}, roots{RootsName(Defaults().roots)};
+  int steps = Defaults().steps, subdivisions = Defaults().subdivisions, ray_table = Defaults().ray_table, threads = 0,
+      tile = Defaults().tile, frames = 1, leaf = Defaults().leaf_edge;
   bool prefilter = false;
   std::string out, aov, stats, max_memory;
   std::string light, material, background;
   double depth_cue = 0;
   // ExperimentalOptions (render.h): listed by --help-all only.
-  bool no_cull_inside = false, no_occlusion = false, eager_coefficients = false;
-  std::string bound_skip = "auto";
+  bool no_cull_inside = !Defaults().experimental.cull_inside, no_occlusion = !Defaults().experimental.occlusion,
+       eager_coefficients = !Defaults().experimental.lazy_coefficients;
+  std::string bound_skip{BoundSkipName(Defaults().experimental.bound_skip)};
 };
 
 // The parsed render options and the loaded volume, shared by `render` and `verify`.

@@ -307,18 +307,12 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     iso << opt.iso;
     unit.precision(17);
     unit << v.length_unit;
-    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)},
-                            {"pcube_ray_du", Join(v.du)},
-                            {"pcube_ray_dv", Join(v.dv)},
-                            {"pcube_ray_dir", Join(v.dir)},
-                            {"pcube_length_unit", unit.str()},
-                            {"pcube_iso", iso.str()},
-                            {"pcube_filter", filter},
-                            {"pcube_rays", rays},
-                            {"pcube_steps", std::to_string(opt.steps)},
-                            {"pcube_crossing", crossing},
-                            {"pcube_roots", roots},
-                            {"pcube_precision", precision}});
+    // clang-format off
+    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
+                            {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
+                            {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
+                            {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
+    // clang-format on
   }
   if (!setup.stats.empty()) {
     nlohmann::json j;
@@ -347,31 +341,16 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     j["mean_tile_ms"] = st.mean_tile_ms;
     j["kernel"] = st.kernel;
     j["threads"] = st.threads;
-    j["options"] = {{"iso", opt.iso},
-                    {"iso_source", iso_source},
-                    {"width", frame.width},
-                    {"height", frame.height},
-                    {"dir", opt.camera.dir},
-                    {"up", opt.camera.up},
-                    {"azimuth", opt.camera.azimuth_deg},
-                    {"elevation", opt.camera.elevation_deg},
-                    {"zoom", opt.camera.zoom},
-                    {"filter", filter},
-                    {"rays", rays},
-                    {"precision", precision},
-                    {"crossing", crossing},
-                    {"roots", roots},
-                    {"steps", opt.steps},
-                    {"subdivisions", opt.subdivisions},
-                    {"ray_table", opt.ray_table},
-                    {"kernel", setup.kernel_name},
-                    {"tile", opt.tile},
-                    {"leaf", opt.leaf_edge},
-                    {"prefilter", setup.prefilter},
-                    {"cull_inside", opt.experimental.cull_inside},
-                    {"occlusion", opt.experimental.occlusion},
-                    {"bound_skip", bound_skip},
-                    {"frames", setup.frames}};
+    // clang-format off
+    j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
+                    {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
+                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
+                    {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
+                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
+                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter},
+                    {"cull_inside", opt.experimental.cull_inside}, {"occlusion", opt.experimental.occlusion},
+                    {"bound_skip", bound_skip}, {"frames", setup.frames}};
+    // clang-format on
     // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
     const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     stats.assign(text.begin(), text.end());

@@ -158,7 +158,8 @@ std::unique_ptr<TileExecutor> MakeSerialExecutor();
 
 // Holds a volume and its acceleration structures (a min-max octree per filter and leaf size,
 // built on first use; isovalue-free), and the per-frame tables and scratch. Render calls on one
-// Renderer must not overlap (frames are parallel inside).
+// Renderer must not overlap (frames are parallel inside). A moved-from Renderer holds nothing:
+// its Render fails with a message, and it may only be assigned to or destroyed.
 class Renderer {
  public:
   explicit Renderer(const Volume& volume);

@@ -63,14 +63,10 @@ class Volume {
   template <typename F>
   decltype(auto) Visit(F&& f) const {
     switch (type_) {
-      case SampleType::kUInt8:
-        return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
-      case SampleType::kUInt16:
-        return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
-      case SampleType::kInt16:
-        return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
-      case SampleType::kFloat32:
-        break;
+      case SampleType::kUInt8: return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
+      case SampleType::kUInt16: return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
+      case SampleType::kInt16: return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
+      case SampleType::kFloat32: break;
     }
     return f(reinterpret_cast<const float*>(bytes_.data()));
   }

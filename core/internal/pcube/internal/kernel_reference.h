@@ -12,26 +12,18 @@
 
 namespace pcube {
 
-template <typename T>
-void CubeCoefficientsRef(Filter f, const T* support, T* s);
-template <typename T>
-void RayKTable(const Segment<T>& seg, T* k);  // kKTableSize K for one ray
-template <typename T>
-void RayPolynomialFromKRef(const T* s, const T* k, T* c);
-template <typename T>
-void RayPolynomialFromSegmentRef(const T* s, const Segment<T>& seg, T* c);
-template <typename T>
-T FirstCrossingRef(const T* c, int steps, int* step = nullptr);
-template <typename T>
-T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step = nullptr);
-template <typename T>
-T EvaluateRef(const T* s, const T* local);
-template <typename T>
-void GradientRef(const T* s, const T* local, T* grad);
-template <typename T>
-T EvaluateRayPolynomial(const T* c, T t);
-template <typename T>
-void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi);
+// clang-format off
+template <typename T> void CubeCoefficientsRef(Filter f, const T* support, T* s);
+template <typename T> void RayKTable(const Segment<T>& seg, T* k);  // kKTableSize K for one ray
+template <typename T> void RayPolynomialFromKRef(const T* s, const T* k, T* c);
+template <typename T> void RayPolynomialFromSegmentRef(const T* s, const Segment<T>& seg, T* c);
+template <typename T> T FirstCrossingRef(const T* c, int steps, int* step = nullptr);
+template <typename T> T FirstCrossingDirectRef(const T* s, const Segment<T>& seg, int steps, int* step = nullptr);
+template <typename T> T EvaluateRef(const T* s, const T* local);
+template <typename T> void GradientRef(const T* s, const T* local, T* grad);
+template <typename T> T EvaluateRayPolynomial(const T* c, T t);
+template <typename T> void BrickNetRangesRef(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi);
+// clang-format on
 
 // BrickNetRanges' row flags, for the passes along y and x: the rows j whose cubes' supports
 // (`width` samples per axis from their own index) reach sample slice z, as a bit mask; and
