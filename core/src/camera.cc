@@ -1,4 +1,5 @@
-// Orthographic view set-up: world-space frame → index-space rays.
+// View set-up: the camera's world-space frame → index-space rays (orthographic or perspective),
+// and the clipping in index space.
 #include "pcube/camera.h"
 
 #include <algorithm>
@@ -7,8 +8,15 @@
 #include <limits>
 #include <string>
 
+#include "pcube/internal/enum_names.h"
+
 namespace pcube {
 namespace {
+
+// clang-format off
+constexpr internal::EnumNames<CameraKind, 2> kCameraKinds{{{CameraKind::kOrthographic, "orthographic"},
+                                                           {CameraKind::kPerspective, "perspective"}}};
+// clang-format on
 
 Vec3 Cross(const Vec3& a, const Vec3& b) { return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}; }
 double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -23,12 +31,54 @@ Vec3 Rotate(const Vec3& v, const Vec3& k, double angle) {
   return Add(Add(Scale(v, c), Scale(Cross(k, v), s)), Scale(k, Dot(k, v) * (1 - c)));
 }
 
+// The perspective settings, and that an orthographic camera was given none of them.
+Status CheckPerspective(const CameraParams& cam) {
+  if (cam.kind != CameraKind::kPerspective && cam.kind != CameraKind::kOrthographic) return Status::Error("--camera: unknown kind");
+  if (cam.kind == CameraKind::kOrthographic) {
+    if (cam.eye) return Status::Error("--eye: applies to --camera perspective only");
+    if (cam.look_at) return Status::Error("--look-at: applies to --camera perspective only");
+    if (cam.near) return Status::Error("--near: applies to --camera perspective only");
+    return Status();
+  }
+  if (cam.eye && !Finite(*cam.eye)) return Status::Error("--eye: the eye must be a finite point");
+  if (cam.look_at && !Finite(*cam.look_at)) return Status::Error("--look-at: the point must be finite");
+  if (cam.look_at && !cam.eye) return Status::Error("--look-at: needs --eye (the view direction is look-at − eye)");
+  if (!(cam.fov_deg > 0 && cam.fov_deg < 180)) return Status::Error("--fov: the field of view must be between 0 and 180 degrees (exclusive)");
+  if (cam.near && !(*cam.near >= 0 && *cam.near < 1e300)) return Status::Error("--near: must be a finite distance ≥ 0");
+  return Status();
+}
+
+Status CheckClipping(const CameraParams& cam) {
+  if (cam.clip_box) {
+    const ClipBox& b = *cam.clip_box;
+    if (!Finite(b.lo) || !Finite(b.hi)) return Status::Error("--clip-box: the corners must be finite");
+    for (int a = 0; a < 3; ++a)
+      if (!(b.lo[a] < b.hi[a])) return Status::Error("--clip-box: x0,y0,z0,x1,y1,z1 must have x0 < x1, y0 < y1 and z0 < z1");
+  }
+  if (cam.clip_planes.size() > static_cast<std::size_t>(kMaxClipPlanes)) {
+    return Status::Error("--clip-plane: at most " + std::to_string(kMaxClipPlanes) + " planes");
+  }
+  for (const ClipPlane& p : cam.clip_planes) {
+    if (!std::isfinite(p.a) || !std::isfinite(p.b) || !std::isfinite(p.c) || !std::isfinite(p.d)) {
+      return Status::Error("--clip-plane: a,b,c,d must be finite");
+    }
+    if (p.a == 0 && p.b == 0 && p.c == 0) return Status::Error("--clip-plane: the normal a,b,c must not be zero");
+  }
+  return Status();
+}
+
 // The camera's orthonormal world frame (forward, right, up) after azimuth and elevation, or the
 // option that makes it impossible. Depends on the options only, so the CLI checks it before it
 // reads a volume.
 Status CameraFrame(const CameraParams& cam, Vec3* forward, Vec3* right_out, Vec3* up_out) {
   auto zero = [](const Vec3& a) { return a[0] == 0 && a[1] == 0 && a[2] == 0; };
-  if (!Finite(cam.dir) || zero(cam.dir)) return Status::Error("--dir: the view direction must be a non-zero finite vector");
+  PCUBE_RETURN_IF_ERROR(CheckPerspective(cam));
+  Vec3 dir = cam.dir;
+  if (cam.look_at) {
+    dir = Add(*cam.look_at, Scale(*cam.eye, -1));
+    if (!Finite(dir) || zero(dir)) return Status::Error("--look-at: the point must differ from --eye");
+  }
+  if (!Finite(dir) || zero(dir)) return Status::Error("--dir: the view direction must be a non-zero finite vector");
   if (!Finite(cam.up) || zero(cam.up)) return Status::Error("--up: the up vector must be a non-zero finite vector");
   if (!(cam.zoom > 0) || !(cam.zoom <= 1e6)) return Status::Error("--zoom: must be a positive number up to 1e6");
   if (cam.width < 1 || cam.height < 1 || cam.width > 16384 || cam.height > 16384) {
@@ -47,7 +97,7 @@ Status CameraFrame(const CameraParams& cam, Vec3* forward, Vec3* right_out, Vec3
     const Vec3 b = Scale(a, 1 / m);
     return Scale(b, 1 / Norm(b));
   };
-  Vec3 f = unit(cam.dir);
+  Vec3 f = unit(dir);
   Vec3 up = unit(cam.up);
   if (!Finite(f) || !Finite(up)) return Status::Error("--dir/--up: cannot be normalised");
   Vec3 right = Cross(f, up);
@@ -71,9 +121,13 @@ Status CameraFrame(const CameraParams& cam, Vec3* forward, Vec3* right_out, Vec3
 
 }  // namespace
 
+std::string_view CameraKindName(CameraKind kind) { return internal::EnumName(kCameraKinds, kind); }
+Result<CameraKind> ParseCameraKind(std::string_view name) { return internal::ParseEnum(kCameraKinds, "camera", name); }
+
 Status ValidateCamera(const CameraParams& camera) {
   Vec3 f, r, u;
-  return CameraFrame(camera, &f, &r, &u);
+  PCUBE_RETURN_IF_ERROR(CameraFrame(camera, &f, &r, &u));
+  return CheckClipping(camera);
 }
 
 Status CheckSpacing(const std::array<double, 3>& sp) {
@@ -97,6 +151,7 @@ Status CheckSpacing(const std::array<double, 3>& sp) {
 Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   Vec3 f{}, right{}, up{};
   PCUBE_RETURN_IF_ERROR(CameraFrame(cam, &f, &right, &up));
+  PCUBE_RETURN_IF_ERROR(CheckClipping(cam));
   if (Status s = CheckSpacing(volume.spacing()); !s.ok()) return Status::Error(volume.name() + ": " + s.message());
   View v;
   v.width = cam.width;
@@ -119,18 +174,58 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
     half[a] = 0.5 * (hi - lo);
   }
   const double radius = Norm(half);
-  v.pixel_size = 2 * radius / (std::min(cam.width, cam.height) * cam.zoom);
-  const double distance = radius * 1.05 + 1;  // the origin plane lies outside the volume
-  const Vec3 origin_world = Add(Add(Add(centre, Scale(f, -distance)), Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)),
-                                Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
-  for (int a = 0; a < 3; ++a) {
-    v.origin[a] = origin_world[a] / sp[a];
-    v.du[a] = right[a] * v.pixel_size / sp[a];
-    v.dv[a] = -up[a] * v.pixel_size / sp[a];
-    v.dir[a] = f[a] / sp[a];
+  if (cam.kind == CameraKind::kPerspective) {
+    // Direction through pixel (px, py): f + (px − (W−1)/2)·s·right − (py − (H−1)/2)·s·up, with
+    // s the pixel's size at depth 1; its component along f is 1, so t is the depth.
+    const double tan_v = std::tan(0.5 * cam.fov_deg * std::acos(-1.0) / 180);
+    const double tan_short = cam.height <= cam.width ? tan_v : tan_v * cam.width / cam.height;
+    v.pixel_size = 2 * tan_v / (cam.height * cam.zoom);
+    Vec3 eye{};
+    if (cam.eye) {
+      for (int a = 0; a < 3; ++a) eye[a] = (*cam.eye)[a] / v.length_unit;
+    } else {  // the bounding sphere seen under the shorter side's half angle: sin α = radius / distance
+      const double distance = radius / std::sin(std::atan(tan_short));
+      eye = Add(centre, Scale(f, -distance));
+    }
+    const Vec3 d00 = Add(Add(f, Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)), Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
+    for (int a = 0; a < 3; ++a) {
+      v.origin[a] = eye[a] / sp[a];
+      v.du[a] = right[a] * v.pixel_size / sp[a];
+      v.dv[a] = -up[a] * v.pixel_size / sp[a];
+      v.dir[a] = d00[a] / sp[a];
+    }
+    // Depth is linear: the domain's smallest depth is that of one of its corners.
+    double nearest = 1e300;
+    for (int c = 0; c < 8; ++c) {
+      Vec3 corner{};
+      for (int a = 0; a < 3; ++a) corner[a] = centre[a] + ((c >> a) & 1 ? half[a] : -half[a]);
+      nearest = std::min(nearest, Dot(Add(corner, Scale(eye, -1)), f));
+    }
+    v.kind = CameraKind::kPerspective;
+    v.near = cam.near ? *cam.near / v.length_unit : std::max(0.0, nearest);
+    const double centre_depth = Dot(Add(centre, Scale(eye, -1)), f);
+    v.t_near = std::max(v.near, centre_depth - radius);
+    v.t_far = std::max(v.t_near + 1e-9, centre_depth + radius);
+  } else {
+    v.pixel_size = 2 * radius / (std::min(cam.width, cam.height) * cam.zoom);
+    const double distance = radius * 1.05 + 1;  // the origin plane lies outside the volume
+    const Vec3 origin_world = Add(Add(Add(centre, Scale(f, -distance)), Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)),
+                                  Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
+    for (int a = 0; a < 3; ++a) {
+      v.origin[a] = origin_world[a] / sp[a];
+      v.du[a] = right[a] * v.pixel_size / sp[a];
+      v.dv[a] = -up[a] * v.pixel_size / sp[a];
+      v.dir[a] = f[a] / sp[a];
+    }
+    v.t_near = distance - radius;
+    v.t_far = distance + radius;
   }
-  v.t_near = distance - radius;
-  v.t_far = distance + radius;
+  if (cam.clip_box) {
+    v.keep_lo = cam.clip_box->lo;
+    v.keep_hi = cam.clip_box->hi;
+  }
+  v.planes = cam.clip_planes;
+  v.clipped = cam.clip_box.has_value() || !cam.clip_planes.empty();
   // Inverse of the columns [du dv dir] by the adjugate.
   const Vec3& c0 = v.du;
   const Vec3& c1 = v.dv;

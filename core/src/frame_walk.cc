@@ -7,7 +7,8 @@
 namespace pcube {
 
 template <typename T, bool kExperimental>
-FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx) : ctx_(ctx), batcher_(ctx), crossings_(ctx), hits_(ctx) {
+FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
+    : ctx_(ctx), kept_(ctx.view), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -49,7 +50,10 @@ void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameSta
     std::fill(row + tile.x0, row + tile.x1, std::uint8_t{0});
   }
   sc.batch.Clear();
-  if (octree.levels() > 0) {
+  if (octree.levels() > 0 && perspective_) {
+    if (tile.remaining > 0 && !Culled(octree.levels() - 1, 0, 0, 0, st)) VisitFromEye(octree.levels() - 1, 0, 0, 0, tile, sc, st);
+    WriteBatch(tile, sc, st);
+  } else if (octree.levels() > 0) {
     // The root's full box: 2^(levels-1) cubes per axis from cube 0.
     const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree.levels() - 1)) * leaf_edge_ - 1);
     const double o = CubeCentreOffset(ctx_.opt.filter);
@@ -79,10 +83,15 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
   std::uint32_t lo, hi;
   ctx_.octree.Codes(level, x, y, z, &lo, &hi);
   bool culled = hi < iso_code_;
+  // With clipping (or a perspective eye, whose rays start at the near depth) a node that no ray
+  // keeps is culled, and one that a cutting surface reaches is not "only entered from the cube
+  // before": rays may start inside it.
+  if (!culled && kept_.Cuts()) culled = kept_.Outside(NodeBox(level, x, y, z));
   if (!culled && CullInside() && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
     for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
+    if (!boundary && kept_.Cuts()) boundary = kept_.Touches(NodeBox(level, x, y, z));
     culled = !boundary;
   }
   if (culled) st.work.nodes_culled++;
@@ -114,6 +123,116 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
   }
 }
 
+// Perspective: the same walk with each node's box projected, and its children ordered by the
+// eye's side of its split planes (on each axis the child holding the eye's side first: a linear
+// extension of the order in which any ray from the eye meets them).
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
+                                               FrameStats& st) const {
+  PixelRect rect;
+  if (BoxSkipped(tile, NodeBox(level, x, y, z), &rect, st)) return;
+  if (level == 0) {
+    if (leaf_edge_ == 1) {
+      ProcessCube(x, y, z, 0, 0, 0, nullptr, &rect, tile, sc, st);
+    } else {
+      ProcessLeaf(x, y, z, tile, sc, st);
+    }
+    return;
+  }
+  st.work.nodes_visited++;
+  int flip[3];
+  const double o = CubeCentreOffset(ctx_.opt.filter);
+  const std::int64_t c[3] = {x, y, z};
+  for (int a = 0; a < 3; ++a) {
+    const double split = static_cast<double>((2 * c[a] + 1) * (std::int64_t{1} << (level - 1)) * leaf_edge_) + o - 0.5;
+    flip[a] = ctx_.view.origin[a] >= split ? 1 : 0;
+  }
+  for (int i = 0; i < 8; ++i) {
+    const int oct = ((i & 1) ^ flip[0]) | ((((i >> 1) & 1) ^ flip[1]) << 1) | ((((i >> 2) & 1) ^ flip[2]) << 2);
+    const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
+    if (tile.remaining == 0) return;
+    if (Culled(level - 1, cx, cy, cz, st)) continue;
+    VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);
+  }
+}
+
+template <typename T, bool kExperimental>
+Box FrameWalk<T, kExperimental>::CubesBox(const std::int64_t c0[3], const std::int64_t c1[3]) const {
+  const double o = CubeCentreOffset(ctx_.opt.filter);
+  Box b;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = static_cast<double>(c0[a]) + o - 0.5;
+    b.hi[a] = static_cast<double>(c1[a]) + o - 0.5;
+  }
+  return b;
+}
+
+template <typename T, bool kExperimental>
+Box FrameWalk<T, kExperimental>::NodeBox(int level, std::int64_t x, std::int64_t y, std::int64_t z) const {
+  const std::int64_t c[3] = {x, y, z};
+  std::int64_t c0[3], c1[3];
+  for (int a = 0; a < 3; ++a) {
+    const std::int64_t span = (std::int64_t{1} << level) * leaf_edge_;
+    c0[a] = std::min(c[a] * span, cubes_[a]);
+    c1[a] = std::min((c[a] + 1) * span, cubes_[a]);
+  }
+  return CubesBox(c0, c1);
+}
+
+// A convex box in front of the eye projects into the convex hull of its corners' projections,
+// so their bounding rectangle holds every pixel centre whose ray meets the box.
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::BoxSkipped(const Tile& tile, const Box& box, PixelRect* rect, FrameStats& st) const {
+  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 p{(c & 1) ? box.hi[0] : box.lo[0], (c & 2) ? box.hi[1] : box.lo[1], (c & 4) ? box.hi[2] : box.lo[2]};
+    double x, y, z;
+    ctx_.view.Project(p, &x, &y, &z);
+    if (!(z > 0)) {  // reaches the eye's plane: any pixel may see it
+      *rect = {tile.x0, tile.x1 - 1, tile.y0, tile.y1 - 1};
+      return RectSkipped(tile, *rect, st);
+    }
+    const double a = x / z, b = y / z;
+    a0 = std::min(a0, a), a1 = std::max(a1, a);
+    b0 = std::min(b0, b), b1 = std::max(b1, b);
+  }
+  *rect = {FirstCentre(a0 - margin_, tile.x0, tile.x1 - 1), LastCentre(a1 + margin_, tile.x0, tile.x1 - 1),
+           FirstCentre(b0 - margin_, tile.y0, tile.y1 - 1), LastCentre(b1 + margin_, tile.y0, tile.y1 - 1)};
+  return RectSkipped(tile, *rect, st);
+}
+
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::RectSkipped(const Tile& tile, const PixelRect& r, FrameStats& st) const {
+  if (r.x0 > r.x1 || r.y0 > r.y1) {
+    st.work.nodes_outside++;
+    return true;
+  }
+  if (Occlusion() && tile.Covered(r.x0, r.x1, r.y0, r.y1)) {
+    st.work.nodes_occluded++;
+    return true;
+  }
+  return false;
+}
+
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::BrickOrder(int a, std::int64_t first, int n, int* order) const {
+  if (!perspective_) {
+    for (int i = 0; i < n; ++i) order[i] = flip_[a] ? n - 1 - i : i;
+    return;
+  }
+  // The cube holding the eye's coordinate (clamped to the brick), then alternately one further
+  // on each side: along a ray from the eye the cube index moves away from the eye's, so its
+  // rank here only grows, and so does the (k, j, i) order of the ranks.
+  const double e = ctx_.view.origin[a] - CubeCentreOffset(ctx_.opt.filter) - static_cast<double>(first);
+  const int m = static_cast<int>(std::clamp(std::floor(e + 0.5), 0.0, static_cast<double>(n - 1)));
+  int count = 0;
+  order[count++] = m;
+  for (int d = 1; count < n; ++d) {
+    if (m - d >= 0) order[count++] = m - d;
+    if (m + d < n) order[count++] = m + d;
+  }
+}
+
 // Whether a node or cube centred at pixel (a, b) with footprint half extents (ea, eb) can be
 // skipped: its footprint holds no pixel centre of the tile (outside), or — the traversal being
 // front to back for every ray, so a pixel with a hit cannot get an earlier one — every pixel of
@@ -122,17 +241,9 @@ template <typename T, bool kExperimental>
 bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
   // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
   // node's footprint can span more pixels than an int holds.
-  const int ax0 = FirstCentre(a - ea, tile.x0, tile.x1 - 1), ax1 = LastCentre(a + ea, tile.x0, tile.x1 - 1);
-  const int ay0 = FirstCentre(b - eb, tile.y0, tile.y1 - 1), ay1 = LastCentre(b + eb, tile.y0, tile.y1 - 1);
-  if (ax0 > ax1 || ay0 > ay1) {
-    st.work.nodes_outside++;
-    return true;
-  }
-  if (Occlusion() && tile.Covered(ax0, ax1, ay0, ay1)) {
-    st.work.nodes_occluded++;
-    return true;
-  }
-  return false;
+  const PixelRect rect{FirstCentre(a - ea, tile.x0, tile.x1 - 1), LastCentre(a + ea, tile.x0, tile.x1 - 1),
+                       FirstCentre(b - eb, tile.y0, tile.y1 - 1), LastCentre(b + eb, tile.y0, tile.y1 - 1)};
+  return RectSkipped(tile, rect, st);
 }
 
 // Per level: the footprint's half extents in pixels and the projected offsets from a node's
@@ -188,10 +299,16 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
   bool any = false;
   for (int k = 0; k < in_grid[2]; ++k)
     for (int j = 0; j < in_grid[1]; ++j) {
-      const Vec3 c = ctx_.Centre(x * e, y * e + j, z * e + k);
-      double a, b, t;
-      ctx_.view.Project({c[0] + half_row, c[1], c[2]}, &a, &b, &t);
-      if (FootprintSkipped(tile, a, b, row_ea, row_eb, st)) continue;
+      if (perspective_) {
+        const std::int64_t c0[3] = {x * e, y * e + j, z * e + k}, c1[3] = {x * e + in_grid[0], y * e + j + 1, z * e + k + 1};
+        PixelRect rect;
+        if (BoxSkipped(tile, CubesBox(c0, c1), &rect, st)) continue;
+      } else {
+        const Vec3 c = ctx_.Centre(x * e, y * e + j, z * e + k);
+        double a, b, t;
+        ctx_.view.Project({c[0] + half_row, c[1], c[2]}, &a, &b, &t);
+        if (FootprintSkipped(tile, a, b, row_ea, row_eb, st)) continue;
+      }
       rows[k] = static_cast<std::uint8_t>(rows[k] | (1u << j));
       any = true;
     }
@@ -201,11 +318,15 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
   const T* lo = block.lows();
   const T* hi = block.highs();
   const bool inside = CullInside();
+  int order[3][LeafBlock<T>::kMaxEdge];
+  BrickOrder(0, x * e, in_grid[0], order[0]);
+  BrickOrder(1, y * e, in_grid[1], order[1]);
+  BrickOrder(2, z * e, in_grid[2], order[2]);
   for (int kk = 0; kk < in_grid[2]; ++kk) {
-    const int k = flip_[2] ? in_grid[2] - 1 - kk : kk;
+    const int k = order[2][kk];
     const std::int64_t ck = z * e + k;
     for (int jj = 0; jj < in_grid[1]; ++jj) {
-      const int j = flip_[1] ? in_grid[1] - 1 - jj : jj;
+      const int j = order[1][jj];
       if (((rows[k] >> j) & 1) == 0) continue;
       const std::int64_t cj = y * e + j;
       // Each cube's verdict from its net range, the row in one branch-free pass: 0 below the
@@ -224,21 +345,35 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
         continue;
       }
       for (int ii = 0; ii < in_grid[0]; ++ii) {
-        const int i = flip_[0] ? in_grid[0] - 1 - ii : ii;
+        const int i = order[0][ii];
         const std::int64_t ci = x * e + i;
-        const bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
-                                                                     cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+        bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
+                                                               cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+        // As for nodes (Culled): what the clipping removes, and no "inside" culling where it cuts.
+        if (kept_.Cuts() && verdict[i] != 0) {
+          const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};
+          const Box box = CubesBox(c0, c1);
+          culled = kept_.Outside(box) || (culled && !kept_.Touches(box));
+        }
         if (culled) {
           st.work.cubes_culled++;
           continue;
         }
         // The footprint before the support: a cube of a row with pending pixels may have none.
+        T support[kSupport];
+        if (perspective_) {
+          const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};
+          PixelRect rect;
+          if (BoxSkipped(tile, CubesBox(c0, c1), &rect, st)) continue;
+          block.Support(i, j, k, support);
+          ProcessCube(ci, cj, ck, 0, 0, 0, support, &rect, tile, sc, st);
+          continue;
+        }
         double a, b, t;
         ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
         if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
-        T support[kSupport];
         block.Support(i, j, k, support);
-        ProcessCube(ci, cj, ck, a, b, t, support, tile, sc, st);
+        ProcessCube(ci, cj, ck, a, b, t, support, nullptr, tile, sc, st);
       }
     }
   }
@@ -252,15 +387,16 @@ void FrameWalk<T, kExperimental>::ProcessCubeAt(std::int64_t ci, std::int64_t cj
                                                 FrameStats& st) const {
   double a, b, t;
   ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
-  ProcessCube(ci, cj, ck, a, b, t, nullptr, tile, sc, st);
+  ProcessCube(ci, cj, ck, a, b, t, nullptr, nullptr, tile, sc, st);
 }
 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written
 // once it is full (or after every cube, where the crossings are found per cube).
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                              const T* gathered, Tile& tile, Scratch<T>& sc, FrameStats& st) const {
-  const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, tile, sc, st);
+                                              const T* gathered, const PixelRect* rect, Tile& tile, Scratch<T>& sc,
+                                              FrameStats& st) const {
+  const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, rect, tile, sc, st);
   if (n == 0) {
     if (!LazyCoefficients()) batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
     return;

@@ -7,6 +7,11 @@
 // writer (hit_writing.h). The coverage that occlusion tests reads is that of the batches written
 // so far: a node behind a queued, not yet written hit is walked (and its pairs discarded), never
 // skipped wrongly.
+//
+// Orthographic views walk with the paper's per-level footprints (every node of a level projects
+// to the same shape) and one child order for the frame. Perspective views (VisitFromEye) project
+// each node's box and order its children by the eye's side of its split planes; both cull what
+// the clipping removes (ray_clipping.h).
 #pragma once
 
 #include <array>
@@ -19,6 +24,7 @@
 #include "frame_scratch.h"
 #include "hit_writing.h"
 #include "pair_batching.h"
+#include "ray_clipping.h"
 #include "tile_coverage.h"
 
 namespace pcube {
@@ -38,12 +44,23 @@ class FrameWalk {
   void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile, Scratch<T>& sc,
              FrameStats& st) const;
   bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const;
+  void VisitFromEye(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
+  // Perspective: the box's footprint (the bounding rectangle of its corners' projections, the
+  // whole tile where a corner lies at or behind the eye's plane) into *rect, or true to skip.
+  bool BoxSkipped(const Tile& tile, const Box& box, PixelRect* rect, FrameStats& st) const;
+  bool RectSkipped(const Tile& tile, const PixelRect& rect, FrameStats& st) const;
+  // The cubes [c0, c1) per axis as a box (index coordinates), and a node's, clamped to the grid.
+  Box CubesBox(const std::int64_t c0[3], const std::int64_t c1[3]) const;
+  Box NodeBox(int level, std::int64_t x, std::int64_t y, std::int64_t z) const;
+  // Front-to-back order of a brick's n cubes along axis a from its first cube `first`:
+  // orthographic, the view's direction; perspective, outwards from the eye's cube.
+  void BrickOrder(int a, std::int64_t first, int n, int* order) const;
   void PrepareLevels();
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
-  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered, Tile& tile,
-                   Scratch<T>& sc, FrameStats& st) const;
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
+                   const PixelRect* rect, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool CullInside() const {
     if constexpr (kExperimental) return ctx_.opt.experimental.cull_inside;
@@ -59,6 +76,8 @@ class FrameWalk {
   }
 
   const FrameContext<T>& ctx_;
+  KeptRegion kept_;
+  bool perspective_ = false;
   PairBatcher<T> batcher_;
   PairCrossings<T> crossings_;
   HitWriter<T> hits_;

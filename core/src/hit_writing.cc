@@ -10,6 +10,14 @@
 namespace pcube {
 
 template <typename T>
+HitWriter<T>::HitWriter(const FrameContext<T>& ctx) : ctx_(ctx), kept_(ctx.view), shader_(ctx.opt.shading, ctx.view) {
+  for (int a = 0; a < 3; ++a) {
+    domain_.lo[a] = DomainLow(ctx.opt.filter);
+    domain_.hi[a] = DomainHigh(ctx.opt.filter, ctx.volume.dims()[a]);
+  }
+}
+
+template <typename T>
 void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) const {
   Frame& frame = ctx_.frame;
   const View& view = ctx_.view;
@@ -104,44 +112,57 @@ std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
       }
       len = std::sqrt(len);
       for (double& x : n) x /= len > 0 && std::isfinite(len) ? len : 1;
-      CapNormal(frame.hit[p], &n);
-      shader_.ShadeHit(n, frame.t[p], rgb);
+      CapNormal(frame.hit[p], px, py, &n);
+      if (ctx_.view.perspective()) {  // two-sided against the pixel's own ray
+        const Vec3 d = ctx_.view.RayDirection(px, py);
+        Vec3 toward{-d[0] * sp[0], -d[1] * sp[1], -d[2] * sp[2]};
+        shader_.ShadeHit(n, frame.t[p], rgb, &toward);
+      } else {
+        shader_.ShadeHit(n, frame.t[p], rgb);
+      }
     }
   return hits;
 }
 
-// Frame::hit value of a hit at a cube's entry, at ray parameter t: 2 + axis when the pixel's
-// ray enters the domain there through the face perpendicular to that axis (a cap), else 1.
-// Decided on the pixel's own ray, within the quantized rays' error (0.05 voxel), so the same
-// for every kernel and for quantized and exact rays.
+// Frame::hit value of a hit at a cube's entry, at ray parameter t: the cap value of the surface
+// through which the pixel's ray enters the kept part of the domain (ray_clipping.h: 2 + axis for
+// a face of the domain or the clip box, 5 the near plane, 6 + i clip plane i) when the hit lies
+// there, else 1. Decided on the pixel's own ray, within the quantized rays' error (0.05 voxel),
+// so the same for every kernel and for quantized and exact rays.
 template <typename T>
 std::uint8_t HitWriter<T>::HitFlag(int px, int py, double t) const {
   const View& view = ctx_.view;
-  const Vec3 o = view.RayPoint(px, py, 0);
-  double entry = -1e300;
-  int axis = -1;
-  for (int a = 0; a < 3; ++a) {
-    const double d = view.dir[a];
-    if (d == 0) continue;
-    const double lo = DomainLow(ctx_.opt.filter), hi = DomainHigh(ctx_.opt.filter, ctx_.volume.dims()[a]);
-    const double ta = ((d > 0 ? lo : hi) - o[a]) / d;
-    if (ta > entry) entry = ta, axis = a;
-  }
-  if (axis < 0) return 1;
-  return std::fabs(t - entry) * std::fabs(view.dir[axis]) <= 0.05 ? static_cast<std::uint8_t>(2 + axis) : 1;
+  double entry, scale;
+  int surface;
+  kept_.Entry(view.RayOrigin(px, py), view.RayDirection(px, py), domain_, &entry, &surface, &scale);
+  if (surface < 0) return 1;
+  return std::fabs(t - entry) * scale <= 0.05 ? static_cast<std::uint8_t>(surface) : 1;
 }
 
-// A ray that enters the domain where the field is already at or above the isovalue hits the
-// domain's face: the visible surface there is that face (a cap, as where a clipping plane cuts
-// a solid), so it is shaded with the face's normal. The field's gradient lies nearly in the
-// face there and its sign against the view is decided by rounding, which made SIMD and scalar
-// shading differ on the whole cap. The AOV keeps the gradient.
+// A ray that enters the kept domain where the field is already at or above the isovalue hits
+// the surface it enters through: the visible surface there is that face or cut (a cap, as where
+// a clipping plane cuts a solid), so it is shaded with the surface's outward normal (towards
+// the removed side). The field's gradient lies nearly in the face there and its sign against
+// the view is decided by rounding, which made SIMD and scalar shading differ on the whole cap.
+// The AOV keeps the gradient.
 template <typename T>
-void HitWriter<T>::CapNormal(std::uint8_t flag, Vec3* n) const {
+void HitWriter<T>::CapNormal(std::uint8_t flag, int px, int py, Vec3* n) const {
   if (flag < 2) return;
-  const int a = flag - 2;
-  *n = {0, 0, 0};
-  (*n)[a] = ctx_.view.dir[a] > 0 ? -1 : 1;  // index and world axes are parallel
+  const View& view = ctx_.view;
+  if (flag <= 4) {
+    const int a = flag - 2;
+    *n = {0, 0, 0};
+    (*n)[a] = view.RayDirection(px, py)[a] > 0 ? -1 : 1;  // index and world axes are parallel
+  } else if (flag == 5) {
+    *n = {-view.forward[0], -view.forward[1], -view.forward[2]};
+  } else {
+    // A plane's index-space normal is the gradient of a·x + b·y + c·z + d; in world space
+    // (x_world = x·spacing) it is divided by the spacing.
+    const ClipPlane& p = view.planes[static_cast<std::size_t>(flag - 6)];
+    const Vec3 g{p.a / view.spacing[0], p.b / view.spacing[1], p.c / view.spacing[2]};
+    const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    *n = {-g[0] / len, -g[1] / len, -g[2] / len};
+  }
 }
 
 template class HitWriter<float>;

@@ -8,6 +8,7 @@
 #include "pcube/shading.h"
 #include "frame_context.h"
 #include "pair_batch.h"
+#include "ray_clipping.h"
 #include "tile_coverage.h"
 
 namespace pcube {
@@ -15,7 +16,7 @@ namespace pcube {
 template <typename T>
 class HitWriter {
  public:
-  explicit HitWriter(const FrameContext<T>& ctx) : ctx_(ctx), shader_(ctx.opt.shading, ctx.view) {}
+  explicit HitWriter(const FrameContext<T>& ctx);
 
   // The batch's pairs in walk order: the first pair of a pixel with a crossing is its hit (t,
   // position, the analytic normal, the cap flag) and marks the tile's coverage; pairs of a pixel
@@ -29,9 +30,11 @@ class HitWriter {
  private:
   Vec3 Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const;
   std::uint8_t HitFlag(int px, int py, double t) const;
-  void CapNormal(std::uint8_t flag, Vec3* n) const;
+  void CapNormal(std::uint8_t flag, int px, int py, Vec3* n) const;
 
   const FrameContext<T>& ctx_;
+  KeptRegion kept_;
+  Box domain_;
   FrameShader shader_;
 };
 

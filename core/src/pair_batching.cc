@@ -12,16 +12,20 @@ namespace pcube {
 
 template <typename T>
 std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                  const T* gathered, const Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+                                  const T* gathered, const PixelRect* rect, const Tile& tile, Scratch<T>& sc,
+                                  FrameStats& st) const {
   PairBatch<T>& b = sc.batch;
   const std::size_t first = b.size();
   const auto cube = static_cast<std::int32_t>(b.cubes.size());
   sc.k.clear();
   sc.segment.clear();
-  if (ctx_.qrays != nullptr) {
+  if (rect != nullptr) {
+    QueueFromEye(ctx_.Centre(ci, cj, ck), *rect, cube, sc);
+    tc = 0;  // the intervals are absolute
+  } else if (ctx_.qrays != nullptr) {
     QueueQuantized(ac, bc, cube, tile, sc);
   } else {
-    QueueExact(ac, bc, cube, tile, sc);
+    QueueExact(ac, bc, tc, cube, tile, sc);
   }
   const std::size_t n = b.size() - first;
   if (n == 0) {  // S is computed only for cubes that some pending ray crosses
@@ -88,7 +92,7 @@ void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, con
 }
 
 template <typename T>
-void PairBatcher<T>::QueueExact(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const {
+void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const {
   PairBatch<T>& b = sc.batch;
   const View& view = ctx_.view;
   const int width = ctx_.frame.width;
@@ -102,12 +106,48 @@ void PairBatcher<T>::QueueExact(double ac, double bc, std::int32_t cube, const T
       double q[3], s0, s1;
       for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
       if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
+      if (kept_.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
+        double t0 = -1e300, t1 = 1e300;
+        if (!kept_.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) continue;
+        s0 = std::max(s0, t0 - tc), s1 = std::min(s1, t1 - tc);
+        if (!(s0 < s1)) continue;
+      }
       Segment<T> seg;
       for (int i = 0; i < 3; ++i) {
         seg.entry[i] = static_cast<T>(q[i] + s0 * view.dir[i]);
         seg.delta[i] = static_cast<T>((s1 - s0) * view.dir[i]);
       }
       PCUBE_DCHECK(s0 <= s1);
+      b.pixel.push_back(p);
+      b.cube.push_back(cube);
+      b.s0.push_back(s0);
+      b.s1.push_back(s1);
+      sc.segment.push_back(seg);
+    }
+}
+
+// Each pixel's own ray from the eye, o + t·d, against the cube [c − ½, c + ½]: with q = o − c,
+// the interval where q + t·d lies in the unit cube, cut to what the clipping keeps (the near
+// depth at least); the segment in the cube's local coordinates as for orthographic rays.
+template <typename T>
+void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const {
+  PairBatch<T>& b = sc.batch;
+  const View& view = ctx_.view;
+  const int width = ctx_.frame.width;
+  const double q[3] = {view.origin[0] - centre[0], view.origin[1] - centre[1], view.origin[2] - centre[2]};
+  for (int py = rect.y0; py <= rect.y1; ++py)
+    for (int px = rect.x0; px <= rect.x1; ++px) {
+      const auto p = static_cast<std::int32_t>(py * width + px);
+      if (ctx_.frame.hit[p]) continue;
+      const Vec3 d = view.RayDirection(px, py);
+      double s0, s1;
+      if (!CubeInterval(q, d.data(), &s0, &s1)) continue;
+      if (!kept_.Narrow(view.origin, d, &s0, &s1)) continue;
+      Segment<T> seg;
+      for (int i = 0; i < 3; ++i) {
+        seg.entry[i] = static_cast<T>(q[i] + s0 * d[i]);
+        seg.delta[i] = static_cast<T>((s1 - s0) * d[i]);
+      }
       b.pixel.push_back(p);
       b.cube.push_back(cube);
       b.s0.push_back(s0);

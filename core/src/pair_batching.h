@@ -9,6 +9,7 @@
 #include "pcube/render.h"
 #include "frame_context.h"
 #include "frame_scratch.h"
+#include "ray_clipping.h"
 #include "tile_coverage.h"
 
 namespace pcube {
@@ -16,7 +17,7 @@ namespace pcube {
 template <typename T>
 class PairBatcher {
  public:
-  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), hex_(TemplateHexagon(ctx.view)) {}
+  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), kept_(ctx.view), hex_(TemplateHexagon(ctx.view)) {}
 
   // Queues the cube (ci, cj, ck), centred at pixel (ac, bc) and ray parameter tc: a pair for
   // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
@@ -24,19 +25,24 @@ class PairBatcher {
   // the slot's per-cube buffers too (segments, or K tables for the polynomial crossing), for the
   // crossing stage. `gathered`: the cube's support minus iso, or null to gather it here. S is
   // computed only for a cube with a pair (eq. 1b); returns the number of pairs queued.
+  // Perspective views: `rect` is the cube's footprint (the walk's), (ac, bc, tc) unused, and each
+  // pixel's ray from the eye is clipped to the cube. Either camera: each ray's interval is cut
+  // to what the clipping keeps (ray_clipping.h).
   std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
-                    const Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+                    const PixelRect* rect, const Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   // S of a cube Queue found no pair for, computed anyway and dropped (counted in cubes_eager):
   // what ExperimentalOptions::lazy_coefficients = false measures.
   void EagerCoefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Scratch<T>& sc, FrameStats& st) const;
 
  private:
   void QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
-  void QueueExact(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  void QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  void QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const;
   // S of cube (ci, cj, ck) (eq. 1b), from `gathered` or its support gathered here.
   void Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const;
 
   const FrameContext<T>& ctx_;
+  KeptRegion kept_;
   HexagonBounds hex_;
 };
 

@@ -192,6 +192,11 @@ Result<BoundSkip> ParseBoundSkip(std::string_view name) { return internal::Parse
 Status ValidateOptions(const RenderOptions& o) {
   if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
   PCUBE_RETURN_IF_ERROR(ValidateCamera(o.camera));
+  if (o.camera.kind == CameraKind::kPerspective && o.rays == RayMode::kQuantized) {
+    return Status::Error(
+        "--rays quantized: the paper's quantized rays need an orthographic view (every cube projects to the same hexagon); "
+        "use --rays exact with --camera perspective");
+  }
   if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
   if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
   if (o.ray_table < 1 || o.ray_table > 4096) return Status::Error("--ray-table: must be between 1 and 4096");
@@ -236,7 +241,9 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
   // The slot's batch: up to kFlushPairs queued pairs, then one more cube's (at most its footprint
   // in the tile), each with a cube's S (pair_batch.h), besides the cube's own ray buffers.
-  const double cube_pairs = std::min(footprint, static_cast<double>(o.tile) * o.tile);
+  // Seen in perspective, a cube near the eye may cover the whole tile.
+  const double cube_pairs = view->perspective() ? static_cast<double>(o.tile) * o.tile
+                                                : std::min(footprint, static_cast<double>(o.tile) * o.tile);
   const double batch = cube_pairs + static_cast<double>(PairBatch<float>::kFlushPairs);
   // Bricked leaves: each slot's LeafBlock (samples, the kernel's scratch, the cubes' ranges).
   const auto e = static_cast<std::uint64_t>(o.leaf_edge);

@@ -27,6 +27,11 @@ inline int LastCentre(double v, int lo, int hi) {
   return i - (static_cast<double>(i) > v);
 }
 
+// The pixels whose centres a footprint may hold, inclusive ranges clamped to a tile.
+struct PixelRect {
+  int x0, x1, y0, y1;
+};
+
 struct Tile {
   int x0, y0, x1, y1;
   std::int64_t remaining;  // pixels of the tile without a hit yet

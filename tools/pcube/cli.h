@@ -37,6 +37,8 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out);
 Result<Volume> LoadInput(const InputPlan& plan);
 Result<Volume> LoadInput(const InputOptions& o);
 
+// "a,b,c,..." → exactly n finite numbers (`names` describes them in the message, "x,y,z").
+Status ParseNumbers(const std::string& option, const std::string& text, std::size_t n, const char* names, double* out);
 // "x,y,z" → three finite numbers; the option name goes into the message.
 Status ParseVec3(const std::string& option, const std::string& text, std::array<double, 3>* out);
 // "N" or "WxH".
@@ -59,6 +61,9 @@ struct RenderFlags {
   }
   double iso = 0;
   std::string size = "512", dir = "0,1,0", up = "0,0,1";
+  std::string camera{CameraKindName(Defaults().camera.kind)}, eye, look_at, clip_box;
+  double fov = Defaults().camera.fov_deg, near = 0;
+  std::vector<std::string> clip_planes;
   double azimuth = Defaults().camera.azimuth_deg, elevation = Defaults().camera.elevation_deg, zoom = Defaults().camera.zoom;
   std::string filter{FilterName(Defaults().filter)}, rays{RayModeName(Defaults().rays)};
   std::string precision{PrecisionName(Defaults().precision)}, kernel = "auto";

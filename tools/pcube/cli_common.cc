@@ -25,7 +25,8 @@ void InputOptions::Add(CLI::App* app) {
   app->add_flag("--allow-outside-data", allow_outside_data, "let a detached header name data files outside its own folder");
 }
 
-Status ParseVec3(const std::string& option, const std::string& text, std::array<double, 3>* out) {
+Status ParseNumbers(const std::string& option, const std::string& text, std::size_t n, const char* names, double* out) {
+  const std::string expected = option + ": expected " + std::to_string(n) + " finite numbers " + names + ", got '" + text + "'";
   std::vector<double> v;
   std::string t = text;
   for (char& c : t)
@@ -38,16 +39,20 @@ Status ParseVec3(const std::string& option, const std::string& text, std::array<
     try {
       v.push_back(std::stod(t.substr(pos), &used));
     } catch (...) {
-      return Status::Error(option + ": expected three numbers x,y,z, got '" + text + "'");
+      return Status::Error(expected);
     }
     pos += used;
-    if (pos < t.size() && t[pos] != ' ') return Status::Error(option + ": expected three numbers x,y,z, got '" + text + "'");
+    if (pos < t.size() && t[pos] != ' ') return Status::Error(expected);
   }
-  if (v.size() != 3 || !std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
-    return Status::Error(option + ": expected three finite numbers x,y,z, got '" + text + "'");
-  }
-  *out = {v[0], v[1], v[2]};
+  if (v.size() != n) return Status::Error(expected);
+  for (double x : v)
+    if (!std::isfinite(x)) return Status::Error(expected);
+  std::copy(v.begin(), v.end(), out);
   return Status();
+}
+
+Status ParseVec3(const std::string& option, const std::string& text, std::array<double, 3>* out) {
+  return ParseNumbers(option, text, 3, "x,y,z", out->data());
 }
 
 Status ParseSize(const std::string& text, int* width, int* height) {

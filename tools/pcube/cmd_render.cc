@@ -28,6 +28,23 @@ std::string Join(const std::array<double, 3>& v) {
   return s.str();
 }
 
+// The kept region as the half-spaces a·x + b·y + c·z + d ≥ 0 (index coordinates) that re-trace
+// it: the clip box's six faces first, then the clip planes, "a b c d;a b c d;...".
+std::string ClipText(const View& v) {
+  std::vector<std::array<double, 4>> planes;
+  for (int a = 0; a < 3; ++a) {
+    if (v.keep_lo[a] > -1e300) planes.push_back({a == 0 ? 1.0 : 0.0, a == 1 ? 1.0 : 0.0, a == 2 ? 1.0 : 0.0, -v.keep_lo[a]});
+    if (v.keep_hi[a] < 1e300) planes.push_back({a == 0 ? -1.0 : 0.0, a == 1 ? -1.0 : 0.0, a == 2 ? -1.0 : 0.0, v.keep_hi[a]});
+  }
+  for (const ClipPlane& p : v.planes) planes.push_back({p.a, p.b, p.c, p.d});
+  std::ostringstream s;
+  s.precision(17);
+  for (std::size_t i = 0; i < planes.size(); ++i) {
+    s << (i ? ";" : "") << planes[i][0] << ' ' << planes[i][1] << ' ' << planes[i][2] << ' ' << planes[i][3];
+  }
+  return s.str();
+}
+
 // The AOV file: NrrdFloatHeader, then 8 floats per pixel, fastest: hit, t, position xyz,
 // normal xyz (index coordinates; zeros where nothing was hit), little-endian.
 std::vector<std::uint8_t> EncodeAov(const Frame& f, const std::vector<std::pair<std::string, std::string>>& keys) {
@@ -72,6 +89,15 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   app->add_option("--azimuth", g.azimuth, "rotate the view about up (degrees)");
   app->add_option("--elevation", g.elevation, "tilt the view towards -up (degrees)");
   app->add_option("--zoom", g.zoom, "magnification (1: whole volume in view)")->capture_default_str();
+  app->add_option("--camera", g.camera, "orthographic|perspective")->capture_default_str();
+  app->add_option("--eye", g.eye, "perspective: eye position x,y,z (world space; default: on the view axis, framing the volume)");
+  app->add_option("--look-at", g.look_at, "perspective: look at point x,y,z (world space, with --eye; replaces --dir)");
+  app->add_option("--fov", g.fov, "perspective: vertical field of view (degrees)")->capture_default_str();
+  app->add_option("--near", g.near,
+                  "perspective: nearest depth shown along the view axis (world units; default: the volume's nearest, 0 inside)");
+  app->add_option("--clip-box", g.clip_box, "keep only the box x0,y0,z0,x1,y1,z1 (index coordinates)");
+  app->add_option("--clip-plane", g.clip_planes, "keep a·x + b·y + c·z + d ≥ 0: a,b,c,d (index coordinates; up to 6 times)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app->add_option("--filter", g.filter, "quadratic|trilinear")->capture_default_str();
   app->add_option("--rays", g.rays, "exact (each pixel's own ray) or quantized (the paper's precomputed rays)")->capture_default_str();
   app->add_option("--precision", g.precision, "float|double")->capture_default_str();
@@ -119,6 +145,38 @@ Status ParseNamed(const char* option, Result<E> parsed, E* out) {
   return Status();
 }
 
+// The camera kind, the perspective settings and the clipping; perspective settings with an
+// orthographic camera are refused (by ValidateCamera, and --fov here: it has a default).
+Status ParseCameraOptions(const RenderFlags& g, const CLI::App& app, CameraParams* cam) {
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--camera", ParseCameraKind(g.camera), &cam->kind));
+  if (app.count("--eye") > 0) {
+    Vec3 eye;
+    PCUBE_RETURN_IF_ERROR(ParseVec3("--eye", g.eye, &eye));
+    cam->eye = eye;
+  }
+  if (app.count("--look-at") > 0) {
+    if (app.count("--dir") > 0) return Status::Error("--look-at: give either --dir or --look-at, not both");
+    Vec3 at;
+    PCUBE_RETURN_IF_ERROR(ParseVec3("--look-at", g.look_at, &at));
+    cam->look_at = at;
+  }
+  if (app.count("--fov") > 0 && cam->kind != CameraKind::kPerspective) return Status::Error("--fov: applies to --camera perspective only");
+  cam->fov_deg = g.fov;
+  if (app.count("--near") > 0) cam->near = g.near;
+  if (app.count("--clip-box") > 0) {
+    double b[6];
+    PCUBE_RETURN_IF_ERROR(ParseNumbers("--clip-box", g.clip_box, 6, "x0,y0,z0,x1,y1,z1", b));
+    cam->clip_box = ClipBox{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
+  }
+  cam->clip_planes.clear();
+  for (const std::string& text : g.clip_planes) {
+    double p[4];
+    PCUBE_RETURN_IF_ERROR(ParseNumbers("--clip-plane", text, 4, "a,b,c,d", p));
+    cam->clip_planes.push_back({p[0], p[1], p[2], p[3]});
+  }
+  return Status();
+}
+
 Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CLI::App& app, RenderSetup* out) {
   RenderOptions& opt = out->options;
   PCUBE_RETURN_IF_ERROR(ParseSize(g.size, &opt.camera.width, &opt.camera.height));
@@ -140,6 +198,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   opt.camera.azimuth_deg = g.azimuth;
   opt.camera.elevation_deg = g.elevation;
   opt.camera.zoom = g.zoom;
+  PCUBE_RETURN_IF_ERROR(ParseCameraOptions(g, app, &opt.camera));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--filter", ParseFilter(g.filter), &opt.filter));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--rays", ParseRayMode(g.rays), &opt.rays));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--precision", ParsePrecision(g.precision), &opt.precision));
@@ -307,12 +366,21 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     iso << opt.iso;
     unit.precision(17);
     unit << v.length_unit;
+    std::vector<std::pair<std::string, std::string>> keys = {{"pcube_camera", std::string(CameraKindName(v.kind))}};
     // clang-format off
-    aov = EncodeAov(frame, {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
-                            {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
-                            {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
-                            {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
+    keys.insert(keys.end(), {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
+                             {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
+                             {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
+                             {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
     // clang-format on
+    if (v.perspective()) {
+      std::ostringstream near;
+      near.precision(17);
+      near << v.near;
+      keys.push_back({"pcube_near", near.str()});
+    }
+    if (v.clipped) keys.push_back({"pcube_clip", ClipText(v)});
+    aov = EncodeAov(frame, keys);
   }
   if (!setup.stats.empty()) {
     nlohmann::json j;
@@ -351,6 +419,22 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
                     {"cull_inside", opt.experimental.cull_inside}, {"occlusion", opt.experimental.occlusion},
                     {"bound_skip", bound_skip}, {"frames", setup.frames}};
     // clang-format on
+    const View& v = frame.view;
+    j["options"]["camera"] = CameraKindName(v.kind);
+    if (v.perspective()) {
+      const auto& sp = volume->spacing();
+      j["options"]["eye"] = {v.origin[0] * sp[0], v.origin[1] * sp[1], v.origin[2] * sp[2]};  // world, as used
+      j["options"]["fov"] = opt.camera.fov_deg;
+      j["options"]["near"] = v.near * v.length_unit;
+      if (opt.camera.look_at) j["options"]["look_at"] = *opt.camera.look_at;
+    }
+    j["options"]["clip_box"] = nullptr;
+    if (opt.camera.clip_box) {
+      const ClipBox& b = *opt.camera.clip_box;
+      j["options"]["clip_box"] = {b.lo[0], b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
+    }
+    j["options"]["clip_planes"] = nlohmann::json::array();
+    for (const ClipPlane& p : opt.camera.clip_planes) j["options"]["clip_planes"].push_back({p.a, p.b, p.c, p.d});
     // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
     const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     stats.assign(text.begin(), text.end());

@@ -138,8 +138,10 @@ struct FrameStats {
 struct Frame {
   int width = 0, height = 0;
   View view;
-  AlignedVector<std::uint8_t> hit;  // 0 miss, 1 crossing, 2/3/4 cap: entered at or above iso through a domain face ⊥ x/y/z
-  AlignedVector<float> t;           // ray parameter of the hit (units of view.dir)
+  // 0 miss, 1 crossing; a cap (the ray entered the kept domain at or above iso): 2/3/4 through
+  // a face of the domain or the clip box ⊥ x/y/z, 5 at the near depth, 6 + i through clip plane i.
+  AlignedVector<std::uint8_t> hit;
+  AlignedVector<float> t;           // ray parameter of the hit (camera.h: its ray formulas)
   AlignedVector<float> position;    // 3 per pixel
   AlignedVector<float> normal;      // 3 per pixel, unit ∇h in index space (towards higher values)
   AlignedVector<std::uint8_t> rgb;  // 3 per pixel, sRGB

@@ -27,7 +27,9 @@ unsigned char ToSrgb8(double linear);
 class FrameShader {
  public:
   FrameShader(const ShadingParams& p, const View& view);
-  void ShadeHit(const Vec3& normal_world, double t, unsigned char* rgb) const;
+  // toward_viewer (world space, any length): the side the normal is turned to (two-sided
+  // shading); by default the camera's, −forward (perspective frames pass each pixel's −ray).
+  void ShadeHit(const Vec3& normal_world, double t, unsigned char* rgb, const Vec3* toward_viewer = nullptr) const;
   const unsigned char* background() const { return background_; }
 
  private:
