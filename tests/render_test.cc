@@ -349,19 +349,6 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
 }
 
 // Bitwise equal where defined: hit flags and colours everywhere, t, position, normal at hits.
-bool SameFrame(const Frame& a, const Frame& b) {
-  if (a.hit != b.hit || a.rgb != b.rgb) return false;
-  for (std::size_t p = 0; p < a.hit.size(); ++p) {
-    if (!a.hit[p]) continue;
-    if (std::memcmp(&a.t[p], &b.t[p], sizeof(float)) != 0 ||
-        std::memcmp(&a.position[3 * p], &b.position[3 * p], 3 * sizeof(float)) != 0 ||
-        std::memcmp(&a.normal[3 * p], &b.normal[3 * p], 3 * sizeof(float)) != 0) {
-      return false;
-    }
-  }
-  return true;
-}
-
 TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
   const Volume ml = MakeMarschnerLobb(25);
   Renderer r(ml);
@@ -378,7 +365,7 @@ TEST(Render, IdenticalForAnyTileSizeAndThreadCount) {
         o.tile = tile;
         auto executor = MakeTileExecutor(threads);
         ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *executor, &reused).ok());  // one Frame reused across all renders
-        EXPECT_TRUE(SameFrame(reference.value(), reused)) << threads << " threads, tile " << tile;
+        EXPECT_TRUE(test::SameFrame(reference.value(), reused)) << threads << " threads, tile " << tile;
         EXPECT_EQ(reference->stats.ray_cube_pairs, reused.stats.ray_cube_pairs);
         EXPECT_EQ(reference->stats.relevant_rays, reused.stats.relevant_rays);
       }
@@ -625,7 +612,7 @@ TEST(Render, OcclusionSkipsWorkButNotPixels) {
     o.experimental.occlusion = false;
     auto off = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(on.ok() && off.ok());
-    EXPECT_TRUE(SameFrame(on.value(), off.value()));
+    EXPECT_TRUE(test::SameFrame(on.value(), off.value()));
     EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
     EXPECT_GT(on->stats.work.nodes_occluded, 0);
     EXPECT_EQ(off->stats.work.nodes_occluded, 0);
@@ -656,7 +643,7 @@ TEST(Render, BernsteinBoundSkipsSamplingButNotPixels) {
         EXPECT_GT(on->stats.pairs_bounded, on->stats.ray_cube_pairs / 2);  // most pairs need no sampling
         EXPECT_EQ(off->stats.pairs_bounded, 0);
         if (crossing == Crossing::kPolynomial) {
-          EXPECT_TRUE(SameFrame(on.value(), off.value()));
+          EXPECT_TRUE(test::SameFrame(on.value(), off.value()));
           EXPECT_EQ(on->stats.ray_cube_pairs, off->stats.ray_cube_pairs);
         } else {
           const test::FrameDiff d = test::DiffFrames(on.value(), off.value(), 1e-4);
@@ -710,8 +697,8 @@ TEST(Render, QuantizedTablesAreReusedOnlyForTheSameViewGeometry) {
   Renderer fresh(ml);
   auto expect = fresh.Render(o, KernelsNamed("auto"));
   ASSERT_TRUE(again.ok() && back.ok() && expect.ok());
-  EXPECT_TRUE(SameFrame(again.value(), expect.value()));
-  EXPECT_TRUE(SameFrame(back.value(), expect.value()));
+  EXPECT_TRUE(test::SameFrame(again.value(), expect.value()));
+  EXPECT_TRUE(test::SameFrame(back.value(), expect.value()));
 }
 
 TEST(Render, EightBitSamplesGiveTheImageOfTheSameValuesInSixteenBits) {
@@ -737,7 +724,7 @@ TEST(Render, EightBitSamplesGiveTheImageOfTheSameValuesInSixteenBits) {
         auto b = wide_renderer.Render(o, KernelsNamed("auto"));
         ASSERT_TRUE(a.ok() && b.ok());
         EXPECT_GT(a->stats.relevant_rays, 500);
-        EXPECT_TRUE(SameFrame(a.value(), b.value())) << "iso " << iso << " leaf " << leaf;
+        EXPECT_TRUE(test::SameFrame(a.value(), b.value())) << "iso " << iso << " leaf " << leaf;
       }
 }
 
@@ -754,7 +741,7 @@ TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
     o.experimental.lazy_coefficients = false;
     auto eager = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(lazy.ok() && eager.ok());
-    EXPECT_TRUE(SameFrame(lazy.value(), eager.value()));
+    EXPECT_TRUE(test::SameFrame(lazy.value(), eager.value()));
     EXPECT_GT(lazy->stats.work.cubes_idle, 0);
     EXPECT_EQ(lazy->stats.work.cubes_eager, 0);
     EXPECT_EQ(eager->stats.work.cubes_eager, eager->stats.work.cubes_idle);
@@ -933,7 +920,7 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
         auto f = r.Render(o, KernelsNamed("auto"));
         ASSERT_TRUE(f.ok());
         if (rays == RayMode::kExact) {
-          EXPECT_TRUE(SameFrame(reference.value(), f.value()))
+          EXPECT_TRUE(test::SameFrame(reference.value(), f.value()))
               << "leaf " << leaf << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
           EXPECT_EQ(reference->stats.ray_cube_pairs, f->stats.ray_cube_pairs);
           continue;
@@ -968,7 +955,7 @@ TEST(Render, BrickedLeavesKeepTheDomainsCaps) {
       o.leaf_edge = leaf;
       auto f = r.Render(o, KernelsNamed("auto"));
       ASSERT_TRUE(f.ok());
-      EXPECT_TRUE(SameFrame(reference.value(), f.value())) << "leaf " << leaf;
+      EXPECT_TRUE(test::SameFrame(reference.value(), f.value())) << "leaf " << leaf;
     }
   }
 }

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <cstring>
+
 #include <png.h>
 #include <unistd.h>
 
@@ -8,6 +10,19 @@
 #include <filesystem>
 
 namespace pcube::test {
+
+bool SameFrame(const Frame& a, const Frame& b) {
+  if (a.hit != b.hit || a.rgb != b.rgb) return false;
+  for (std::size_t p = 0; p < a.hit.size(); ++p) {
+    if (!a.hit[p]) continue;
+    if (std::memcmp(&a.t[p], &b.t[p], sizeof(float)) != 0 ||
+        std::memcmp(&a.position[3 * p], &b.position[3 * p], 3 * sizeof(float)) != 0 ||
+        std::memcmp(&a.normal[3 * p], &b.normal[3 * p], 3 * sizeof(float)) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
 
 FrameDiff DiffFrames(const Frame& a, const Frame& b, double tol) {
   FrameDiff d;

@@ -32,6 +32,9 @@ struct FrameDiff {
   double worst = 0;           // largest distance between common hits
 };
 FrameDiff DiffFrames(const Frame& a, const Frame& b, double tol);
+// Whether two frames have the same hit flags and image, and bitwise the same t, position and
+// normal on every hit pixel.
+bool SameFrame(const Frame& a, const Frame& b);
 
 // An 8-bit RGB PNG decoded by libpng (rows top first); empty with width = height = 0 when the
 // bytes are not a PNG.
