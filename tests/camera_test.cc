@@ -258,7 +258,8 @@ TEST(Camera, IdenticalForAnyTileSizeAndThreadCount) {
         {
           o.tile = tile;
           ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(threads), &f).ok());
-          EXPECT_TRUE(test::SameFrame(reference.value(), f)) << scene.name << ", leaf " << leaf << ", " << threads << " threads, tile " << tile;
+          EXPECT_TRUE(test::SameFrame(reference.value(), f))
+              << scene.name << ", leaf " << leaf << ", " << threads << " threads, tile " << tile;
           EXPECT_EQ(reference->stats.ray_cube_pairs, f.stats.ray_cube_pairs) << scene.name;
           EXPECT_EQ(reference->stats.relevant_rays, f.stats.relevant_rays) << scene.name;
         }

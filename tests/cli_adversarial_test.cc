@@ -309,6 +309,32 @@ TEST_F(Adversarial, SignalsDuringTheWriteRemoveTheTemporaryFiles) {
   }
 }
 
+TEST_F(Adversarial, BadCameraAndClippingInputIsRefusedNamingTheOption) {
+  const std::string out = " --size 16 --out " + Path("x.png") + " --aov " + Path("x.nrrd");
+  const std::string persp = "render ml:9 --camera perspective" + out;
+  ExpectRefused("render ml:9 --camera fisheye" + out, "--camera: unknown camera 'fisheye'");
+  ExpectRefused(persp + " --eye nan,0,0", "--eye");
+  ExpectRefused(persp + " --eye 1,2", "--eye");
+  for (const char* fov : {"0", "-3", "180", "181", "nan"}) ExpectRefused(persp + " --fov " + fov, "--fov");
+  ExpectRefused(persp + " --near -1", "--near");
+  ExpectRefused(persp + " --up 0,2,0", "--up: the up vector is parallel to the view direction");
+  ExpectRefused(persp + " --look-at 1,2,3", "--look-at: needs --eye");
+  ExpectRefused(persp + " --eye 1,2,3 --look-at 1,2,3", "--look-at: the point must differ from --eye");
+  ExpectRefused(persp + " --eye 0,0,0 --look-at 1,2,3 --dir 1,0,0", "--look-at: give either --dir or --look-at");
+  ExpectRefused(persp + " --rays quantized", "--rays quantized: the paper's quantized rays need an orthographic view");
+  ExpectRefused("render ml:9" + out + " --eye 1,2,3", "--eye: applies to --camera perspective only");
+  ExpectRefused("render ml:9" + out + " --fov 40", "--fov: applies to --camera perspective only");
+  ExpectRefused("render ml:9" + out + " --near 2", "--near: applies to --camera perspective only");
+  ExpectRefused(persp + " --clip-box 0,0,5,9,9,4", "--clip-box: x0,y0,z0,x1,y1,z1 must have x0 < x1");
+  ExpectRefused(persp + " --clip-box 0,0,0,9,9", "--clip-box: expected 6 finite numbers");
+  ExpectRefused(persp + " --clip-box 0,0,0,9,9,inf", "--clip-box");
+  ExpectRefused(persp + " --clip-plane 0,0,0,1", "--clip-plane: the normal a,b,c must not be zero");
+  ExpectRefused(persp + " --clip-plane 1,0,0", "--clip-plane: expected 4 finite numbers");
+  std::string seven;
+  for (int i = 0; i < 7; ++i) seven += " --clip-plane 1,0,0," + std::to_string(i);
+  ExpectRefused(persp + seven, "--clip-plane: at most 6 planes");
+}
+
 TEST_F(Adversarial, OptionsAreCheckedBeforeTheInputIsRead) {
   // Each bad option is named although the input does not exist (or would take long to build).
   const std::string missing = Path("nothere.nrrd");

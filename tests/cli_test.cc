@@ -137,6 +137,75 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(Outputs(), (std::vector<std::string>{"a.json", "a.nrrd", "a.png"}));  // no temporaries left
 }
 
+TEST_F(CliTest, PerspectiveAovsLetAnyoneRetraceEveryPixel) {
+  // The AOV contract for a perspective view from inside the volume, clipped: every ray starts at
+  // pcube_ray_origin, the hit lies at origin + t·(dir + px·du + py·dv) with t ≥ pcube_near, and
+  // inside every half-space pcube_clip lists; the statistics report the camera as used.
+  const CliRun r = Pcube(
+      "render ml:21 --camera perspective --eye 10,9,10 --dir 0.2,1,0.1 --fov 70 --near 0.5 --clip-box 1,2,1,19,19,19"
+      " --clip-plane 1,0,0,-6 --size 40x32 --aov " +
+      Path("p.nrrd") + " --stats " + Path("p.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto aov = ReadNrrd(Path("p.nrrd"));
+  ASSERT_TRUE(aov.ok()) << aov.status().message();
+  const std::string header = Slurp(Path("p.nrrd")).substr(0, 3000);
+  auto value = [&](const std::string& key) {
+    const std::size_t at = header.find(key + ":=");
+    EXPECT_NE(at, std::string::npos) << key;
+    return at == std::string::npos ? std::string() : header.substr(at + key.size() + 2, header.find('\n', at) - at - key.size() - 2);
+  };
+  auto vec3 = [&](const std::string& key) {
+    std::istringstream in(value(key));
+    Vec3 v{std::nan(""), std::nan(""), std::nan("")};
+    in >> v[0] >> v[1] >> v[2];
+    return v;
+  };
+  EXPECT_EQ(value("pcube_camera"), "perspective");
+  const Vec3 origin = vec3("pcube_ray_origin"), du = vec3("pcube_ray_du"), dv = vec3("pcube_ray_dv"), dir = vec3("pcube_ray_dir");
+  EXPECT_NEAR(origin[0], 10, 1e-12);
+  EXPECT_NEAR(origin[1], 9, 1e-12);
+  const double near = std::stod(value("pcube_near"));
+  EXPECT_NEAR(near, 0.5, 1e-12);
+  std::vector<std::array<double, 4>> planes;
+  std::istringstream clip(value("pcube_clip"));
+  for (std::string part; std::getline(clip, part, ';');) {
+    std::istringstream in(part);
+    std::array<double, 4> p{};
+    in >> p[0] >> p[1] >> p[2] >> p[3];
+    planes.push_back(p);
+  }
+  ASSERT_EQ(planes.size(), 7u);  // the box's six faces, then the plane
+  EXPECT_EQ(planes[6], (std::array<double, 4>{1, 0, 0, -6}));
+  int hits = 0;
+  for (std::int64_t p = 0; p < 40 * 32; ++p) {
+    if (aov->AtIndex(8 * p) == 0) continue;
+    ++hits;
+    const double t = aov->AtIndex(8 * p + 1), px = static_cast<double>(p % 40), py = static_cast<double>(p / 40);
+    EXPECT_GE(t, near - 1e-6);
+    double pos[3];
+    for (int a = 0; a < 3; ++a) {
+      pos[a] = aov->AtIndex(8 * p + 2 + a);
+      EXPECT_NEAR(pos[a], origin[a] + t * (dir[a] + px * du[a] + py * dv[a]), 1e-4) << "pixel " << p << " axis " << a;
+    }
+    for (const auto& h : planes) EXPECT_GE(h[0] * pos[0] + h[1] * pos[1] + h[2] * pos[2] + h[3], -1e-4) << "pixel " << p;
+  }
+  EXPECT_GT(hits, 200);
+  const auto j = nlohmann::json::parse(Slurp(Path("p.json")));
+  const auto& o = j["options"];
+  EXPECT_EQ(o["camera"], "perspective");
+  EXPECT_EQ(o["eye"], (std::vector<double>{10, 9, 10}));
+  EXPECT_EQ(o["fov"], 70.0);
+  EXPECT_EQ(o["near"], 0.5);
+  EXPECT_EQ(o["clip_box"], (std::vector<double>{1, 2, 1, 19, 19, 19}));
+  EXPECT_EQ(o["clip_planes"], nlohmann::json::parse("[[1.0, 0.0, 0.0, -6.0]]"));
+  // An orthographic AOV says so, and has no near.
+  ASSERT_EQ(Pcube("render ml:9 --size 8 --aov " + Path("o.nrrd")).code, 0);
+  const std::string ortho = Slurp(Path("o.nrrd")).substr(0, 2000);
+  EXPECT_NE(ortho.find("pcube_camera:=orthographic\n"), std::string::npos);
+  EXPECT_EQ(ortho.find("pcube_near"), std::string::npos);
+  EXPECT_EQ(ortho.find("pcube_clip"), std::string::npos);
+}
+
 TEST_F(CliTest, PrefilterRendersTheInterpolatingSpline) {
   // --prefilter: the surface is the iso-level of the spline through the samples (eq. 1a over
   // PrefilterQuadratic's coefficients), not of the approximating B-spline of the samples.

@@ -1,10 +1,12 @@
 // Frames that must not change by accident: five built-in scenes rendered by the pcube program
 // with the scalar reference kernel (the same arithmetic on every x86-64 CPU), each reduced to one
 // FNV-1a hash of its PNG, its AOV file and its counters (relevant rays, ray-cube pairs, pairs
-// bounded, and every TraversalWork counter). The expected hashes were computed by the program as
-// it was before the API and CLI reshaping of 2026-12-16 (tests/golden_frames.py, run on that
-// build), so this test shows that the reshaping changed no image, AOV or statistic. A change
-// that alters pictures on purpose recomputes them with tests/golden_frames.py and says so.
+// bounded, and every TraversalWork counter). The first five hashes were computed by the program
+// as it was before the API and CLI reshaping of 2026-12-16 and recomputed when the AOV header
+// gained pcube_camera (the PNGs, the AOV samples and the counters were checked unchanged: the
+// old hashes come back with that one header line removed); the last two, perspective views with
+// clipping, were added then. A change that alters pictures on purpose recomputes them with
+// tests/golden_frames.py and says so.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -38,11 +40,14 @@ TEST_F(CliTest, GoldenFramesAreUnchanged) {
     const char* args;
     std::uint64_t hash;
   } scenes[] = {
-      {"ml --size 96", 0xccb0de3438e08b7eULL},
-      {"ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3", 0x8a56f68324754838ULL},
-      {"blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16", 0x1ff9f27e4dfe72feULL},
-      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0x9462c965d79f7d16ULL},
-      {"blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25", 0xb8e71ca2c99e192aULL},
+      {"ml --size 96", 0xdde465e2da05a29aULL},
+      {"ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3", 0x6584fb4860b9418cULL},
+      {"blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16", 0x5e1ab09407f8a19cULL},
+      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0xaed3f6af067f6484ULL},
+      {"blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25", 0x1475386f688bb064ULL},
+      {"ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14", 0x4f2b09a8aa398226ULL},
+      {"blocks:40 --size 64 --camera perspective --eye 20,20,20 --dir 1,0.2,0.3 --fov 90 --near 1 --clip-box 0,0,0,39,39,26 --leaf 4",
+       0x91a47112ed5cbb9eULL},
   };
   for (const auto& scene : scenes) {
     const std::string out = " --kernel scalar --out " + Path("g.png") + " --aov " + Path("g.nrrd") + " --stats " + Path("g.json");

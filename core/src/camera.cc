@@ -43,7 +43,8 @@ Status CheckPerspective(const CameraParams& cam) {
   if (cam.eye && !Finite(*cam.eye)) return Status::Error("--eye: the eye must be a finite point");
   if (cam.look_at && !Finite(*cam.look_at)) return Status::Error("--look-at: the point must be finite");
   if (cam.look_at && !cam.eye) return Status::Error("--look-at: needs --eye (the view direction is look-at − eye)");
-  if (!(cam.fov_deg > 0 && cam.fov_deg < 180)) return Status::Error("--fov: the field of view must be between 0 and 180 degrees (exclusive)");
+  if (!(cam.fov_deg > 0 && cam.fov_deg < 180))
+    return Status::Error("--fov: the field of view must be between 0 and 180 degrees (exclusive)");
   if (cam.near && !(*cam.near >= 0 && *cam.near < 1e300)) return Status::Error("--near: must be a finite distance ≥ 0");
   return Status();
 }
@@ -187,7 +188,8 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
       const double distance = radius / std::sin(std::atan(tan_short));
       eye = Add(centre, Scale(f, -distance));
     }
-    const Vec3 d00 = Add(Add(f, Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)), Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
+    const Vec3 d00 = Add(Add(f, Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)),
+                         Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
     for (int a = 0; a < 3; ++a) {
       v.origin[a] = eye[a] / sp[a];
       v.du[a] = right[a] * v.pixel_size / sp[a];

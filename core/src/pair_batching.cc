@@ -12,8 +12,7 @@ namespace pcube {
 
 template <typename T>
 std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                  const T* gathered, const PixelRect* rect, const Tile& tile, Scratch<T>& sc,
-                                  FrameStats& st) const {
+                                  const T* gathered, const PixelRect* rect, const Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   PairBatch<T>& b = sc.batch;
   const std::size_t first = b.size();
   const auto cube = static_cast<std::int32_t>(b.cubes.size());

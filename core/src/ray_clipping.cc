@@ -24,6 +24,7 @@ void LinearRange(const Vec3& g, double c, const Box& b, double* lo, double* hi) 
 KeptRegion::KeptRegion(const View& view) : view_(view) {
   cuts_ = view.clipped || view.perspective();
   forward_index_ = view.inverse[2];
+  depth_offset_ = -(forward_index_[0] * view.origin[0] + forward_index_[1] * view.origin[1] + forward_index_[2] * view.origin[2]);
 }
 
 bool KeptRegion::Narrow(const Vec3& o, const Vec3& d, double* t0, double* t1) const {
@@ -66,9 +67,7 @@ bool KeptRegion::Outside(const Box& b) const {
     if (hi < 0) return true;
   }
   if (view_.perspective()) {
-    LinearRange(forward_index_, -(forward_index_[0] * view_.origin[0] + forward_index_[1] * view_.origin[1] +
-                                  forward_index_[2] * view_.origin[2]),
-                b, &lo, &hi);
+    LinearRange(forward_index_, depth_offset_, b, &lo, &hi);
     if (hi < view_.near) return true;
   }
   return false;
@@ -83,9 +82,7 @@ bool KeptRegion::Touches(const Box& b) const {
     if (!(lo > 0)) return true;
   }
   if (view_.perspective()) {
-    LinearRange(forward_index_, -(forward_index_[0] * view_.origin[0] + forward_index_[1] * view_.origin[1] +
-                                  forward_index_[2] * view_.origin[2]),
-                b, &lo, &hi);
+    LinearRange(forward_index_, depth_offset_, b, &lo, &hi);
     if (!(lo > view_.near)) return true;
   }
   return false;

@@ -36,7 +36,9 @@ class KeptRegion {
  private:
   const View& view_;
   bool cuts_ = false;
-  Vec3 forward_index_{};  // the depth's gradient in index space (perspective: t = forward·(p − eye))
+  // Perspective: the depth t of an index point p is forward_index_·p + depth_offset_.
+  Vec3 forward_index_{};
+  double depth_offset_ = 0;
 };
 
 }  // namespace pcube

@@ -160,7 +160,8 @@ Status ParseCameraOptions(const RenderFlags& g, const CLI::App& app, CameraParam
     PCUBE_RETURN_IF_ERROR(ParseVec3("--look-at", g.look_at, &at));
     cam->look_at = at;
   }
-  if (app.count("--fov") > 0 && cam->kind != CameraKind::kPerspective) return Status::Error("--fov: applies to --camera perspective only");
+  if (app.count("--fov") > 0 && cam->kind != CameraKind::kPerspective)
+    return Status::Error("--fov: applies to --camera perspective only");
   cam->fov_deg = g.fov;
   if (app.count("--near") > 0) cam->near = g.near;
   if (app.count("--clip-box") > 0) {
