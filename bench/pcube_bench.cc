@@ -499,7 +499,10 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     a frame should cost what its pixels cost, not its voxels);
 //   Alternating/bound/<scene>/<kernel>: sampled roots, A without the Bernstein-bound skip, B with
 //     it (ratio: what deciding pairs by their bound saves, or costs, with the scalar reference and
-//     with the best kernel — README's reason for `--bound-skip auto`).
+//     with the best kernel — README's reason for `--bound-skip auto`);
+//   Alternating/camera/<scene>: A the orthographic view, B the perspective view along the same
+//     axis (its default eye, 30° field of view; ratio: what projecting every box from the eye and
+//     ordering the children per node cost).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
@@ -517,6 +520,9 @@ void RegisterAlternatingRows() {
     RenderOptions sampled = one, exact = one;
     sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;
     RegisterAlternating("Alternating/roots/" + scene.name, {renderer, sampled, 1, volume}, {renderer, exact, 1, volume});
+    RenderOptions perspective = one;
+    perspective.camera.kind = CameraKind::kPerspective;
+    RegisterAlternating("Alternating/camera/" + scene.name, {renderer, one, 1, volume}, {renderer, perspective, 1, volume});
     RenderOptions unbounded = sampled, bounded = sampled;
     unbounded.experimental.bound_skip = BoundSkip::kOff, bounded.experimental.bound_skip = BoundSkip::kOn;
     for (const std::string kernel : {"scalar", "auto"})

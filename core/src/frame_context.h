@@ -13,6 +13,7 @@
 #include "pcube/internal/quantization.h"
 #include "pcube/render.h"
 #include "pcube/volume.h"
+#include "ray_clipping.h"
 
 namespace pcube {
 
@@ -31,6 +32,7 @@ struct FrameContext {
   const CubeKernel<T>& kernel;
   const QuantizedRays<T>* qrays;  // null for exact rays
   Frame& frame;
+  const KeptRegion& kept;  // what the clipping keeps (ray_clipping.h)
   // 8-bit volumes: P - iso for each of the 256 sample values, rounded as GatherSupport rounds
   // (in double, then once to T), so that a one-cube leaf's support is 27 loads instead of 27
   // conversions (a brick's contiguous rows convert as fast); null for other sample types.

@@ -8,7 +8,7 @@ namespace pcube {
 
 template <typename T, bool kExperimental>
 FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
-    : ctx_(ctx), kept_(ctx.view), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx) {
+    : ctx_(ctx), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -86,12 +86,12 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
   // With clipping (or a perspective eye, whose rays start at the near depth) a node that no ray
   // keeps is culled, and one that a cutting surface reaches is not "only entered from the cube
   // before": rays may start inside it.
-  if (!culled && kept_.Cuts()) culled = kept_.Outside(NodeBox(level, x, y, z));
+  if (!culled && ctx_.kept.Cuts()) culled = ctx_.kept.Outside(NodeBox(level, x, y, z));
   if (!culled && CullInside() && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
     for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
-    if (!boundary && kept_.Cuts()) boundary = kept_.Touches(NodeBox(level, x, y, z));
+    if (!boundary && ctx_.kept.Cuts()) boundary = ctx_.kept.Touches(NodeBox(level, x, y, z));
     culled = !boundary;
   }
   if (culled) st.work.nodes_culled++;
@@ -183,16 +183,22 @@ Box FrameWalk<T, kExperimental>::NodeBox(int level, std::int64_t x, std::int64_t
 // so their bounding rectangle holds every pixel centre whose ray meets the box.
 template <typename T, bool kExperimental>
 bool FrameWalk<T, kExperimental>::BoxSkipped(const Tile& tile, const Box& box, PixelRect* rect, FrameStats& st) const {
+  // The corners' (x, y, z) from the first one's and the box's edges (the projection is linear).
+  const View& view = ctx_.view;
+  double base[3], edge[3][3];
+  view.Project(box.lo, &base[0], &base[1], &base[2]);
+  for (int r = 0; r < 3; ++r)
+    for (int a = 0; a < 3; ++a) edge[a][r] = view.inverse[r][a] * (box.hi[a] - box.lo[a]);
   double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
   for (int c = 0; c < 8; ++c) {
-    const Vec3 p{(c & 1) ? box.hi[0] : box.lo[0], (c & 2) ? box.hi[1] : box.lo[1], (c & 4) ? box.hi[2] : box.lo[2]};
-    double x, y, z;
-    ctx_.view.Project(p, &x, &y, &z);
-    if (!(z > 0)) {  // reaches the eye's plane: any pixel may see it
+    double p[3] = {base[0], base[1], base[2]};
+    for (int a = 0; a < 3; ++a)
+      if ((c >> a) & 1) p[0] += edge[a][0], p[1] += edge[a][1], p[2] += edge[a][2];
+    if (!(p[2] > 0)) {  // reaches the eye's plane: any pixel may see it
       *rect = {tile.x0, tile.x1 - 1, tile.y0, tile.y1 - 1};
       return RectSkipped(tile, *rect, st);
     }
-    const double a = x / z, b = y / z;
+    const double inv = 1 / p[2], a = p[0] * inv, b = p[1] * inv;
     a0 = std::min(a0, a), a1 = std::max(a1, a);
     b0 = std::min(b0, b), b1 = std::max(b1, b);
   }
@@ -350,10 +356,10 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
         bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
                                                                cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
         // As for nodes (Culled): what the clipping removes, and no "inside" culling where it cuts.
-        if (kept_.Cuts() && verdict[i] != 0) {
+        if (ctx_.kept.Cuts() && verdict[i] != 0) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};
           const Box box = CubesBox(c0, c1);
-          culled = kept_.Outside(box) || (culled && !kept_.Touches(box));
+          culled = ctx_.kept.Outside(box) || (culled && !ctx_.kept.Touches(box));
         }
         if (culled) {
           st.work.cubes_culled++;

@@ -76,7 +76,6 @@ class FrameWalk {
   }
 
   const FrameContext<T>& ctx_;
-  KeptRegion kept_;
   bool perspective_ = false;
   PairBatcher<T> batcher_;
   PairCrossings<T> crossings_;

@@ -10,12 +10,7 @@
 namespace pcube {
 
 template <typename T>
-HitWriter<T>::HitWriter(const FrameContext<T>& ctx) : ctx_(ctx), kept_(ctx.view), shader_(ctx.opt.shading, ctx.view) {
-  for (int a = 0; a < 3; ++a) {
-    domain_.lo[a] = DomainLow(ctx.opt.filter);
-    domain_.hi[a] = DomainHigh(ctx.opt.filter, ctx.volume.dims()[a]);
-  }
-}
+HitWriter<T>::HitWriter(const FrameContext<T>& ctx) : ctx_(ctx), shader_(ctx.opt.shading, ctx.view) {}
 
 template <typename T>
 void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) const {
@@ -134,7 +129,7 @@ std::uint8_t HitWriter<T>::HitFlag(int px, int py, double t) const {
   const View& view = ctx_.view;
   double entry, scale;
   int surface;
-  kept_.Entry(view.RayOrigin(px, py), view.RayDirection(px, py), domain_, &entry, &surface, &scale);
+  ctx_.kept.Entry(view.RayOrigin(px, py), view.RayDirection(px, py), &entry, &surface, &scale);
   if (surface < 0) return 1;
   return std::fabs(t - entry) * scale <= 0.05 ? static_cast<std::uint8_t>(surface) : 1;
 }

@@ -33,8 +33,6 @@ class HitWriter {
   void CapNormal(std::uint8_t flag, int px, int py, Vec3* n) const;
 
   const FrameContext<T>& ctx_;
-  KeptRegion kept_;
-  Box domain_;
   FrameShader shader_;
 };
 

@@ -105,9 +105,9 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
       double q[3], s0, s1;
       for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
       if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
-      if (kept_.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
+      if (ctx_.kept.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
         double t0 = -1e300, t1 = 1e300;
-        if (!kept_.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) continue;
+        if (!ctx_.kept.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) continue;
         s0 = std::max(s0, t0 - tc), s1 = std::min(s1, t1 - tc);
         if (!(s0 < s1)) continue;
       }
@@ -126,8 +126,8 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
 }
 
 // Each pixel's own ray from the eye, o + t·d, against the cube [c − ½, c + ½]: with q = o − c,
-// the interval where q + t·d lies in the unit cube, cut to what the clipping keeps (the near
-// depth at least); the segment in the cube's local coordinates as for orthographic rays.
+// the interval where q + t·d lies in the unit cube, cut to what the clipping keeps (where it
+// cuts: ray_clipping.h); the segment in the cube's local coordinates as for orthographic rays.
 template <typename T>
 void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const {
   PairBatch<T>& b = sc.batch;
@@ -141,7 +141,7 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       const Vec3 d = view.RayDirection(px, py);
       double s0, s1;
       if (!CubeInterval(q, d.data(), &s0, &s1)) continue;
-      if (!kept_.Narrow(view.origin, d, &s0, &s1)) continue;
+      if (ctx_.kept.Cuts() && !ctx_.kept.Narrow(view.origin, d, &s0, &s1)) continue;
       Segment<T> seg;
       for (int i = 0; i < 3; ++i) {
         seg.entry[i] = static_cast<T>(q[i] + s0 * d[i]);

@@ -17,7 +17,7 @@ namespace pcube {
 template <typename T>
 class PairBatcher {
  public:
-  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), kept_(ctx.view), hex_(TemplateHexagon(ctx.view)) {}
+  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), hex_(TemplateHexagon(ctx.view)) {}
 
   // Queues the cube (ci, cj, ck), centred at pixel (ac, bc) and ray parameter tc: a pair for
   // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
@@ -42,7 +42,6 @@ class PairBatcher {
   void Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const;
 
   const FrameContext<T>& ctx_;
-  KeptRegion kept_;
   HexagonBounds hex_;
 };
 

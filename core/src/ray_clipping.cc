@@ -21,16 +21,30 @@ void LinearRange(const Vec3& g, double c, const Box& b, double* lo, double* hi) 
 
 }  // namespace
 
-KeptRegion::KeptRegion(const View& view) : view_(view) {
-  cuts_ = view.clipped || view.perspective();
+Box DomainBox(Filter filter, const std::array<std::int64_t, 3>& dims) {
+  Box b;
+  for (int a = 0; a < 3; ++a) b.lo[a] = DomainLow(filter), b.hi[a] = DomainHigh(filter, dims[a]);
+  return b;
+}
+
+KeptRegion::KeptRegion(const View& view, const Box& domain) : view_(view), domain_(domain) {
+  for (int a = 0; a < 3; ++a) has_box_ |= view.keep_lo[a] > -1e300 || view.keep_hi[a] < 1e300;
   forward_index_ = view.inverse[2];
   depth_offset_ = -(forward_index_[0] * view.origin[0] + forward_index_[1] * view.origin[1] + forward_index_[2] * view.origin[2]);
+  cuts_ = view.clipped;
+  if (view.perspective()) {
+    double nearest, farthest;
+    LinearRange(forward_index_, depth_offset_, domain, &nearest, &farthest);
+    // At or before the domain's nearest point (the default near: rounding aside), the near depth
+    // cuts nothing off any box: every point of the domain lies at or beyond it.
+    cuts_ |= !(view.near <= nearest + 1e-9 * (1 + std::fabs(nearest)));
+  }
 }
 
 bool KeptRegion::Narrow(const Vec3& o, const Vec3& d, double* t0, double* t1) const {
   double lo = *t0, hi = *t1;
   if (view_.perspective()) lo = std::max(lo, view_.near);
-  for (int a = 0; a < 3; ++a) {
+  for (int a = 0; a < 3 && has_box_; ++a) {
     if (d[a] == 0) {
       if (o[a] < view_.keep_lo[a] || o[a] > view_.keep_hi[a]) return false;
       continue;
@@ -88,7 +102,8 @@ bool KeptRegion::Touches(const Box& b) const {
   return false;
 }
 
-void KeptRegion::Entry(const Vec3& o, const Vec3& d, const Box& domain, double* t, int* surface, double* scale) const {
+void KeptRegion::Entry(const Vec3& o, const Vec3& d, double* t, int* surface, double* scale) const {
+  const Box& domain = domain_;
   double entry = -1e300, unit = 1;
   int which = -1;
   for (int a = 0; a < 3; ++a) {

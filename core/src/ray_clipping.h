@@ -4,7 +4,11 @@
 // inside it away from every cutting surface, or cut.
 #pragma once
 
+#include <array>
+#include <cstdint>
+
 #include "pcube/camera.h"
+#include "pcube/filter.h"
 
 namespace pcube {
 
@@ -12,12 +16,15 @@ namespace pcube {
 struct Box {
   Vec3 lo{}, hi{};
 };
+// The filter's domain of a grid of `dims` samples (filter.h's DomainLow/DomainHigh per axis).
+Box DomainBox(Filter filter, const std::array<std::int64_t, 3>& dims);
 
-// What the frame keeps; Cuts() is false for an orthographic frame without clipping (every test
-// below is then trivially passed, and the walk skips them).
+// What the frame keeps of the domain. Cuts() is false where nothing is cut off it (no clipping,
+// and a perspective eye in front of it all with the near depth at or before its nearest point):
+// every test below is then passed, and the stages skip them.
 class KeptRegion {
  public:
-  explicit KeptRegion(const View& view);
+  KeptRegion(const View& view, const Box& domain);
   bool Cuts() const { return cuts_; }
   // The ray o + t·d's kept t, narrowed into [*t0, *t1]; false when nothing is left.
   bool Narrow(const Vec3& o, const Vec3& d, double* t0, double* t1) const;
@@ -27,15 +34,17 @@ class KeptRegion {
   // rays may then start inside it, so a box wholly above the isovalue must still be walked.
   bool Touches(const Box& b) const;
 
-  // Where the ray o + t·d enters the kept part of the domain box `domain`, and through which
+  // Where the ray o + t·d enters the kept part of the domain, and through which
   // surface: 2 + axis for a face of the domain or the clip box ⊥ that axis, 5 the near plane,
   // 6 + i clip plane i (Frame::hit's cap values); *scale turns a distance in t into one in
   // voxels along the surface's normal.
-  void Entry(const Vec3& o, const Vec3& d, const Box& domain, double* t, int* surface, double* scale) const;
+  void Entry(const Vec3& o, const Vec3& d, double* t, int* surface, double* scale) const;
 
  private:
   const View& view_;
+  Box domain_;
   bool cuts_ = false;
+  bool has_box_ = false;  // a clip box was given (else its slabs are skipped)
   // Perspective: the depth t of an index point p is forward_index_·p + depth_offset_.
   Vec3 forward_index_{};
   double depth_offset_ = 0;

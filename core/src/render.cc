@@ -65,7 +65,8 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   const bool bytes = volume.type() == SampleType::kUInt8;
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
-  const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame, bytes ? byte_values : nullptr};
+  const KeptRegion kept(frame.view, DomainBox(opt.filter, volume.dims()));
+  const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame, kept, bytes ? byte_values : nullptr};
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
