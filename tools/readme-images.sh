@@ -14,3 +14,10 @@ $pcube render "$data/unc-cthead-paperlike/unc-cthead-paperlike.nrrd" --iso 40 --
   --azimuth -25 --size 384 --zoom 1.4 --out $out/cthead-face.png
 $pcube render "$data/unc-cthead/unc-cthead.nrrd" --iso 1150 --dir 0,1,0 --up 0,0,-1 \
   --azimuth 30 --size 384 --zoom 1.4 --out $out/cthead-skull.png
+head="$data/unc-cthead-paperlike/unc-cthead-paperlike.nrrd"
+$pcube render "$head" --iso 40 --dir 0,1,0 --up 0,0,-1 --azimuth -25 --size 384 --camera perspective --fov 45 --zoom 1.5 \
+  --out $out/cthead-perspective.png
+$pcube render "$head" --iso 90 --up 0,0,-1 --camera perspective --eye 128,175,65 --dir 0,-1,0.3 --fov 75 --size 384 \
+  --out $out/cthead-inside.png
+$pcube render "$head" --iso 90 --dir -1,0.7,0.25 --up 0,0,-1 --clip-plane -1,0,0,128 --size 384 --zoom 1.4 \
+  --out $out/cthead-clipped.png

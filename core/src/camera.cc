@@ -190,10 +190,11 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
     }
     const Vec3 d00 = Add(Add(f, Scale(right, -0.5 * (cam.width - 1) * v.pixel_size)),
                          Scale(up, 0.5 * (cam.height - 1) * v.pixel_size));
+    const Vec3 step_u = Scale(right, v.pixel_size), step_v = Scale(up, -v.pixel_size);
     for (int a = 0; a < 3; ++a) {
       v.origin[a] = eye[a] / sp[a];
-      v.du[a] = right[a] * v.pixel_size / sp[a];
-      v.dv[a] = -up[a] * v.pixel_size / sp[a];
+      v.du[a] = step_u[a] / sp[a];
+      v.dv[a] = step_v[a] / sp[a];
       v.dir[a] = d00[a] / sp[a];
     }
     // Depth is linear: the domain's smallest depth is that of one of its corners.

@@ -151,8 +151,7 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
     const int oct = ((i & 1) ^ flip[0]) | ((((i >> 1) & 1) ^ flip[1]) << 1) | ((((i >> 2) & 1) ^ flip[2]) << 2);
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
-    if (Culled(level - 1, cx, cy, cz, st)) continue;
-    VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);
+    if (!Culled(level - 1, cx, cy, cz, st)) VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);
   }
 }
 

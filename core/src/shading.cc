@@ -84,8 +84,8 @@ unsigned char FrameShader::Srgb(double x) const {
 
 void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb, const Vec3* toward_viewer) const {
   Vec3 nn = n;
-  const Vec3& v = toward_viewer != nullptr ? *toward_viewer : view_;
-  if (nn[0] * v[0] + nn[1] * v[1] + nn[2] * v[2] < 0) nn = {-n[0], -n[1], -n[2]};
+  const Vec3& viewer = toward_viewer != nullptr ? *toward_viewer : view_;
+  if (nn[0] * viewer[0] + nn[1] * viewer[1] + nn[2] * viewer[2] < 0) nn = {-n[0], -n[1], -n[2]};
   const double diff = std::max(0.0, nn[0] * light_[0] + nn[1] * light_[1] + nn[2] * light_[2]);
   const double dot_half = nn[0] * half_[0] + nn[1] * half_[1] + nn[2] * half_[2];
   const double nh = dot_half > 0 ? (dot_half < 1 ? dot_half : 1.0) : 0.0;  // NaN → 0: it indexes pow_
