@@ -141,7 +141,8 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       const Vec3 d = view.RayDirection(px, py);
       double s0, s1;
       if (!CubeInterval(q, d.data(), &s0, &s1)) continue;
-      if (ctx_.kept.Cuts() && !ctx_.kept.Narrow(view.origin, d, &s0, &s1)) continue;
+      s0 = std::max(s0, view.near);  // never behind the eye, whatever the rounding of the domain's depth
+      if (!(s0 < s1) || (ctx_.kept.Cuts() && !ctx_.kept.Narrow(view.origin, d, &s0, &s1))) continue;
       Segment<T> seg;
       for (int i = 0; i < 3; ++i) {
         seg.entry[i] = static_cast<T>(q[i] + s0 * d[i]);
