@@ -49,3 +49,11 @@ find_program(PCUBE_CLANG_FORMAT NAMES clang-format clang-format-14)
 add_test(NAME format
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${PCUBE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+
+# The Python module's pytest suite (tools/python/tests), on Debian's python3 with the module
+# from this build, where the module was built.
+if(TARGET pcube_python)
+  add_test(NAME python_module COMMAND ${PCUBE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/python/tests)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${PCUBE_PYTHON_MODULE_DIR};PCUBE_BIN=$<TARGET_FILE:pcube_cli>;MPLBACKEND=Agg")
+endif()

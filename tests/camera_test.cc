@@ -12,6 +12,7 @@
 
 #include "pcube/camera.h"
 #include "pcube/filter.h"
+#include "pcube/io.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
 #include "pcube/render.h"
@@ -238,6 +239,51 @@ TEST(Camera, CutFacesAreCapsShadedWithTheirNormals) {
   int near_caps = 0;
   for (std::uint8_t h : inside->hit) near_caps += h == 5;
   EXPECT_GT(near_caps, 100);
+}
+
+TEST(Camera, EveryCapLiesOnTheSurfaceItNames) {
+  // A cap's hit value names the surface its ray entered the kept domain through; its position
+  // lies on that surface. The blocks' crossings lie on cube faces, where a first crossing at a
+  // cube's entry inside the domain is no cap (value 1): flagging by "at a cube's entry" instead of
+  // "at the kept domain's entry" would mark those.
+  Result<Volume> blocks = MakeBuiltin("blocks:40");
+  ASSERT_TRUE(blocks.ok());
+  Renderer r(blocks.value());
+  for (Filter filter : {Filter::kQuadratic, Filter::kTrilinear})
+    for (const Vec3& dir : {Vec3{1, 0, 0}, Vec3{0.3, 1, 0.2}, Vec3{-1, -0.5, 0.25}}) {
+      RenderOptions o;
+      o.iso = 100;
+      o.filter = filter;
+      o.camera.width = o.camera.height = 80;
+      o.camera.dir = dir;
+      o.camera.up = std::fabs(dir[2]) < 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
+      o.camera.clip_box = ClipBox{{3, 2, 4}, {37, 38, 33}};
+      o.camera.clip_planes = {{1, 1, 0, -30}};
+      for (CameraKind kind : {CameraKind::kOrthographic, CameraKind::kPerspective}) {
+        o.camera.kind = kind;
+        auto f = r.Render(o, KernelsNamed("auto"));
+        ASSERT_TRUE(f.ok());
+        int caps = 0, surface = 0;
+        for (std::size_t p = 0; p < f->hit.size(); ++p) {
+          const std::uint8_t h = f->hit[p];
+          surface += h == 1;
+          if (h < 2) continue;
+          ++caps;
+          const float* x = &f->position[3 * p];
+          if (h <= 4) {
+            const int a = h - 2;
+            const double lo = std::max(DomainLow(filter), o.camera.clip_box->lo[a]);
+            const double hi = std::min(DomainHigh(filter, 40), o.camera.clip_box->hi[a]);
+            EXPECT_LE(std::min(std::fabs(x[a] - lo), std::fabs(x[a] - hi)), 1e-3) << "pixel " << p << " axis " << a;
+          } else {
+            ASSERT_EQ(h, 6);
+            EXPECT_NEAR((x[0] + x[1] - 30) / std::sqrt(2.0), 0, 1e-3) << "pixel " << p;
+          }
+        }
+        EXPECT_GT(caps, 50);
+        EXPECT_GT(surface, 50);
+      }
+    }
 }
 
 TEST(Camera, IdenticalForAnyTileSizeAndThreadCount) {

@@ -9,3 +9,8 @@ target_link_libraries(pcube_cli_lib PUBLIC pcube::pcube CLI11::CLI11 PRIVATE nlo
 add_executable(pcube_cli pcube/main.cc)
 set_target_properties(pcube_cli PROPERTIES OUTPUT_NAME pcube)
 target_link_libraries(pcube_cli PRIVATE pcube_cli_lib)
+
+option(PCUBE_PYTHON "Build the Python module (when pybind11 is found)" ON)
+if(PCUBE_PYTHON)
+  add_subdirectory(python)
+endif()

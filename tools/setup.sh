@@ -15,6 +15,8 @@ packages=(
   libcli11-dev                   # command-line parsing of the pcube program
   python3                        # tools/results_table.py and its test (standard library only)
   clang-format                   # the formatting check of the test suite (.clang-format, clang-format 14)
+  pybind11-dev python3-dev       # the Python module (tools/python)
+  python3-numpy python3-pytest python3-matplotlib  # its arrays, its pytest suite, its examples
 )
 case "${1:-}" in
   --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14

@@ -37,7 +37,46 @@ bool ParseSampleType(std::string_view name, SampleType* type) {
 }
 
 Volume::Volume(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing)
-    : dims_(dims), spacing_(spacing), type_(type), bytes_(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]) * SampleBytes(type)) {}
+    : dims_(dims), spacing_(spacing), type_(type), own_(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]) * SampleBytes(type)) {
+  data_ = own_.data();
+  size_ = own_.size();
+}
+
+Result<Volume> Volume::Borrow(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing, const void* samples,
+                              std::size_t size, std::shared_ptr<const void> owner) {
+  for (std::int64_t n : dims)
+    if (n < 1 || n > (std::int64_t{1} << 40)) return Status::Error("every dimension must be at least 1");
+  std::uint64_t bytes = SampleBytes(type);
+  bool overflow = false;
+  for (std::int64_t n : dims) overflow |= __builtin_mul_overflow(bytes, static_cast<std::uint64_t>(n), &bytes);
+  if (overflow || bytes != size) return Status::Error("the samples' size does not match the dimensions and type");
+  if (samples == nullptr || reinterpret_cast<std::uintptr_t>(samples) % SampleBytes(type) != 0) {
+    return Status::Error("the samples must be aligned to their type's size");
+  }
+  Volume v;
+  v.dims_ = dims, v.spacing_ = spacing, v.type_ = type;
+  v.data_ = static_cast<std::uint8_t*>(const_cast<void*>(samples));
+  v.size_ = size;
+  v.owner_ = owner != nullptr ? std::move(owner) : std::make_shared<int>(0);
+  return v;
+}
+
+Volume::Volume(const Volume& other)
+    : dims_(other.dims_),
+      spacing_(other.spacing_),
+      type_(other.type_),
+      own_(other.own_),
+      owner_(other.owner_),
+      size_(other.size_),
+      name_(other.name_),
+      source_files_(other.source_files_) {
+  data_ = owner_ != nullptr ? other.data_ : own_.data();
+}
+
+Volume& Volume::operator=(const Volume& other) {
+  if (this != &other) *this = Volume(other);
+  return *this;
+}
 
 double Volume::AtIndex(VoxelIndex index) const {
   return Visit([index](const auto* p) { return static_cast<double>(p[index]); });
@@ -53,20 +92,20 @@ double Volume::AtClamped(std::int64_t i, std::int64_t j, std::int64_t k) const {
 void Volume::Set(std::int64_t i, std::int64_t j, std::int64_t k, double value) {
   const VoxelIndex idx = Index(i, j, k);
   switch (type_) {
-    case SampleType::kUInt8: bytes_[idx] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L)); return;
+    case SampleType::kUInt8: data_[idx] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L)); return;
     case SampleType::kUInt16: {
       const auto v = static_cast<std::uint16_t>(std::clamp(std::lround(value), 0L, 65535L));
-      std::memcpy(&bytes_[2 * idx], &v, 2);
+      std::memcpy(&data_[2 * idx], &v, 2);
       return;
     }
     case SampleType::kInt16: {
       const auto v = static_cast<std::int16_t>(std::clamp(std::lround(value), -32768L, 32767L));
-      std::memcpy(&bytes_[2 * idx], &v, 2);
+      std::memcpy(&data_[2 * idx], &v, 2);
       return;
     }
     case SampleType::kFloat32: {
       const auto v = static_cast<float>(value);
-      std::memcpy(&bytes_[4 * idx], &v, 4);
+      std::memcpy(&data_[4 * idx], &v, 4);
       return;
     }
   }

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
+#include <set>
 #include <string>
 
 #include "pcube/io.h"
@@ -105,13 +106,49 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental);
 // files, prefilters it with --prefilter and holds the run to the memory limit. `frame_copies`:
 // frames held at once (verify: 2).
 Status ParseRenderOptions(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, RenderSetup* out);
+// Which options a parse was given: CLI11's counts (the program), or a set of option names (the
+// Python module, which fills the flags through the same options without an argv).
+class OptionsGiven {
+ public:
+  explicit OptionsGiven(const CLI::App& app) : app_(&app) {}
+  explicit OptionsGiven(std::set<std::string> names) : names_(std::move(names)) {}
+  bool operator()(const std::string& option) const { return app_ != nullptr ? app_->count(option) > 0 : names_.count(option) > 0; }
+
+ private:
+  const CLI::App* app_ = nullptr;
+  std::set<std::string> names_;
+};
+Status ParseRenderOptions(const InputOptions& in, const RenderFlags& flags, const OptionsGiven& given, RenderSetup* out);
 Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies, RenderSetup* out);
+// BuildRenderSetup's steps after the volume is in out->volume (the Python module's entry, whose
+// volumes come from numpy): the isovalue (Otsu's threshold unless `iso_set`), the memory limit,
+// and the prefilter.
+Status FinishRenderSetup(bool iso_set, int frame_copies, RenderSetup* out);
+// Its two parts: the run's memory (volume, octree, tables, `frame_copies` frames, outputs)
+// against the limit, and --prefilter's coefficients replacing out->volume.
+Status CheckRunMemory(const RenderSetup& setup, int frame_copies);
+Status PrefilterSetupVolume(RenderSetup* out);
+// The --stats JSON of a run's last frame (README, "Statistics").
+std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const std::vector<double>& frames_ms,
+                          std::size_t octree_bytes);
 
 // `pcube verify`'s own options beside the render ones.
 struct VerifyFlags {
   std::string against = "scalar";
   double position_tolerance = 1e-4;  // voxels
 };
+// What `pcube verify` reports of a frame (`test`) against the reference frame (`ref`): hit
+// pixels, coverage differences, hit positions and normals over the common hits, pixel values,
+// and whether coverage and positions beyond `position_tolerance` each differ on at most 0.05%
+// of the reference's hits (+1).
+struct VerifyFigures {
+  std::int64_t reference_hits = 0, hits = 0, coverage = 0, common_hits = 0, far = 0, pixels_differ = 0;
+  int max_pixel = 0;
+  double position_max = 0, position_p99 = 0, position_rms = 0, normal_max_deg = 0, normal_p99_deg = 0;
+  bool pass = false;
+};
+VerifyFigures CompareFrames(const Frame& ref, const Frame& test, double position_tolerance);
+
 // `pcube info`'s.
 struct InfoFlags {
   bool targets = false;

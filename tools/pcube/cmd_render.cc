@@ -147,24 +147,23 @@ Status ParseNamed(const char* option, Result<E> parsed, E* out) {
 
 // The camera kind, the perspective settings and the clipping; perspective settings with an
 // orthographic camera are refused (by ValidateCamera, and --fov here: it has a default).
-Status ParseCameraOptions(const RenderFlags& g, const CLI::App& app, CameraParams* cam) {
+Status ParseCameraOptions(const RenderFlags& g, const OptionsGiven& given, CameraParams* cam) {
   PCUBE_RETURN_IF_ERROR(ParseNamed("--camera", ParseCameraKind(g.camera), &cam->kind));
-  if (app.count("--eye") > 0) {
+  if (given("--eye")) {
     Vec3 eye;
     PCUBE_RETURN_IF_ERROR(ParseVec3("--eye", g.eye, &eye));
     cam->eye = eye;
   }
-  if (app.count("--look-at") > 0) {
-    if (app.count("--dir") > 0) return Status::Error("--look-at: give either --dir or --look-at, not both");
+  if (given("--look-at")) {
+    if (given("--dir")) return Status::Error("--look-at: give either --dir or --look-at, not both");
     Vec3 at;
     PCUBE_RETURN_IF_ERROR(ParseVec3("--look-at", g.look_at, &at));
     cam->look_at = at;
   }
-  if (app.count("--fov") > 0 && cam->kind != CameraKind::kPerspective)
-    return Status::Error("--fov: applies to --camera perspective only");
+  if (given("--fov") && cam->kind != CameraKind::kPerspective) return Status::Error("--fov: applies to --camera perspective only");
   cam->fov_deg = g.fov;
-  if (app.count("--near") > 0) cam->near = g.near;
-  if (app.count("--clip-box") > 0) {
+  if (given("--near")) cam->near = g.near;
+  if (given("--clip-box")) {
     double b[6];
     PCUBE_RETURN_IF_ERROR(ParseNumbers("--clip-box", g.clip_box, 6, "x0,y0,z0,x1,y1,z1", b));
     cam->clip_box = ClipBox{{b[0], b[1], b[2]}, {b[3], b[4], b[5]}};
@@ -179,6 +178,10 @@ Status ParseCameraOptions(const RenderFlags& g, const CLI::App& app, CameraParam
 }
 
 Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CLI::App& app, RenderSetup* out) {
+  return ParseRenderOptions(in, g, OptionsGiven(app), out);
+}
+
+Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const OptionsGiven& given, RenderSetup* out) {
   RenderOptions& opt = out->options;
   PCUBE_RETURN_IF_ERROR(ParseSize(g.size, &opt.camera.width, &opt.camera.height));
   PCUBE_RETURN_IF_ERROR(ParseVec3("--dir", g.dir, &opt.camera.dir));
@@ -186,7 +189,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   if (!g.light.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--light", g.light, &opt.shading.light));
   if (!g.material.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--material", g.material, &opt.shading.material));
   if (!g.background.empty()) PCUBE_RETURN_IF_ERROR(ParseVec3("--background", g.background, &opt.shading.background));
-  if (app.count("--depth-cue") > 0) {
+  if (given("--depth-cue")) {
     if (!(g.depth_cue >= 0 && g.depth_cue <= 1)) return Status::Error("--depth-cue: must be between 0 and 1");
     opt.shading.depth_cue = g.depth_cue;
   }
@@ -199,7 +202,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   opt.camera.azimuth_deg = g.azimuth;
   opt.camera.elevation_deg = g.elevation;
   opt.camera.zoom = g.zoom;
-  PCUBE_RETURN_IF_ERROR(ParseCameraOptions(g, app, &opt.camera));
+  PCUBE_RETURN_IF_ERROR(ParseCameraOptions(g, given, &opt.camera));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--filter", ParseFilter(g.filter), &opt.filter));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--rays", ParseRayMode(g.rays), &opt.rays));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--precision", ParsePrecision(g.precision), &opt.precision));
@@ -215,13 +218,15 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   opt.experimental.occlusion = !g.no_occlusion;
   opt.experimental.lazy_coefficients = !g.eager_coefficients;
   // Validate the volume-independent options before loading a (possibly large) volume.
-  const bool iso_given = app.count("--iso") > 0;
+  const bool iso_given = given("--iso");
   opt.iso = iso_given ? g.iso : 0.0;
   PCUBE_RETURN_IF_ERROR(ValidateOptions(opt));
-  auto kernels = MakeKernels(g.kernel);
-  if (!kernels.ok()) return kernels.status();
-  out->kernels = std::move(kernels).value();
-  out->kernel_name = g.kernel;
+  if (out->kernel_name != g.kernel || out->kernels.f == nullptr) {  // a setup reused for many frames keeps its kernels
+    auto kernels = MakeKernels(g.kernel);
+    if (!kernels.ok()) return kernels.status();
+    out->kernels = std::move(kernels).value();
+    out->kernel_name = g.kernel;
+  }
   if (g.prefilter && opt.filter != Filter::kQuadratic) return Status::Error("--prefilter: applies to the quadratic filter only");
   out->prefilter = g.prefilter;
   PCUBE_RETURN_IF_ERROR(ParseInputOptions(in, &out->input));
@@ -232,7 +237,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
   out->out = g.out, out->aov = g.aov, out->stats = g.stats;
   out->outputs.clear();
   for (const auto& [name, path] : {std::pair{"--out", g.out}, {"--aov", g.aov}, {"--stats", g.stats}}) {
-    if (app.count(name) == 0) continue;
+    if (!given(name)) continue;
     auto target = ResolveOutput(name, path);
     if (!target.ok()) return target.status();
     out->outputs.push_back(std::move(target).value());
@@ -248,8 +253,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const CL
 
 Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const CLI::App& app, int frame_copies, RenderSetup* out) {
   PCUBE_RETURN_IF_ERROR(ParseRenderOptions(in, flags, app, out));
-  RenderOptions& opt = out->options;
-  const int threads = out->threads > 0 ? out->threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const RenderOptions& opt = out->options;
   // What the frame buffers and outputs alone need is known before anything is read.
   const std::uint64_t per_frame = FrameBufferBytes(opt.camera.width, opt.camera.height);
   PCUBE_RETURN_IF_ERROR(
@@ -260,47 +264,128 @@ Status BuildRenderSetup(const InputOptions& in, const RenderFlags& flags, const 
   out->volume = std::move(volume).value();
   PCUBE_RETURN_IF_ERROR(CheckOutputsDistinct(out->outputs, out->volume.source_files()));
   const bool iso_given = app.count("--iso") > 0;
-  out->iso_source = "given";
-  if (!iso_given) {
-    if (IsBuiltinName(in.input)) {
-      opt.iso = BuiltinIsovalue(in.input);
-      out->iso_source = "built-in default";
-    } else {
-      opt.iso = ComputeStats(out->volume).otsu;
-      out->iso_source = "Otsu threshold; set --iso";
-    }
+  if (!iso_given && IsBuiltinName(in.input)) {
+    out->options.iso = BuiltinIsovalue(in.input);
+    out->iso_source = "built-in default";
   }
-  auto memory = EstimateFrameMemory(out->volume, opt, threads, false);
+  return FinishRenderSetup(iso_given || IsBuiltinName(in.input), frame_copies, out);
+}
+
+Status FinishRenderSetup(bool iso_set, int frame_copies, RenderSetup* out) {
+  if (out->iso_source.empty()) out->iso_source = "given";
+  if (!iso_set) {
+    out->options.iso = ComputeStats(out->volume).otsu;
+    out->iso_source = "Otsu threshold; set --iso";
+  }
+  PCUBE_RETURN_IF_ERROR(CheckRunMemory(*out, frame_copies));
+  return out->prefilter ? PrefilterSetupVolume(out) : Status();
+}
+
+Status CheckRunMemory(const RenderSetup& s, int frame_copies) {
+  const RenderOptions& opt = s.options;
+  const int threads = s.threads > 0 ? s.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  auto memory = EstimateFrameMemory(s.volume, opt, threads, false);
   if (!memory.ok()) return memory.status();
-  const std::uint64_t voxels = static_cast<std::uint64_t>(out->volume.voxel_count());
-  const std::uint64_t prefilter_bytes = out->prefilter ? 12 * voxels : 0;  // double solve + float32 result
-  const std::uint64_t need = out->volume.byte_size() + prefilter_bytes + memory->octree + memory->tables + memory->tiles +
+  const std::uint64_t voxels = static_cast<std::uint64_t>(s.volume.voxel_count());
+  const std::uint64_t prefilter_bytes = s.prefilter ? 12 * voxels : 0;  // double solve + float32 result
+  const std::uint64_t need = s.volume.byte_size() + prefilter_bytes + memory->octree + memory->tables + memory->tiles +
                              memory->frame * static_cast<std::uint64_t>(frame_copies) +
-                             OutputBytes(*out, opt.camera.width, opt.camera.height);
-  PCUBE_RETURN_IF_ERROR(CheckMemory(*out, need,
-                                    "this run (volume " + ByteText(out->volume.byte_size()) + ", octree " + ByteText(memory->octree) +
-                                        ", frame " + ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")"));
-  if (out->prefilter) {
-    // The solve's inverse has row sums of at most 2 per axis ((6 - 2)/8 is the diagonal's
-    // dominance), so coefficients stay within 8 times the samples' magnitude: refuse what
-    // float32 coefficients could not hold.
-    double magnitude = 0;
-    out->volume.Visit([&](const auto* p) {
-      for (VoxelIndex i = 0; i < out->volume.voxel_count(); ++i) magnitude = std::max(magnitude, std::fabs(static_cast<double>(p[i])));
-    });
-    if (magnitude > 4e37) {
-      char text[64];
-      std::snprintf(text, sizeof text, "%g", magnitude);
-      return Status::Error("--prefilter: " + out->volume.name() + " holds values up to " + text +
-                           ", whose coefficients could overflow float32 (supported: |value| ≤ 4e37)");
-    }
-    const auto t0 = std::chrono::steady_clock::now();
-    Volume coefficients = PrefilterQuadratic(out->volume);
-    out->prefilter_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    out->prefilter_bytes = coefficients.byte_size();
-    out->volume = std::move(coefficients);
+                             OutputBytes(s, opt.camera.width, opt.camera.height);
+  return CheckMemory(s, need,
+                     "this run (volume " + ByteText(s.volume.byte_size()) + ", octree " + ByteText(memory->octree) + ", frame " +
+                         ByteText(memory->frame) + ", tables " + ByteText(memory->tables) + ")");
+}
+
+Status PrefilterSetupVolume(RenderSetup* out) {
+  // The solve's inverse has row sums of at most 2 per axis ((6 - 2)/8 is the diagonal's
+  // dominance), so coefficients stay within 8 times the samples' magnitude: refuse what
+  // float32 coefficients could not hold.
+  double magnitude = 0;
+  out->volume.Visit([&](const auto* p) {
+    for (VoxelIndex i = 0; i < out->volume.voxel_count(); ++i) magnitude = std::max(magnitude, std::fabs(static_cast<double>(p[i])));
+  });
+  if (magnitude > 4e37) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%g", magnitude);
+    return Status::Error("--prefilter: " + out->volume.name() + " holds values up to " + text +
+                         ", whose coefficients could overflow float32 (supported: |value| ≤ 4e37)");
   }
+  const auto t0 = std::chrono::steady_clock::now();
+  Volume coefficients = PrefilterQuadratic(out->volume);
+  out->prefilter_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out->prefilter_bytes = coefficients.byte_size();
+  out->volume = std::move(coefficients);
   return Status();
+}
+
+std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const std::vector<double>& frames_ms,
+                          std::size_t octree_bytes) {
+  const RenderOptions& opt = setup.options;
+  const Volume* volume = &setup.volume;
+  const FrameStats& st = frame.stats;
+  const auto& d = volume->dims();
+  const std::string& iso_source = setup.iso_source;
+  const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
+      crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
+  std::vector<double> sorted = frames_ms;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted.empty()           ? 0
+                        : sorted.size() % 2 == 1 ? sorted[sorted.size() / 2]
+                                                 : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  nlohmann::json j;
+  j["input"] = volume->name();
+  j["dims"] = {d[0], d[1], d[2]};
+  j["spacing"] = {volume->spacing()[0], volume->spacing()[1], volume->spacing()[2]};
+  j["frames_ms"] = frames_ms;
+  j["median_ms"] = median;
+  j["relevant_rays"] = st.relevant_rays;
+  j["ray_cube_pairs"] = st.ray_cube_pairs;
+  j["pairs_bounded"] = st.pairs_bounded;
+  j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays)
+                                                 : 0.0;
+  // What the tiles did: depends on the tile size (render.h, TraversalWork), unlike the counters above.
+  j["work"] = {{"cubes_visited", st.work.cubes_visited},     {"cubes_culled", st.work.cubes_culled},
+               {"cubes_idle", st.work.cubes_idle},           {"cubes_eager", st.work.cubes_eager},
+               {"pairs_discarded", st.work.pairs_discarded}, {"nodes_visited", st.work.nodes_visited},
+               {"nodes_culled", st.work.nodes_culled},       {"nodes_outside_tile", st.work.nodes_outside},
+               {"nodes_occluded", st.work.nodes_occluded}};
+  j["octree_bytes"] = octree_bytes;
+  j["volume_bytes"] = volume->byte_size();
+  j["table_bytes"] = st.table_bytes;
+  j["phases_ms"] = {{"setup", st.setup_ms}, {"traversal", st.traverse_ms}, {"shading", st.shade_ms}};
+  j["tiles"] = st.tiles;
+  j["max_tile_ms"] = st.max_tile_ms;
+  j["mean_tile_ms"] = st.mean_tile_ms;
+  j["kernel"] = st.kernel;
+  j["threads"] = st.threads;
+  // clang-format off
+  j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
+                  {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
+                  {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
+                  {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
+                  {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
+                  {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter},
+                  {"cull_inside", opt.experimental.cull_inside}, {"occlusion", opt.experimental.occlusion},
+                  {"bound_skip", bound_skip}, {"frames", setup.frames}};
+  // clang-format on
+  const View& v = frame.view;
+  j["options"]["camera"] = CameraKindName(v.kind);
+  if (v.perspective()) {
+    const auto& sp = volume->spacing();
+    j["options"]["eye"] = {v.origin[0] * sp[0], v.origin[1] * sp[1], v.origin[2] * sp[2]};  // world, as used
+    j["options"]["fov"] = opt.camera.fov_deg;
+    j["options"]["near"] = v.near * v.length_unit;
+    if (opt.camera.look_at) j["options"]["look_at"] = *opt.camera.look_at;
+  }
+  j["options"]["clip_box"] = nullptr;
+  if (opt.camera.clip_box) {
+    const ClipBox& b = *opt.camera.clip_box;
+    j["options"]["clip_box"] = {b.lo[0], b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
+  }
+  j["options"]["clip_planes"] = nlohmann::json::array();
+  for (const ClipPlane& p : opt.camera.clip_planes) j["options"]["clip_planes"].push_back({p.a, p.b, p.c, p.d});
+  // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app) {
@@ -384,60 +469,7 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     aov = EncodeAov(frame, keys);
   }
   if (!setup.stats.empty()) {
-    nlohmann::json j;
-    j["input"] = volume->name();
-    j["dims"] = {d[0], d[1], d[2]};
-    j["spacing"] = {volume->spacing()[0], volume->spacing()[1], volume->spacing()[2]};
-    j["frames_ms"] = frames_ms;
-    j["median_ms"] = median;
-    j["relevant_rays"] = st.relevant_rays;
-    j["ray_cube_pairs"] = st.ray_cube_pairs;
-    j["pairs_bounded"] = st.pairs_bounded;
-    j["pairs_per_relevant_ray"] = st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays)
-                                                   : 0.0;
-    // What the tiles did: depends on the tile size (render.h, TraversalWork), unlike the counters above.
-    j["work"] = {{"cubes_visited", st.work.cubes_visited},     {"cubes_culled", st.work.cubes_culled},
-                 {"cubes_idle", st.work.cubes_idle},           {"cubes_eager", st.work.cubes_eager},
-                 {"pairs_discarded", st.work.pairs_discarded}, {"nodes_visited", st.work.nodes_visited},
-                 {"nodes_culled", st.work.nodes_culled},       {"nodes_outside_tile", st.work.nodes_outside},
-                 {"nodes_occluded", st.work.nodes_occluded}};
-    j["octree_bytes"] = octree_bytes;
-    j["volume_bytes"] = volume->byte_size();
-    j["table_bytes"] = st.table_bytes;
-    j["phases_ms"] = {{"setup", st.setup_ms}, {"traversal", st.traverse_ms}, {"shading", st.shade_ms}};
-    j["tiles"] = st.tiles;
-    j["max_tile_ms"] = st.max_tile_ms;
-    j["mean_tile_ms"] = st.mean_tile_ms;
-    j["kernel"] = st.kernel;
-    j["threads"] = st.threads;
-    // clang-format off
-    j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
-                    {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
-                    {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
-                    {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
-                    {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
-                    {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter},
-                    {"cull_inside", opt.experimental.cull_inside}, {"occlusion", opt.experimental.occlusion},
-                    {"bound_skip", bound_skip}, {"frames", setup.frames}};
-    // clang-format on
-    const View& v = frame.view;
-    j["options"]["camera"] = CameraKindName(v.kind);
-    if (v.perspective()) {
-      const auto& sp = volume->spacing();
-      j["options"]["eye"] = {v.origin[0] * sp[0], v.origin[1] * sp[1], v.origin[2] * sp[2]};  // world, as used
-      j["options"]["fov"] = opt.camera.fov_deg;
-      j["options"]["near"] = v.near * v.length_unit;
-      if (opt.camera.look_at) j["options"]["look_at"] = *opt.camera.look_at;
-    }
-    j["options"]["clip_box"] = nullptr;
-    if (opt.camera.clip_box) {
-      const ClipBox& b = *opt.camera.clip_box;
-      j["options"]["clip_box"] = {b.lo[0], b.lo[1], b.lo[2], b.hi[0], b.hi[1], b.hi[2]};
-    }
-    j["options"]["clip_planes"] = nlohmann::json::array();
-    for (const ClipPlane& p : opt.camera.clip_planes) j["options"]["clip_planes"].push_back({p.a, p.b, p.c, p.d});
-    // File names need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
-    const std::string text = j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+    const std::string text = StatsJsonText(setup, frame, frames_ms, octree_bytes);
     stats.assign(text.begin(), text.end());
   }
   std::vector<OutputContent> contents;

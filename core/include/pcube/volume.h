@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -33,12 +34,25 @@ class Volume {
   Volume() = default;
   // Allocates zeroed samples. Dimensions must be ≥ 1 and spacing > 0 (checked by readers).
   Volume(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing);
+  // Wraps `size` bytes at `samples` (dims' samples of `type`, x fastest, little-endian, suitably
+  // aligned for the type) without copying them: `owner` keeps them alive for as long as this
+  // volume or a copy of it lives (the Python module's numpy arrays). Fails for dimensions
+  // below 1, a size that does not match them, or a null or misaligned pointer. Set() writes
+  // into the wrapped memory.
+  static Result<Volume> Borrow(std::array<std::int64_t, 3> dims, SampleType type, std::array<double, 3> spacing, const void* samples,
+                               std::size_t size, std::shared_ptr<const void> owner);
+  Volume(const Volume& other);
+  Volume& operator=(const Volume& other);
+  Volume(Volume&& other) noexcept = default;
+  Volume& operator=(Volume&& other) noexcept = default;
+  // Whether the samples are wrapped memory (Borrow) rather than the volume's own.
+  bool borrowed() const { return owner_ != nullptr; }
 
   const std::array<std::int64_t, 3>& dims() const { return dims_; }
   const std::array<double, 3>& spacing() const { return spacing_; }
   SampleType type() const { return type_; }
   VoxelIndex voxel_count() const { return dims_[0] * dims_[1] * dims_[2]; }
-  std::size_t byte_size() const { return bytes_.size(); }
+  std::size_t byte_size() const { return size_; }
   // Free-form description (source file or built-in name), shown by `pcube info`.
   const std::string& name() const { return name_; }
   void set_name(std::string name) { name_ = std::move(name); }
@@ -56,26 +70,29 @@ class Volume {
   double AtClamped(std::int64_t i, std::int64_t j, std::int64_t k) const;
   void Set(std::int64_t i, std::int64_t j, std::int64_t k, double value);
 
-  std::uint8_t* bytes() { return bytes_.data(); }
-  const std::uint8_t* bytes() const { return bytes_.data(); }
+  std::uint8_t* bytes() { return data_; }
+  const std::uint8_t* bytes() const { return data_; }
 
   // Calls f(const T* samples) with the samples' C++ type: the one switch over SampleType.
   template <typename F>
   decltype(auto) Visit(F&& f) const {
     switch (type_) {
-      case SampleType::kUInt8: return f(reinterpret_cast<const std::uint8_t*>(bytes_.data()));
-      case SampleType::kUInt16: return f(reinterpret_cast<const std::uint16_t*>(bytes_.data()));
-      case SampleType::kInt16: return f(reinterpret_cast<const std::int16_t*>(bytes_.data()));
+      case SampleType::kUInt8: return f(reinterpret_cast<const std::uint8_t*>(data_));
+      case SampleType::kUInt16: return f(reinterpret_cast<const std::uint16_t*>(data_));
+      case SampleType::kInt16: return f(reinterpret_cast<const std::int16_t*>(data_));
       case SampleType::kFloat32: break;
     }
-    return f(reinterpret_cast<const float*>(bytes_.data()));
+    return f(reinterpret_cast<const float*>(data_));
   }
 
  private:
   std::array<std::int64_t, 3> dims_{0, 0, 0};
   std::array<double, 3> spacing_{1, 1, 1};
   SampleType type_ = SampleType::kUInt8;
-  std::vector<std::uint8_t> bytes_;
+  std::vector<std::uint8_t> own_;      // the samples, unless borrowed
+  std::shared_ptr<const void> owner_;  // what keeps borrowed samples alive
+  std::uint8_t* data_ = nullptr;       // own_.data() or the borrowed samples (a moved vector keeps its buffer)
+  std::size_t size_ = 0;
   std::string name_;
   std::vector<std::string> source_files_;
 };
