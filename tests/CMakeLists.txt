@@ -28,7 +28,8 @@ gtest_discover_tests(pcube_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300
 # find_package(pcube) from an installed tree works for an outside project.
 add_test(NAME install_and_consume
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work "-DPYTHON=$<$<TARGET_EXISTS:pcube_python>:${PCUBE_PYTHON_EXECUTABLE}>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(install_and_consume PROPERTIES TIMEOUT 300)
 
 # Fuzz targets: the kept corpus and crashers replayed as tests (libFuzzer programs with PCUBE_FUZZ).

@@ -39,3 +39,16 @@ endif()
 if(NOT EXISTS "${WORK_DIR}/isosurface.png")
   message(FATAL_ERROR "the consumer wrote no isosurface.png")
 endif()
+# The Python module, where it was built: installed beside the library and importable from there.
+if(PYTHON)
+  file(GLOB module "${WORK_DIR}/prefix/lib/python3/dist-packages/pcube*.so")
+  if(NOT module)
+    message(FATAL_ERROR "the Python module was not installed into lib/python3/dist-packages")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${WORK_DIR}/prefix/lib/python3/dist-packages" "${PYTHON}" -c
+                          "import pcube; f = pcube.Renderer(pcube.read('ml:17')).render(0.5, size=32); assert f.stats['relevant_rays'] > 0"
+                  RESULT_VARIABLE rc)
+  if(rc)
+    message(FATAL_ERROR "the installed Python module failed: ${rc}")
+  endif()
+endif()

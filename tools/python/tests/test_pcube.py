@@ -220,3 +220,13 @@ def test_examples_run_as_written(tmp_path, script):
                        text=True, env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_readme_example_works_as_written(tmp_path):
+    readme = open(os.path.join(os.path.dirname(__file__), "..", "..", "..", "README.md")).read()
+    code = readme.split("## Python\n\n```python\n", 1)[1].split("```", 1)[0]
+    assert len(code.strip().splitlines()) == 5
+    r = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True, cwd=tmp_path, env=dict(os.environ))
+    assert r.returncode == 0, r.stderr
+    png = (tmp_path / "sphere.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 2000
