@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
+#include <tuple>
 
 #include "pcube/io.h"
 #include "pcube/internal/synthetic.h"
@@ -450,6 +452,60 @@ TEST(OutputFiles, TemporaryFilesFollowNoLinkAndReplaceOnlyTheTarget) {
     files += e.path().filename().string().find("pcube-tmp-XXXXXX") == std::string::npos;
   EXPECT_EQ(files, 3u);  // victim, o.png and the old-style link: no temporary left
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pcube
+
+namespace pcube {
+namespace {
+
+TEST(Volume, BorrowedSamplesAreSharedCheckedAndKeptAlive) {
+  auto samples = std::make_shared<std::vector<std::uint16_t>>(2 * 3 * 4);
+  for (std::size_t i = 0; i < samples->size(); ++i) (*samples)[i] = static_cast<std::uint16_t>(7 * i);
+  const std::size_t bytes = samples->size() * 2;
+  std::weak_ptr<std::vector<std::uint16_t>> watch = samples;
+  {
+    auto v = Volume::Borrow({2, 3, 4}, SampleType::kUInt16, {1, 1, 1}, samples->data(), bytes, samples);
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    EXPECT_TRUE(v->borrowed());
+    EXPECT_EQ(v->bytes(), reinterpret_cast<std::uint8_t*>(samples->data()));  // no copy
+    EXPECT_EQ(v->At(1, 2, 3), 7.0 * (1 + 2 * (2 + 3 * 3)));
+    const Volume copy = v.value();  // shares the samples
+    EXPECT_EQ(copy.bytes(), v->bytes());
+    samples.reset();
+    EXPECT_FALSE(watch.expired());  // the volumes keep them alive
+    EXPECT_EQ(copy.At(1, 0, 0), 7.0);
+  }
+  EXPECT_TRUE(watch.expired());  // and let them go with the last one
+  std::vector<std::uint16_t> other(24);
+  for (const auto& [dims, size, offset, why] : {std::tuple{std::array<std::int64_t, 3>{2, 3, 4}, std::size_t{46}, 0, "size"},
+                                                {{2, 3, 4}, std::size_t{48}, 1, "aligned"},
+                                                {{0, 3, 4}, std::size_t{0}, 0, "at least 1"},
+                                                {{1LL << 40, 1LL << 40, 4}, std::size_t{48}, 0, "size"}}) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(other.data()) + offset;
+    auto v = Volume::Borrow(dims, SampleType::kUInt16, {1, 1, 1}, p, size, nullptr);
+    ASSERT_FALSE(v.ok()) << why;
+    EXPECT_NE(v.status().message().find(why), std::string::npos) << v.status().message();
+  }
+}
+
+TEST(Volume, CopiesOfOwnedSamplesAreTheirOwn) {
+  Volume a({2, 2, 2}, SampleType::kFloat32, {1, 1, 1});
+  a.Set(1, 1, 1, 3.5);
+  Volume b = a;
+  EXPECT_NE(b.bytes(), a.bytes());
+  b.Set(1, 1, 1, 9);
+  EXPECT_EQ(a.At(1, 1, 1), 3.5);
+  EXPECT_EQ(b.At(1, 1, 1), 9);
+  Volume c;
+  c = b;
+  c.Set(0, 0, 0, 1);
+  EXPECT_EQ(b.At(0, 0, 0), 0);
+  const std::uint8_t* before = c.bytes();
+  Volume d = std::move(c);  // a move keeps the buffer
+  EXPECT_EQ(d.bytes(), before);
+  EXPECT_EQ(d.At(1, 1, 1), 9);
 }
 
 }  // namespace

@@ -294,7 +294,7 @@ class PyRenderer {
     if (!(s = cli::CheckRunMemory(setup, 1)).ok()) ThrowValue(s.message());
     auto frame = std::make_shared<Frame>();
     {
-      py::gil_scoped_release release;
+      py::gil_scoped_release while_rendering;
       std::lock_guard<std::mutex> lock(mutex_);  // a Renderer's frames must not overlap
       *octree_bytes = renderer_->BuildAcceleration(setup.options.filter, setup.options.leaf_edge, &setup.kernels);
       s = renderer_->Render(setup.options, setup.kernels, Executor(setup.threads), frame.get());

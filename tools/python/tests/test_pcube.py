@@ -108,7 +108,7 @@ def test_bad_render_options_raise_the_clis_messages():
 
 
 CASES = [
-    ("ml:33", 0.5, dict(size=(80, 64), dir=(0.3, 1, 0.2), threads=2)),
+    ("ml:33", 0.5, dict(size=(80, 64), dir=(0.3, 1, 0.2), threads=2, depth_cue=0.8)),
     ("ml:33", 0.5, dict(size=(64, 48), camera="perspective", dir=(1, 2, -1), fov=40, clip_planes=[(1, 0.5, 0, -14)], roots="sampled")),
     ("blocks:40", 100, dict(size=48, camera="perspective", eye=(20, 20, 20), dir=(1, 0.2, 0.3), fov=90, near=1, leaf=4, tile=16)),
 ]
