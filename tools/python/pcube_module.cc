@@ -269,6 +269,10 @@ class PyRenderer {
       base_.volume = ViewOf(std::make_shared<Volume>(std::move(base_.volume)));  // the coefficients, shared
     }
     renderer_ = std::make_unique<Renderer>(base_.volume);
+    // The octree of the default leaf size now, with the best kernels (the same codes as any
+    // kernel's), so that the first frame costs what the others do.
+    py::gil_scoped_release building;
+    renderer_->BuildAcceleration(parsed.value(), RenderOptions().leaf_edge, &KernelsNamed("auto"));
   }
 
   PyFrame Render(double iso, const py::kwargs& kwargs) {
@@ -450,7 +454,7 @@ nothing was hit. stats: the dict `pcube render --stats` writes.)doc")
       .def("png", &PyFrame::Png, "the image as PNG bytes (the encoder `pcube render --out` uses)");
   py::class_<PyRenderer>(m, "Renderer", R"doc(
 Renderer(volume, filter="quadratic", prefilter=False): holds the volume (alive) and its octree,
-built on the first frame of a filter and leaf size and kept. prefilter=True renders the
+built here for the default leaf size (another leaf= builds its own on first use) and kept. prefilter=True renders the
 interpolating spline (the coefficients are computed here, once).
 
 render(iso, **options) -> Frame takes every option of `pcube render` by keyword, named as on

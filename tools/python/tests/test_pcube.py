@@ -230,3 +230,13 @@ def test_the_readme_example_works_as_written(tmp_path):
     assert r.returncode == 0, r.stderr
     png = (tmp_path / "sphere.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 2000
+
+
+def test_prefilter_and_trilinear_renderers_match_the_cli(tmp_path):
+    for kwargs, flags in [(dict(prefilter=True), ["--prefilter"]), (dict(filter="trilinear"), ["--filter", "trilinear"])]:
+        frame = pcube.Renderer(pcube.read("ml:21"), **kwargs).render(0.5, size=48, dir=(1, 0.4, 0.2))
+        cli = run_cli("render", "ml:21", "--iso", "0.5", "--size", "48", "--dir", "1,0.4,0.2", *flags, "--out", str(tmp_path / "p.png"))
+        assert cli.returncode == 0, cli.stderr
+        assert frame.png() == (tmp_path / "p.png").read_bytes(), flags
+        assert frame.stats["options"]["prefilter"] == ("--prefilter" in flags)
+        assert frame.stats["options"]["filter"] == ("trilinear" if "trilinear" in flags else "quadratic")
