@@ -17,6 +17,11 @@ PCUBE_BIN = os.environ.get("PCUBE_BIN", "pcube")
 EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "examples")
 
 
+def module_env():
+    """The environment for a child python: this pcube module on its path, wherever it runs."""
+    return dict(os.environ, PYTHONPATH=os.path.dirname(os.path.abspath(pcube.__file__)), MPLBACKEND="Agg")
+
+
 def run_cli(*args):
     return subprocess.run([PCUBE_BIN, *args], capture_output=True, text=True)
 
@@ -181,26 +186,36 @@ def test_the_gil_is_released_and_two_renderers_render_at_once():
     for t in threads:
         t.join()
     assert results == expect
-    # While one thread renders, another runs Python: it could not with the GIL held.
+    # While one thread renders, another runs Python: it could not with the GIL held. The
+    # counter stamps its ticks; some must fall well inside the frame.
     r = pcube.Renderer(volumes[0])
-    r.render(0.5, size=8)
     done = threading.Event()
-    ticks = [0]
+    stamps = []
 
     def count():
         while not done.is_set():
-            ticks[0] += 1
+            stamps.append(time.perf_counter())
+            for _ in range(200):
+                pass
 
     counter = threading.Thread(target=count)
     counter.start()
-    time.sleep(0.01)
-    before = ticks[0]
-    f = r.render(0.5, size=512, threads=1)
-    during = ticks[0] - before
+    time.sleep(0.02)
+    for size in (768, 1536, 3072):  # a frame long enough to tell on a fast machine too
+        t0 = time.perf_counter()
+        f = r.render(0.5, size=size, threads=1)
+        t1 = time.perf_counter()
+        frame_s = f.stats["frames_ms"][0] / 1000
+        if frame_s > 0.03:
+            break
     done.set()
     counter.join()
-    assert f.stats["frames_ms"][0] > 5
-    assert during > 1000, during
+    assert frame_s > 0.03, "the frame is too short to tell"
+    # Within the frame itself: the call may hand the GIL over for a switch interval (5 ms) at its
+    # start and after it returns (before t1), but a frame that held it would leave no tick here.
+    inside = [s for s in stamps if t0 + 0.012 < s < t0 + frame_s - 0.002]
+    assert len(inside) > 10, (len(inside), t1 - t0, frame_s)
+    assert f.stats["relevant_rays"] > 0
 
 
 def test_verify_returns_the_clis_figures():
@@ -215,9 +230,8 @@ def test_verify_returns_the_clis_figures():
 
 @pytest.mark.parametrize("script", ["isovalues.py", "depth_map.py"])
 def test_examples_run_as_written(tmp_path, script):
-    env = dict(os.environ, MPLBACKEND="Agg")
     r = subprocess.run(["/usr/bin/python3", os.path.join(EXAMPLES, script), str(tmp_path / "out.png")], capture_output=True,
-                       text=True, env=env, cwd=tmp_path)
+                       text=True, env=module_env(), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert (tmp_path / "out.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -226,7 +240,7 @@ def test_the_readme_example_works_as_written(tmp_path):
     readme = open(os.path.join(os.path.dirname(__file__), "..", "..", "..", "README.md")).read()
     code = readme.split("## Python\n\n```python\n", 1)[1].split("```", 1)[0]
     assert len(code.strip().splitlines()) == 5
-    r = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True, cwd=tmp_path, env=dict(os.environ))
+    r = subprocess.run(["/usr/bin/python3", "-c", code], capture_output=True, text=True, cwd=tmp_path, env=module_env())
     assert r.returncode == 0, r.stderr
     png = (tmp_path / "sphere.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 2000
