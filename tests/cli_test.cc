@@ -140,10 +140,11 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
 TEST_F(CliTest, PerspectiveAovsLetAnyoneRetraceEveryPixel) {
   // The AOV contract for a perspective view from inside the volume, clipped: every ray starts at
   // pcube_ray_origin, the hit lies at origin + t·(dir + px·du + py·dv) with t ≥ pcube_near, and
-  // inside every half-space pcube_clip lists; the statistics report the camera as used.
+  // inside every half-space pcube_clip lists; the statistics report the camera as used. (The
+  // input after --clip-plane is the input: each --clip-plane takes one plane.)
   const CliRun r = Pcube(
-      "render ml:21 --camera perspective --eye 10,9,10 --dir 0.2,1,0.1 --fov 70 --near 0.5 --clip-box 1,2,1,19,19,19"
-      " --clip-plane 1,0,0,-6 --size 40x32 --aov " +
+      "render --clip-plane 1,0,0,-6 ml:21 --camera perspective --eye 10,9,10 --dir 0.2,1,0.1 --fov 70 --near 0.5"
+      " --clip-box 1,2,1,19,19,19 --size 40x32 --aov " +
       Path("p.nrrd") + " --stats " + Path("p.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   auto aov = ReadNrrd(Path("p.nrrd"));

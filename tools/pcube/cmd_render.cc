@@ -97,6 +97,8 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
                   "perspective: nearest depth shown along the view axis (world units; default: the volume's nearest, 0 inside)");
   app->add_option("--clip-box", g.clip_box, "keep only the box x0,y0,z0,x1,y1,z1 (index coordinates)");
   app->add_option("--clip-plane", g.clip_planes, "keep a·x + b·y + c·z + d ≥ 0: a,b,c,d (index coordinates; up to 6 times)")
+      ->expected(1)
+      ->allow_extra_args(false)  // one plane per --clip-plane: the input after it is not a plane
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app->add_option("--filter", g.filter, "quadratic|trilinear")->capture_default_str();
   app->add_option("--rays", g.rays, "exact (each pixel's own ray) or quantized (the paper's precomputed rays)")->capture_default_str();
