@@ -226,6 +226,7 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   if (cam.clip_box) {
     v.keep_lo = cam.clip_box->lo;
     v.keep_hi = cam.clip_box->hi;
+    v.has_clip_box = true;
   }
   v.planes = cam.clip_planes;
   v.clipped = cam.clip_box.has_value() || !cam.clip_planes.empty();

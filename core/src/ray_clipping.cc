@@ -28,7 +28,7 @@ Box DomainBox(Filter filter, const std::array<std::int64_t, 3>& dims) {
 }
 
 KeptRegion::KeptRegion(const View& view, const Box& domain) : view_(view), domain_(domain) {
-  for (int a = 0; a < 3; ++a) has_box_ |= view.keep_lo[a] > -1e300 || view.keep_hi[a] < 1e300;
+  has_box_ = view.has_clip_box;
   forward_index_ = view.inverse[2];
   depth_offset_ = -(forward_index_[0] * view.origin[0] + forward_index_[1] * view.origin[1] + forward_index_[2] * view.origin[2]);
   cuts_ = view.clipped;

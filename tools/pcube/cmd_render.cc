@@ -32,9 +32,9 @@ std::string Join(const std::array<double, 3>& v) {
 // it: the clip box's six faces first, then the clip planes, "a b c d;a b c d;...".
 std::string ClipText(const View& v) {
   std::vector<std::array<double, 4>> planes;
-  for (int a = 0; a < 3; ++a) {
-    if (v.keep_lo[a] > -1e300) planes.push_back({a == 0 ? 1.0 : 0.0, a == 1 ? 1.0 : 0.0, a == 2 ? 1.0 : 0.0, -v.keep_lo[a]});
-    if (v.keep_hi[a] < 1e300) planes.push_back({a == 0 ? -1.0 : 0.0, a == 1 ? -1.0 : 0.0, a == 2 ? -1.0 : 0.0, v.keep_hi[a]});
+  for (int a = 0; a < 3 && v.has_clip_box; ++a) {
+    planes.push_back({a == 0 ? 1.0 : 0.0, a == 1 ? 1.0 : 0.0, a == 2 ? 1.0 : 0.0, -v.keep_lo[a]});
+    planes.push_back({a == 0 ? -1.0 : 0.0, a == 1 ? -1.0 : 0.0, a == 2 ? -1.0 : 0.0, v.keep_hi[a]});
   }
   for (const ClipPlane& p : v.planes) planes.push_back({p.a, p.b, p.c, p.d});
   std::ostringstream s;

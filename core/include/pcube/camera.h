@@ -79,7 +79,8 @@ struct View {
   // The smallest t counted: perspective near, or −∞ (orthographic rays start outside the domain).
   double near = -1e300;
   // Clipping in index space: the kept box (±1e300 where no --clip-box) and planes.
-  bool clipped = false;  // a clip box or plane was given
+  bool clipped = false;       // a clip box or plane was given
+  bool has_clip_box = false;  // a clip box was given (keep_lo/keep_hi are its corners)
   Vec3 keep_lo{-1e300, -1e300, -1e300}, keep_hi{1e300, 1e300, 1e300};
   std::vector<ClipPlane> planes;
   // The volume's spacing divided by length_unit, its largest component (world = t · length_unit).
