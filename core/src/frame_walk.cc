@@ -5,6 +5,15 @@
 #include <limits>
 
 namespace pcube {
+namespace {
+
+// The i-th child in front-to-back order: i's bits (x, y, z) flipped on the axes where the far
+// child comes first.
+int FlippedOctant(int i, const int flip[3]) {
+  return ((i & 1) ^ flip[0]) | ((((i >> 1) & 1) ^ flip[1]) << 1) | ((((i >> 2) & 1) ^ flip[2]) << 2);
+}
+
+}  // namespace
 
 template <typename T, bool kExperimental>
 FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
@@ -115,7 +124,7 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
   st.work.nodes_visited++;
   const double* off = child_offset_[level].data();
   for (int o = 0; o < 8; ++o) {
-    const int oct = ((o & 1) ^ flip_[0]) | ((((o >> 1) & 1) ^ flip_[1]) << 1) | ((((o >> 2) & 1) ^ flip_[2]) << 2);
+    const int oct = FlippedOctant(o, flip_);
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
     if (Culled(level - 1, cx, cy, cz, st)) continue;
@@ -148,7 +157,7 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
     flip[a] = ctx_.view.origin[a] >= split ? 1 : 0;
   }
   for (int i = 0; i < 8; ++i) {
-    const int oct = ((i & 1) ^ flip[0]) | ((((i >> 1) & 1) ^ flip[1]) << 1) | ((((i >> 2) & 1) ^ flip[2]) << 2);
+    const int oct = FlippedOctant(i, flip);
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
     if (!Culled(level - 1, cx, cy, cz, st)) VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);

@@ -149,6 +149,9 @@ struct VerifyFigures {
 };
 VerifyFigures CompareFrames(const Frame& ref, const Frame& test, double position_tolerance);
 
+// --against names a kernel this CPU runs, --tolerance lies in [0, 1000] voxels.
+Status CheckVerifyFlags(const VerifyFlags& verify);
+
 // `pcube info`'s.
 struct InfoFlags {
   bool targets = false;

@@ -59,19 +59,23 @@ VerifyFigures CompareFrames(const Frame& ref, const Frame& test, double position
   return v;
 }
 
+Status CheckVerifyFlags(const VerifyFlags& verify) {
+  if (Status s = CheckKernel(verify.against); !s.ok()) {
+    std::string why = s.message();
+    if (why.rfind("--kernel: ", 0) == 0) why = why.substr(10);
+    return Status::Error("--against: " + why);
+  }
+  if (!(verify.position_tolerance >= 0 && verify.position_tolerance <= 1e3)) {
+    return Status::Error("--tolerance: must be a distance in voxels from 0 to 1000");
+  }
+  return Status();
+}
+
 int RunVerify(const InputOptions& in, const RenderFlags& flags, const VerifyFlags& verify, const CLI::App& app) {
   const std::string& against = verify.against;
   const double position_tolerance = verify.position_tolerance;
   RenderSetup setup;
-  Status s = CheckKernel(against);
-  if (!s.ok()) {
-    std::string why = s.message();
-    if (why.rfind("--kernel: ", 0) == 0) why = why.substr(10);
-    s = Status::Error("--against: " + why);
-  }
-  if (s.ok() && !(position_tolerance >= 0 && position_tolerance <= 1e3)) {
-    s = Status::Error("--tolerance: must be a distance in voxels from 0 to 1000");
-  }
+  Status s = CheckVerifyFlags(verify);
   if (s.ok() && app.count("--out") + app.count("--aov") + app.count("--stats") > 0) {
     s = Status::Error("--out, --aov and --stats: verify writes no files (render them with 'pcube render')");
   }

@@ -366,8 +366,7 @@ std::shared_ptr<PyVolume> Read(const std::string& path, const py::kwargs& layout
 // that of `against`, the figures VerifyFigures holds and both frame times.
 py::dict Verify(const std::shared_ptr<PyVolume>& volume, double iso, const std::string& against, double tolerance, std::string filter,
                 bool prefilter, const py::kwargs& kwargs) {
-  if (Status s = CheckKernel(against); !s.ok()) ThrowValue("against: " + s.message().substr(s.message().find(' ') + 1));
-  if (!(tolerance >= 0 && tolerance <= 1e3)) ThrowValue("tolerance: must be a distance in voxels from 0 to 1000");
+  if (Status s = cli::CheckVerifyFlags({against, tolerance}); !s.ok()) ThrowValue(s.message());
   PyRenderer renderer(volume, filter, prefilter);
   py::kwargs reference_options;
   for (const auto& [key, value] : kwargs) reference_options[key] = value;
