@@ -19,8 +19,9 @@ gtest_discover_tests(pcube_core_only_tests DISCOVERY_TIMEOUT 60)
 
 # The command-line program, run as a user would.
 find_package(nlohmann_json CONFIG REQUIRED)
-add_executable(pcube_cli_tests cli_test.cc cli_adversarial_test.cc cli_parse_test.cc golden_frames_test.cc test_util.cc)
-target_link_libraries(pcube_cli_tests PRIVATE pcube_cli_lib GTest::gtest_main nlohmann_json::nlohmann_json PNG::PNG)
+add_executable(pcube_cli_tests cli_test.cc cli_adversarial_test.cc cli_parse_test.cc golden_frames_test.cc view_server_test.cc
+  test_util.cc)
+target_link_libraries(pcube_cli_tests PRIVATE pcube_cli_lib GTest::gtest_main nlohmann_json::nlohmann_json PNG::PNG PkgConfig::HTTPLIB)
 target_compile_definitions(pcube_cli_tests PRIVATE PCUBE_CLI="$<TARGET_FILE:pcube_cli>")
 add_dependencies(pcube_cli_tests pcube_cli)
 gtest_discover_tests(pcube_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -128,8 +128,9 @@ VolumeStats ComputeStats(const Volume& volume) {
   s.max = hi;
   s.mean = sum / static_cast<double>(n);
   // Histogram with 1024 bins for percentiles and Otsu's threshold (exact bins for 8-bit data).
-  constexpr int kBins = 1024;
-  std::vector<std::int64_t> hist(kBins, 0);
+  constexpr int kBins = VolumeStats::kStatsBins;
+  std::vector<std::int64_t>& hist = s.histogram;
+  hist.assign(kBins, 0);
   const double width = hi > lo ? (hi - lo) / kBins : 1.0;
   volume.Visit([&](const auto* p) {
     for (VoxelIndex i = 0; i < n; ++i) {

@@ -28,7 +28,7 @@ void PngAppend(png_structp png, png_bytep data, png_size_t length) {
 void PngFlush(png_structp) {}
 }  // namespace
 
-Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size) {
+Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size, PngEncoding encoding) {
   if (width < 1 || height < 1 || rgb == nullptr || size != static_cast<std::size_t>(width) * height * 3) {
     return Status::Error("PNG: image buffer does not match its size");
   }
@@ -45,6 +45,10 @@ Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::ui
   png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  if (encoding == PngEncoding::kFast) {
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_compression_level(png, 1);
+  }
   png_write_info(png, info);
   for (int y = 0; y < height; ++y) {
     png_write_row(png, const_cast<png_bytep>(rgb + static_cast<std::size_t>(y) * width * 3));

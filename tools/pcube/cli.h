@@ -157,7 +157,15 @@ struct InfoFlags {
   bool targets = false;
 };
 
+// `pcube view`'s own options beside the render ones.
+struct ViewFlags {
+  int port = 8765;
+  std::string host = "127.0.0.1";
+};
+
 int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app);
+// tools/view/cmd_view.cc: serves the viewer until SIGINT or SIGTERM.
+int RunView(const InputOptions& in, const RenderFlags& flags, const ViewFlags& view, const CLI::App& app);
 int RunVerify(const InputOptions& in, const RenderFlags& flags, const VerifyFlags& verify, const CLI::App& app);
 int RunInfo(const InputOptions& in, const InfoFlags& flags);
 

@@ -28,14 +28,20 @@ std::unique_ptr<CommandLine> MakeCommandLine(bool experimental) {
   cl->info = app.add_subcommand("info", "describe a volume");
   cl->info_in.Add(cl->info);
   cl->info->add_flag("--targets", cl->info_flags.targets, "list the compiled and supported kernels");
+  cl->view = app.add_subcommand("view", "explore a volume in the browser: a local HTTP server and its page (Ctrl-C stops it)");
+  cl->view_in.Add(cl->view);
+  AddRenderOptions(cl->view, &cl->view_flags, experimental);
+  cl->view->add_option("--port", cl->view_only.port, "TCP port to listen on (0: any free port)")->capture_default_str();
+  cl->view->add_option("--host", cl->view_only.host, "address to listen on (anything but loopback: reachable by others)")
+      ->capture_default_str();
   return cl;
 }
 
 std::optional<int> ParseCommandLine(CommandLine& cl, int argc, const char* const* argv) {
   if (argc > 1 && argv[1][0] != '-') {
     const std::string command = argv[1];
-    if (command != "render" && command != "info" && command != "verify") {
-      std::fprintf(stderr, "pcube: unknown command '%s' (choose render, verify or info; see 'pcube --help')\n", argv[1]);
+    if (command != "render" && command != "info" && command != "verify" && command != "view") {
+      std::fprintf(stderr, "pcube: unknown command '%s' (choose render, verify, info or view; see 'pcube --help')\n", argv[1]);
       return kExitBadInput;
     }
   }
@@ -59,6 +65,7 @@ int RunCommandLine(CommandLine& cl) {
   try {
     if (cl.render->parsed()) return RunRender(cl.render_in, cl.render_flags, *cl.render);
     if (cl.verify->parsed()) return RunVerify(cl.verify_in, cl.verify_flags, cl.verify_only, *cl.verify);
+    if (cl.view->parsed()) return RunView(cl.view_in, cl.view_flags, cl.view_only, *cl.view);
     return RunInfo(cl.info_in, cl.info_flags);
   } catch (const std::bad_alloc&) {
     // The memory limit (--max-memory) is checked before anything large is allocated; this is

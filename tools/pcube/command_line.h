@@ -14,16 +14,18 @@ namespace pcube::cli {
 // Each subcommand's options live in their own structs, bound by MakeCommandLine.
 struct CommandLine {
   CLI::App app{"pcube: isosurfaces of volume data with parametric cubes (Mora, Jessel, Caubet 2001)"};
-  InputOptions render_in, verify_in, info_in;
-  RenderFlags render_flags, verify_flags;
+  InputOptions render_in, verify_in, info_in, view_in;
+  RenderFlags render_flags, verify_flags, view_flags;
   VerifyFlags verify_only;
+  ViewFlags view_only;
   InfoFlags info_flags;
   CLI::App* render = nullptr;
   CLI::App* verify = nullptr;
   CLI::App* info = nullptr;
+  CLI::App* view = nullptr;
 };
 
-// The subcommands render, verify and info with all their options at their defaults.
+// The subcommands render, verify, info and view with all their options at their defaults.
 // `experimental`: list the ExperimentalOptions switches in the help (--help-all).
 std::unique_ptr<CommandLine> MakeCommandLine(bool experimental = false);
 // Parses argv. Returns an exit code when the program should stop here (help printed: 0; bad

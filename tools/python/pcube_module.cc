@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "cli.h"
-#include "command_line.h"
+#include "option_list.h"
 #include "pcube/io.h"
 #include "pcube/kernel_registry.h"
 #include "pcube/parallel.h"
@@ -149,27 +149,14 @@ class PyVolume {
 // True is a flag given, False or None an option left out, a list of clip_planes one
 // --clip-plane each. `fixed`: options the caller sets itself (the renderer's filter and iso).
 // Then the CLI's ParseRenderOptions checks and converts them, with its messages.
+// render()'s keyword arguments as the render subcommand's options (cli::RenderOptionList).
 class KeywordParser {
  public:
-  KeywordParser() : cl_(cli::MakeCommandLine()) {
-    for (CLI::Option* o : cl_->render->get_options())
-      for (const std::string& name : o->get_lnames()) options_["--" + name] = o;
-  }
-
-  Status Parse(const py::kwargs& kwargs, const std::vector<std::pair<std::string, std::string>>& fixed, cli::RenderSetup* setup) {
-    cli::CommandLine& cl = *cl_;
-    cl.render_flags = cli::RenderFlags();  // CLI11 holds the fields' addresses, which stay
-    cl.render_in = cli::InputOptions();
-    cl.render->clear();
-    std::vector<CLI::Option*> given;
-    std::set<std::string> names;
+  Status Parse(const py::kwargs& kwargs, const cli::OptionPairs& fixed, cli::RenderSetup* setup) {
+    cli::OptionPairs options;
     auto add = [&](const std::string& option, const std::string& text) -> Status {
-      auto it = options_.find(option);
-      if (it == options_.end()) return Status::Error(option.substr(2) + ": not an option of render() (see help(pcube.Renderer))");
-      CLI::Option* o = it->second;
-      if (o->count() == 0) given.push_back(o);
-      names.insert(option);
-      o->add_result(o->get_expected_min() == 0 ? o->get_flag_value(option, "") : text);
+      if (!list_.Has(option)) return Status::Error(option.substr(2) + ": not an option of render() (see help(pcube.Renderer))");
+      options.emplace_back(option, text);
       return Status();
     };
     for (const auto& [key_handle, value] : kwargs) {
@@ -188,18 +175,12 @@ class KeywordParser {
       if (value.is_none() || (py::isinstance<py::bool_>(value) && !value.cast<bool>())) continue;
       PCUBE_RETURN_IF_ERROR(add(option, py::isinstance<py::bool_>(value) ? "" : OptionText(key, value)));
     }
-    for (const auto& [option, text] : fixed) PCUBE_RETURN_IF_ERROR(add(option, text));
-    try {
-      for (CLI::Option* o : given) o->run_callback();
-    } catch (const CLI::Error& e) {
-      return Status::Error(e.what());
-    }
-    return cli::ParseRenderOptions(cl.render_in, cl.render_flags, cli::OptionsGiven(std::move(names)), setup);
+    options.insert(options.end(), fixed.begin(), fixed.end());
+    return list_.Parse(options, setup);
   }
 
  private:
-  std::unique_ptr<cli::CommandLine> cl_;
-  std::map<std::string, CLI::Option*> options_;
+  cli::RenderOptionList list_;
 };
 
 py::object JsonToPython(const std::string& text) {

@@ -51,8 +51,12 @@ std::vector<std::string> BuiltinNames();
 // output and never truncates an existing file.
 Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>& bytes);
 
-// 8-bit RGB PNG (libpng), rows top to bottom: `size` = 3·width·height bytes at `rgb`.
-Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size);
+// 8-bit RGB PNG (libpng), rows top to bottom: `size` = 3·width·height bytes at `rgb`. kSmall:
+// libpng's default filters and deflate level (files); kFast: the Sub filter and deflate level 1
+// (pcube view's frames: a few times faster to encode, somewhat larger).
+enum class PngEncoding { kSmall, kFast };
+Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size,
+                                            PngEncoding encoding = PngEncoding::kSmall);
 Status WritePng(const std::string& path, int width, int height, const std::uint8_t* rgb, std::size_t size);
 template <class Allocator>  // any std::vector of bytes (Frame::rgb is cache-line aligned)
 Status WritePng(const std::string& path, int width, int height, const std::vector<std::uint8_t, Allocator>& rgb) {

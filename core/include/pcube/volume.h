@@ -101,7 +101,9 @@ class Volume {
 struct VolumeStats {
   double min = 0, max = 0, mean = 0;
   std::array<double, 7> percentiles{};  // 1, 5, 25, 50, 75, 95, 99
-  double otsu = 0;                      // Otsu's threshold over a 1024-bin histogram: a default isovalue for scans
+  double otsu = 0;                      // Otsu's threshold over the histogram: a default isovalue for scans
+  std::vector<std::int64_t> histogram;  // kStatsBins counts over [min, max] (exact bins for 8-bit data)
+  static constexpr int kStatsBins = 1024;
 };
 VolumeStats ComputeStats(const Volume& volume);
 
