@@ -59,3 +59,17 @@ if(TARGET pcube_python)
   set_tests_properties(python_module PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${PCUBE_PYTHON_MODULE_DIR};PCUBE_BIN=$<TARGET_FILE:pcube_cli>;MPLBACKEND=Agg")
 endif()
+
+# The viewer's page in a real headless browser (tools/view/tests): Debian's chromium,
+# chromium-driver and python3-selenium, which tools/setup.sh installs.
+find_program(PCUBE_CHROMIUM NAMES chromium)
+find_program(PCUBE_CHROMEDRIVER NAMES chromedriver)
+set(view_python /usr/bin/python3)
+execute_process(COMMAND ${view_python} -c "import selenium, pytest" RESULT_VARIABLE selenium_missing OUTPUT_QUIET ERROR_QUIET)
+if(PCUBE_CHROMIUM AND PCUBE_CHROMEDRIVER AND selenium_missing EQUAL 0)
+  add_test(NAME view_page COMMAND ${view_python} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tools/view/tests)
+  set_tests_properties(view_page PROPERTIES TIMEOUT 300 PROCESSORS 2 ENVIRONMENT "PCUBE_BIN=$<TARGET_FILE:pcube_cli>")
+else()
+  message(WARNING "chromium, chromedriver or python3-selenium missing: the view_page browser test is left out "
+                  "(tools/setup.sh installs them)")
+endif()

@@ -203,10 +203,11 @@ TEST(FrameRequest, NumbersAndWordsReadBackAsTheyWereMeant) {
   EXPECT_FALSE(view::IsLoopbackHost("0.0.0.0"));
   EXPECT_FALSE(view::IsLoopbackHost("192.168.1.2"));
   cli::RenderOptionList list;
-  auto r = view::ParseFrameRequest({{"azimuth", "45"}, {"filter", "prefiltered"}}, {{"--iso", "40"}, {"--dims", "4,4,4"}}, "my scan.raw",
-                                   false, 2, list);
+  auto r = view::ParseFrameRequest({{"azimuth", "45"}, {"filter", "prefiltered"}}, {{"--iso", "40"}, {"--dims", "4,4,4"}},
+                                   "my scan.raw", false, 2, list);
   ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_EQ(r->command, "pcube render 'my scan.raw' --iso 40 --dims 4,4,4 --azimuth 45 --filter quadratic --size 512 --prefilter --out pcube.png");
+  EXPECT_EQ(r->command,
+            "pcube render 'my scan.raw' --iso 40 --dims 4,4,4 --azimuth 45 --filter quadratic --size 512 --prefilter --out pcube.png");
   EXPECT_TRUE(r->prefiltered);
   // An orthographic frame drops the command line's perspective settings.
   r = view::ParseFrameRequest({{"camera", "orthographic"}}, {{"--camera", "perspective"}, {"--fov", "50"}}, "ml", false, 2, list);
@@ -216,13 +217,13 @@ TEST(FrameRequest, NumbersAndWordsReadBackAsTheyWereMeant) {
 
 // The program: bad options refused before anything is served; SIGINT and SIGTERM stop it.
 TEST_F(CliTest, ViewRefusesWhatItCannotServeAndStopsOnSignals) {
-  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
-           {"view ml --out a.png", "--out: pcube view shows its frames in the page"},
-           {"view ml --frames 3", "--frames"},
-           {"view ml --port 70000", "--port 70000: must be between 0 and 65535"},
-           {"view ml --host ''", "--host: empty"},
-           {"view " + Path("missing.nrrd"), "missing.nrrd"},
-           {"view ml --zoom -1", "--zoom"}}) {
+  for (const auto& [args, message] :
+       std::vector<std::pair<std::string, std::string>>{{"view ml --out a.png", "--out: pcube view shows its frames in the page"},
+                                                        {"view ml --frames 3", "--frames"},
+                                                        {"view ml --port 70000", "--port 70000: must be between 0 and 65535"},
+                                                        {"view ml --host ''", "--host: empty"},
+                                                        {"view " + Path("missing.nrrd"), "missing.nrrd"},
+                                                        {"view ml --zoom -1", "--zoom"}}) {
     const CliRun r = Pcube(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;

@@ -21,3 +21,6 @@ $pcube render "$head" --iso 90 --up 0,0,-1 --camera perspective --eye 128,175,65
   --out $out/cthead-inside.png
 $pcube render "$head" --iso 90 --dir -1,0.7,0.25 --up 0,0,-1 --clip-plane -1,0,0,128 --size 384 --zoom 1.4 \
   --out $out/cthead-clipped.png
+# The viewer's page, as its browser test leaves it after a drag (tools/view/tests).
+PCUBE_BIN=$pcube PCUBE_VIEW_VOLUME="$head" PCUBE_VIEW_ARGS="--iso 40 --dir 0,1,0 --up 0,0,-1 --size 512" \
+  PCUBE_VIEW_SCREENSHOT=$PWD/$out/view.png /usr/bin/python3 -m pytest -q -p no:cacheprovider tools/view/tests

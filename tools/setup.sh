@@ -17,6 +17,8 @@ packages=(
   clang-format                   # the formatting check of the test suite (.clang-format, clang-format 14)
   pybind11-dev python3-dev       # the Python module (tools/python)
   python3-numpy python3-pytest python3-matplotlib  # its arrays, its pytest suite, its examples
+  libcpp-httplib-dev             # pcube view's HTTP server (cpp-httplib 0.11)
+  chromium chromium-driver python3-selenium fonts-liberation  # pcube view's browser test (headless Chromium)
 )
 case "${1:-}" in
   --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14

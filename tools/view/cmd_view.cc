@@ -21,7 +21,8 @@ int RunView(const InputOptions& in, const RenderFlags& flags, const ViewFlags& v
   };
   for (const char* option : {"--out", "--aov", "--stats", "--frames"})
     if (app.count(option) > 0)
-      return fail(std::string(option) + ": pcube view shows its frames in the page (save the image there, or copy its pcube render command)");
+      return fail(std::string(option) +
+                  ": pcube view shows its frames in the page (save the image there, or copy its pcube render command)");
   if (view.port < 0 || view.port > 65535) return fail("--port " + std::to_string(view.port) + ": must be between 0 and 65535");
   if (view.host.empty()) return fail("--host: empty (give an address, e.g. 127.0.0.1)");
   // The samples as read: the page switches to the prefiltered coefficients on request.

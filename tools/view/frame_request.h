@@ -23,8 +23,8 @@ inline constexpr int kPreviewDivisor = 4;
 struct FrameRequest {
   cli::OptionPairs options;  // the command line's render options with the request's applied
   bool prefiltered = false;
-  bool preview = false;      // the reduced image shown while the input moves
-  std::string command;       // `pcube render …` for this very image
+  bool preview = false;  // the reduced image shown while the input moves
+  std::string command;   // `pcube render …` for this very image
 };
 
 // Parameters a request may carry, and what each takes.

@@ -187,7 +187,8 @@ ViewServer::ViewServer(ViewScene scene) : impl_(std::make_unique<Impl>(std::move
     res.set_content("pcube view: " + what, "text/plain; charset=utf-8");
   });
   for (const PageFile& f : PageFiles()) {
-    m.http.Get(f.path, [&f](const httplib::Request&, httplib::Response& res) { res.set_content(f.content.data(), f.content.size(), f.type); });
+    m.http.Get(f.path,
+               [&f](const httplib::Request&, httplib::Response& res) { res.set_content(f.content.data(), f.content.size(), f.type); });
   }
   m.http.Get("/api/info", [&m](const httplib::Request&, httplib::Response& res) { res.set_content(m.info, "application/json"); });
   m.http.Get("/api/frame", [&m](const httplib::Request& req, httplib::Response& res) { m.ServeFrame(req, res); });

@@ -23,7 +23,10 @@
   const shownTimes = [];          // when the recent images appeared (images / s)
 
   // The exported state, read by the browser test (tools/view/tests).
-  const viewer = { framesShown: 0, fullFramesShown: 0, errors: 0, lastStats: null, state };
+  const viewer = {
+    framesShown: 0, fullFramesShown: 0, previewsShown: 0, errors: 0, lastStats: null, lastLatencyMs: 0, state,
+    idle: () => !inFlight && resting() && shownKey === query(false),
+  };
   window.pcubeViewer = viewer;
 
   const number = (x) => String(Math.round(x * 1e6) / 1e6);
@@ -76,9 +79,12 @@
           $('save').href = url;
           $('command').textContent = stats.command;
           viewer.fullFramesShown++;
+        } else {
+          viewer.previewsShown++;
         }
         showError('');
-        showStats(stats, performance.now() - Math.max(inputAt, sentAt - 1000));
+        viewer.lastLatencyMs = performance.now() - (inputAt || sentAt);
+        showStats(stats, viewer.lastLatencyMs);
         viewer.framesShown++;
         viewer.lastStats = stats;
       }
@@ -137,18 +143,31 @@
     changed();
   }
 
+  // The server's bins, merged so that each drawn bar is a value range the data can hold (integer
+  // samples: one bar per integer when there are fewer integers than bins).
+  function histogramBars() {
+    const h = info.histogram, span = info.max - info.min;
+    const count = info.integer_samples && span + 1 < h.length ? span + 1 : h.length;
+    const bars = new Array(count).fill(0);
+    for (let i = 0; i < h.length; ++i) {
+      const value = info.min + ((i + 0.5) / h.length) * span;
+      bars[Math.min(count - 1, Math.floor(((value - info.min) / (span || 1)) * count))] += h[i];
+    }
+    return bars;
+  }
+
   function drawHistogram() {
     const canvas = $('histogram'), g = canvas.getContext('2d');
-    const h = info.histogram, n = h.length;
+    const bars = histogramBars(), n = bars.length;
     let top = 0;
-    for (const c of h) top = Math.max(top, Math.log1p(c));
+    for (const c of bars) top = Math.max(top, Math.log1p(c));
     g.clearRect(0, 0, canvas.width, canvas.height);
     g.fillStyle = '#4a6f96';
     const base = canvas.height - 18;  // the slider sits below
     for (let i = 0; i < n; ++i) {
-      if (!h[i]) continue;
+      if (!bars[i]) continue;
       const x0 = Math.floor((i / n) * canvas.width), x1 = Math.max(x0 + 1, Math.floor(((i + 1) / n) * canvas.width));
-      const bar = (Math.log1p(h[i]) / top) * base;
+      const bar = (Math.log1p(bars[i]) / top) * base;
       g.fillRect(x0, base - bar, x1 - x0, bar);
     }
   }
