@@ -223,7 +223,8 @@ TEST_F(CliTest, ViewRefusesWhatItCannotServeAndStopsOnSignals) {
                                                         {"view ml --port 70000", "--port 70000: must be between 0 and 65535"},
                                                         {"view ml --host ''", "--host: empty"},
                                                         {"view " + Path("missing.nrrd"), "missing.nrrd"},
-                                                        {"view ml --zoom -1", "--zoom"}}) {
+                                                        {"view ml --zoom -1", "--zoom"},
+           {"view ml --filter trilinear --prefilter", "--prefilter: applies to the quadratic filter only"}}) {
     const CliRun r = Pcube(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;

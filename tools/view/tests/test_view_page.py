@@ -47,7 +47,7 @@ def browser():
     profile = tempfile.TemporaryDirectory(prefix="pcube-view-chromium-")
     for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                 "--disable-dev-shm-usage", "--window-size=1280,1000", "--user-data-dir=" + profile.name):
+                 "--disable-dev-shm-usage", "--window-size=1280,1100", "--user-data-dir=" + profile.name):
         options.add_argument(flag)
     driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
     yield driver
@@ -83,10 +83,11 @@ def test_page_follows_the_slider_and_the_drag(server, browser):
         ".getImageData(0, 0, c.width, c.height).data; let n = 0; for (let i = 3; i < d.length; i += 4) n += d[i] > 0; return n;")
     assert histogram_drawn > 100, "no histogram behind the slider"
 
-    # The isovalue slider: a click on it moves the isovalue, and a new image with new statistics arrives.
+    # The isovalue slider: a click on it (at 35% of its width; Selenium's offsets are from the
+    # centre) moves the isovalue, and a new image with new statistics arrives.
     full = viewer(browser, "fullFramesShown")
     slider = browser.find_element(By.ID, "iso-slider")
-    ActionChains(browser).move_to_element_with_offset(slider, int(slider.size["width"] * 0.3), 0).click().perform()
+    ActionChains(browser).move_to_element_with_offset(slider, -int(slider.size["width"] * 0.15), 0).click().perform()
     wait_for(browser, lambda d: viewer(d, "fullFramesShown") > full)
     settle(browser)
     moved = viewer(browser, "lastStats")
