@@ -217,19 +217,30 @@ TEST(FrameRequest, NumbersAndWordsReadBackAsTheyWereMeant) {
 
 // The program: bad options refused before anything is served; SIGINT and SIGTERM stop it.
 TEST_F(CliTest, ViewRefusesWhatItCannotServeAndStopsOnSignals) {
-  for (const auto& [args, message] :
-       std::vector<std::pair<std::string, std::string>>{{"view ml --out a.png", "--out: pcube view shows its frames in the page"},
-                                                        {"view ml --frames 3", "--frames"},
-                                                        {"view ml --port 70000", "--port 70000: must be between 0 and 65535"},
-                                                        {"view ml --host ''", "--host: empty"},
-                                                        {"view " + Path("missing.nrrd"), "missing.nrrd"},
-                                                        {"view ml --zoom -1", "--zoom"},
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"view ml --out a.png", "--out: pcube view shows its frames in the page"},
+           {"view ml --frames 3", "--frames"},
+           {"view ml --port 70000", "--port 70000: must be between 0 and 65535"},
+           {"view ml --host ''", "--host: empty"},
+           {"view " + Path("missing.nrrd"), "missing.nrrd"},
+           {"view ml --zoom -1", "--zoom"},
            {"view ml --filter trilinear --prefilter", "--prefilter: applies to the quadratic filter only"}}) {
     const CliRun r = Pcube(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   }
+  // A port another program holds: refused with the address, nothing served.
+  httplib::Server holder;
+  const int taken = holder.bind_to_any_port("127.0.0.1");
+  ASSERT_GT(taken, 0);
+  // (under `timeout`: a server that did bind would serve until stopped)
+  const std::string busy_cmd = "timeout 20 " + std::string(PCUBE_CLI) + " view ml:9 --port " + std::to_string(taken) + " 2>" +
+                               Path("busy");
+  const int busy_status = std::system(busy_cmd.c_str());
+  EXPECT_EQ(WIFEXITED(busy_status) ? WEXITSTATUS(busy_status) : -1, 2);
+  EXPECT_NE(Slurp(Path("busy")).find("--port " + std::to_string(taken) + ": cannot listen there"), std::string::npos)
+      << Slurp(Path("busy"));
   for (int signal : {SIGINT, SIGTERM}) {
     const std::string out = Path("view.out");
     const std::string cmd = std::string(PCUBE_CLI) + " view ml:9 --port 0 >" + out + " 2>&1 & echo $!";

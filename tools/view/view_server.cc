@@ -154,6 +154,12 @@ void ViewServer::Impl::ServeFrame(const httplib::Request& req, httplib::Response
 
 ViewServer::ViewServer(ViewScene scene) : impl_(std::make_unique<Impl>(std::move(scene))) {
   Impl& m = *impl_;
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a second server (or any
+  // program of this user) could bind the same port and take part of the page's requests.
+  m.http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   m.http.set_keep_alive_timeout(2);
   m.http.set_read_timeout(5);
   m.http.set_payload_max_length(4096);  // requests are GETs: nothing to upload
