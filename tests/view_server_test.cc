@@ -94,7 +94,8 @@ TEST_F(ViewServerTest, AFrameIsThePictureItsCommandLineRenders) {
 TEST_F(ViewServerTest, BadRequestsGet400WithTheReasonAndTheServerKeepsServing) {
   const std::vector<std::pair<std::string, std::string>> bad = {
       {"iso=nan", "iso=nan: expected a decimal number"},
-      {"iso=1e999", "finite"},
+      {"iso=1e999", "iso=1e999: expected a finite number"},
+      {"zoom=-1e999", "zoom=-1e999: expected a finite number"},
       {"azimuth=inf", "azimuth=inf"},
       {"zoom=0", "zoom=0: must be greater than 0"},
       {"zoom=-2", "zoom=-2"},
@@ -167,22 +168,26 @@ TEST_F(ViewServerTest, InfoDescribesTheVolumeAndTheStartingView) {
 }
 
 TEST_F(ViewServerTest, TwoClientsAtOnceEachGetTheirOwnFrames) {
-  // The frames of two clients asking at the same time are those each gets alone.
-  std::vector<std::string> alone(8);
-  for (int i = 0; i < 8; ++i) alone[i] = Get("/api/frame?azimuth=" + std::to_string(20 * i))->body;
-  std::vector<std::string> together(8);
-  std::vector<int> status(8, 0);
+  // The frames of two clients asking at the same time, over and over, are those each gets
+  // alone (frames are rendered one at a time: two at once would share the renderer's buffers).
+  constexpr int kFrames = 24;
+  auto target = [](int i) { return "/api/frame?size=120x100&threads=1&azimuth=" + std::to_string(15 * i); };
+  std::vector<std::string> alone(kFrames);
+  for (int i = 0; i < kFrames; ++i) alone[i] = Get(target(i))->body;
+  std::vector<std::string> together(kFrames);
+  std::vector<int> status(kFrames, 0);
   auto client = [&](int first) {
     httplib::Client c("127.0.0.1", port_);
-    for (int i = first; i < 8; i += 2) {
-      auto res = c.Get(("/api/frame?azimuth=" + std::to_string(20 * i)).c_str());
+    c.set_read_timeout(60);
+    for (int i = first; i < kFrames; i += 2) {
+      auto res = c.Get(target(i).c_str());
       if (res) status[i] = res->status, together[i] = res->body;
     }
   };
   std::thread a(client, 0), b(client, 1);
   a.join();
   b.join();
-  for (int i = 0; i < 8; ++i) {
+  for (int i = 0; i < kFrames; ++i) {
     EXPECT_EQ(status[i], 200) << i;
     EXPECT_TRUE(together[i] == alone[i]) << i;
   }

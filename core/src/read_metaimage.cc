@@ -4,6 +4,8 @@
 #include <cmath>
 #include <map>
 
+#include <filesystem>
+
 #include "io_common.h"
 
 namespace pcube {
@@ -164,15 +166,22 @@ Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& option
   };
   if (ends(".nrrd") || ends(".nhdr")) return ReadNrrd(path, options);
   if (ends(".mhd") || ends(".mha")) return ReadMetaImage(path, options);
+  if (ends(".nii") || ends(".nii.gz") || ends(".hdr") || ends(".img") || ends(".hdr.gz") || ends(".img.gz"))
+    return ReadNifti(path, options);
+  std::error_code ec;
+  if (ends(".dcm") || std::filesystem::is_directory(path, ec)) return ReadDicom(path, options);
   try {
     const std::uint64_t size = detail::FileSize(path);
-    const auto head = detail::ReadBytes(path, 0, std::min<std::uint64_t>(size, 8));
-    if (std::string(head.begin(), head.end()).rfind("NRRD", 0) == 0) return ReadNrrd(path, options);
+    const auto head = detail::ReadBytes(path, 0, std::min<std::uint64_t>(size, 132));
+    const std::string text(head.begin(), head.end());
+    if (text.rfind("NRRD", 0) == 0) return ReadNrrd(path, options);
+    if (text.size() == 132 && text.compare(128, 4, "DICM") == 0) return ReadDicom(path, options);
   } catch (const detail::ReadError& e) {
     return Status::Error(e.what());
   }
-  return Status::Error(
-      path + ": unknown volume format (expected .nrrd, .nhdr, .mhd or .mha; for headerless raw data give --dims and --type)");
+  return Status::Error(path +
+                       ": unknown volume format (expected .nrrd, .nhdr, .mhd, .mha, .nii, .nii.gz, .hdr/.img, a DICOM file or folder; "
+                       "for headerless raw data give --dims and --type)");
 }
 
 }  // namespace pcube

@@ -69,7 +69,8 @@ Volume::Volume(const Volume& other)
       owner_(other.owner_),
       size_(other.size_),
       name_(other.name_),
-      source_files_(other.source_files_) {
+      source_files_(other.source_files_),
+      facts_(other.facts_) {
   data_ = owner_ != nullptr ? other.data_ : own_.data();
 }
 

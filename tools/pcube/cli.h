@@ -22,6 +22,8 @@ struct InputOptions {
   std::string input = "ml";
   std::string dims, type = "uint8", endian = "little", spacing;
   bool allow_outside_data = false;
+  std::int64_t frame = 0;  // 4-D NIfTI: the volume read
+  std::string series;      // DICOM: the series read
   void Add(CLI::App* app);
 };
 // The input options checked and converted (nothing read yet).
@@ -32,6 +34,8 @@ struct InputPlan {
   bool spacing_given = false;
   std::array<double, 3> spacing{1, 1, 1};
   bool allow_outside_data = false;
+  std::int64_t frame = 0;
+  std::string series;
 };
 Status ParseInputOptions(const InputOptions& o, InputPlan* out);
 // Loads the volume or returns a Status naming the file and the problem.

@@ -16,13 +16,16 @@ namespace pcube::cli {
 
 void InputOptions::Add(CLI::App* app) {
   app->add_option("input", input,
-                  "volume file (.nrrd .nhdr .mhd .mha, or raw with --dims) or built-in: ml[:N], blocks[:N], sphere[:N]")
+                  "volume file (.nrrd .nhdr .mhd .mha .nii .nii.gz .hdr/.img, a DICOM folder or slice, or raw with --dims) or "
+                  "built-in: ml[:N], blocks[:N], sphere[:N]")
       ->capture_default_str();
   app->add_option("--dims", dims, "raw input: X,Y,Z samples");
   app->add_option("--type", type, "raw input: uint8|uint16|int16|float32")->capture_default_str();
   app->add_option("--endian", endian, "raw input: little|big")->capture_default_str();
   app->add_option("--spacing", spacing, "voxel spacing sx,sy,sz (raw input; overrides a file's)");
   app->add_flag("--allow-outside-data", allow_outside_data, "let a detached header name data files outside its own folder");
+  app->add_option("--frame", frame, "4-D NIfTI: which 3-D volume to read (from 0)")->capture_default_str();
+  app->add_option("--series", series, "DICOM folder: the Series Instance UID to read (default: the largest series)");
 }
 
 Status ParseNumbers(const std::string& option, const std::string& text, std::size_t n, const char* names, double* out) {
@@ -113,6 +116,9 @@ std::string ByteText(std::uint64_t bytes) {
 Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
   out->input = o.input;
   out->allow_outside_data = o.allow_outside_data;
+  if (o.frame < 0) return Status::Error("--frame: must be 0 or more, got " + std::to_string(o.frame));
+  out->frame = o.frame;
+  out->series = o.series;
   if (o.input.empty()) return Status::Error("input: empty name (give a volume file or a built-in: ml[:N], blocks[:N], sphere[:N])");
   if (!o.spacing.empty()) {
     PCUBE_RETURN_IF_ERROR(ParseVec3("--spacing", o.spacing, &out->spacing));
@@ -157,6 +163,8 @@ Result<Volume> LoadInput(const InputPlan& plan) {
   }
   ReadOptions ro;
   ro.allow_outside_data_files = plan.allow_outside_data;
+  ro.frame = plan.frame;
+  ro.series = plan.series;
   Result<Volume> volume = ReadVolumeFile(plan.input, ro);
   if (volume.ok() && plan.spacing_given) volume->set_spacing(plan.spacing);
   return volume;

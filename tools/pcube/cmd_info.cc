@@ -1,5 +1,6 @@
 // `pcube info`: what a volume holds (dimensions, type, spacing, value range and percentiles) and
-// what the renderer builds from it (octree size per filter).
+// what the renderer builds from it (octree size per filter); for NIfTI and DICOM also what the
+// reader found (Volume::facts: format, stored type, orientation, series, modality).
 #include <cstdio>
 
 #include "cli.h"
@@ -36,6 +37,10 @@ int RunInfo(const InputOptions& in, const InfoFlags& flags) {
               static_cast<long long>(d[2]), static_cast<long long>(v.voxel_count()));
   std::printf("type:        %s (%zu bytes)\n", std::string(SampleTypeName(v.type())).c_str(), v.byte_size());
   std::printf("spacing:     %g %g %g\n", sp[0], sp[1], sp[2]);
+  // What the reader found beside the samples (format, stored type, orientation, series, ...).
+  for (const auto& [key, value] : v.facts()) {
+    if (!value.empty()) std::printf("%-12s %s\n", (key + ":").c_str(), value.c_str());
+  }
   std::printf("range:       %g .. %g, mean %g\n", s.min, s.max, s.mean);
   std::printf("percentiles: 1%% %g, 5%% %g, 25%% %g, 50%% %g, 75%% %g, 95%% %g, 99%% %g\n", s.percentiles[0], s.percentiles[1],
               s.percentiles[2], s.percentiles[3], s.percentiles[4], s.percentiles[5], s.percentiles[6]);

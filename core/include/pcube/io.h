@@ -26,6 +26,10 @@ struct ReadOptions {
   bool allow_outside_data_files = false;
   // Upper bound on the samples a header may declare (guards against absurd sizes).
   std::int64_t max_voxels = std::int64_t{1} << 34;
+  // 4-D files (NIfTI): which 3-D volume to read.
+  std::int64_t frame = 0;
+  // DICOM folders: the Series Instance UID to read (empty: the series with the most files).
+  std::string series;
 };
 
 // NRRD (NRRD0001..NRRD0005): attached or detached ("data file:"), raw/gzip/ascii encodings,
@@ -35,7 +39,18 @@ Result<Volume> ReadNrrd(const std::string& path, const ReadOptions& options = {}
 Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options = {});
 // Headerless samples, x fastest; the file size must match the layout exactly.
 Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout);
-// Chooses the reader by extension: .nrrd/.nhdr → NRRD, .mhd/.mha → MetaImage.
+// NIfTI-1/NIfTI-2 .nii, .nii.gz, .hdr/.img (and ANALYZE 7.5) with nifticlib: one 3-D volume
+// (options.frame of a 4-D file), scl_slope/scl_inter applied (float32 then), pixdim as spacing;
+// the format, stored type and qform/sform orientations as Volume::facts.
+Result<Volume> ReadNifti(const std::string& path, const ReadOptions& options = {});
+// A DICOM series with GDCM: `path` is its folder or one of its slice files. Slices ordered by
+// position along the slice normal, spacing from the positions and Pixel Spacing, rescale
+// applied, MONOCHROME1 inverted; irregular stacks (gantry tilt, missing or repeated slices,
+// mixed sizes or orientations), single 2-D images, colour and multi-frame files refused with the
+// reason. Series, modality, slice count and orientation as Volume::facts.
+Result<Volume> ReadDicom(const std::string& path, const ReadOptions& options = {});
+// Chooses the reader by extension: .nrrd/.nhdr → NRRD, .mhd/.mha → MetaImage, .nii, .nii.gz,
+// .hdr, .img → NIfTI, .dcm or a folder or a file with DICOM's "DICM" preamble → DICOM.
 Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options = {});
 
 // Built-in volumes, by name: "ml" or "ml:N" (Marschner–Lobb, N³, default 41, iso 0.5),

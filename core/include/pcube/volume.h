@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "pcube/status.h"
@@ -61,6 +62,11 @@ class Volume {
   // built-in and computed volumes. Outputs are checked against them (output_files.h).
   const std::vector<std::string>& source_files() const { return source_files_; }
   void set_source_files(std::vector<std::string> files) { source_files_ = std::move(files); }
+  // What the reader found beside the samples, for `pcube info`: ("format", "NIfTI-1, .nii.gz"),
+  // ("orientation", …), ("series", …), in the reader's order.
+  using Facts = std::vector<std::pair<std::string, std::string>>;
+  const Facts& facts() const { return facts_; }
+  void set_facts(Facts facts) { facts_ = std::move(facts); }
 
   VoxelIndex Index(std::int64_t i, std::int64_t j, std::int64_t k) const { return LinearIndex(dims_, i, j, k); }
   // Sample value as double (slow path: tests, statistics, readers).
@@ -95,6 +101,7 @@ class Volume {
   std::size_t size_ = 0;
   std::string name_;
   std::vector<std::string> source_files_;
+  Facts facts_;
 };
 
 // Value statistics for `pcube info` and default isovalues.
