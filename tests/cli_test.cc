@@ -549,6 +549,36 @@ TEST_F(CliTest, InfoDescribesAVolume) {
   EXPECT_NE(t.out.find("auto = "), std::string::npos);
 }
 
+// NIfTI and DICOM through the program: what `pcube info` reports of them, --frame and
+// --series, and a render of a 4-D file's second volume (Debian's nibabel and pydicom test files).
+TEST_F(CliTest, InfoAndRenderReadNiftiAndDicom) {
+  const std::string nibabel = "/usr/lib/python3/dist-packages/nibabel/tests/data";
+  if (!fs::exists(nibabel + "/example4d.nii.gz")) GTEST_SKIP() << "python3-nibabel's test data missing (tools/setup.sh installs it)";
+  const CliRun r = Pcube("info " + nibabel + "/example4d.nii.gz --frame 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* line :
+       {"128 x 96 x 24", "format:      NIfTI-1, gzip", "stored as:   INT16 → int16", "frames:      2 volumes; volume 1 read",
+        "qform:       Scanner Anat: i Right-to-Left, j Posterior-to-Anterior, k Inferior-to-Superior", "spacing:     2 2 2.2"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  const CliRun frame = Pcube("render " + nibabel + "/example4d.nii.gz --frame 1 --size 48 --out " + Path("f.png"));
+  EXPECT_EQ(frame.code, 0) << frame.err;
+  const CliRun beyond = Pcube("render " + nibabel + "/example4d.nii.gz --frame 2 --out " + Path("g.png"));
+  EXPECT_EQ(beyond.code, 2);
+  EXPECT_NE(beyond.err.find("--frame 2: the file holds 2 volumes"), std::string::npos) << beyond.err;
+  EXPECT_FALSE(fs::exists(Path("g.png")));
+  const CliRun negative = Pcube("info ml --frame -1");
+  EXPECT_EQ(negative.code, 2);
+  EXPECT_NE(negative.err.find("--frame: must be 0 or more"), std::string::npos) << negative.err;
+  const std::string pydicom = "/usr/lib/python3/dist-packages/pydicom/data/test_files";
+  if (!fs::exists(pydicom + "/CT_small.dcm")) GTEST_SKIP() << "python3-pydicom's test files missing";
+  fs::create_directories(Path("ct"));
+  fs::copy_file(pydicom + "/CT_small.dcm", Path("ct/CT_small.dcm"));
+  const CliRun slice = Pcube("render " + Path("ct") + " --out " + Path("s.png"));
+  EXPECT_EQ(slice.code, 2);
+  EXPECT_NE(slice.err.find("is one 2-D image (CT_small.dcm): pcube renders volumes"), std::string::npos) << slice.err;
+  EXPECT_EQ(slice.err.find('\n'), slice.err.size() - 1) << "one line";
+}
+
 TEST_F(CliTest, RawInputWithExplicitLayout) {
   std::vector<std::uint8_t> bytes(6 * 5 * 4 * 2);
   for (std::size_t i = 0; i < bytes.size(); i += 2) bytes[i] = static_cast<std::uint8_t>(i % 200);  // big-endian high byte

@@ -4,7 +4,7 @@
 add_library(pcube_fuzz_targets STATIC fuzz_readers.cc fuzz_command_line.cc fuzz_render.cc)
 target_link_libraries(pcube_fuzz_targets PUBLIC pcube::pcube pcube_cli_lib)
 
-set(PCUBE_FUZZ_TARGETS nrrd:FuzzNrrd metaimage:FuzzMetaImage raw:FuzzRaw command_line:FuzzCommandLine render:FuzzRender)
+set(PCUBE_FUZZ_TARGETS nrrd:FuzzNrrd metaimage:FuzzMetaImage raw:FuzzRaw nifti:FuzzNifti dicom:FuzzDicom command_line:FuzzCommandLine render:FuzzRender)
 
 add_executable(pcube_fuzz_replay corpus_replay.cc)
 target_link_libraries(pcube_fuzz_replay PRIVATE pcube_fuzz_targets)

@@ -15,10 +15,9 @@
 
 int main(int argc, char** argv) {
   using Target = int (*)(const std::uint8_t*, std::size_t);
-  const std::map<std::string, Target> targets = {{"nrrd", pcube::fuzz::FuzzNrrd},
-                                                 {"metaimage", pcube::fuzz::FuzzMetaImage},
-                                                 {"raw", pcube::fuzz::FuzzRaw},
-                                                 {"command_line", pcube::fuzz::FuzzCommandLine},
+  const std::map<std::string, Target> targets = {{"nrrd", pcube::fuzz::FuzzNrrd},    {"metaimage", pcube::fuzz::FuzzMetaImage},
+                                                 {"raw", pcube::fuzz::FuzzRaw},      {"nifti", pcube::fuzz::FuzzNifti},
+                                                 {"dicom", pcube::fuzz::FuzzDicom},  {"command_line", pcube::fuzz::FuzzCommandLine},
                                                  {"render", pcube::fuzz::FuzzRender}};
   if (argc < 3 || !targets.count(argv[1])) {
     std::fprintf(stdout, "usage: pcube_fuzz_replay nrrd|metaimage|raw|command_line PATH...\n");

@@ -84,6 +84,33 @@ int FuzzMetaImage(const std::uint8_t* data, std::size_t size) {
   return 0;
 }
 
+int FuzzNifti(const std::uint8_t* data, std::size_t size) {
+  // gzip input (1f 8b) as .nii.gz, so that the compressed path is fuzzed too.
+  const bool gz = size >= 2 && data[0] == 0x1f && data[1] == 0x8b;
+  const std::string path = ScratchFolder() + (gz ? "/in.nii.gz" : "/in.nii");
+  std::remove((ScratchFolder() + (gz ? "/in.nii" : "/in.nii.gz")).c_str());
+  WriteFile(path, std::string_view(reinterpret_cast<const char*>(data), size));
+  CheckVolume(ReadNifti(path));
+  return 0;
+}
+
+int FuzzDicom(const std::uint8_t* data, std::size_t size) {
+  // Up to 8 files of one folder, split by "@@file@@" lines, read as a series.
+  const std::string folder = ScratchFolder() + "/dicom";
+  std::error_code ec;
+  std::filesystem::remove_all(folder, ec);
+  std::filesystem::create_directories(folder);
+  std::string_view rest(reinterpret_cast<const char*>(data), size);
+  const std::string_view mark = "\n@@file@@\n";
+  for (int i = 0; i < 8 && !rest.empty(); ++i) {
+    const std::size_t split = rest.find(mark);
+    WriteFile(folder + "/s" + std::to_string(i) + ".dcm", rest.substr(0, split));
+    rest = split == std::string_view::npos ? std::string_view() : rest.substr(split + mark.size());
+  }
+  CheckVolume(ReadDicom(folder));
+  return 0;
+}
+
 int FuzzRaw(const std::uint8_t* data, std::size_t size) {
   if (size < 8) return 0;
   RawLayout layout;

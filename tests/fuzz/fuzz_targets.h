@@ -15,6 +15,11 @@ namespace pcube::fuzz {
 int FuzzNrrd(const std::uint8_t* data, std::size_t size);
 // MetaImage reader: the same, as in.mhd (data file d.raw after "@@data@@").
 int FuzzMetaImage(const std::uint8_t* data, std::size_t size);
+// NIfTI reader: the input is the file (in.nii, or in.nii.gz when it starts with gzip's magic).
+int FuzzNifti(const std::uint8_t* data, std::size_t size);
+// DICOM reader: the input is up to 8 files of one folder, split by "@@file@@" lines, read as a
+// series.
+int FuzzDicom(const std::uint8_t* data, std::size_t size);
 // Headerless raw reader: the first 8 bytes choose the layout (three sizes of 1..64, type,
 // endian), the rest is the file.
 int FuzzRaw(const std::uint8_t* data, std::size_t size);

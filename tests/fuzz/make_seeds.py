@@ -109,3 +109,60 @@ render_seed("u8-spacing-huge", [3, 3, 3], 0, [255, 255, 255], [(i * 37) % 256 fo
 render_seed("u8-spacing-ratio", [3, 3, 3], 0, [1, 128, 255], [(i * 37) % 256 for i in range(n)], 100.0)
 render_seed("int16-iso-far", [3, 3, 3], 2 | 8, [128, 130, 126], [(i * 4099) % 65536 for i in range(n)], 1e30)
 render_seed("float-iso-below", [3, 3, 3], 3 | 8 | 32, [128, 128, 128], ramp, -1e30)
+
+
+# NIfTI-1 single files: a 348-byte header, 4 bytes of extension flags, the samples.
+def nifti(dims, datatype, bitpix, samples, slope=0.0, inter=0.0, pixdim=(1.0, 0.5, 0.75, 2.0)):
+    dim = [len(dims)] + list(dims) + [1] * (7 - len(dims))
+    header = struct.pack("<i10s18sihsB", 348, b"", b"", 0, 0, b"r", 0)
+    header += struct.pack("<8h", *dim) + struct.pack("<3f", 0, 0, 0) + struct.pack("<hhhh", 0, datatype, bitpix, 0)
+    header += struct.pack("<8f", *(list(pixdim) + [1.0] * (8 - len(pixdim)))) + struct.pack("<fff", 352.0, slope, inter)
+    header += struct.pack("<hbbffffii", 0, 0, 0, 0, 0, 0, 0, 0, 0) + b"\0" * 80 + b"\0" * 24
+    header += struct.pack("<hh", 1, 1) + struct.pack("<6f", 0, 0, 0, 0, 0, 0)  # qform/sform codes, quaternion
+    header += struct.pack("<12f", 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0) + b"\0" * 16 + b"n+1\0"
+    assert len(header) == 348, len(header)
+    return header + b"\0\0\0\0" + samples
+
+
+write("nifti", "u8", nifti([2, 2, 2], 2, 8, u8))
+write("nifti", "int16-scaled-4d", nifti([2, 2, 2, 2], 4, 16, struct.pack("<16h", *range(-8, 8)), 2.0, -1.0))
+write("nifti", "float32", nifti([2, 2, 2], 16, 32, f32))
+write("nifti", "float64", nifti([2, 2, 2], 64, 64, struct.pack("<8d", *range(8))))
+write("nifti", "gzip-u16", gz(nifti([2, 2, 2], 512, 16, u16le)))
+
+
+# DICOM slices (explicit VR little endian), the files of one series split by "@@file@@" lines.
+def element(group, elem, vr, value):
+    if isinstance(value, str):
+        value = value.encode()
+        value += (b"\0" if vr == b"UI" else b" ") * (len(value) % 2)
+    if vr in (b"OB", b"OW", b"SQ", b"UN", b"UT"):
+        return struct.pack("<HH2sHI", group, elem, vr, 0, len(value)) + value
+    return struct.pack("<HH2sH", group, elem, vr, len(value)) + value
+
+
+def dicom_slice(series, k, rows=3, cols=4, syntax="1.2.840.10008.1.2.1", slope="1", intercept="-1024"):
+    sop = "1.2.840.10008.5.1.4.1.1.2"
+    instance = series + "." + str(k + 1)
+    meta = element(2, 1, b"OB", b"\0\1") + element(2, 2, b"UI", sop) + element(2, 3, b"UI", instance)
+    meta += element(2, 0x10, b"UI", syntax) + element(2, 0x12, b"UI", "1.2.3.4")
+    meta = element(2, 0, b"UL", struct.pack("<I", len(meta))) + meta
+    us = lambda v: struct.pack("<H", v)
+    pixels = struct.pack("<%dH" % (rows * cols), *[(1000 + 37 * i + 401 * k) % 65536 for i in range(rows * cols)])
+    ds = element(8, 0x16, b"UI", sop) + element(8, 0x18, b"UI", instance) + element(8, 0x60, b"CS", "CT")
+    ds += element(0x20, 0xD, b"UI", "1.2.3.9") + element(0x20, 0xE, b"UI", series)
+    ds += element(0x20, 0x32, b"DS", "-10\\20\\%g" % (5 - 1.5 * k)) + element(0x20, 0x37, b"DS", "1\\0\\0\\0\\1\\0")
+    ds += element(0x28, 2, b"US", us(1)) + element(0x28, 4, b"CS", "MONOCHROME2") + element(0x28, 0x10, b"US", us(rows))
+    ds += element(0x28, 0x11, b"US", us(cols)) + element(0x28, 0x30, b"DS", "0.8\\0.7")
+    ds += element(0x28, 0x100, b"US", us(16)) + element(0x28, 0x101, b"US", us(16)) + element(0x28, 0x102, b"US", us(15))
+    ds += element(0x28, 0x103, b"US", us(0)) + element(0x28, 0x1052, b"DS", intercept) + element(0x28, 0x1053, b"DS", slope)
+    ds += element(0x7FE0, 0x10, b"OW", pixels)
+    return b"\0" * 128 + b"DICM" + meta + ds
+
+
+F = b"\n@@file@@\n"
+write("dicom", "series-3", F.join(dicom_slice("1.2.3.9.1", k) for k in (2, 0, 1)))
+write("dicom", "series-scaled", F.join(dicom_slice("1.2.3.9.2", k, slope="0.5", intercept="3") for k in range(4)))
+write("dicom", "two-series", F.join([dicom_slice("1.2.3.9.3", k) for k in range(3)] + [dicom_slice("1.2.3.9.4", 0)]))
+write("dicom", "one-slice", dicom_slice("1.2.3.9.5", 0))
+write("dicom", "gap", F.join(dicom_slice("1.2.3.9.6", k) for k in (0, 1, 3)))

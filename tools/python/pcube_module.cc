@@ -325,8 +325,12 @@ std::shared_ptr<PyVolume> Read(const std::string& path, const py::kwargs& layout
       in.spacing = OptionText(key, value);
     } else if (key == "allow_outside_data") {
       in.allow_outside_data = value.cast<bool>();
+    } else if (key == "frame") {
+      in.frame = value.cast<std::int64_t>();
+    } else if (key == "series") {
+      in.series = value.cast<std::string>();
     } else {
-      ThrowValue("read: unknown argument '" + key + "' (dims, type, endian, spacing, allow_outside_data)");
+      ThrowValue("read: unknown argument '" + key + "' (dims, type, endian, spacing, allow_outside_data, frame, series)");
     }
   }
   cli::InputPlan plan;
@@ -413,10 +417,13 @@ ValueError.)doc")
                std::string(SampleTypeName(v.volume()->type())) + ">";
       });
   m.def("read", &Read, py::arg("path"), R"doc(
-read(path, dims=None, type="uint8", endian="little", spacing=None, allow_outside_data=False) -> Volume
+read(path, dims=None, type="uint8", endian="little", spacing=None, allow_outside_data=False,
+     frame=0, series=None) -> Volume
 
-Reads a volume file (.nrrd, .nhdr, .mhd, .mha; raw with dims=(x, y, z)) or makes a built-in
-volume ("ml", "ml:64", "blocks", "sphere"). Bad arguments raise ValueError, a file that cannot
+Reads a volume file (.nrrd, .nhdr, .mhd, .mha, .nii, .nii.gz, .hdr/.img; raw with
+dims=(x, y, z)), a DICOM series (its folder or one slice; series="UID" picks one of several),
+or makes a built-in volume ("ml", "ml:64", "blocks", "sphere"). frame: the volume of a 4-D
+NIfTI file. Bad arguments raise ValueError, a file that cannot
 be read OSError, each with pcube's message.)doc");
   py::class_<PyFrame>(m, "Frame", R"doc(
 One rendered frame. Every array views the frame's own memory (no copy) and keeps it alive.
