@@ -13,7 +13,8 @@ target_include_directories(pcube_tests PRIVATE ${PCUBE_GDCM_INCLUDE} ${PCUBE_NIF
 target_link_libraries(pcube_tests PRIVATE ${PCUBE_GDCM_LIBRARIES})
 # leaf_block_test.cc tests a stage internal to the renderer (core/src/leaf_block.h).
 target_include_directories(pcube_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
-target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
+                                               PCUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(pcube_tests DISCOVERY_TIMEOUT 60)
 
 # core alone: links without Highway (simd/) or oneTBB (parallel/).

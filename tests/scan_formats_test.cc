@@ -218,6 +218,26 @@ TEST_F(ScanFormats, IrregularStacksAreRefusedWithTheReason) {
   EXPECT_NE(v.status().message().find("no DICOM image files"), std::string::npos) << v.status().message();
 }
 
+// A transfer syntax GDCM has no decoder for (MPEG-2 video; the fuzz corpus's seed, written by
+// tests/fuzz/make_seeds.py): refused naming it.
+TEST_F(ScanFormats, AnUndecodableTransferSyntaxIsRefusedByName) {
+  std::ifstream in(std::string(PCUBE_SOURCE_DIR) + "/tests/fuzz/corpus/dicom/seed-mpeg2", std::ios::binary);
+  ASSERT_TRUE(in) << "seed-mpeg2 missing";
+  const std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string mark = "\n@@file@@\n";
+  std::size_t start = 0;
+  for (int i = 0; start <= all.size(); ++i) {
+    const std::size_t end = std::min(all.find(mark, start), all.size());
+    std::ofstream(dir_ + "/s" + std::to_string(i) + ".dcm", std::ios::binary) << all.substr(start, end - start);
+    start = end + mark.size();
+  }
+  auto v = ReadVolumeFile(dir_);
+  ASSERT_FALSE(v.ok());
+  EXPECT_NE(v.status().message().find("GDCM cannot decode its pixel data (transfer syntax 1.2.840.10008.1.2.4.100, MPEG2"),
+            std::string::npos)
+      << v.status().message();
+}
+
 // Debian's pydicom test files: single 2-D slices, colour, multi-frame — each refused with what it is.
 TEST_F(ScanFormats, PydicomsSingleImagesAreRefusedAsWhatTheyAre) {
   const std::string data = "/usr/lib/python3/dist-packages/pydicom/data/test_files";

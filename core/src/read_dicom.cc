@@ -16,6 +16,7 @@
 #include <gdcmImageReader.h>
 #include <gdcmScanner.h>
 #include <gdcmTrace.h>
+#include <gdcmUIDs.h>
 
 #include <algorithm>
 #include <cmath>
@@ -213,8 +214,10 @@ Result<Volume> ReadDicom(const std::string& path, const ReadOptions& options) {
       if (image.GetBufferLength() != slice_bytes) Fail(f, "pixel data size does not match Rows, Columns and Bits Allocated");
       buffer.resize(slice_bytes);
       if (!image.GetBuffer(buffer.data())) {
-        Fail(f, std::string("could not decode its pixel data (transfer syntax ") + image.GetTransferSyntax().GetString() + ", " +
-                    gdcm::TransferSyntax::GetTSString(image.GetTransferSyntax()) + ")");
+        const std::string uid = detail::Trim(image.GetTransferSyntax().GetString());
+        gdcm::UIDs known;
+        const std::string syntax = known.SetFromUID(uid.c_str()) && known.GetName() != nullptr ? known.GetName() : "unknown";
+        Fail(f, "GDCM cannot decode its pixel data (transfer syntax " + uid + ", " + syntax + ")");
       }
       const double slope = image.GetSlope(), intercept = image.GetIntercept();
       if (!std::isfinite(slope) || !std::isfinite(intercept) || slope == 0) Fail(f, "bad Rescale Slope/Intercept");

@@ -166,3 +166,17 @@ write("dicom", "series-scaled", F.join(dicom_slice("1.2.3.9.2", k, slope="0.5", 
 write("dicom", "two-series", F.join([dicom_slice("1.2.3.9.3", k) for k in range(3)] + [dicom_slice("1.2.3.9.4", 0)]))
 write("dicom", "one-slice", dicom_slice("1.2.3.9.5", 0))
 write("dicom", "gap", F.join(dicom_slice("1.2.3.9.6", k) for k in (0, 1, 3)))
+
+
+
+def encapsulated(slice_bytes, fragment):
+    """The slice with its pixel data as one encapsulated fragment (a compressed syntax's layout)."""
+    at = slice_bytes.rfind(struct.pack("<HH", 0x7FE0, 0x10))
+    return (slice_bytes[:at] + struct.pack("<HH2sHI", 0x7FE0, 0x10, b"OB", 0, 0xFFFFFFFF) +
+            struct.pack("<HHI", 0xFFFE, 0xE000, 0) + struct.pack("<HHI", 0xFFFE, 0xE000, len(fragment)) + fragment +
+            struct.pack("<HHI", 0xFFFE, 0xE0DD, 0))
+
+
+# MPEG-2 video as the transfer syntax: no decoder in GDCM (scan_formats_test.cc reads this seed).
+write("dicom", "mpeg2", F.join(encapsulated(dicom_slice("1.2.3.9.7", k, syntax="1.2.840.10008.1.2.4.100"), b"\x11" * 24)
+                               for k in range(3)))
