@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the libFuzzer programs (tests/fuzz) and keeps what they find.
-#   tools/fuzz.sh [SECONDS] [TARGET...]     default: 120 s each, all of nrrd metaimage raw command_line render
+#   tools/fuzz.sh [SECONDS] [TARGET...]     default: 120 s each, all of nrrd metaimage raw nifti dicom command_line render
 # Installs clang and its fuzzer runtime (Debian: clang, libclang-rt-14-dev), builds the preset
 # `fuzz` (clang, -fsanitize=fuzzer,address,undefined), fuzzes each target from a copy of its
 # kept corpus, merges new coverage into tests/fuzz/corpus/<target> (libFuzzer -merge=1) and
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-120}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -eq 0 ] && targets=(nrrd metaimage raw command_line render)
+[ ${#targets[@]} -eq 0 ] && targets=(nrrd metaimage raw nifti dicom command_line render)
 bash tools/setup.sh --fuzz
 cmake --preset fuzz >/dev/null
 cmake --build --preset fuzz
