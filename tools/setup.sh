@@ -17,7 +17,7 @@ packages=(
   clang-format                   # the formatting check of the test suite (.clang-format, clang-format 14)
   pybind11-dev python3-dev       # the Python module (tools/python)
   python3-numpy python3-pytest python3-matplotlib  # its arrays, its pytest suite, its examples
-  libcpp-httplib-dev             # pcube view's HTTP server (cpp-httplib 0.11)
+  libcpp-httplib-dev pkg-config  # pcube view's HTTP server (cpp-httplib 0.11, found by pkg-config)
   libgdcm-dev libnifti2-dev      # DICOM series (GDCM 3.0) and NIfTI-1/-2 (nifticlib) readers
   python3-nibabel python3-pydicom  # their tests: nibabel reads the same NIfTI files; pydicom's sample slices
   chromium chromium-driver python3-selenium fonts-liberation  # pcube view's browser test (headless Chromium)
