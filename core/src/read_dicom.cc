@@ -188,8 +188,10 @@ Result<Volume> ReadDicom(const std::string& path, const ReadOptions& options) {
     }
     const std::array<std::int64_t, 3> dims{columns, rows, static_cast<std::int64_t>(slices.size())};
     detail::CheckedBytes(path, dims, SampleType::kFloat32, options.max_voxels);
-    // A slice's samples, against its file: uncompressed they are in it; compressed, no codec
-    // GDCM has packs more than 1100:1 (RLE's limit is about 64:1 a segment).
+    // A slice's samples held to its file before GDCM allocates them: at most 1100 bytes of
+    // samples per byte of file. A guard against headers that lie, loose enough for RLE (64:1 at
+    // most, by its format) and usual JPEG slices; not a limit every codec keeps (a uniform slice
+    // in JPEG-LS can pack tighter, and is then refused).
     const std::uint64_t slice_bytes = static_cast<std::uint64_t>(rows) * columns * static_cast<std::uint64_t>((bits + 7) / 8);
     const std::uint64_t count = static_cast<std::uint64_t>(rows) * columns;
     std::vector<float> values(count * slices.size());

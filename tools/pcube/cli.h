@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -41,6 +42,10 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out);
 // Loads the volume or returns a Status naming the file and the problem.
 Result<Volume> LoadInput(const InputPlan& plan);
 Result<Volume> LoadInput(const InputOptions& o);
+// A Volume of the same samples, name, source files and facts that copies nothing when copied (it
+// shares the samples and keeps them alive): what setups and renderers hold (the Python module,
+// the viewer).
+Volume ViewOf(const std::shared_ptr<const Volume>& volume);
 
 // "a,b,c,..." → exactly n finite numbers (`names` describes them in the message, "x,y,z").
 Status ParseNumbers(const std::string& option, const std::string& text, std::size_t n, const char* names, double* out);

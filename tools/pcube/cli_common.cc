@@ -170,6 +170,15 @@ Result<Volume> LoadInput(const InputPlan& plan) {
   return volume;
 }
 
+Volume ViewOf(const std::shared_ptr<const Volume>& volume) {
+  // Borrow fails only for samples that do not match their dimensions: a Volume's always do.
+  auto v = Volume::Borrow(volume->dims(), volume->type(), volume->spacing(), volume->bytes(), volume->byte_size(), volume);
+  v->set_name(volume->name());
+  v->set_source_files(volume->source_files());
+  v->set_facts(volume->facts());
+  return std::move(v).value();
+}
+
 Result<Volume> LoadInput(const InputOptions& o) {
   InputPlan plan;
   PCUBE_RETURN_IF_ERROR(ParseInputOptions(o, &plan));

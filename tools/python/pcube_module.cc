@@ -60,15 +60,7 @@ std::string OptionText(const std::string& key, const py::handle& value) {
   return py::str(value).cast<std::string>();
 }
 
-// A Volume of the same samples that copies nothing when copied (it shares them and keeps them
-// alive): what setups and renderers hold.
-Volume ViewOf(const std::shared_ptr<Volume>& volume) {
-  auto v = Volume::Borrow(volume->dims(), volume->type(), volume->spacing(), volume->bytes(), volume->byte_size(), volume);
-  if (!v.ok()) ThrowValue(v.status().message());
-  v->set_name(volume->name());
-  v->set_source_files(volume->source_files());
-  return std::move(v).value();
-}
+using cli::ViewOf;
 
 class PyVolume {
  public:

@@ -25,11 +25,12 @@ int RunView(const InputOptions& in, const RenderFlags& flags, const ViewFlags& v
                   ": pcube view shows its frames in the page (save the image there, or copy its pcube render command)");
   if (view.port < 0 || view.port > 65535) return fail("--port " + std::to_string(view.port) + ": must be between 0 and 65535");
   if (view.host.empty()) return fail("--host: empty (give an address, e.g. 127.0.0.1)");
-  if (flags.prefilter && flags.filter != "quadratic") return fail("--prefilter: applies to the quadratic filter only");
-  // The samples as read: the page switches to the prefiltered coefficients on request.
+  // Every option checked as render checks it (--prefilter with its filter among them), then the
+  // samples read as they are: the page switches to the prefiltered coefficients on request.
+  RenderSetup setup;
+  if (Status s = ParseRenderOptions(in, flags, app, &setup); !s.ok()) return fail(s.message());
   RenderFlags read = flags;
   read.prefilter = false;
-  RenderSetup setup;
   if (Status s = BuildRenderSetup(in, read, app, 1, &setup); !s.ok()) return fail(s.message());
 
   view::ViewScene scene;

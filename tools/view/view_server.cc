@@ -21,14 +21,6 @@
 namespace pcube::view {
 namespace {
 
-// A view of `volume` that keeps it alive (RenderSetup holds a Volume; no copy of the samples).
-Volume ViewOf(const std::shared_ptr<const Volume>& volume) {
-  auto v = Volume::Borrow(volume->dims(), volume->type(), volume->spacing(), volume->bytes(), volume->byte_size(), volume);
-  v->set_name(volume->name());
-  v->set_source_files(volume->source_files());
-  return std::move(v).value();
-}
-
 int Cores() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
 }  // namespace
@@ -118,12 +110,12 @@ void ViewServer::Impl::ServeFrame(const httplib::Request& req, httplib::Response
   if (!s.ok()) return bad(s.message());
   if (request->prefiltered && !coefficients) {
     cli::RenderSetup prefilter;
-    prefilter.volume = ViewOf(samples);
+    prefilter.volume = cli::ViewOf(samples);
     if (!(s = cli::PrefilterSetupVolume(&prefilter)).ok()) return bad(s.message());
     coefficients = std::make_shared<const Volume>(std::move(prefilter.volume));
     coefficient_renderer = std::make_unique<Renderer>(*coefficients);
   }
-  setup.volume = ViewOf(request->prefiltered ? coefficients : samples);
+  setup.volume = cli::ViewOf(request->prefiltered ? coefficients : samples);
   setup.prefilter = false;  // the coefficients exist: nothing more to hold to the limit for them
   setup.memory_limit = scene.memory_limit;
   if (!(s = cli::CheckRunMemory(setup, 1)).ok()) return bad(s.message());

@@ -17,12 +17,12 @@ namespace pcube::view {
 
 // What the server shows: the volume as read, and the command line that named it.
 struct ViewScene {
-  Volume volume;               // the samples (the prefiltered coefficients are made on first use)
-  std::string input;           // INPUT as typed: the equivalent command lines name it
-  cli::OptionPairs options;    // the render options as typed, with the isovalue resolved, no --prefilter
-  bool prefiltered = false;    // --prefilter: the page starts on the prefiltered filter
-  std::string iso_source;      // "given", "Otsu threshold; set --iso", ...
-  std::uint64_t memory_limit;  // --max-memory: each frame is held to it
+  Volume volume;                   // the samples (the prefiltered coefficients are made on first use)
+  std::string input;               // INPUT as typed: the equivalent command lines name it
+  cli::OptionPairs options;        // the render options as typed, with the isovalue resolved, no --prefilter
+  bool prefiltered = false;        // --prefilter: the page starts on the prefiltered filter
+  std::string iso_source;          // "given", "Otsu threshold; set --iso", ...
+  std::uint64_t memory_limit = 0;  // --max-memory: each frame is held to it
 };
 
 class ViewServer {

@@ -68,7 +68,7 @@ Status WriteFileAtomic(const std::string& path, const std::vector<std::uint8_t>&
 
 // 8-bit RGB PNG (libpng), rows top to bottom: `size` = 3·width·height bytes at `rgb`. kSmall:
 // libpng's default filters and deflate level (files); kFast: the Sub filter and deflate level 1
-// (pcube view's frames: a few times faster to encode, somewhat larger).
+// (pcube view's frames: faster to encode, somewhat larger).
 enum class PngEncoding { kSmall, kFast };
 Result<std::vector<std::uint8_t>> EncodePng(int width, int height, const std::uint8_t* rgb, std::size_t size,
                                             PngEncoding encoding = PngEncoding::kSmall);
