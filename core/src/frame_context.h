@@ -13,6 +13,7 @@
 #include "pcube/internal/quantization.h"
 #include "pcube/render.h"
 #include "pcube/volume.h"
+#include "leaf_verdicts.h"
 #include "ray_clipping.h"
 
 namespace pcube {
@@ -37,6 +38,8 @@ struct FrameContext {
   // (in double, then once to T), so that a one-cube leaf's support is 27 loads instead of 27
   // conversions (a brick's contiguous rows convert as fast); null for other sample types.
   const T* byte_values = nullptr;
+  // The image-order walk over bricked leaves of ≤ 64 cubes: their cubes' verdicts (leaf_verdicts.h).
+  LeafVerdicts* leaf_verdicts = nullptr;
 
   // A cube's centre in index space: voxel-centred for the quadratic filter, cell-centred for
   // trilinear (CubeCentreOffset).

@@ -5,6 +5,7 @@
 
 #include "pcube/camera.h"
 #include "pcube/filter.h"
+#include "pair_segment.h"
 #include "support_gather.h"
 #include "pcube/internal/debug_check.h"
 
@@ -101,21 +102,9 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
     for (int px = pa0; px <= pa1; ++px) {
       const auto p = static_cast<std::int32_t>(py * width + px);
       if (ctx_.frame.hit[p]) continue;
-      const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
-      double q[3], s0, s1;
-      for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
-      if (!CubeInterval(q, view.dir.data(), &s0, &s1)) continue;
-      if (ctx_.kept.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
-        double t0 = -1e300, t1 = 1e300;
-        if (!ctx_.kept.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) continue;
-        s0 = std::max(s0, t0 - tc), s1 = std::min(s1, t1 - tc);
-        if (!(s0 < s1)) continue;
-      }
+      double s0, s1;
       Segment<T> seg;
-      for (int i = 0; i < 3; ++i) {
-        seg.entry[i] = static_cast<T>(q[i] + s0 * view.dir[i]);
-        seg.delta[i] = static_cast<T>((s1 - s0) * view.dir[i]);
-      }
+      if (!OrthographicPair(view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
       PCUBE_DCHECK(s0 <= s1);
       b.pixel.push_back(p);
       b.cube.push_back(cube);
@@ -125,9 +114,7 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
     }
 }
 
-// Each pixel's own ray from the eye, o + t·d, against the cube [c − ½, c + ½]: with q = o − c,
-// the interval where q + t·d lies in the unit cube, cut to what the clipping keeps (where it
-// cuts: ray_clipping.h); the segment in the cube's local coordinates as for orthographic rays.
+// Each pixel's own ray from the eye against the cube (pair_segment.h).
 template <typename T>
 void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const {
   PairBatch<T>& b = sc.batch;
@@ -140,14 +127,8 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       if (ctx_.frame.hit[p]) continue;
       const Vec3 d = view.RayDirection(px, py);
       double s0, s1;
-      if (!CubeInterval(q, d.data(), &s0, &s1)) continue;
-      s0 = std::max(s0, view.near);  // never behind the eye, whatever the rounding of the domain's depth
-      if (!(s0 < s1) || (ctx_.kept.Cuts() && !ctx_.kept.Narrow(view.origin, d, &s0, &s1))) continue;
       Segment<T> seg;
-      for (int i = 0; i < 3; ++i) {
-        seg.entry[i] = static_cast<T>(q[i] + s0 * d[i]);
-        seg.delta[i] = static_cast<T>((s1 - s0) * d[i]);
-      }
+      if (!EyePair(view, ctx_.kept, q, d, &s0, &s1, &seg)) continue;
       b.pixel.push_back(p);
       b.cube.push_back(cube);
       b.s0.push_back(s0);

@@ -16,6 +16,7 @@
 #include "frame_scratch.h"
 #include "frame_walk.h"
 #include "pair_batch.h"
+#include "ray_march.h"
 #include "tile_coverage.h"
 
 namespace pcube {
@@ -34,7 +35,8 @@ bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlus
 
 template <typename T>
 Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const CubeKernel<T>* kernel,
-                  TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, Frame& frame) {
+                  TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, LeafVerdicts& verdicts,
+                  Frame& frame) {
   const auto start = FrameClock::now();
   if (kernel == nullptr) {
     return Status::Error(std::string("--precision ") + (sizeof(T) == 4 ? "float" : "double") + ": no kernel was given for it");
@@ -66,7 +68,23 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
   const KeptRegion kept(frame.view, DomainBox(opt.filter, volume.dims()));
-  const FrameContext<T> context{volume, octree, opt, frame.view, *kernel, qrays, frame, kept, bytes ? byte_values : nullptr};
+  const Walk walk = FrameWalkOf(opt, frame.view);
+  const bool rays = walk == Walk::kRays;
+  const bool leaf_verdicts = rays && RayMarch<T>::UsesLeafVerdicts(octree.leaf_edge());
+  if (leaf_verdicts) {
+    const auto& d = octree.LevelDims(0);
+    verdicts.Reset(static_cast<std::size_t>(d[0] * d[1] * d[2]));
+  }
+  const FrameContext<T> context{volume,
+                                octree,
+                                opt,
+                                frame.view,
+                                *kernel,
+                                qrays,
+                                frame,
+                                kept,
+                                bytes ? byte_values : nullptr,
+                                leaf_verdicts ? &verdicts : nullptr};
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
@@ -94,7 +112,9 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   };
   // A frame with every skip on walks with the skips as constants; one with an experimental
   // switch off, with them read from the options (frame_walk.h).
-  if (AllSkipsOn(opt.experimental)) {
+  if (rays) {
+    run_tiles(RayMarch<T>(context));
+  } else if (AllSkipsOn(opt.experimental)) {
     run_tiles(FrameWalk<T, false>(context));
   } else {
     run_tiles(FrameWalk<T, true>(context));
@@ -111,6 +131,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   st.tiles = tiles;
   st.threads = executor.Slots();
   st.kernel = kernel->Name();
+  st.walk = walk;
   st.total_ms = ElapsedMs(start, FrameClock::now());
   return Status();
 }
@@ -177,6 +198,7 @@ constexpr internal::EnumNames<Crossing, 2> kCrossings{{{Crossing::kPolynomial, "
 constexpr internal::EnumNames<Roots, 2> kRoots{{{Roots::kSampled, "sampled"}, {Roots::kExact, "exact"}}};
 constexpr internal::EnumNames<BoundSkip, 3> kBoundSkips{
     {{BoundSkip::kAuto, "auto"}, {BoundSkip::kOn, "on"}, {BoundSkip::kOff, "off"}}};
+constexpr internal::EnumNames<Walk, 3> kWalks{{{Walk::kAuto, "auto"}, {Walk::kRays, "rays"}, {Walk::kCubes, "cubes"}}};
 }  // namespace
 
 std::string_view RayModeName(RayMode mode) { return internal::EnumName(kRayModes, mode); }
@@ -189,6 +211,21 @@ Result<Precision> ParsePrecision(std::string_view name) { return internal::Parse
 Result<Crossing> ParseCrossing(std::string_view name) { return internal::ParseEnum(kCrossings, "crossing", name); }
 Result<Roots> ParseRoots(std::string_view name) { return internal::ParseEnum(kRoots, "root finder", name); }
 Result<BoundSkip> ParseBoundSkip(std::string_view name) { return internal::ParseEnum(kBoundSkips, "bound-skip setting", name); }
+std::string_view WalkName(Walk w) { return internal::EnumName(kWalks, w); }
+Result<Walk> ParseWalk(std::string_view name) { return internal::ParseEnum(kWalks, "walk", name); }
+
+// A unit cube's footprint along image axis r spans Σ_a |inverse[r][a]| pixels (orthographic);
+// perspective divides the pixel coordinates by the depth.
+Walk FrameWalkOf(const RenderOptions& o, const View& view) {
+  if (o.walk != Walk::kAuto) return o.walk;
+  if (o.rays == RayMode::kQuantized) return Walk::kCubes;
+  double width[2] = {0, 0};
+  for (int r = 0; r < 2; ++r)
+    for (int a = 0; a < 3; ++a) width[r] += std::fabs(view.inverse[r][a]);
+  // Perspective: at the middle of the depths the domain's bounding sphere spans.
+  const double depth = view.perspective() ? std::max(0.5 * (view.t_near + view.t_far), 1e-300) : 1;
+  return std::max(width[0], width[1]) / depth < kRayWalkCubePixels ? Walk::kRays : Walk::kCubes;
+}
 
 Status ValidateOptions(const RenderOptions& o) {
   if (!std::isfinite(o.iso)) return Status::Error("--iso: the isovalue must be a finite number");
@@ -197,6 +234,11 @@ Status ValidateOptions(const RenderOptions& o) {
     return Status::Error(
         "--rays quantized: the paper's quantized rays need an orthographic view (every cube projects to the same hexagon); "
         "use --rays exact with --camera perspective");
+  }
+  if (o.walk == Walk::kRays && o.rays == RayMode::kQuantized) {
+    return Status::Error(
+        "--walk rays: the paper's quantized rays come from the object-order walk's pixel lists; use --walk cubes (or auto) "
+        "with --rays quantized");
   }
   if (o.steps < 1 || o.steps > 65536) return Status::Error("--steps: must be between 1 and 65536");
   if (o.subdivisions < 1 || o.subdivisions > 1024) return Status::Error("--subdivisions: must be between 1 and 1024");
@@ -269,6 +311,7 @@ struct Renderer::State {
   // that a frame allocates nothing per slot.
   std::vector<Scratch<float>> float_slots;
   std::vector<Scratch<double>> double_slots;
+  LeafVerdicts leaf_verdicts;  // the image-order walk's, over bricked leaves (one frame at a time)
 
   const MinMaxOctree& Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
     for (const auto& o : octrees)
@@ -304,9 +347,11 @@ Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, Ti
   RenderOptions effective = options;
   effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(volume, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, *frame);
+    return RenderWith<double>(volume, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, st.leaf_verdicts,
+                              *frame);
   }
-  return RenderWith<float>(volume, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, *frame);
+  return RenderWith<float>(volume, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, st.leaf_verdicts,
+                           *frame);
 }
 
 Result<Frame> Renderer::Render(const RenderOptions& options, const Kernels& kernels, TileExecutor& executor) {

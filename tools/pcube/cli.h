@@ -78,6 +78,7 @@ struct RenderFlags {
   std::string filter{FilterName(Defaults().filter)}, rays{RayModeName(Defaults().rays)};
   std::string precision{PrecisionName(Defaults().precision)}, kernel = "auto";
   std::string crossing{CrossingName(Defaults().crossing)}, roots{RootsName(Defaults().roots)};
+  std::string walk{WalkName(Defaults().walk)};
   int steps = Defaults().steps, subdivisions = Defaults().subdivisions, ray_table = Defaults().ray_table, threads = 0,
       tile = Defaults().tile, frames = 1, leaf = Defaults().leaf_edge;
   bool prefilter = false;

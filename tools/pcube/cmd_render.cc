@@ -107,6 +107,10 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
       ->capture_default_str();
   app->add_option("--roots", g.roots, "exact (Bernstein subdivision: misses no crossing) or sampled (the paper's steps)")
       ->capture_default_str();
+  app->add_option("--walk", g.walk,
+                  "rays (image order: each pixel's ray through the octree), cubes (object order: the paper's walk) or auto "
+                  "(rays, cubes for quantized rays)")
+      ->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();
   app->add_option("--ray-table", g.ray_table, "precomputed rays per axis")->capture_default_str();
@@ -210,6 +214,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const Op
   PCUBE_RETURN_IF_ERROR(ParseNamed("--precision", ParsePrecision(g.precision), &opt.precision));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--crossing", ParseCrossing(g.crossing), &opt.crossing));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--roots", ParseRoots(g.roots), &opt.roots));
+  PCUBE_RETURN_IF_ERROR(ParseNamed("--walk", ParseWalk(g.walk), &opt.walk));
   PCUBE_RETURN_IF_ERROR(ParseNamed("--bound-skip", ParseBoundSkip(g.bound_skip), &opt.experimental.bound_skip));
   opt.steps = g.steps;
   opt.subdivisions = g.subdivisions;
@@ -359,12 +364,13 @@ std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const st
   j["max_tile_ms"] = st.max_tile_ms;
   j["mean_tile_ms"] = st.mean_tile_ms;
   j["kernel"] = st.kernel;
+  j["walk"] = WalkName(st.walk);
   j["threads"] = st.threads;
   // clang-format off
   j["options"] = {{"iso", opt.iso}, {"iso_source", iso_source}, {"width", frame.width}, {"height", frame.height},
                   {"dir", opt.camera.dir}, {"up", opt.camera.up}, {"azimuth", opt.camera.azimuth_deg},
                   {"elevation", opt.camera.elevation_deg}, {"zoom", opt.camera.zoom}, {"filter", filter},
-                  {"rays", rays}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
+                  {"rays", rays}, {"walk", WalkName(opt.walk)}, {"precision", precision}, {"crossing", crossing}, {"roots", roots}, {"steps", opt.steps},
                   {"subdivisions", opt.subdivisions}, {"ray_table", opt.ray_table}, {"kernel", setup.kernel_name},
                   {"tile", opt.tile}, {"leaf", opt.leaf_edge}, {"prefilter", setup.prefilter},
                   {"cull_inside", opt.experimental.cull_inside}, {"occlusion", opt.experimental.occlusion},
@@ -419,10 +425,11 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
   const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
       crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
   const auto& d = volume->dims();
-  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, %s, kernel %s, %d thread%s\n", volume->name().c_str(),
-              static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
+  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, %s rays, walk %s, %s, kernel %s, %d thread%s\n",
+              volume->name().c_str(), static_cast<long long>(d[0]), static_cast<long long>(d[1]), static_cast<long long>(d[2]),
               std::string(SampleTypeName(volume->type())).c_str(), opt.iso, iso_source.c_str(), frame.width, frame.height,
-              filter.c_str(), rays.c_str(), precision.c_str(), st.kernel.c_str(), st.threads, st.threads == 1 ? "" : "s");
+              filter.c_str(), rays.c_str(), std::string(WalkName(st.walk)).c_str(), precision.c_str(), st.kernel.c_str(), st.threads,
+              st.threads == 1 ? "" : "s");
   if (setup.prefilter) {
     std::printf("prefilter: interpolating quadratic B-spline coefficients in %.1f ms, %zu bytes (float32)\n", setup.prefilter_ms,
                 setup.prefilter_bytes);

@@ -439,7 +439,7 @@ interpolating spline (the coefficients are computed here, once).
 render(iso, **options) -> Frame takes every option of `pcube render` by keyword, named as on
 the command line without the dashes (underscores for dashes): size=512 or (width, height),
 dir=(x, y, z), up=, azimuth=, elevation=, zoom=, camera="perspective", eye=, look_at=, fov=,
-near=, clip_box=(x0, y0, z0, x1, y1, z1), clip_planes=[(a, b, c, d), ...], rays=, roots=,
+near=, clip_box=(x0, y0, z0, x1, y1, z1), clip_planes=[(a, b, c, d), ...], rays=, walk=, roots=,
 crossing=, steps=, precision=, kernel="auto", threads=0 (all cores), tile=, leaf=, light=,
 material=, background=, depth_cue=, max_memory=, and the experimental switches. A bad option
 raises ValueError with the CLI's message. The GIL is released while the frame renders; one

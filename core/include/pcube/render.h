@@ -35,6 +35,13 @@ enum class Roots { kSampled, kExact };
 // Sampled roots: whether C_n is formed first and each pair decided from the range of its
 // Bernstein coefficients (ExperimentalOptions::bound_skip).
 enum class BoundSkip { kAuto, kOn, kOff };
+// Which walk finds a frame's pairs. Both find the same pairs in the same order along each ray, so
+// the same image, AOVs and counters (tested bitwise). kCubes: object order, the paper's §4.1 —
+// the octree front to back, each cube's pending pixels from its footprint; the quantized rays'
+// pixel lists need it. kRays: image order, each pixel's own ray marched front to back through
+// the octree's levels to the cubes it meets: it costs what the pixels cost, so it is the faster
+// where cubes are smaller than pixels (bench rows Alternating/walk). kAuto: FrameWalkOf.
+enum class Walk { kAuto, kRays, kCubes };
 
 // The enums' names, as the CLI takes them and the statistics and AOV headers write them, and
 // their parsers, which refuse every other name with a message listing the choices.
@@ -43,11 +50,13 @@ std::string_view PrecisionName(Precision p);  // "float", "double"
 std::string_view CrossingName(Crossing c);    // "polynomial", "direct"
 std::string_view RootsName(Roots r);          // "sampled", "exact"
 std::string_view BoundSkipName(BoundSkip b);  // "auto", "on", "off"
+std::string_view WalkName(Walk w);            // "auto", "rays", "cubes"
 Result<RayMode> ParseRayMode(std::string_view name);
 Result<Precision> ParsePrecision(std::string_view name);
 Result<Crossing> ParseCrossing(std::string_view name);
 Result<Roots> ParseRoots(std::string_view name);
 Result<BoundSkip> ParseBoundSkip(std::string_view name);
+Result<Walk> ParseWalk(std::string_view name);
 
 // Switches that turn one of the frame's skips off, so that a benchmark can measure what it
 // saves (pcube_bench's Skips rows; `pcube render --help-all`). Every setting gives the same
@@ -78,6 +87,7 @@ struct RenderOptions {
   // Exact roots by default: no thin surface is missed (bench rows Alternating/roots give the
   // cost against kSampled, the paper's 16 steps per cube).
   Roots roots = Roots::kExact;
+  Walk walk = Walk::kAuto;
   int steps = 16;         // samples per cube along each ray (paper: 16)
   int subdivisions = 64;  // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;     // precomputed rays per axis of the hexagon's rectangle (paper: 64)
@@ -90,6 +100,12 @@ struct RenderOptions {
   ShadingParams shading;
   ExperimentalOptions experimental;
 };
+
+// The walk a frame of these options and view takes. kAuto: kCubes for quantized rays; for exact
+// rays kRays where a cube's footprint is narrower than kRayWalkCubePixels pixels along both image
+// axes (perspective: a cube midway through the depths the domain spans), kCubes otherwise.
+inline constexpr double kRayWalkCubePixels = 0.5;
+Walk FrameWalkOf(const RenderOptions& options, const View& view);
 
 // The work the tiles did to find the frame. Every tile walks the octree over its own part of the
 // image, so a node or cube that projects into several tiles is entered — and its S computed — by
@@ -127,6 +143,7 @@ struct FrameStats {
   int tiles = 0;
   int threads = 1;
   std::string kernel;
+  Walk walk = Walk::kCubes;          // the walk the frame took (FrameWalkOf)
   void Add(const FrameStats& tile);  // sums the counters, the work and the tile times (not the frame times)
 };
 

@@ -1,0 +1,55 @@
+// A pixel's ray in one cube, as every walk computes it (internal to the renderer): the ray's
+// parameter interval inside the cube and its segment in the cube's local coordinates (eq. 2),
+// cut to what the clipping keeps (ray_clipping.h). Both walks call these, so that a (pixel,
+// cube) pair has the same interval, segment and crossing whichever walk found it.
+#pragma once
+
+#include <algorithm>
+
+#include "pcube/camera.h"
+#include "pcube/kernel.h"
+#include "ray_clipping.h"
+
+namespace pcube {
+
+// Orthographic: the cube's centre projects to pixel (ac, bc) at ray parameter tc; the ray of
+// pixel (px, py) relative to the centre is q + s·dir with q = (px − ac)·du + (py − bc)·dv, so
+// [s0, s1] is relative to tc (t = tc + s). False when the ray misses the cube or what the
+// clipping keeps of it.
+template <typename T>
+inline bool OrthographicPair(const View& view, const KeptRegion& kept, int px, int py, double ac, double bc, double tc, double* s0,
+                             double* s1, Segment<T>* seg) {
+  const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
+  double q[3];
+  for (int i = 0; i < 3; ++i) q[i] = ea * view.du[i] + eb * view.dv[i];
+  if (!CubeInterval(q, view.dir.data(), s0, s1)) return false;
+  if (kept.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
+    double t0 = -1e300, t1 = 1e300;
+    if (!kept.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) return false;
+    *s0 = std::max(*s0, t0 - tc), *s1 = std::min(*s1, t1 - tc);
+    if (!(*s0 < *s1)) return false;
+  }
+  for (int i = 0; i < 3; ++i) {
+    seg->entry[i] = static_cast<T>(q[i] + *s0 * view.dir[i]);
+    seg->delta[i] = static_cast<T>((*s1 - *s0) * view.dir[i]);
+  }
+  return true;
+}
+
+// Perspective: the ray of pixel (px, py) from the eye, o + t·d, against the cube [c − ½, c + ½]:
+// with q = o − c, the interval where q + t·d lies in the unit cube (absolute t), never behind the
+// near depth, cut to what the clipping keeps; the segment in local coordinates as above.
+template <typename T>
+inline bool EyePair(const View& view, const KeptRegion& kept, const double q[3], const Vec3& d, double* s0, double* s1,
+                    Segment<T>* seg) {
+  if (!CubeInterval(q, d.data(), s0, s1)) return false;
+  *s0 = std::max(*s0, view.near);  // never behind the eye, whatever the rounding of the domain's depth
+  if (!(*s0 < *s1) || (kept.Cuts() && !kept.Narrow(view.origin, d, s0, s1))) return false;
+  for (int i = 0; i < 3; ++i) {
+    seg->entry[i] = static_cast<T>(q[i] + *s0 * d[i]);
+    seg->delta[i] = static_cast<T>((*s1 - *s0) * d[i]);
+  }
+  return true;
+}
+
+}  // namespace pcube

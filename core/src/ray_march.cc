@@ -1,0 +1,309 @@
+#include "ray_march.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "pcube/filter.h"
+#include "pcube/internal/debug_check.h"
+#include "leaf_block.h"
+#include "pair_segment.h"
+#include "support_gather.h"
+
+namespace pcube {
+
+// The DDA's levels: the octree's coarsest level, then every other level down to the leaves (a
+// cell holds 4³ cells of the next level, 2³ on the last step to the leaves), then — for bricked
+// leaves — the cubes. The ray's cells are found in cube coordinates u = x − (centre offset − ½),
+// where cube i spans [i, i + 1) on each axis.
+
+template <typename T>
+RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), hits_(ctx), perspective_(ctx.view.perspective()) {
+  const MinMaxOctree& octree = ctx.octree;
+  for (int a = 0; a < 3; ++a) cubes_[a] = CubeCount(ctx.opt.filter, ctx.volume.dims()[a]);
+  const std::int64_t e = octree.leaf_edge();
+  for (int l = octree.levels() - 1; l >= 0; l = l > 1 ? l - 2 : l - 1) levels_.push_back({l, e << l, octree.LevelDims(l), 0, 0});
+  if (e > 1) levels_.push_back({-1, 1, {cubes_[0], cubes_[1], cubes_[2]}, 0, 0});
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    Level& m = levels_[i];
+    m.inv_edge = 1 / static_cast<double>(m.edge);
+    if (i > 0)
+      while ((m.edge << m.shift) < levels_[i - 1].edge) ++m.shift;
+  }
+  PCUBE_DCHECK(static_cast<int>(levels_.size()) <= kMaxLevels);
+  leaf_verdicts_ = UsesLeafVerdicts(static_cast<int>(e));
+  own_net_ = e * e * e > 64;
+  iso_code_ = octree.IsoCode(ctx.opt.iso);
+  // The one-cube leaves' rule `hi_code < iso_code` for a cube's own net range of P − iso (as
+  // the object-order walk tests the cubes of bricked leaves).
+  cull_below_ = iso_code_ == 0 ? -std::numeric_limits<double>::infinity() : octree.CodeValue(iso_code_ - 1) - ctx.opt.iso;
+}
+
+template <typename T>
+double RayMarch<T>::Boundary(const Cursor& c, int a, std::int64_t cell, std::int64_t edge) const {
+  if (c.step[a] == 0) return std::numeric_limits<double>::infinity();
+  const auto b = static_cast<double>((cell + (c.step[a] > 0 ? 1 : 0)) * edge);
+  return (b - c.u0[a]) * c.inv[a];
+}
+
+// The pixel's ray cut to the grid of cubes (the filter's domain) and to what the clipping keeps,
+// widened by a rounding margin: the DDA only proposes cubes, each pair's own interval decides.
+template <typename T>
+bool RayMarch<T>::Start(int px, int py, Cursor& c) const {
+  const View& view = ctx_.view;
+  c.px = px, c.py = py;
+  c.pixel = static_cast<std::int32_t>(py * ctx_.frame.width + px);
+  c.origin = view.RayOrigin(px, py);
+  c.dir = view.RayDirection(px, py);
+  const double base = CubeCentreOffset(ctx_.opt.filter) - 0.5;
+  double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 3; ++a) {
+    c.u0[a] = c.origin[a] - base;
+    const double d = c.dir[a];
+    if (d == 0) {
+      c.step[a] = 0, c.inv[a] = 0;
+      if (c.u0[a] < 0 || c.u0[a] > static_cast<double>(cubes_[a])) return false;
+      continue;
+    }
+    c.step[a] = d > 0 ? 1 : -1;
+    c.inv[a] = 1 / d;
+    double ta = -c.u0[a] * c.inv[a], tb = (static_cast<double>(cubes_[a]) - c.u0[a]) * c.inv[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  if (perspective_) t0 = std::max(t0, view.near);
+  if (ctx_.kept.Cuts() && !ctx_.kept.Narrow(c.origin, c.dir, &t0, &t1)) return false;
+  if (!(t0 < t1)) return false;
+  const double pad = 1e-9 * (1 + std::fabs(t0) + std::fabs(t1));
+  c.depth = 0;
+  Enter(c, 0, t0 - pad, t1 + pad);
+  return true;
+}
+
+// The cell of level `depth` holding the ray's point at t, among the cells its parent holds.
+template <typename T>
+void RayMarch<T>::Enter(Cursor& c, int depth, double t, double end) const {
+  const Level& m = levels_[static_cast<std::size_t>(depth)];
+  typename Cursor::Cell& L = c.lv[depth];
+  for (int a = 0; a < 3; ++a) {
+    if (depth == 0) {
+      L.lo[a] = 0, L.hi[a] = m.dims[a] - 1;
+    } else {
+      L.lo[a] = c.lv[depth - 1].cell[a] << m.shift;
+      L.hi[a] = std::min(L.lo[a] + (std::int64_t{1} << m.shift) - 1, m.dims[a] - 1);
+    }
+    const double u = (c.u0[a] + t * c.dir[a]) * m.inv_edge;
+    // Clamped before the conversion (a truncation: the range starts at 0 or above).
+    L.cell[a] = static_cast<std::int64_t>(std::clamp(u, static_cast<double>(L.lo[a]), static_cast<double>(L.hi[a])));
+    L.next[a] = Boundary(c, a, L.cell[a], m.edge);
+  }
+  L.t = t, L.end = end;
+}
+
+// Into the next cell along the ray: across the nearest boundary; past the parent's cells, the
+// level is done.
+template <typename T>
+void RayMarch<T>::Advance(Cursor& c, int depth) const {
+  typename Cursor::Cell& L = c.lv[depth];
+  const int a = L.next[0] < L.next[1] ? (L.next[0] < L.next[2] ? 0 : 2) : (L.next[1] < L.next[2] ? 1 : 2);
+  L.t = std::max(L.t, L.next[a]);
+  L.cell[a] += c.step[a];
+  if (L.cell[a] < L.lo[a] || L.cell[a] > L.hi[a]) {
+    L.t = std::numeric_limits<double>::infinity();
+    return;
+  }
+  L.next[a] = Boundary(c, a, L.cell[a], levels_[static_cast<std::size_t>(depth)].edge);
+}
+
+template <typename T>
+bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, FrameStats& st) const {
+  const int last = static_cast<int>(levels_.size()) - 1;
+  for (;;) {
+    typename Cursor::Cell& L = c.lv[c.depth];
+    if (!(L.t < L.end)) {
+      if (c.depth == 0) return false;
+      --c.depth;
+      Advance(c, c.depth);
+      continue;
+    }
+    const Level& m = levels_[static_cast<std::size_t>(c.depth)];
+    if (m.octree_level >= 0) {
+      std::uint32_t lo, hi;
+      ctx_.octree.Codes(m.octree_level, L.cell[0], L.cell[1], L.cell[2], &lo, &hi);
+      if (hi < iso_code_) {
+        if (c.depth == last) {
+          st.work.cubes_culled++;
+        } else {
+          st.work.nodes_culled++;
+        }
+        Advance(c, c.depth);
+        continue;
+      }
+    }
+    if (c.depth == last) {
+      if (leaf_verdicts_) {
+        const std::int64_t e = levels_[static_cast<std::size_t>(last - 1)].edge;
+        const auto& leaf = c.lv[last - 1].cell;
+        const std::int64_t bit = (L.cell[0] - leaf[0] * e) + e * ((L.cell[1] - leaf[1] * e) + e * (L.cell[2] - leaf[2] * e));
+        if (((c.live >> bit) & 1) == 0) {
+          st.work.cubes_culled++;
+          Advance(c, c.depth);
+          continue;
+        }
+      }
+      cube[0] = L.cell[0], cube[1] = L.cell[1], cube[2] = L.cell[2];
+      Advance(c, c.depth);
+      return true;
+    }
+    st.work.nodes_visited++;
+    if (leaf_verdicts_ && c.depth + 1 == last) {
+      c.live = LeafLive(L.cell, sc);
+      if (c.live == 0) {  // none of the leaf's cubes can hold the isovalue
+        Advance(c, c.depth);
+        continue;
+      }
+    }
+    const double exit = std::min(std::min(L.next[0], L.next[1]), std::min(L.next[2], L.end));
+    Enter(c, c.depth + 1, L.t, exit);
+    ++c.depth;
+  }
+}
+
+// The net's points are convex combinations of the support's samples, so a support whose largest
+// sample is already at or below the threshold needs no net (most culled cubes lie well below the
+// isovalue); the others are decided by their net, as the object-order walk decides them.
+template <typename T>
+bool RayMarch<T>::NetCulled(const T* support) const {
+  const int width = SupportWidth(ctx_.opt.filter);
+  T top = support[0];
+  for (int c = 0; c < width; ++c)
+    for (int b = 0; b < width; ++b)
+      for (int a = 0; a < width; ++a) top = std::max(top, support[a + 3 * b + 9 * c]);
+  if (static_cast<double>(top) <= cull_below_) return true;
+  T lo, hi;
+  ControlNetRange(ctx_.opt.filter, support, &lo, &hi);
+  return static_cast<double>(hi) <= cull_below_;
+}
+
+template <typename T>
+std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const {
+  const Level& m = levels_[levels_.size() - 2];
+  const std::int64_t index = leaf[0] + m.dims[0] * (leaf[1] + m.dims[1] * leaf[2]);
+  std::uint64_t live = 0;
+  if (ctx_.leaf_verdicts->Find(static_cast<std::size_t>(index), &live)) return live;
+  const int e = static_cast<int>(m.edge);
+  LeafBlock<T>& block = sc.block;
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, leaf[0] * e, leaf[1] * e, leaf[2] * e, e, ctx_.opt.iso);
+  const T* hi = block.highs();
+  for (int i = 0; i < e * e * e; ++i) live |= static_cast<std::uint64_t>(static_cast<double>(hi[i]) > cull_below_) << i;
+  ctx_.leaf_verdicts->Store(static_cast<std::size_t>(index), live);
+  return live;
+}
+
+template <typename T>
+bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
+  const bool own_net = own_net_;
+  for (;;) {
+    std::int64_t q[3];
+    if (!NextCube(c, q, sc, st)) return false;
+    T support[kSupport];
+    if (ctx_.byte_values != nullptr) {
+      GatherByteSupport(ctx_.volume, ctx_.opt.filter, q[0], q[1], q[2], ctx_.byte_values, support);
+    } else {
+      GatherSupport(ctx_.volume, ctx_.opt.filter, q[0], q[1], q[2], ctx_.opt.iso, support);
+    }
+    if (own_net && NetCulled(support)) {
+      st.work.cubes_culled++;
+      continue;
+    }
+    const Vec3 centre = ctx_.Centre(q[0], q[1], q[2]);
+    double s0, s1, tc = 0;
+    Segment<T> seg;
+    bool crosses;
+    if (perspective_) {
+      const double rel[3] = {c.origin[0] - centre[0], c.origin[1] - centre[1], c.origin[2] - centre[2]};
+      crosses = EyePair(ctx_.view, ctx_.kept, rel, c.dir, &s0, &s1, &seg);
+    } else {
+      double ac, bc;
+      ctx_.view.Project(centre, &ac, &bc, &tc);
+      crosses = OrthographicPair(ctx_.view, ctx_.kept, c.px, c.py, ac, bc, tc, &s0, &s1, &seg);
+    }
+    if (!crosses) {
+      st.work.cubes_idle++;
+      continue;
+    }
+    PairBatch<T>& b = sc.batch;
+    b.pixel.push_back(c.pixel);
+    b.cube.push_back(static_cast<std::int32_t>(b.cubes.size()));
+    b.s0.push_back(s0);
+    b.s1.push_back(s1);
+    b.cubes.emplace_back();
+    typename PairBatch<T>::Cube& cube = b.cubes.back();
+    cube.i = q[0], cube.j = q[1], cube.k = q[2], cube.tc = tc;
+    ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, cube.s);
+    sc.segment.clear();
+    sc.segment.push_back(seg);
+    crossings_.Cube(1, sc, st);
+    st.work.cubes_visited++;
+    return true;
+  }
+}
+
+template <typename T>
+void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
+  const auto t0 = FrameClock::now();
+  Frame& frame = ctx_.frame;
+  for (int y = tile.y0; y < tile.y1; ++y) {  // the tile clears its own hit flags (frame_walk.cc says why)
+    std::uint8_t* row = frame.hit.data() + static_cast<std::size_t>(y) * frame.width;
+    std::fill(row + tile.x0, row + tile.x1, std::uint8_t{0});
+  }
+  sc.batch.Clear();
+  std::array<Cursor, kLanes> cursors;
+  int lane[kLanes], free_cursor[kLanes];
+  int active = 0, free_count = kLanes;
+  for (int i = 0; i < kLanes; ++i) free_cursor[i] = kLanes - 1 - i;
+  const int w = tile.x1 - tile.x0;
+  const std::int64_t count = static_cast<std::int64_t>(w) * (tile.y1 - tile.y0);
+  std::int64_t next = 0;
+  for (;;) {
+    while (active < kLanes && next < count) {
+      const int px = tile.x0 + static_cast<int>(next % w), py = tile.y0 + static_cast<int>(next / w);
+      ++next;
+      const int id = free_cursor[free_count - 1];
+      if (Start(px, py, cursors[static_cast<std::size_t>(id)])) {
+        lane[active++] = id;
+        --free_count;
+      }
+    }
+    if (active == 0) break;
+    for (int l = 0; l < active;) {  // one pair per ray; a ray past the volume is a miss
+      if (QueueNext(cursors[static_cast<std::size_t>(lane[l])], sc, st)) {
+        ++l;
+      } else {
+        free_cursor[free_count++] = lane[l];
+        lane[l] = lane[--active];
+      }
+    }
+    crossings_.Flush(sc.batch);
+    hits_.Write(sc.batch, tile, st);
+    sc.batch.Clear();
+    for (int l = 0; l < active;) {
+      if (frame.hit[static_cast<std::size_t>(cursors[static_cast<std::size_t>(lane[l])].pixel)]) {
+        free_cursor[free_count++] = lane[l];
+        lane[l] = lane[--active];
+      } else {
+        ++l;
+      }
+    }
+  }
+  const auto t1 = FrameClock::now();
+  st.relevant_rays += hits_.Shade(tile);
+  const auto t2 = FrameClock::now();
+  st.traverse_ms += ElapsedMs(t0, t1);
+  st.shade_ms += ElapsedMs(t1, t2);
+}
+
+template class RayMarch<float>;
+template class RayMarch<double>;
+
+}  // namespace pcube

@@ -1,0 +1,100 @@
+// The image-order walk (internal to the renderer): each pixel's own ray marched front to back
+// through the min-max octree and the cubes of the leaves it enters, stopping at its first
+// crossing, so that a frame costs what its pixels cost rather than what its voxels cost.
+//
+// A ray is marched by a 3-D DDA on a few of the octree's levels (every other one, from the
+// coarsest: cells of 4³ children), descending into a cell only where its codes hold the
+// isovalue, down to the cubes; a cube of a bricked leaf is tested by its own control net
+// (ControlNetRange, filter.h), with the codes' threshold, before its S is formed. The rays of a
+// tile go through in groups of kLanes: each round takes the next pair of every ray of the group
+// — one pair per ray, so the crossing kernel's lanes hold distinct rays and nothing is queued
+// behind a hit — finds their crossings in one batch and writes the hits; a ray with a hit or
+// past the volume leaves the group and the next pixel of the tile takes its place. Every pair is
+// computed as the object-order walk computes it (pair_segment.h) and a ray meets its cubes in
+// the order of t, so the two walks find the same first crossing for each pixel.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "pcube/render.h"
+#include "crossing.h"
+#include "frame_context.h"
+#include "frame_scratch.h"
+#include "hit_writing.h"
+#include "tile_coverage.h"
+
+namespace pcube {
+
+template <typename T>
+class RayMarch {
+ public:
+  explicit RayMarch(const FrameContext<T>& ctx);
+
+  // Marches, writes and shades the tile; its counters and times go to st.
+  void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const;
+
+  // Rays marched at once: one vector of the widest target's float lanes (PairBatch::kFlushPairs).
+  static constexpr int kLanes = static_cast<int>(PairBatch<T>::kFlushPairs);
+  static constexpr int kMaxLevels = 24;
+  // Whether a frame over leaves of leaf_edge³ cubes keeps their verdicts (FrameContext::leaf_verdicts).
+  static bool UsesLeafVerdicts(int leaf_edge) { return leaf_edge > 1 && leaf_edge * leaf_edge * leaf_edge <= 64; }
+
+ private:
+  // A level the DDA steps through: cells of `edge` cubes per axis; `octree_level` ≥ 0 where the
+  // cells are that octree level's nodes (tested by their codes), −1 for the cubes of bricked
+  // leaves (tested by their own nets).
+  struct Level {
+    int octree_level;
+    std::int64_t edge;
+    std::array<std::int64_t, 3> dims;
+    int shift;        // log2 of the parent's cells per axis of this level's (0 at the top)
+    double inv_edge;  // 1 / edge (a power of two: exact)
+  };
+  // One ray's place in the DDA: per level the current cell, the range of cells its parent holds,
+  // the t of the next cell boundary on each axis, the t where it entered the cell and where the
+  // parent's cell (or the ray) ends.
+  struct Cursor {
+    int px = 0, py = 0;
+    std::int32_t pixel = 0;
+    Vec3 origin{}, dir{};  // the pixel's ray (camera.h) in index coordinates
+    double u0[3] = {}, inv[3] = {};
+    int step[3] = {};
+    int depth = 0;
+    std::uint64_t live = 0;  // bricked leaves of ≤ 64 cubes: the verdicts of the leaf being crossed
+    struct Cell {
+      std::int64_t cell[3], lo[3], hi[3];
+      double next[3];
+      double t, end;
+    } lv[kMaxLevels];
+  };
+
+  // Starts the ray of pixel (px, py): false when it keeps nothing of the domain.
+  bool Start(int px, int py, Cursor& c) const;
+  void Enter(Cursor& c, int depth, double t, double end) const;
+  void Advance(Cursor& c, int depth) const;
+  double Boundary(const Cursor& c, int a, std::int64_t cell, std::int64_t edge) const;
+  // The ray's next cube (front to back) that its levels' codes do not cull; false past the end.
+  bool NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, FrameStats& st) const;
+  // The verdicts on the cubes of leaf (x, y, z): bit i + e·(j + e·k) set where cube (i, j, k)'s
+  // net may hold the isovalue.
+  std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // found once a frame
+  // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
+  bool NetCulled(const T* support) const;
+  // Queues the ray's next pair (its cube's S, interval and segment); false when it has none left.
+  bool QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const;
+
+  const FrameContext<T>& ctx_;
+  PairCrossings<T> crossings_;
+  HitWriter<T> hits_;
+  std::vector<Level> levels_;  // coarsest first, cubes last
+  std::int64_t cubes_[3];
+  std::uint32_t iso_code_ = 0;
+  double cull_below_ = 0;  // a cube's net range (of P − iso) at or below it cannot reach iso
+  bool perspective_ = false;
+  bool leaf_verdicts_ = false;  // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
+  bool own_net_ = false;        // bricked leaves of more: each cube's net on its own (NetCulled)
+};
+
+}  // namespace pcube
