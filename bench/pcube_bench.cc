@@ -502,7 +502,10 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     with the best kernel — README's reason for `--bound-skip auto`);
 //   Alternating/camera/<scene>: A the orthographic view, B the perspective view along the same
 //     axis (its default eye, 30° field of view; ratio: what projecting every box from the eye and
-//     ordering the children per node cost).
+//     ordering the children per node cost);
+//   Alternating/walk/<scene>/<size>: A the object-order walk (--walk cubes), B the image-order
+//     walk (--walk rays), at 512², 256², 192² and 128² (ratio below 1: the rays are faster —
+//     where --walk auto should take them, render.h's kRayWalkCubePixels).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
@@ -516,6 +519,12 @@ void RegisterAlternatingRows() {
         RegisterAlternating("Alternating/leaf:" + std::to_string(leaf) + "/" + scene.name + "/" + std::to_string(size),
                             {renderer, one, 1, volume}, {renderer, brick, 1, volume});
       }
+    for (int size : {512, 256, 192, 128}) {
+      RenderOptions cubes = SceneOptions(scene, size), rays = cubes;
+      cubes.walk = Walk::kCubes, rays.walk = Walk::kRays;
+      RegisterAlternating("Alternating/walk/" + scene.name + "/" + std::to_string(size), {renderer, cubes, 1, volume},
+                          {renderer, rays, 1, volume});
+    }
     RenderOptions one = SceneOptions(scene, 512);
     RenderOptions sampled = one, exact = one;
     sampled.roots = Roots::kSampled, exact.roots = Roots::kExact;

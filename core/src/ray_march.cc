@@ -76,6 +76,7 @@ bool RayMarch<T>::Start(int px, int py, Cursor& c) const {
   if (!(t0 < t1)) return false;
   const double pad = 1e-9 * (1 + std::fabs(t0) + std::fabs(t1));
   c.depth = 0;
+  c.nodes_visited = c.nodes_culled = c.cubes_culled = 0;
   Enter(c, 0, t0 - pad, t1 + pad);
   return true;
 }
@@ -132,9 +133,9 @@ bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, Fram
       ctx_.octree.Codes(m.octree_level, L.cell[0], L.cell[1], L.cell[2], &lo, &hi);
       if (hi < iso_code_) {
         if (c.depth == last) {
-          st.work.cubes_culled++;
+          c.cubes_culled++;
         } else {
-          st.work.nodes_culled++;
+          c.nodes_culled++;
         }
         Advance(c, c.depth);
         continue;
@@ -146,7 +147,7 @@ bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, Fram
         const auto& leaf = c.lv[last - 1].cell;
         const std::int64_t bit = (L.cell[0] - leaf[0] * e) + e * ((L.cell[1] - leaf[1] * e) + e * (L.cell[2] - leaf[2] * e));
         if (((c.live >> bit) & 1) == 0) {
-          st.work.cubes_culled++;
+          c.cubes_culled++;
           Advance(c, c.depth);
           continue;
         }
@@ -155,7 +156,7 @@ bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, Fram
       Advance(c, c.depth);
       return true;
     }
-    st.work.nodes_visited++;
+    c.nodes_visited++;
     if (leaf_verdicts_ && c.depth + 1 == last) {
       c.live = LeafLive(L.cell, sc);
       if (c.live == 0) {  // none of the leaf's cubes can hold the isovalue
@@ -250,6 +251,13 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
 }
 
 template <typename T>
+void RayMarch<T>::Retire(const Cursor& c, FrameStats& st) const {
+  st.work.nodes_visited += c.nodes_visited;
+  st.work.nodes_culled += c.nodes_culled;
+  st.work.cubes_culled += c.cubes_culled;
+}
+
+template <typename T>
 void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   const auto t0 = FrameClock::now();
   Frame& frame = ctx_.frame;
@@ -280,6 +288,7 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
       if (QueueNext(cursors[static_cast<std::size_t>(lane[l])], sc, st)) {
         ++l;
       } else {
+        Retire(cursors[static_cast<std::size_t>(lane[l])], st);
         free_cursor[free_count++] = lane[l];
         lane[l] = lane[--active];
       }
@@ -289,6 +298,7 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
     sc.batch.Clear();
     for (int l = 0; l < active;) {
       if (frame.hit[static_cast<std::size_t>(cursors[static_cast<std::size_t>(lane[l])].pixel)]) {
+        Retire(cursors[static_cast<std::size_t>(lane[l])], st);
         free_cursor[free_count++] = lane[l];
         lane[l] = lane[--active];
       } else {

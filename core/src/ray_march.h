@@ -63,6 +63,8 @@ class RayMarch {
     int step[3] = {};
     int depth = 0;
     std::uint64_t live = 0;  // bricked leaves of ≤ 64 cubes: the verdicts of the leaf being crossed
+    // The ray's share of TraversalWork, added to the tile's when it leaves the group.
+    std::int64_t nodes_visited = 0, nodes_culled = 0, cubes_culled = 0;
     struct Cell {
       std::int64_t cell[3], lo[3], hi[3];
       double next[3];
@@ -80,6 +82,8 @@ class RayMarch {
   // The verdicts on the cubes of leaf (x, y, z): bit i + e·(j + e·k) set where cube (i, j, k)'s
   // net may hold the isovalue.
   std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // found once a frame
+  // Adds a ray's counts to the tile's as it leaves the group.
+  void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
   bool NetCulled(const T* support) const;
   // Queues the ray's next pair (its cube's S, interval and segment); false when it has none left.

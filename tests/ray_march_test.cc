@@ -1,0 +1,219 @@
+// The image-order walk (core/src/ray_march.h) against the object-order walk: the same pairs in
+// the same order along every ray, so bitwise the same frames and counters, for every filter,
+// precision, root finder, crossing, kernel, leaf size, camera and clipping; and the choice
+// --walk auto makes.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcube/io.h"
+#include "pcube/kernel_registry.h"
+#include "pcube/parallel.h"
+#include "pcube/render.h"
+#include "pcube/internal/synthetic.h"
+#include "test_util.h"
+
+namespace pcube {
+namespace {
+
+struct Setting {
+  std::string name;
+  std::function<void(RenderOptions&)> set;
+};
+
+std::vector<Setting> Settings() {
+  return {
+      {"default", [](RenderOptions&) {}},
+      {"double", [](RenderOptions& o) { o.precision = Precision::kDouble; }},
+      {"trilinear", [](RenderOptions& o) { o.filter = Filter::kTrilinear; }},
+      {"sampled", [](RenderOptions& o) { o.roots = Roots::kSampled; }},
+      {"sampled-polynomial",
+       [](RenderOptions& o) {
+         o.roots = Roots::kSampled;
+         o.crossing = Crossing::kPolynomial;
+       }},
+      {"sampled-bound",
+       [](RenderOptions& o) {
+         o.roots = Roots::kSampled;
+         o.experimental.bound_skip = BoundSkip::kOn;
+       }},
+      {"leaf2", [](RenderOptions& o) { o.leaf_edge = 2; }},
+      {"leaf4", [](RenderOptions& o) { o.leaf_edge = 4; }},
+      {"leaf8", [](RenderOptions& o) { o.leaf_edge = 8; }},
+      {"trilinear-leaf4",
+       [](RenderOptions& o) {
+         o.filter = Filter::kTrilinear;
+         o.leaf_edge = 4;
+       }},
+      // Along an axis, every ray runs in a plane of cube faces or between them: ties in the DDA.
+      {"axis",
+       [](RenderOptions& o) {
+         o.camera.dir = {0, 1, 0};
+       }},
+      {"axis-zoomed",
+       [](RenderOptions& o) {
+         o.camera.dir = {0, 0, -1};
+         o.camera.up = {0, 1, 0};
+         o.camera.zoom = 2.5;
+       }},
+      {"zoomed-out", [](RenderOptions& o) { o.camera.zoom = 0.3; }},
+      {"perspective", [](RenderOptions& o) { o.camera.kind = CameraKind::kPerspective; }},
+      {"perspective-inside",
+       [](RenderOptions& o) {
+         o.camera.kind = CameraKind::kPerspective;
+         o.camera.eye = Vec3{10, 11, 12};
+         o.camera.fov_deg = 70;
+       }},
+      {"perspective-leaf4",
+       [](RenderOptions& o) {
+         o.camera.kind = CameraKind::kPerspective;
+         o.camera.azimuth_deg = 40;
+         o.leaf_edge = 4;
+       }},
+      {"clip-plane",
+       [](RenderOptions& o) {
+         o.camera.clip_planes = {{1, 1, 0, -22}};
+       }},
+      {"clip-box",
+       [](RenderOptions& o) {
+         o.camera.clip_box = ClipBox{{3, 4, 5}, {19, 17, 20}};
+       }},
+  };
+}
+
+// Each walk renders the frame; they must agree bitwise, counters included.
+void ExpectSameWalks(Renderer& r, RenderOptions o, const Kernels& kernels, const std::string& what) {
+  o.walk = Walk::kCubes;
+  auto cubes = r.Render(o, kernels);
+  ASSERT_TRUE(cubes.ok()) << what << ": " << cubes.status().message();
+  o.walk = Walk::kRays;
+  auto rays = r.Render(o, kernels);
+  ASSERT_TRUE(rays.ok()) << what << ": " << rays.status().message();
+  EXPECT_EQ(cubes->stats.walk, Walk::kCubes);
+  EXPECT_EQ(rays->stats.walk, Walk::kRays);
+  EXPECT_GT(cubes->stats.relevant_rays, 0) << what;
+  EXPECT_TRUE(test::SameFrame(cubes.value(), rays.value())) << what;
+  EXPECT_EQ(cubes->stats.relevant_rays, rays->stats.relevant_rays) << what;
+  EXPECT_EQ(cubes->stats.ray_cube_pairs, rays->stats.ray_cube_pairs) << what;
+  EXPECT_EQ(cubes->stats.pairs_bounded, rays->stats.pairs_bounded) << what;
+  // One pair per ray per batch: none is queued behind a hit, and every S is one pair's.
+  EXPECT_EQ(rays->stats.work.pairs_discarded, 0) << what;
+  EXPECT_EQ(rays->stats.work.cubes_visited, rays->stats.ray_cube_pairs) << what;
+}
+
+TEST(RayMarch, FindsTheObjectOrderWalksPairsBitwise) {
+  const Volume ml = MakeMarschnerLobb(25);
+  const Volume noise = MakeSmoothNoise({23, 19, 27}, SampleType::kUInt8, 0, 255, 7);  // the 8-bit path
+  struct Case {
+    const Volume* volume;
+    double iso;
+  };
+  for (const Case& c : {Case{&ml, 0.5}, Case{&noise, 128}}) {
+    Renderer r(*c.volume);
+    for (const Setting& s : Settings())
+      for (const char* kernel : {"scalar", "auto"}) {
+        RenderOptions o;
+        o.iso = c.iso;
+        o.camera.width = 72, o.camera.height = 60;
+        o.camera.dir = {0.3, 1, 0.45};
+        o.camera.up = {0, 0, 1};
+        s.set(o);
+        ExpectSameWalks(r, o, KernelsNamed(kernel), c.volume->name() + " " + s.name + " " + kernel);
+      }
+  }
+}
+
+// A thin shell that sampling steps over: the rays must meet every cube the object order meets.
+TEST(RayMarch, FindsThinFeaturesAndTheDomainsCaps) {
+  Volume v({21, 21, 21}, SampleType::kFloat32, {1, 1, 1});
+  for (int z = 0; z < 21; ++z)
+    for (int y = 0; y < 21; ++y)
+      for (int x = 0; x < 21; ++x) v.Set(x, y, z, (x == 10 || z >= 18) ? 1.0 : 0.0);
+  Renderer r(v);
+  for (double iso : {0.3, 0.9}) {
+    RenderOptions o;
+    o.iso = iso;
+    o.camera.width = o.camera.height = 50;
+    o.camera.dir = {1, 0.2, 0.1};
+    o.camera.up = {0, 0, 1};
+    ExpectSameWalks(r, o, KernelsNamed("auto"), "slab iso " + std::to_string(iso));
+    o.walk = Walk::kRays;
+    auto f = r.Render(o, KernelsNamed("auto"));
+    ASSERT_TRUE(f.ok());
+    int caps = 0;
+    for (std::uint8_t h : f->hit) caps += h >= 2;
+    EXPECT_GT(caps, 0) << "the slab z ≥ 18 reaches the top face: its rays enter above iso";
+  }
+}
+
+TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
+  const Volume ml = MakeMarschnerLobb(25);
+  Renderer r(ml);
+  for (CameraKind kind : {CameraKind::kOrthographic, CameraKind::kPerspective}) {
+    RenderOptions o;
+    o.walk = Walk::kRays;
+    o.camera.kind = kind;
+    o.camera.width = o.camera.height = 90;
+    o.camera.dir = {0.3, 1, 0.45};
+    o.camera.up = {0, 0, 1};
+    o.leaf_edge = 4;  // the leaves' verdicts are shared by the tiles and threads
+    auto reference = r.Render(o, KernelsNamed("auto"));
+    ASSERT_TRUE(reference.ok());
+    Frame reused;
+    for (int threads : {1, 2, 3})
+      for (int tile : {1, 7, 32, 90}) {
+        o.tile = tile;
+        ASSERT_TRUE(r.Render(o, KernelsNamed("auto"), *MakeTileExecutor(threads), &reused).ok());
+        EXPECT_TRUE(test::SameFrame(reference.value(), reused)) << threads << " threads, tile " << tile;
+        EXPECT_EQ(reference->stats.ray_cube_pairs, reused.stats.ray_cube_pairs);
+        // The rays' work does not depend on the tiles either: each ray is marched on its own.
+        EXPECT_EQ(reference->stats.work.nodes_visited, reused.stats.work.nodes_visited);
+        EXPECT_EQ(reference->stats.work.cubes_culled, reused.stats.work.cubes_culled);
+      }
+  }
+}
+
+// kAuto: the object order for quantized rays; for exact rays the rays once a cube's footprint
+// is narrower than kRayWalkCubePixels.
+TEST(RayMarch, AutoTakesTheRaysWhereCubesAreSmallerThanHalfAPixel) {
+  const Volume ml = MakeMarschnerLobb(41);
+  Renderer r(ml);
+  auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked) {
+    RenderOptions o;
+    o.rays = rays;
+    o.walk = asked;
+    o.camera.kind = kind;
+    o.camera.width = o.camera.height = size;
+    auto view = MakeView(ml, o.camera);
+    EXPECT_TRUE(view.ok());
+    const Walk chosen = FrameWalkOf(o, view.value());
+    auto f = r.Render(o, KernelsNamed("auto"));
+    EXPECT_TRUE(f.ok());
+    EXPECT_EQ(f->stats.walk, chosen);
+    return chosen;
+  };
+  // 41 cubes across the bounding sphere's diameter (√3 · 41): about 0.25 px a cube at 18², 2 px at 140².
+  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
+  EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(18, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
+  EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kRays), Walk::kRays);
+  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kCubes), Walk::kCubes);
+}
+
+TEST(RayMarch, QuantizedRaysRefuseTheRays) {
+  RenderOptions o;
+  o.rays = RayMode::kQuantized;
+  o.walk = Walk::kRays;
+  const Status s = ValidateOptions(o);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message().rfind("--walk rays: ", 0), 0u) << s.message();
+  EXPECT_EQ(ParseWalk("diagonal").status().message(), "unknown walk 'diagonal' (choose auto, rays or cubes)");
+  for (Walk w : {Walk::kAuto, Walk::kRays, Walk::kCubes}) EXPECT_EQ(ParseWalk(WalkName(w)).value(), w);
+}
+
+}  // namespace
+}  // namespace pcube
