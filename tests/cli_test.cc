@@ -115,7 +115,7 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   for (const char* key : {"frames_ms",   "median_ms",    "relevant_rays", "ray_cube_pairs", "pairs_bounded", "pairs_per_relevant_ray",
                           "work",        "octree_bytes", "volume_bytes",  "table_bytes",    "phases_ms",     "tiles",
                           "max_tile_ms", "mean_tile_ms", "kernel",        "threads",        "input",         "dims",
-                          "spacing",     "options"}) {
+                          "spacing",     "options",      "walk"}) {
     EXPECT_TRUE(j.contains(key)) << key;
   }
   for (const char* key : {"cubes_visited", "cubes_culled", "cubes_idle", "cubes_eager", "nodes_visited", "nodes_culled",
@@ -326,7 +326,14 @@ TEST_F(CliTest, EveryRenderOptionReachesTheRenderer) {
   EXPECT_EQ(j["work"]["nodes_occluded"], 0);                // --no-occlusion
   EXPECT_GT(j["work"]["cubes_eager"].get<long long>(), 0);  // --eager-coefficients
   EXPECT_EQ(j["pairs_bounded"], 0);                         // --bound-skip off
+  EXPECT_EQ(o["walk"], "auto");
+  EXPECT_EQ(j["walk"], "cubes");  // quantized rays take the object order
+  const auto rays = stats("--walk rays --kernel scalar --dir 0.2,1,0.1");
+  EXPECT_EQ(rays["options"]["walk"], "rays");
+  EXPECT_EQ(rays["walk"], "rays");
+  EXPECT_EQ(rays["work"]["pairs_discarded"], 0);            // one pair per ray per batch
   const auto d = stats("--kernel scalar --dir 0.2,1,0.1");  // the defaults, on the same view
+  EXPECT_EQ(d["ray_cube_pairs"], rays["ray_cube_pairs"]);   // either walk finds the same pairs
   EXPECT_EQ(d["options"]["tile"], 64);
   EXPECT_EQ(d["options"]["rays"], "exact");
   EXPECT_EQ(d["options"]["filter"], "quadratic");
@@ -367,6 +374,8 @@ TEST_F(CliTest, BadUsageAndBadInputExitWithTwoAndWriteNothing) {
       {"render --crossing none" + out, "--crossing: unknown crossing 'none'"},
       {"render --roots" + std::string(" ''") + out, "--roots: unknown root finder ''"},
       {"render --bound-skip maybe" + out, "--bound-skip: unknown bound-skip setting 'maybe' (choose auto, on or off)"},
+      {"render --walk spiral" + out, "--walk: unknown walk 'spiral' (choose auto, rays or cubes)"},
+      {"render --walk rays --rays quantized" + out, "--walk rays: the paper's quantized rays come from the object-order walk"},
       {"verify --filter cubic", "--filter: unknown filter"},
       {"render --kernel warp9" + out, "--kernel"},
       {"render --depth-cue -1" + out, "--depth-cue"},

@@ -148,6 +148,25 @@ TEST(RayMarch, FindsThinFeaturesAndTheDomainsCaps) {
   }
 }
 
+// Material everywhere: every ray hits where it enters the domain, in its first cube — also the
+// rays that enter a hair's breadth from a cube's edge, whose first cube they cross for a sliver.
+TEST(RayMarch, EveryRayHitsItsFirstCubeAtTheDomainsFace) {
+  Volume v({48, 40, 44}, SampleType::kUInt8, {1, 1, 1});
+  for (int z = 0; z < 44; ++z)
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 48; ++x) v.Set(x, y, z, 200 + (x * 7 + y * 3 + z) % 50);
+  Renderer r(v);
+  for (CameraKind kind : {CameraKind::kOrthographic, CameraKind::kPerspective}) {
+    RenderOptions o;
+    o.iso = 100;
+    o.camera.kind = kind;
+    o.camera.width = o.camera.height = 160;
+    o.camera.dir = {0.61, 0.93, -0.37};
+    o.camera.up = {0, 0, 1};
+    ExpectSameWalks(r, o, KernelsNamed("auto"), std::string("solid ") + std::string(CameraKindName(kind)));
+  }
+}
+
 TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
   const Volume ml = MakeMarschnerLobb(25);
   Renderer r(ml);

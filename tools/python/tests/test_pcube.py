@@ -103,6 +103,8 @@ def test_bad_render_options_raise_the_clis_messages():
         (dict(filter="trilinear"), "filter: set when the Renderer is made"),
         (dict(out="x.png"), r"out: not a render\(\) option"),
         (dict(steps="x"), "--steps"),
+        (dict(walk="sideways"), "--walk: unknown walk 'sideways'"),
+        (dict(walk="rays", rays="quantized"), "--walk rays: the paper's quantized rays"),
     ]:
         with pytest.raises(ValueError, match=message):
             r.render(0.5, **options)
@@ -116,6 +118,7 @@ CASES = [
     ("ml:33", 0.5, dict(size=(80, 64), dir=(0.3, 1, 0.2), threads=2, depth_cue=0.8)),
     ("ml:33", 0.5, dict(size=(64, 48), camera="perspective", dir=(1, 2, -1), fov=40, clip_planes=[(1, 0.5, 0, -14)], roots="sampled")),
     ("blocks:40", 100, dict(size=48, camera="perspective", eye=(20, 20, 20), dir=(1, 0.2, 0.3), fov=90, near=1, leaf=4, tile=16)),
+    ("ml:33", 0.5, dict(size=72, walk="rays", leaf=4, azimuth=30)),
 ]
 
 
