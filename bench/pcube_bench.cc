@@ -505,7 +505,7 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     ordering the children per node cost);
 //   Alternating/walk/<scene>/<size>: A the object-order walk (--walk cubes), B the image-order
 //     walk (--walk rays), at 512², 256², 192² and 128² (ratio below 1: the rays are faster —
-//     where --walk auto should take them, render.h's kRayWalkCubePixels).
+//     where --walk auto should take them, render.h's kRayWalkCubeArea).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");

@@ -195,8 +195,8 @@ TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
 }
 
 // kAuto: the object order for quantized rays; for exact rays the rays once a cube's footprint
-// is narrower than kRayWalkCubePixels.
-TEST(RayMarch, AutoTakesTheRaysWhereCubesAreSmallerThanHalfAPixel) {
+// covers less than kRayWalkCubeArea.
+TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAThirdOfAPixel) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
   auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked) {
@@ -213,9 +213,12 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesAreSmallerThanHalfAPixel) {
     EXPECT_EQ(f->stats.walk, chosen);
     return chosen;
   };
-  // 41 cubes across the bounding sphere's diameter (√3 · 41): about 0.25 px a cube at 18², 2 px at 140².
+  // 41 cubes across the bounding sphere's diameter (√3 · 41): a cube about 0.25 px wide (0.06 px²)
+  // at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px (0.22 px²) at 33².
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(18, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);

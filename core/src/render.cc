@@ -215,7 +215,8 @@ std::string_view WalkName(Walk w) { return internal::EnumName(kWalks, w); }
 Result<Walk> ParseWalk(std::string_view name) { return internal::ParseEnum(kWalks, "walk", name); }
 
 // A unit cube's footprint along image axis r spans Σ_a |inverse[r][a]| pixels (orthographic);
-// perspective divides the pixel coordinates by the depth.
+// perspective divides the pixel coordinates by the depth. Its area counts, not its width: an
+// anisotropic volume's cubes can be narrow one way and wide the other.
 Walk FrameWalkOf(const RenderOptions& o, const View& view) {
   if (o.walk != Walk::kAuto) return o.walk;
   if (o.rays == RayMode::kQuantized) return Walk::kCubes;
@@ -224,7 +225,7 @@ Walk FrameWalkOf(const RenderOptions& o, const View& view) {
     for (int a = 0; a < 3; ++a) width[r] += std::fabs(view.inverse[r][a]);
   // Perspective: at the middle of the depths the domain's bounding sphere spans.
   const double depth = view.perspective() ? std::max(0.5 * (view.t_near + view.t_far), 1e-300) : 1;
-  return std::max(width[0], width[1]) / depth < kRayWalkCubePixels ? Walk::kRays : Walk::kCubes;
+  return width[0] * width[1] / (depth * depth) < kRayWalkCubeArea ? Walk::kRays : Walk::kCubes;
 }
 
 Status ValidateOptions(const RenderOptions& o) {

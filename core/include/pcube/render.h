@@ -102,9 +102,11 @@ struct RenderOptions {
 };
 
 // The walk a frame of these options and view takes. kAuto: kCubes for quantized rays; for exact
-// rays kRays where a cube's footprint is narrower than kRayWalkCubePixels pixels along both image
-// axes (perspective: a cube midway through the depths the domain spans), kCubes otherwise.
-inline constexpr double kRayWalkCubePixels = 0.5;
+// rays kRays where a cube's footprint (its projection's bounding rectangle; perspective: of a cube
+// midway through the depths the domain spans) is smaller than kRayWalkCubeArea square pixels,
+// kCubes otherwise. The threshold is where the Alternating/walk rows cross over on the paper's
+// scenes (axis-aligned views: the rays win below about 0.35–0.4 px²).
+inline constexpr double kRayWalkCubeArea = 0.3;
 Walk FrameWalkOf(const RenderOptions& options, const View& view);
 
 // The work the tiles did to find the frame. Every tile walks the octree over its own part of the
