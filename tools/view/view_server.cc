@@ -138,6 +138,7 @@ void ViewServer::Impl::ServeFrame(const httplib::Request& req, httplib::Response
                       {"relevant_rays", st.relevant_rays},
                       {"ray_cube_pairs", st.ray_cube_pairs},
                       {"kernel", st.kernel},
+                      {"walk", WalkName(st.walk)},
                       {"threads", st.threads},
                       {"command", request->command}};
   res.set_header("X-Pcube-Stats", j.dump(-1, ' ', true, nlohmann::json::error_handler_t::replace));

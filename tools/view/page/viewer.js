@@ -120,6 +120,7 @@
     $('stat-rays').textContent = s.relevant_rays.toLocaleString('en');
     $('stat-pairs').textContent = s.ray_cube_pairs.toLocaleString('en');
     $('stat-kernel').textContent = s.kernel;
+    $('stat-walk').textContent = s.walk;
     $('stat-threads').textContent = s.threads;
   }
 
