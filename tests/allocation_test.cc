@@ -78,19 +78,42 @@ TEST(Allocation, ARepeatedFrameAllocatesAFewTimesWhateverTheTilesAndCubes) {
   Renderer r(ml);
   auto serial = MakeSerialExecutor();
   for (RayMode rays : {RayMode::kExact, RayMode::kQuantized}) {
-    for (int tile : {16, 128}) {
-      RenderOptions o;
-      o.iso = 0.5;
-      o.rays = rays;
-      o.tile = tile;
-      o.camera.width = o.camera.height = 128;
-      Frame f;
-      AllocationsOfOneFrame(r, o, *serial, &f);  // the first frame sizes everything
-      const long n = AllocationsOfOneFrame(r, o, *serial, &f);
-      EXPECT_LE(n, 16) << "tile " << tile << (rays == RayMode::kExact ? ", exact rays" : ", quantized rays");
-      EXPECT_GT(f.stats.ray_cube_pairs, 1000);  // the frame did real work
+    for (Walk walk : {Walk::kCubes, Walk::kRays}) {
+      if (walk == Walk::kRays && rays == RayMode::kQuantized) continue;
+      for (int tile : {16, 128}) {
+        RenderOptions o;
+        o.iso = 0.5;
+        o.rays = rays;
+        o.walk = walk;
+        o.tile = tile;
+        o.leaf_edge = walk == Walk::kRays ? 4 : 1;  // the rays' leaf verdicts are kept too
+        o.camera.width = o.camera.height = 128;
+        Frame f;
+        AllocationsOfOneFrame(r, o, *serial, &f);  // the first frame sizes everything
+        const long n = AllocationsOfOneFrame(r, o, *serial, &f);
+        EXPECT_LE(n, 16) << "tile " << tile << (rays == RayMode::kExact ? ", exact rays" : ", quantized rays") << ", walk "
+                         << WalkName(walk);
+        EXPECT_GT(f.stats.ray_cube_pairs, 1000);  // the frame did real work
+      }
     }
   }
+}
+
+// The image-order walk's verdicts on bricked leaves (9 bytes a leaf) are in the estimate.
+TEST(Allocation, TheEstimateCountsTheRaysLeafVerdicts) {
+  const Volume v({160, 120, 96}, SampleType::kUInt8, {1, 1, 1});
+  RenderOptions o;
+  o.leaf_edge = 4;
+  o.walk = Walk::kCubes;
+  const auto cubes = EstimateFrameMemory(v, o, 1, true);
+  o.walk = Walk::kRays;
+  const auto rays = EstimateFrameMemory(v, o, 1, true);
+  ASSERT_TRUE(cubes.ok() && rays.ok());
+  EXPECT_EQ(rays->tables - cubes->tables, 40u * 30 * 24 * 9);
+  o.leaf_edge = 8;  // 512 cubes a leaf: decided one by one, nothing kept
+  const auto eight = EstimateFrameMemory(v, o, 1, true);
+  ASSERT_TRUE(eight.ok());
+  EXPECT_EQ(eight->tables, cubes->tables);
 }
 
 TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {
@@ -102,11 +125,13 @@ TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {
   const Volume ml = MakeMarschnerLobb(41);
   for (RayMode rays : {RayMode::kExact, RayMode::kQuantized})
     for (Precision precision : {Precision::kFloat, Precision::kDouble})
-      for (int leaf : {1, 8})
+      for (int leaf : {1, 4, 8})
         for (int tile : {32, 512}) {
           RenderOptions o;
           o.iso = 0.5;
           o.rays = rays;
+          // Exact rays through bricked leaves of 4³ cubes: the image-order walk and its leaves' verdicts.
+          o.walk = rays == RayMode::kExact && leaf == 4 ? Walk::kRays : Walk::kAuto;
           o.precision = precision;
           o.leaf_edge = leaf;
           o.tile = tile;
@@ -123,7 +148,7 @@ TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {
           const std::uint64_t allowed = estimate->frame + estimate->tables + estimate->tiles;
           EXPECT_LE(static_cast<std::uint64_t>(used), allowed)
               << (rays == RayMode::kExact ? "exact" : "quantized") << (precision == Precision::kFloat ? " float" : " double")
-              << ", leaf " << leaf << ", tile " << tile;
+              << ", leaf " << leaf << ", tile " << tile << ", walk " << WalkName(o.walk);
           EXPECT_GT(f.stats.ray_cube_pairs, 1000);
         }
 }

@@ -282,6 +282,12 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
     const double rays = static_cast<double>(o.ray_table) * o.ray_table * static_cast<double>(64 + real * (kKTableSize + 8));
     m.tables = static_cast<std::uint64_t>(std::min(lists + rays, 1e19));
   }
+  // The image-order walk over bricked leaves keeps a verdict word and a flag per leaf
+  // (leaf_verdicts.h), counted with the frame's tables.
+  if (FrameWalkOf(o, view.value()) == Walk::kRays && RayMarch<float>::UsesLeafVerdicts(o.leaf_edge)) {
+    const std::array<std::int64_t, 3> leaves = MinMaxOctree::Plan(cubes, o.leaf_edge).dims[0];
+    m.tables += static_cast<std::uint64_t>(leaves[0] * leaves[1] * leaves[2]) * (sizeof(std::uint64_t) + 1);
+  }
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
   // The slot's batch: up to kFlushPairs queued pairs, then one more cube's (at most its footprint
   // in the tile), each with a cube's S (pair_batch.h), besides the cube's own ray buffers.
