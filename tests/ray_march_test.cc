@@ -226,6 +226,36 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAThirdOfAPixel) {
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kCubes), Walk::kCubes);
 }
 
+// Degenerate grids: one sample along an axis has no trilinear cubes (and no octree levels);
+// a single voxel is one quadratic cube. Both walks agree; nothing is read out of bounds.
+TEST(RayMarch, DegenerateGridsRenderAsTheObjectOrderDoes) {
+  Volume flat({1, 9, 7}, SampleType::kFloat32, {1, 1, 1});
+  Volume voxel({1, 1, 1}, SampleType::kFloat32, {1, 1, 1});
+  voxel.Set(0, 0, 0, 1);
+  for (int y = 0; y < 9; ++y)
+    for (int z = 0; z < 7; ++z) flat.Set(0, y, z, y * 0.1);
+  Renderer rf(flat), rv(voxel);
+  for (Filter filter : {Filter::kTrilinear, Filter::kQuadratic}) {
+    RenderOptions o;
+    o.iso = 0.5;
+    o.filter = filter;
+    o.camera.width = o.camera.height = 24;
+    o.camera.dir = {0.3, 1, 0.45};
+    o.walk = Walk::kCubes;
+    auto cubes = rf.Render(o);
+    o.walk = Walk::kRays;
+    auto rays = rf.Render(o);
+    ASSERT_TRUE(cubes.ok() && rays.ok());
+    EXPECT_TRUE(test::SameFrame(cubes.value(), rays.value())) << FilterName(filter);
+    EXPECT_EQ(filter == Filter::kTrilinear ? 0 : 1, rays->stats.relevant_rays > 0) << FilterName(filter);
+    auto one = rv.Render(o);
+    o.walk = Walk::kCubes;
+    auto one_cubes = rv.Render(o);
+    ASSERT_TRUE(one.ok() && one_cubes.ok());
+    EXPECT_TRUE(test::SameFrame(one.value(), one_cubes.value())) << FilterName(filter);
+  }
+}
+
 TEST(RayMarch, QuantizedRaysRefuseTheRays) {
   RenderOptions o;
   o.rays = RayMode::kQuantized;

@@ -271,7 +271,8 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   int active = 0, free_count = kLanes;
   for (int i = 0; i < kLanes; ++i) free_cursor[i] = kLanes - 1 - i;
   const int w = tile.x1 - tile.x0;
-  const std::int64_t count = static_cast<std::int64_t>(w) * (tile.y1 - tile.y0);
+  // A grid without cubes (trilinear, one sample along an axis) has no octree levels: no ray meets anything.
+  const std::int64_t count = levels_.empty() ? 0 : static_cast<std::int64_t>(w) * (tile.y1 - tile.y0);
   std::int64_t next = 0;
   for (;;) {
     while (active < kLanes && next < count) {
