@@ -16,7 +16,6 @@ namespace pcube {
 // cell holds 4³ cells of the next level, 2³ on the last step to the leaves), then — for bricked
 // leaves — the cubes. The ray's cells are found in cube coordinates u = x − (centre offset − ½),
 // where cube i spans [i, i + 1) on each axis.
-
 template <typename T>
 RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), hits_(ctx), perspective_(ctx.view.perspective()) {
   const MinMaxOctree& octree = ctx.octree;
