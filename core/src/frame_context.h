@@ -14,6 +14,7 @@
 #include "pcube/render.h"
 #include "pcube/volume.h"
 #include "leaf_verdicts.h"
+#include "support_gather.h"
 #include "ray_clipping.h"
 
 namespace pcube {
@@ -46,6 +47,15 @@ struct FrameContext {
   Vec3 Centre(std::int64_t ci, std::int64_t cj, std::int64_t ck) const {
     const double o = CubeCentreOffset(opt.filter);
     return {static_cast<double>(ci) + o, static_cast<double>(cj) + o, static_cast<double>(ck) + o};
+  }
+  // Cube (ci, cj, ck)'s support minus iso (GatherSupport's layout and values), from the 8-bit
+  // table where there is one. Both walks gather a cube's support through it.
+  void Support(std::int64_t ci, std::int64_t cj, std::int64_t ck, T* out) const {
+    if (byte_values != nullptr) {
+      GatherByteSupport(volume, opt.filter, ci, cj, ck, byte_values, out);
+    } else {
+      GatherSupport(volume, opt.filter, ci, cj, ck, opt.iso, out);
+    }
   }
   // The polynomial crossing works on C_n from the quantized rays' K tables.
   bool UsesK() const { return opt.crossing == Crossing::kPolynomial; }

@@ -39,6 +39,13 @@ struct PairBatch {
   std::vector<T> tau;               // first crossing in [0, 1] of the interval, < 0 for none
 
   std::size_t size() const { return pixel.size(); }
+  // Queues a pair: its pixel, its cube (an index into cubes) and its interval.
+  void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to) {
+    pixel.push_back(at_pixel);
+    cube.push_back(of_cube);
+    s0.push_back(from);
+    s1.push_back(to);
+  }
   void Clear() {
     cubes.clear();
     pixel.clear();

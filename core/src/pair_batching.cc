@@ -6,7 +6,6 @@
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pair_segment.h"
-#include "support_gather.h"
 #include "pcube/internal/debug_check.h"
 
 namespace pcube {
@@ -54,11 +53,7 @@ void PairBatcher<T>::Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t
   T own[kSupport];
   const T* support = gathered;
   if (support == nullptr) {
-    if (ctx_.byte_values != nullptr) {
-      GatherByteSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.byte_values, own);
-    } else {
-      GatherSupport(ctx_.volume, ctx_.opt.filter, ci, cj, ck, ctx_.opt.iso, own);
-    }
+    ctx_.Support(ci, cj, ck, own);
     support = own;
   }
   ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
@@ -79,10 +74,7 @@ void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, con
     const auto p = static_cast<std::int32_t>(py * width + px);
     if (ctx_.frame.hit[p]) continue;
     const auto& ray = q.ray(e->ray);
-    b.pixel.push_back(p);
-    b.cube.push_back(cube);
-    b.s0.push_back(ray.s0);
-    b.s1.push_back(ray.s1);
+    b.Add(p, cube, ray.s0, ray.s1);
     if (ctx_.UsesK()) {
       sc.k.push_back(q.K(e->ray));
     } else {
@@ -106,10 +98,7 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
       Segment<T> seg;
       if (!OrthographicPair(view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
       PCUBE_DCHECK(s0 <= s1);
-      b.pixel.push_back(p);
-      b.cube.push_back(cube);
-      b.s0.push_back(s0);
-      b.s1.push_back(s1);
+      b.Add(p, cube, s0, s1);
       sc.segment.push_back(seg);
     }
 }
@@ -129,10 +118,7 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       double s0, s1;
       Segment<T> seg;
       if (!EyePair(view, ctx_.kept, q, d, &s0, &s1, &seg)) continue;
-      b.pixel.push_back(p);
-      b.cube.push_back(cube);
-      b.s0.push_back(s0);
-      b.s1.push_back(s1);
+      b.Add(p, cube, s0, s1);
       sc.segment.push_back(seg);
     }
 }

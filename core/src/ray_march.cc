@@ -8,7 +8,6 @@
 #include "pcube/internal/debug_check.h"
 #include "leaf_block.h"
 #include "pair_segment.h"
-#include "support_gather.h"
 
 namespace pcube {
 
@@ -30,7 +29,8 @@ RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), 
       while ((m.edge << m.shift) < levels_[i - 1].edge) ++m.shift;
   }
   PCUBE_DCHECK(static_cast<int>(levels_.size()) <= kMaxLevels);
-  leaf_verdicts_ = UsesLeafVerdicts(static_cast<int>(e));
+  leaf_verdicts_ = ctx.leaf_verdicts != nullptr;  // RenderWith gives them where UsesLeafVerdicts
+  PCUBE_DCHECK(leaf_verdicts_ == UsesLeafVerdicts(static_cast<int>(e)));
   own_net_ = e * e * e > 64;
   iso_code_ = octree.IsoCode(ctx.opt.iso);
   // The one-cube leaves' rule `hi_code < iso_code` for a cube's own net range of P − iso (as
@@ -116,7 +116,7 @@ void RayMarch<T>::Advance(Cursor& c, int depth) const {
 }
 
 template <typename T>
-bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, FrameStats& st) const {
+bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc) const {
   const int last = static_cast<int>(levels_.size()) - 1;
   for (;;) {
     typename Cursor::Cell& L = c.lv[c.depth];
@@ -202,17 +202,12 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
 
 template <typename T>
 bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
-  const bool own_net = own_net_;
   for (;;) {
     std::int64_t q[3];
-    if (!NextCube(c, q, sc, st)) return false;
+    if (!NextCube(c, q, sc)) return false;
     T support[kSupport];
-    if (ctx_.byte_values != nullptr) {
-      GatherByteSupport(ctx_.volume, ctx_.opt.filter, q[0], q[1], q[2], ctx_.byte_values, support);
-    } else {
-      GatherSupport(ctx_.volume, ctx_.opt.filter, q[0], q[1], q[2], ctx_.opt.iso, support);
-    }
-    if (own_net && NetCulled(support)) {
+    ctx_.Support(q[0], q[1], q[2], support);
+    if (own_net_ && NetCulled(support)) {
       st.work.cubes_culled++;
       continue;
     }
@@ -233,10 +228,7 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
       continue;
     }
     PairBatch<T>& b = sc.batch;
-    b.pixel.push_back(c.pixel);
-    b.cube.push_back(static_cast<std::int32_t>(b.cubes.size()));
-    b.s0.push_back(s0);
-    b.s1.push_back(s1);
+    b.Add(c.pixel, static_cast<std::int32_t>(b.cubes.size()), s0, s1);
     b.cubes.emplace_back();
     typename PairBatch<T>::Cube& cube = b.cubes.back();
     cube.i = q[0], cube.j = q[1], cube.k = q[2], cube.tc = tc;
@@ -273,6 +265,11 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   // A grid without cubes (trilinear, one sample along an axis) has no octree levels: no ray meets anything.
   const std::int64_t count = levels_.empty() ? 0 : static_cast<std::int64_t>(w) * (tile.y1 - tile.y0);
   std::int64_t next = 0;
+  auto leave = [&](int l) {  // lane l's ray leaves the group: its counts to the tile, its cursor freed
+    Retire(cursors[static_cast<std::size_t>(lane[l])], st);
+    free_cursor[free_count++] = lane[l];
+    lane[l] = lane[--active];
+  };
   for (;;) {
     while (active < kLanes && next < count) {
       const int px = tile.x0 + static_cast<int>(next % w), py = tile.y0 + static_cast<int>(next / w);
@@ -288,9 +285,7 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
       if (QueueNext(cursors[static_cast<std::size_t>(lane[l])], sc, st)) {
         ++l;
       } else {
-        Retire(cursors[static_cast<std::size_t>(lane[l])], st);
-        free_cursor[free_count++] = lane[l];
-        lane[l] = lane[--active];
+        leave(l);
       }
     }
     crossings_.Flush(sc.batch);
@@ -298,9 +293,7 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
     sc.batch.Clear();
     for (int l = 0; l < active;) {
       if (frame.hit[static_cast<std::size_t>(cursors[static_cast<std::size_t>(lane[l])].pixel)]) {
-        Retire(cursors[static_cast<std::size_t>(lane[l])], st);
-        free_cursor[free_count++] = lane[l];
-        lane[l] = lane[--active];
+        leave(l);
       } else {
         ++l;
       }

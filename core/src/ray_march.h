@@ -78,7 +78,7 @@ class RayMarch {
   void Advance(Cursor& c, int depth) const;
   double Boundary(const Cursor& c, int a, std::int64_t cell, std::int64_t edge) const;
   // The ray's next cube (front to back) that its levels' codes do not cull; false past the end.
-  bool NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc, FrameStats& st) const;
+  bool NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc) const;
   // The verdicts on the cubes of leaf (x, y, z): bit i + e·(j + e·k) set where cube (i, j, k)'s
   // net may hold the isovalue.
   std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // found once a frame

@@ -68,8 +68,8 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
   const KeptRegion kept(frame.view, DomainBox(opt.filter, volume.dims()));
-  const Walk walk = FrameWalkOf(opt, frame.view);
-  const bool rays = walk == Walk::kRays;
+  const Walk chosen = FrameWalkOf(opt, frame.view);
+  const bool rays = chosen == Walk::kRays;
   const bool leaf_verdicts = rays && RayMarch<T>::UsesLeafVerdicts(octree.leaf_edge());
   if (leaf_verdicts) {
     const auto& d = octree.LevelDims(0);
@@ -131,7 +131,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   st.tiles = tiles;
   st.threads = executor.Slots();
   st.kernel = kernel->Name();
-  st.walk = walk;
+  st.walk = chosen;
   st.total_ms = ElapsedMs(start, FrameClock::now());
   return Status();
 }

@@ -109,10 +109,13 @@ struct RenderOptions {
 inline constexpr double kRayWalkCubeArea = 0.3;
 Walk FrameWalkOf(const RenderOptions& options, const View& view);
 
-// The work the tiles did to find the frame. Every tile walks the octree over its own part of the
-// image, so a node or cube that projects into several tiles is entered — and its S computed — by
-// each of them: like the tile times, these depend on the tile size (and are identical for any
-// thread count, tested). They are reported as work, apart from the frame's statistics.
+// The work the tiles did to find the frame. In the object-order walk every tile walks the octree
+// over its own part of the image, so a node or cube that projects into several tiles is entered
+// — and its S computed — by each of them: like the tile times, these depend on the tile size
+// (and are identical for any thread count, tested). The image-order walk counts each ray's own
+// cells and cubes (nodes_visited/culled: the cells it descends into or skips; cubes_idle: cubes
+// its interval misses; cubes_visited: one per pair), which no tile size changes. They are
+// reported as work, apart from the frame's statistics.
 struct TraversalWork {
   std::int64_t cubes_visited = 0;    // cubes whose S_ijk was computed
   std::int64_t cubes_culled = 0;     // cubes of bricked leaves skipped by their own control net
