@@ -8,6 +8,7 @@ option(PCUBE_BUILD_TOOLS "Build the pcube command-line program" ON)
 option(PCUBE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PCUBE_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(PCUBE_FUZZ "Build the libFuzzer programs (clang; preset fuzz)" OFF)
+option(PCUBE_MPI "Build pcube_mpi, the distributed renderer (when MPI is found)" ON)
 option(PCUBE_DCHECKS "Check core's and simd's internal invariants (PCUBE_DCHECK) in this build" OFF)
 
 set(CMAKE_CXX_STANDARD 20)

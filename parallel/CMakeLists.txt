@@ -14,3 +14,4 @@ target_include_directories(pcube_parallel PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(pcube_parallel PUBLIC pcube_core PRIVATE TBB::tbb)
+add_subdirectory(mpi)

@@ -24,6 +24,12 @@ add_executable(pcube_cli pcube/main.cc)
 set_target_properties(pcube_cli PROPERTIES OUTPUT_NAME pcube)
 target_link_libraries(pcube_cli PRIVATE pcube_cli_lib)
 
+# pcube_mpi: distributed frames over MPI (parallel/mpi), when MPI is found.
+if(PCUBE_HAVE_MPI)
+  add_executable(pcube_mpi pcube_mpi/main.cc)
+  target_link_libraries(pcube_mpi PRIVATE pcube_cli_lib pcube_bricks pcube_mpi_frame nlohmann_json::nlohmann_json)
+endif()
+
 option(PCUBE_PYTHON "Build the Python module (when pybind11 is found)" ON)
 if(PCUBE_PYTHON)
   add_subdirectory(python)

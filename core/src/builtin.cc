@@ -46,16 +46,38 @@ double MarschnerLobb(double x, double y, double z) {
   return (1 - std::sin(pi * z / 2) + kAlpha * (1 + rho_r)) / (2 * (1 + kAlpha));
 }
 
-Volume MakeMarschnerLobb(int n) {
-  Volume v({n, n, n}, SampleType::kFloat32, {1, 1, 1});
-  auto* p = reinterpret_cast<float*>(v.bytes());
+namespace {
+
+// The samples of `box` of a built-in volume, value(i, j, k) at the whole volume's index: a
+// region's samples are exactly the whole volume's there.
+template <typename F>
+Volume FillBox(SampleType type, const IndexBox& box, F&& value) {
+  Volume v(box.size(), type, {1, 1, 1});
+  for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k)
+    for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j)
+      for (std::int64_t i = box.lo[0]; i < box.hi[0]; ++i)
+        v.Set(i - box.lo[0], j - box.lo[1], k - box.lo[2], value(static_cast<int>(i), static_cast<int>(j), static_cast<int>(k)));
+  return v;
+}
+
+IndexBox Cube(int n) {
+  IndexBox b;
+  b.hi = {n, n, n};
+  return b;
+}
+
+Volume MarschnerLobbBox(int n, const IndexBox& box) {
   const double h = 2.0 / (n - 1);  // sample i at -1 + 2i/(N-1)
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) p[v.Index(i, j, k)] = static_cast<float>(MarschnerLobb(-1 + i * h, -1 + j * h, -1 + k * h));
+  Volume v = FillBox(SampleType::kFloat32, box, [h](int i, int j, int k) {
+    return static_cast<double>(static_cast<float>(MarschnerLobb(-1 + i * h, -1 + j * h, -1 + k * h)));
+  });
   v.set_name("ml:" + std::to_string(n));
   return v;
 }
+
+}  // namespace
+
+Volume MakeMarschnerLobb(int n) { return MarschnerLobbBox(n, Cube(n)); }
 
 bool IsBuiltinName(const std::string& name) { return ParseName(name).ok; }
 
@@ -66,43 +88,46 @@ double BuiltinIsovalue(const std::string& name) {
   return p.base == "blocks" ? 100.0 : 0.5;
 }
 
-Result<Volume> MakeBuiltin(const std::string& name) {
+Result<Volume> MakeBuiltin(const std::string& name, RegionRequest* region) {
   const Parsed p = ParseName(name);
   if (!p.ok) return Status::Error(name + ": unknown built-in volume (choose ml[:N], blocks[:N] or sphere[:N], N in 2..1024)");
   const int n = p.n;
-  if (p.base == "ml") return MakeMarschnerLobb(n);
+  IndexBox box = Cube(n);
+  if (region != nullptr) {
+    region->grid = box.hi;
+    Result<IndexBox> asked = region->box(box.hi);
+    if (!asked.ok()) return asked.status();
+    for (int a = 0; a < 3; ++a)
+      if (asked->lo[a] < 0 || asked->hi[a] > n || asked->lo[a] >= asked->hi[a])
+        return Status::Error(name + ": the part asked for lies outside the volume");
+    box = asked.value();
+  }
+  if (p.base == "ml") return MarschnerLobbBox(n, box);
   if (p.base == "sphere") {
     // f = 1 - |p - c| / (N/2): a cone of constant slope, isosurface 0.5 a sphere of radius N/4.
-    Volume v({n, n, n}, SampleType::kFloat32, {1, 1, 1});
-    auto* f = reinterpret_cast<float*>(v.bytes());
     const double c = 0.5 * (n - 1);
-    for (int k = 0; k < n; ++k)
-      for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) {
-          const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
-          f[v.Index(i, j, k)] = static_cast<float>(1 - r / (0.5 * n));
-        }
+    Volume v = FillBox(SampleType::kFloat32, box, [c, n](int i, int j, int k) {
+      const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+      return static_cast<double>(static_cast<float>(1 - r / (0.5 * n)));
+    });
     v.set_name("sphere:" + std::to_string(n));
     return v;
   }
   // blocks: uint8, background 0; a plateau slab of 200 with a stair of steps on top, a ball of
   // 150, and a one-voxel plate of 255 (a feature thinner than the filter's support).
-  Volume v({n, n, n}, SampleType::kUInt8, {1, 1, 1});
   auto in = [n](int a, double lo, double hi) { return a >= lo * n && a < hi * n; };
   const double c = 0.5 * (n - 1);
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        double value = 0;
-        if (in(i, 0.1, 0.9) && in(j, 0.1, 0.9) && in(k, 0.1, 0.3)) value = 200;
-        // Stairs: four steps rising along x.
-        for (int s = 0; s < 4; ++s)
-          if (in(i, 0.1 + 0.2 * s, 0.9) && in(j, 0.15, 0.45) && in(k, 0.3, 0.3 + 0.08 * (s + 1))) value = 200;
-        const double di = i - 0.7 * n, dj = j - 0.7 * n, dk = k - 0.55 * n;
-        if (di * di + dj * dj + dk * dk < (0.15 * n) * (0.15 * n)) value = 150;
-        if (j == static_cast<int>(c) + n / 8 && in(i, 0.2, 0.5) && in(k, 0.3, 0.8)) value = 255;
-        v.Set(i, j, k, value);
-      }
+  Volume v = FillBox(SampleType::kUInt8, box, [&](int i, int j, int k) {
+    double value = 0;
+    if (in(i, 0.1, 0.9) && in(j, 0.1, 0.9) && in(k, 0.1, 0.3)) value = 200;
+    // Stairs: four steps rising along x.
+    for (int s = 0; s < 4; ++s)
+      if (in(i, 0.1 + 0.2 * s, 0.9) && in(j, 0.15, 0.45) && in(k, 0.3, 0.3 + 0.08 * (s + 1))) value = 200;
+    const double di = i - 0.7 * n, dj = j - 0.7 * n, dk = k - 0.55 * n;
+    if (di * di + dj * dj + dk * dk < (0.15 * n) * (0.15 * n)) value = 150;
+    if (j == static_cast<int>(c) + n / 8 && in(i, 0.2, 0.5) && in(k, 0.3, 0.8)) value = 255;
+    return value;
+  });
   v.set_name("blocks:" + std::to_string(n));
   return v;
 }

@@ -150,10 +150,15 @@ Status CheckSpacing(const std::array<double, 3>& sp) {
 }
 
 Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
+  return MakeView(volume.dims(), volume.spacing(), volume.name(), cam);
+}
+
+Result<View> MakeView(const std::array<std::int64_t, 3>& dims, const std::array<double, 3>& spacing, const std::string& name,
+                      const CameraParams& cam) {
   Vec3 f{}, right{}, up{};
   PCUBE_RETURN_IF_ERROR(CameraFrame(cam, &f, &right, &up));
   PCUBE_RETURN_IF_ERROR(CheckClipping(cam));
-  if (Status s = CheckSpacing(volume.spacing()); !s.ok()) return Status::Error(volume.name() + ": " + s.message());
+  if (Status s = CheckSpacing(spacing); !s.ok()) return Status::Error(name + ": " + s.message());
   View v;
   v.width = cam.width;
   v.height = cam.height;
@@ -163,14 +168,14 @@ Result<View> MakeView(const Volume& volume, const CameraParams& cam) {
   // World lengths are measured in units of the largest spacing, so that only the spacings'
   // ratios (checked above) reach the arithmetic: a uniform spacing of 1e300 or 1e-300 gives the
   // same rays, hits and t as spacing 1 (t is in these units; world length = t · length_unit).
-  const auto& given = volume.spacing();
+  const auto& given = spacing;
   v.length_unit = std::max({given[0], given[1], given[2]});
   const Vec3 sp{given[0] / v.length_unit, given[1] / v.length_unit, given[2] / v.length_unit};
   v.spacing = sp;
   // World-space domain box [-½, n-½]·spacing (the quadratic filter's; trilinear's lies inside).
   Vec3 centre{}, half{};
   for (int a = 0; a < 3; ++a) {
-    const double lo = -0.5 * sp[a], hi = (static_cast<double>(volume.dims()[a]) - 0.5) * sp[a];
+    const double lo = -0.5 * sp[a], hi = (static_cast<double>(dims[a]) - 0.5) * sp[a];
     centre[a] = 0.5 * (lo + hi);
     half[a] = 0.5 * (hi - lo);
   }

@@ -21,7 +21,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
-    cubes_[a] = CubeCount(opt.filter, ctx.volume.dims()[a]);
+    cubes_[a] = ctx.place.cubes[a];
     flip_[a] = ctx.view.dir[a] < 0 ? 1 : 0;
   }
   iso_code_ = octree.IsoCode(opt.iso);
@@ -65,9 +65,9 @@ void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameSta
   } else if (octree.levels() > 0) {
     // The root's full box: 2^(levels-1) cubes per axis from cube 0.
     const double half = 0.5 * static_cast<double>((std::int64_t{1} << (octree.levels() - 1)) * leaf_edge_ - 1);
-    const double o = CubeCentreOffset(ctx_.opt.filter);
+    const Vec3 first = ctx_.Centre(0, 0, 0);
     double ac, bc, tc;
-    ctx_.view.Project({half + o, half + o, half + o}, &ac, &bc, &tc);
+    ctx_.view.Project({first[0] + half, first[1] + half, first[2] + half}, &ac, &bc, &tc);
     if (tile.remaining > 0 && !Culled(octree.levels() - 1, 0, 0, 0, st)) Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
     WriteBatch(tile, sc, st);  // what the walk left queued
   }
@@ -99,7 +99,10 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
   if (!culled && CullInside() && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
-    for (int a = 0; a < 3; ++a) boundary |= c[a] == 0 || ((c[a] + 1) << level) * leaf_edge_ >= cubes_[a];
+    for (int a = 0; a < 3; ++a) {
+      const std::int64_t span = (std::int64_t{1} << level) * leaf_edge_, at = ctx_.place.origin[a];
+      boundary |= at + c[a] * span == 0 || at + (c[a] + 1) * span >= ctx_.place.grid[a];  // the whole grid's faces
+    }
     if (!boundary && ctx_.kept.Cuts()) boundary = ctx_.kept.Touches(NodeBox(level, x, y, z));
     culled = !boundary;
   }
@@ -153,7 +156,8 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
   const double o = CubeCentreOffset(ctx_.opt.filter);
   const std::int64_t c[3] = {x, y, z};
   for (int a = 0; a < 3; ++a) {
-    const double split = static_cast<double>((2 * c[a] + 1) * (std::int64_t{1} << (level - 1)) * leaf_edge_) + o - 0.5;
+    const double split =
+        static_cast<double>((2 * c[a] + 1) * (std::int64_t{1} << (level - 1)) * leaf_edge_ + ctx_.place.origin[a]) + o - 0.5;
     flip[a] = ctx_.view.origin[a] >= split ? 1 : 0;
   }
   for (int i = 0; i < 8; ++i) {
@@ -169,8 +173,8 @@ Box FrameWalk<T, kExperimental>::CubesBox(const std::int64_t c0[3], const std::i
   const double o = CubeCentreOffset(ctx_.opt.filter);
   Box b;
   for (int a = 0; a < 3; ++a) {
-    b.lo[a] = static_cast<double>(c0[a]) + o - 0.5;
-    b.hi[a] = static_cast<double>(c1[a]) + o - 0.5;
+    b.lo[a] = static_cast<double>(c0[a] + ctx_.place.origin[a]) + o - 0.5;
+    b.hi[a] = static_cast<double>(c1[a] + ctx_.place.origin[a]) + o - 0.5;
   }
   return b;
 }
@@ -237,7 +241,7 @@ void FrameWalk<T, kExperimental>::BrickOrder(int a, std::int64_t first, int n, i
   // The cube holding the eye's coordinate (clamped to the brick), then alternately one further
   // on each side: along a ray from the eye the cube index moves away from the eye's, so its
   // rank here only grows, and so does the (k, j, i) order of the ranks.
-  const double e = ctx_.view.origin[a] - CubeCentreOffset(ctx_.opt.filter) - static_cast<double>(first);
+  const double e = ctx_.view.origin[a] - CubeCentreOffset(ctx_.opt.filter) - static_cast<double>(first + ctx_.place.origin[a]);
   const int m = static_cast<int>(std::clamp(std::floor(e + 0.5), 0.0, static_cast<double>(n - 1)));
   int count = 0;
   order[count++] = m;
@@ -328,7 +332,8 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
     }
   if (!any) return;
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, x * e, y * e, z * e, e, ctx_.opt.iso, rows);
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
+             ctx_.opt.iso, rows);
   const T* lo = block.lows();
   const T* hi = block.highs();
   const bool inside = CullInside();
@@ -361,8 +366,9 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
       for (int ii = 0; ii < in_grid[0]; ++ii) {
         const int i = order[0][ii];
         const std::int64_t ci = x * e + i;
-        bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(ci == 0 || cj == 0 || ck == 0 || ci == cubes_[0] - 1 ||
-                                                               cj == cubes_[1] - 1 || ck == cubes_[2] - 1));
+        const CubePlacement& place = ctx_.place;
+        bool culled =
+            verdict[i] == 0 || (verdict[i] == 1 && !(place.OnGridFace(0, ci) || place.OnGridFace(1, cj) || place.OnGridFace(2, ck)));
         // As for nodes (Culled): what the clipping removes, and no "inside" culling where it cuts.
         if (ctx_.kept.Cuts() && verdict[i] != 0) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};

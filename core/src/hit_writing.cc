@@ -67,7 +67,7 @@ Vec3 HitWriter<T>::Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, c
   // so the trilinear weights of the corners are ½ − u and ½ + u: 24 multiply-adds in double
   // on the eight corner gradients, instead of three monomial transforms and evaluations.
   std::array<double, 3> cd[8];
-  CornerGradients(ctx_.volume, ci, cj, ck, cd);
+  CornerGradients(ctx_.volume, ctx_.Local(0, ci), ctx_.Local(1, cj), ctx_.Local(2, ck), cd);
   double w[3][2];
   for (int i = 0; i < 3; ++i) {
     const double u = static_cast<double>(local.v[i]);
@@ -85,12 +85,15 @@ Vec3 HitWriter<T>::Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, c
 
 template <typename T>
 std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
-  Frame& frame = ctx_.frame;
-  const auto& sp = ctx_.view.spacing;
-  const unsigned char* bg = shader_.background();
+  return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame);
+}
+
+std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame) {
+  const auto& sp = view.spacing;
+  const unsigned char* bg = shader.background();
   std::int64_t hits = 0;
-  for (int py = tile.y0; py < tile.y1; ++py)
-    for (int px = tile.x0; px < tile.x1; ++px) {
+  for (int py = y0; py < y1; ++py)
+    for (int px = x0; px < x1; ++px) {
       const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
       unsigned char* rgb = &frame.rgb[3 * p];
       if (!frame.hit[p]) {
@@ -107,13 +110,13 @@ std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
       }
       len = std::sqrt(len);
       for (double& x : n) x /= len > 0 && std::isfinite(len) ? len : 1;
-      CapNormal(frame.hit[p], px, py, &n);
-      if (ctx_.view.perspective()) {  // two-sided against the pixel's own ray
-        const Vec3 d = ctx_.view.RayDirection(px, py);
+      CapNormal(view, frame.hit[p], px, py, &n);
+      if (view.perspective()) {  // two-sided against the pixel's own ray
+        const Vec3 d = view.RayDirection(px, py);
         Vec3 toward{-d[0] * sp[0], -d[1] * sp[1], -d[2] * sp[2]};
-        shader_.ShadeHit(n, frame.t[p], rgb, &toward);
+        shader.ShadeHit(n, frame.t[p], rgb, &toward);
       } else {
-        shader_.ShadeHit(n, frame.t[p], rgb);
+        shader.ShadeHit(n, frame.t[p], rgb);
       }
     }
   return hits;
@@ -140,10 +143,8 @@ std::uint8_t HitWriter<T>::HitFlag(int px, int py, double t) const {
 // the removed side). The field's gradient lies nearly in the face there and its sign against
 // the view is decided by rounding, which made SIMD and scalar shading differ on the whole cap.
 // The AOV keeps the gradient.
-template <typename T>
-void HitWriter<T>::CapNormal(std::uint8_t flag, int px, int py, Vec3* n) const {
+void CapNormal(const View& view, std::uint8_t flag, int px, int py, Vec3* n) {
   if (flag < 2) return;
-  const View& view = ctx_.view;
   if (flag <= 4) {
     const int a = flag - 2;
     *n = {0, 0, 0};

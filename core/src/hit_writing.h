@@ -30,10 +30,15 @@ class HitWriter {
  private:
   Vec3 Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const;
   std::uint8_t HitFlag(int px, int py, double t) const;
-  void CapNormal(std::uint8_t flag, int px, int py, Vec3* n) const;
 
   const FrameContext<T>& ctx_;
   FrameShader shader_;
 };
+
+// Shades the pixels [x0, x1) × [y0, y1) of `frame` from its hit, t and normal buffers; returns
+// how many have a hit. A tile's end, and ShadeFrame's whole frame (render.h).
+std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame);
+// A cap's normal (Frame::hit ≥ 2) in place of the gradient *n; other flags leave it.
+void CapNormal(const View& view, std::uint8_t flag, int px, int py, Vec3* n);
 
 }  // namespace pcube

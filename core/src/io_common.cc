@@ -144,6 +144,58 @@ Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& di
   return v;
 }
 
+IndexBox RequestedBox(const std::string& path, RegionRequest* region, const std::array<std::int64_t, 3>& dims) {
+  IndexBox whole;
+  whole.hi = dims;
+  if (region == nullptr) return whole;
+  region->grid = dims;
+  Result<IndexBox> box = region->box(dims);
+  if (!box.ok()) throw ReadError(box.status().message());
+  for (int a = 0; a < 3; ++a) {
+    if (box->lo[a] < 0 || box->hi[a] > dims[a] || box->lo[a] >= box->hi[a]) Fail(path, "the part asked for lies outside the volume");
+  }
+  return box.value();
+}
+
+std::vector<std::uint8_t> ReadBoxBytes(const std::string& path, std::uint64_t offset, const std::array<std::int64_t, 3>& dims,
+                                       SampleType type, const IndexBox& box) {
+  const std::uint64_t sample = SampleBytes(type);
+  const std::uint64_t whole = static_cast<std::uint64_t>(dims[0] * dims[1] * dims[2]) * sample;
+  const std::uint64_t size = FileSize(path);
+  if (offset > size || size - offset < whole) {
+    Fail(path, "truncated data: need " + std::to_string(whole) + " bytes, the file has " + std::to_string(size - std::min(size, offset)));
+  }
+  const auto n = box.size();
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(n[0] * n[1] * n[2]) * sample);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "cannot open for reading");
+  const std::uint64_t row = static_cast<std::uint64_t>(n[0]) * sample;
+  std::uint8_t* dst = out.data();
+  for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k)
+    for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j, dst += row) {
+      const std::uint64_t at = offset + static_cast<std::uint64_t>(LinearIndex(dims, box.lo[0], j, k)) * sample;
+      in.seekg(static_cast<std::streamoff>(at));
+      in.read(reinterpret_cast<char*>(dst), static_cast<std::streamsize>(row));
+      if (!in) Fail(path, "read error at byte " + std::to_string(at));
+    }
+  return out;
+}
+
+Volume CropVolume(const Volume& v, const IndexBox& box) {
+  Volume out(box.size(), v.type(), v.spacing());
+  const std::size_t sample = SampleBytes(v.type());
+  const auto n = box.size();
+  const std::size_t row = static_cast<std::size_t>(n[0]) * sample;
+  std::uint8_t* dst = out.bytes();
+  for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k)
+    for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j, dst += row)
+      std::memcpy(dst, v.bytes() + static_cast<std::size_t>(v.Index(box.lo[0], j, k)) * sample, row);
+  out.set_name(v.name());
+  out.set_source_files(v.source_files());
+  out.set_facts(v.facts());
+  return out;
+}
+
 std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(header_path).parent_path();

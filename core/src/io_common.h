@@ -46,6 +46,16 @@ std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_
 // Fills a volume from raw sample bytes in the given byte order; rejects NaN/Inf floats.
 Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
                   const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw);
+// The box `region` asks for of a volume of `dims` (checked to lie inside them; `grid` set), or
+// the whole volume when region is null.
+IndexBox RequestedBox(const std::string& path, RegionRequest* region, const std::array<std::int64_t, 3>& dims);
+// The samples of `box` of a raw volume of `dims` whose first sample is at `offset`: its rows
+// read one at a time (count checked against the file size first).
+std::vector<std::uint8_t> ReadBoxBytes(const std::string& path, std::uint64_t offset, const std::array<std::int64_t, 3>& dims,
+                                       SampleType type, const IndexBox& box);
+// The samples of `box` (inside v's dims) as a volume of their own, with v's name, spacing,
+// source files and facts.
+Volume CropVolume(const Volume& v, const IndexBox& box);
 // Resolves a detached data file relative to the header's folder, enforcing the folder rule.
 std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside);
 // Strict field parsers: the whole text is one decimal integer (optional '-', digits only: no

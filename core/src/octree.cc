@@ -139,8 +139,22 @@ inline std::uint16_t HighCodeOf(double offset, double scale, double v) {
 
 MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, const Kernels* kernels)
     : filter_(filter), leaf_edge_(leaf_edge) {
+  Build(volume, kernels, nullptr);
+}
+
+MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, const Kernels* kernels, const Window& window)
+    : filter_(filter), leaf_edge_(leaf_edge) {
+  Build(volume, kernels, &window);
+}
+
+void MinMaxOctree::Build(const Volume& volume, const Kernels* kernels, const Window* window) {
+  const Filter filter = filter_;
+  const int leaf_edge = leaf_edge_;
   const auto& d = volume.dims();
-  const std::array<std::int64_t, 3> cubes{CubeCount(filter, d[0]), CubeCount(filter, d[1]), CubeCount(filter, d[2])};
+  const std::array<std::int64_t, 3> cubes = window != nullptr ? window->cubes
+                                                              : std::array<std::int64_t, 3>{CubeCount(filter, d[0]), CubeCount(filter, d[1]),
+                                                                                            CubeCount(filter, d[2])};
+  const std::array<std::int64_t, 3> first = window != nullptr ? window->first : std::array<std::int64_t, 3>{0, 0, 0};
   const VoxelIndex n = volume.voxel_count();
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   bool finite = true;
@@ -154,6 +168,10 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
   });
   if (n == 0) vmin = vmax = 0;
   samples_finite_ = finite && std::isfinite(vmin) && std::isfinite(vmax);
+  if (window != nullptr && samples_finite_) {
+    PCUBE_DCHECK(window->value_min <= vmin && vmax <= window->value_max);
+    vmin = window->value_min, vmax = window->value_max;
+  }
   if (!samples_finite_) vmin = 0, vmax = 1;  // a code space that keeps the build well defined
   sample_min_ = vmin, sample_max_ = vmax;
   // Code space: exact (scale 1) when the data are integers spanning ≤ 65535, else 65535 steps.
@@ -194,7 +212,7 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     for (std::int64_t bz = 0; bz < cubes[2]; bz += edge)
       for (std::int64_t by = 0; by < cubes[1]; by += edge)
         for (std::int64_t bx = 0; bx < cubes[0]; bx += edge) {
-          block.Fill(volume, filter, *kernel, bx, by, bz, edge, 0.0);
+          block.Fill(volume, filter, *kernel, first[0] + bx, first[1] + by, first[2] + bz, edge, 0.0);
           const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(edge, cubes[0] - bx)),
                                   static_cast<int>(std::min<std::int64_t>(edge, cubes[1] - by)),
                                   static_cast<int>(std::min<std::int64_t>(edge, cubes[2] - bz))};
@@ -222,8 +240,8 @@ MinMaxOctree::MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, c
     volume.Visit([&](const auto* p) {
       for (std::int64_t k = 0; k < cubes[2]; ++k)
         for (std::int64_t j = 0; j < cubes[1]; ++j) {
-          NetRangeOfRow(p, d, filter, j, k, cubes[0], &row_lo, &row_hi, &scratch);
-          for (std::int64_t i = 0; i < cubes[0]; ++i) store_leaf(i, j, k, row_lo[i], row_hi[i]);
+          NetRangeOfRow(p, d, filter, first[1] + j, first[2] + k, first[0] + cubes[0], &row_lo, &row_hi, &scratch);
+          for (std::int64_t i = 0; i < cubes[0]; ++i) store_leaf(i, j, k, row_lo[first[0] + i], row_hi[first[0] + i]);
         }
     });
   } else {

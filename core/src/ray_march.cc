@@ -18,7 +18,7 @@ namespace pcube {
 template <typename T>
 RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), hits_(ctx), perspective_(ctx.view.perspective()) {
   const MinMaxOctree& octree = ctx.octree;
-  for (int a = 0; a < 3; ++a) cubes_[a] = CubeCount(ctx.opt.filter, ctx.volume.dims()[a]);
+  for (int a = 0; a < 3; ++a) cubes_[a] = ctx.place.cubes[a];
   const std::int64_t e = octree.leaf_edge();
   for (int l = octree.levels() - 1; l >= 0; l = l > 1 ? l - 2 : l - 1) levels_.push_back({l, e << l, octree.LevelDims(l), 0, 0});
   if (e > 1) levels_.push_back({-1, 1, {cubes_[0], cubes_[1], cubes_[2]}, 0, 0});
@@ -57,7 +57,7 @@ bool RayMarch<T>::Start(int px, int py, Cursor& c) const {
   const double base = CubeCentreOffset(ctx_.opt.filter) - 0.5;
   double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
   for (int a = 0; a < 3; ++a) {
-    c.u0[a] = c.origin[a] - base;
+    c.u0[a] = c.origin[a] - base - static_cast<double>(ctx_.place.origin[a]);  // the octree's cube coordinates
     const double d = c.dir[a];
     if (d == 0) {
       c.step[a] = 0, c.inv[a] = 0;
@@ -193,7 +193,8 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
   if (ctx_.leaf_verdicts->Find(static_cast<std::size_t>(index), &live)) return live;
   const int e = static_cast<int>(m.edge);
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, leaf[0] * e, leaf[1] * e, leaf[2] * e, e, ctx_.opt.iso);
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, leaf[0] * e), ctx_.Local(1, leaf[1] * e), ctx_.Local(2, leaf[2] * e),
+             e, ctx_.opt.iso);
   const T* hi = block.highs();
   for (int i = 0; i < e * e * e; ++i) live |= static_cast<std::uint64_t>(static_cast<double>(hi[i]) > cull_below_) << i;
   ctx_.leaf_verdicts->Store(static_cast<std::size_t>(index), live);

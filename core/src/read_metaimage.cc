@@ -129,10 +129,17 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
     } else if (header_size > 0) {
       offset += static_cast<std::uint64_t>(header_size);
     }
+    if (options.region != nullptr) {  // only the part asked for: its rows, by offset
+      const IndexBox box = detail::RequestedBox(path, options.region, dims);
+      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian, detail::ReadBoxBytes(data_path, offset, dims, type, box));
+      v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
+      return v;
+    }
     raw = detail::ReadBytes(data_path, offset, bytes);
   }
   Volume v = detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
   v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
+  if (options.region != nullptr) return detail::CropVolume(v, detail::RequestedBox(path, options.region, dims));  // read whole
   return v;
 }
 
@@ -142,7 +149,7 @@ Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options
   return detail::Guarded(path, [&] { return ReadMetaImageImpl(path, options); });
 }
 
-Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
+Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout, RegionRequest* region) {
   return detail::Guarded(path, [&] {
     const std::uint64_t bytes = detail::CheckedBytes(path, layout.dims, layout.type, std::int64_t{1} << 34);
     const std::uint64_t size = detail::FileSize(path);
@@ -151,12 +158,27 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout) {
                              std::to_string(layout.dims[1]) + "," + std::to_string(layout.dims[2]) + " of " +
                              std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
     }
+    if (region != nullptr) {
+      const IndexBox box = detail::RequestedBox(path, region, layout.dims);
+      Volume v = detail::MakeVolume(path, box.size(), layout.type, layout.spacing, layout.big_endian,
+                                    detail::ReadBoxBytes(path, 0, layout.dims, layout.type, box));
+      v.set_source_files({path});
+      return v;
+    }
     Volume v = detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian,
                                   detail::ReadBytes(path, 0, bytes));
     v.set_source_files({path});
     return v;
   });
 }
+
+namespace {
+// NIfTI and DICOM are read whole; a region is then cut out of them.
+Result<Volume> CutRegion(const std::string& path, Result<Volume> v, RegionRequest* region) {
+  if (!v.ok() || region == nullptr) return v;
+  return detail::Guarded(path, [&] { return detail::CropVolume(v.value(), detail::RequestedBox(path, region, v->dims())); });
+}
+}  // namespace
 
 Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options) {
   const std::string lower = detail::Lower(path);
@@ -167,15 +189,15 @@ Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& option
   if (ends(".nrrd") || ends(".nhdr")) return ReadNrrd(path, options);
   if (ends(".mhd") || ends(".mha")) return ReadMetaImage(path, options);
   if (ends(".nii") || ends(".nii.gz") || ends(".hdr") || ends(".img") || ends(".hdr.gz") || ends(".img.gz"))
-    return ReadNifti(path, options);
+    return CutRegion(path, ReadNifti(path, options), options.region);
   std::error_code ec;
-  if (ends(".dcm") || std::filesystem::is_directory(path, ec)) return ReadDicom(path, options);
+  if (ends(".dcm") || std::filesystem::is_directory(path, ec)) return CutRegion(path, ReadDicom(path, options), options.region);
   try {
     const std::uint64_t size = detail::FileSize(path);
     const auto head = detail::ReadBytes(path, 0, std::min<std::uint64_t>(size, 132));
     const std::string text(head.begin(), head.end());
     if (text.rfind("NRRD", 0) == 0) return ReadNrrd(path, options);
-    if (text.size() == 132 && text.compare(128, 4, "DICM") == 0) return ReadDicom(path, options);
+    if (text.size() == 132 && text.compare(128, 4, "DICM") == 0) return CutRegion(path, ReadDicom(path, options), options.region);
   } catch (const detail::ReadError& e) {
     return Status::Error(e.what());
   }

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
+#include "pcube/brick.h"
 #include "pcube/kernel.h"
 #include "pcube/internal/debug_check.h"
 #include "pcube/internal/enum_names.h"
@@ -15,6 +17,7 @@
 #include "frame_context.h"
 #include "frame_scratch.h"
 #include "frame_walk.h"
+#include "hit_writing.h"
 #include "pair_batch.h"
 #include "ray_march.h"
 #include "tile_coverage.h"
@@ -33,15 +36,21 @@ class SerialExecutor final : public TileExecutor {
 // Whether no ExperimentalOptions switch turns a skip off (bound_skip is no skip of the walk).
 bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlusion && e.lazy_coefficients; }
 
+// The grid a frame is framed, clipped and capped as: the volume's, or a brick's whole grid.
+struct FrameGrid {
+  std::array<std::int64_t, 3> samples;
+  CubePlacement place;
+};
+
 template <typename T>
-Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const RenderOptions& opt, const CubeKernel<T>* kernel,
-                  TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch, LeafVerdicts& verdicts,
-                  Frame& frame) {
+Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctree& octree, const RenderOptions& opt,
+                  const CubeKernel<T>* kernel, TileExecutor& executor, QuantizedRays<T>& tables, std::vector<Scratch<T>>& scratch,
+                  LeafVerdicts& verdicts, Frame& frame) {
   const auto start = FrameClock::now();
   if (kernel == nullptr) {
     return Status::Error(std::string("--precision ") + (sizeof(T) == 4 ? "float" : "double") + ": no kernel was given for it");
   }
-  auto view = MakeView(volume, opt.camera);
+  auto view = MakeView(grid.samples, volume.spacing(), volume.name(), opt.camera);
   if (!view.ok()) return view.status();
   frame.width = view->width;
   frame.height = view->height;
@@ -67,7 +76,7 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
   const bool bytes = volume.type() == SampleType::kUInt8;
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
-  const KeptRegion kept(frame.view, DomainBox(opt.filter, volume.dims()));
+  const KeptRegion kept(frame.view, DomainBox(opt.filter, grid.samples));
   const Walk chosen = FrameWalkOf(opt, frame.view);
   const bool rays = chosen == Walk::kRays;
   const bool leaf_verdicts = rays && RayMarch<T>::UsesLeafVerdicts(octree.leaf_edge());
@@ -84,7 +93,8 @@ Status RenderWith(const Volume& volume, const MinMaxOctree& octree, const Render
                                 frame,
                                 kept,
                                 bytes ? byte_values : nullptr,
-                                leaf_verdicts ? &verdicts : nullptr};
+                                leaf_verdicts ? &verdicts : nullptr,
+                                grid.place};
   const int tiles_x = (frame.width + opt.tile - 1) / opt.tile, tiles_y = (frame.height + opt.tile - 1) / opt.tile;
   const int tiles = tiles_x * tiles_y;
   // Per-tile statistics go straight into the frame (each tile writes its own entry once, at its
@@ -160,6 +170,14 @@ void FrameStats::Add(const FrameStats& o) {
 }
 
 std::unique_ptr<TileExecutor> MakeSerialExecutor() { return std::make_unique<SerialExecutor>(); }
+
+std::int64_t ShadeFrame(const ShadingParams& shading, Frame* frame) {
+  const std::size_t pixels = static_cast<std::size_t>(frame->width) * frame->height;
+  PCUBE_DCHECK(frame->hit.size() == pixels && frame->normal.size() == 3 * pixels && frame->t.size() == pixels);
+  frame->rgb.resize(3 * pixels);
+  const FrameShader shader(shading, frame->view);
+  return ShadePixels(shader, frame->view, 0, 0, frame->width, frame->height, *frame);
+}
 
 double EffectiveIsovalue(double iso, double lo, double hi) {
   double margin = std::max(hi - lo, 1e-12 * std::max(std::fabs(lo), std::fabs(hi)));
@@ -310,6 +328,7 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
 struct Renderer::State {
   explicit State(const Volume& v) : volume(&v) {}
   const Volume* volume;
+  std::optional<GridBrick> brick;  // the Renderer of a brick (brick.h)
   std::vector<std::unique_ptr<MinMaxOctree>> octrees;
   // Quantization tables, rebuilt per frame into the same storage (one Render at a time).
   QuantizedRays<float> rays_float;
@@ -323,12 +342,40 @@ struct Renderer::State {
   const MinMaxOctree& Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
     for (const auto& o : octrees)
       if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
-    octrees.push_back(std::make_unique<MinMaxOctree>(*volume, filter, leaf_edge, kernels));
+    if (brick) {
+      const FrameGrid g = Grid();
+      MinMaxOctree::Window window{g.place.first, g.place.cubes, brick->value_min, brick->value_max};
+      octrees.push_back(std::make_unique<MinMaxOctree>(*volume, filter, leaf_edge, kernels, window));
+    } else {
+      octrees.push_back(std::make_unique<MinMaxOctree>(*volume, filter, leaf_edge, kernels));
+    }
     return *octrees.back();
+  }
+  // A whole volume's grid: its own cubes from (0, 0, 0). A brick's: the whole grid, the octree
+  // over the brick's cubes, the volume's samples from BrickSamples' first.
+  FrameGrid Grid(Filter filter = Filter::kQuadratic) const {
+    FrameGrid g;
+    if (!brick) {
+      g.samples = volume->dims();
+      for (int a = 0; a < 3; ++a) g.place.cubes[a] = g.place.grid[a] = CubeCount(filter, g.samples[a]);
+      return g;
+    }
+    g.samples = brick->grid;
+    const IndexBox samples = BrickSamples(*brick);
+    for (int a = 0; a < 3; ++a) {
+      g.place.origin[a] = brick->cubes.lo[a];
+      g.place.first[a] = brick->cubes.lo[a] - samples.lo[a];  // cube c's first support sample is c − 1 or c either way
+      g.place.cubes[a] = brick->cubes.hi[a] - brick->cubes.lo[a];
+      g.place.grid[a] = CubeCount(brick->filter, brick->grid[a]);
+    }
+    return g;
   }
 };
 
 Renderer::Renderer(const Volume& volume) : state_(std::make_unique<State>(volume)) {}
+Renderer::Renderer(const Volume& samples, const GridBrick& brick) : state_(std::make_unique<State>(samples)) {
+  state_->brick = brick;
+}
 Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
@@ -348,16 +395,24 @@ Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, Ti
   PCUBE_RETURN_IF_ERROR(ValidateOptions(options));
   State& st = *state_;
   const Volume& volume = *st.volume;
+  if (st.brick) {
+    PCUBE_RETURN_IF_ERROR(CheckBrick(*st.brick, &volume));
+    if (st.brick->filter != options.filter) {
+      return Status::Error("--filter " + std::string(FilterName(options.filter)) + ": this brick was cut from the " +
+                           std::string(FilterName(st.brick->filter)) + " filter's cubes");
+    }
+  }
   const MinMaxOctree& octree = st.Octree(options.filter, options.leaf_edge, &kernels);
   if (!octree.samples_finite()) return Status::Error(volume.name() + ": the volume has NaN or infinite samples");
+  const FrameGrid grid = st.Grid(options.filter);
   PCUBE_RETURN_IF_ERROR(CheckValueRange(volume.name(), octree.sample_min(), octree.sample_max(), options.iso, options.precision));
   RenderOptions effective = options;
   effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(volume, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, st.leaf_verdicts,
+    return RenderWith<double>(volume, grid, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, st.leaf_verdicts,
                               *frame);
   }
-  return RenderWith<float>(volume, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, st.leaf_verdicts,
+  return RenderWith<float>(volume, grid, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, st.leaf_verdicts,
                            *frame);
 }
 

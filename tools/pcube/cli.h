@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <set>
 #include <string>
@@ -40,7 +41,8 @@ struct InputPlan {
 };
 Status ParseInputOptions(const InputOptions& o, InputPlan* out);
 // Loads the volume or returns a Status naming the file and the problem.
-Result<Volume> LoadInput(const InputPlan& plan);
+// With a region (io.h): only its box of samples (pcube_mpi's bricks).
+Result<Volume> LoadInput(const InputPlan& plan, RegionRequest* region = nullptr);
 Result<Volume> LoadInput(const InputOptions& o);
 // A Volume of the same samples, name, source files and facts that copies nothing when copied (it
 // shares the samples and keeps them alive): what setups and renderers hold (the Python module,
@@ -173,6 +175,9 @@ struct ViewFlags {
   std::string host = "127.0.0.1";
 };
 
+// Writes the outputs a render's setup asks for (--out PNG, --aov NRRD, --stats: stats_text(),
+// called only then) all together (output_files.h: none or all of them); prints what it wrote.
+Status WriteRenderOutputs(const RenderSetup& setup, const Frame& frame, const std::function<std::string()>& stats_text);
 int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app);
 // tools/view/cmd_view.cc: serves the viewer until SIGINT or SIGTERM.
 int RunView(const InputOptions& in, const RenderFlags& flags, const ViewFlags& view, const CLI::App& app);

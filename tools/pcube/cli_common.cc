@@ -147,15 +147,15 @@ Status ParseInputOptions(const InputOptions& o, InputPlan* out) {
   return Status();
 }
 
-Result<Volume> LoadInput(const InputPlan& plan) {
+Result<Volume> LoadInput(const InputPlan& plan, RegionRequest* region) {
   namespace fs = std::filesystem;
-  if (plan.raw) return ReadRaw(plan.input, plan.layout);
+  if (plan.raw) return ReadRaw(plan.input, plan.layout, region);
   std::error_code ec;
   const bool exists = fs::exists(fs::symlink_status(plan.input, ec));
   if (!exists) {
     const std::string base = plan.input.substr(0, plan.input.find(':'));
     if (base == "ml" || base == "blocks" || base == "sphere") {
-      auto v = MakeBuiltin(plan.input);
+      auto v = MakeBuiltin(plan.input, region);
       if (v.ok() && plan.spacing_given) v->set_spacing(plan.spacing);
       return v;
     }
@@ -165,6 +165,7 @@ Result<Volume> LoadInput(const InputPlan& plan) {
   ro.allow_outside_data_files = plan.allow_outside_data;
   ro.frame = plan.frame;
   ro.series = plan.series;
+  ro.region = region;
   Result<Volume> volume = ReadVolumeFile(plan.input, ro);
   if (volume.ok() && plan.spacing_given) volume->set_spacing(plan.spacing);
   return volume;

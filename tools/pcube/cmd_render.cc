@@ -396,6 +396,55 @@ std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const st
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
+Status WriteRenderOutputs(const RenderSetup& setup, const Frame& frame, const std::function<std::string()>& stats_text) {
+  const RenderOptions& opt = setup.options;
+  const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
+      crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots));
+  // Every output is produced in memory first and written together at the end (output_files.h):
+  // a run that fails leaves no file behind, and replaces none.
+  std::vector<std::uint8_t> png, aov, stats;
+  if (!setup.out.empty()) {
+    auto encoded = EncodePng(frame.width, frame.height, frame.rgb.data(), frame.rgb.size());
+    if (!encoded.ok()) return Status::Error("--out " + setup.out + ": " + encoded.status().message());
+    png = std::move(encoded).value();
+  }
+  if (!setup.aov.empty()) {
+    const View& v = frame.view;
+    std::ostringstream iso, unit;
+    iso.precision(17);
+    iso << opt.iso;
+    unit.precision(17);
+    unit << v.length_unit;
+    std::vector<std::pair<std::string, std::string>> keys = {{"pcube_camera", std::string(CameraKindName(v.kind))}};
+    // clang-format off
+    keys.insert(keys.end(), {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
+                             {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
+                             {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
+                             {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
+    // clang-format on
+    if (v.perspective()) {
+      std::ostringstream near;
+      near.precision(17);
+      near << v.near;
+      keys.push_back({"pcube_near", near.str()});
+    }
+    if (v.clipped) keys.push_back({"pcube_clip", ClipText(v)});
+    aov = EncodeAov(frame, keys);
+  }
+  if (!setup.stats.empty()) {
+    const std::string text = stats_text();
+    stats.assign(text.begin(), text.end());
+  }
+  std::vector<OutputContent> contents;
+  for (const OutputTarget& t : setup.outputs) {
+    contents.push_back({&t, t.option == "--out" ? &png : t.option == "--aov" ? &aov : &stats});
+  }
+  PCUBE_RETURN_IF_ERROR(WriteOutputsTogether(contents));
+  for (const OutputTarget& t : setup.outputs) std::printf("wrote %s\n", t.path.c_str());
+  if (setup.out.empty()) std::printf("no --out given: image not written\n");
+  return Status();
+}
+
 int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& app) {
   auto fail = [](const Status& s) {
     std::fprintf(stderr, "pcube render: %s\n", s.message().c_str());
@@ -446,48 +495,7 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
       static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled), static_cast<long long>(st.work.nodes_occluded),
       octree_bytes);
 
-  // Every output is produced in memory first and written together at the end (output_files.h):
-  // a run that fails leaves no file behind, and replaces none.
-  std::vector<std::uint8_t> png, aov, stats;
-  if (!setup.out.empty()) {
-    auto encoded = EncodePng(frame.width, frame.height, frame.rgb.data(), frame.rgb.size());
-    if (!encoded.ok()) return fail(Status::Error("--out " + setup.out + ": " + encoded.status().message()));
-    png = std::move(encoded).value();
-  }
-  if (!setup.aov.empty()) {
-    const View& v = frame.view;
-    std::ostringstream iso, unit;
-    iso.precision(17);
-    iso << opt.iso;
-    unit.precision(17);
-    unit << v.length_unit;
-    std::vector<std::pair<std::string, std::string>> keys = {{"pcube_camera", std::string(CameraKindName(v.kind))}};
-    // clang-format off
-    keys.insert(keys.end(), {{"pcube_ray_origin", Join(v.origin)}, {"pcube_ray_du", Join(v.du)}, {"pcube_ray_dv", Join(v.dv)},
-                             {"pcube_ray_dir", Join(v.dir)}, {"pcube_length_unit", unit.str()}, {"pcube_iso", iso.str()},
-                             {"pcube_filter", filter}, {"pcube_rays", rays}, {"pcube_steps", std::to_string(opt.steps)},
-                             {"pcube_crossing", crossing}, {"pcube_roots", roots}, {"pcube_precision", precision}});
-    // clang-format on
-    if (v.perspective()) {
-      std::ostringstream near;
-      near.precision(17);
-      near << v.near;
-      keys.push_back({"pcube_near", near.str()});
-    }
-    if (v.clipped) keys.push_back({"pcube_clip", ClipText(v)});
-    aov = EncodeAov(frame, keys);
-  }
-  if (!setup.stats.empty()) {
-    const std::string text = StatsJsonText(setup, frame, frames_ms, octree_bytes);
-    stats.assign(text.begin(), text.end());
-  }
-  std::vector<OutputContent> contents;
-  for (const OutputTarget& t : setup.outputs) {
-    contents.push_back({&t, t.option == "--out" ? &png : t.option == "--aov" ? &aov : &stats});
-  }
-  if (!(s = WriteOutputsTogether(contents)).ok()) return fail(s);
-  for (const OutputTarget& t : setup.outputs) std::printf("wrote %s\n", t.path.c_str());
-  if (setup.out.empty()) std::printf("no --out given: image not written\n");
+  if (!(s = WriteRenderOutputs(setup, frame, [&] { return StatsJsonText(setup, frame, frames_ms, octree_bytes); })).ok()) return fail(s);
   return kExitOk;
 }
 

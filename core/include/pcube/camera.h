@@ -123,6 +123,10 @@ struct View {
 // with an orthographic camera, a clip box with hi < lo, more than six clip planes or one with a
 // zero or non-finite normal, and for spacings CheckSpacing refuses.
 Result<View> MakeView(const Volume& volume, const CameraParams& camera);
+// The same view of a grid of `dims` samples with `spacing` (`name` for the messages): a brick of
+// a larger grid (brick.h) is framed, projected and clipped as the whole grid is.
+Result<View> MakeView(const std::array<std::int64_t, 3>& dims, const std::array<double, 3>& spacing, const std::string& name,
+                      const CameraParams& camera);
 // The checks of MakeView that need no volume (the CLI runs them before reading one).
 Status ValidateCamera(const CameraParams& camera);
 // Spacings the renderer supports: positive, finite, normal doubles whose smallest is at least

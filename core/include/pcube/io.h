@@ -4,9 +4,11 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "pcube/brick.h"
 #include "pcube/status.h"
 #include "pcube/volume.h"
 
@@ -20,6 +22,16 @@ struct RawLayout {
   std::array<double, 3> spacing{1, 1, 1};
 };
 
+// Reading part of a volume (a brick's samples, pcube_mpi). The reader calls `box` with the
+// file's dims once the header is read, keeps only the samples of the box it returns (which must
+// lie inside them), and sets `grid` to the dims. Raw data (NRRD's raw encoding, uncompressed
+// MetaImage, headerless files) is read by offset, the box's rows only, never the whole file;
+// compressed or ascii data and the other formats (NIfTI, DICOM) are read whole, then cut.
+struct RegionRequest {
+  std::function<Result<IndexBox>(const std::array<std::int64_t, 3>& dims)> box;
+  std::array<std::int64_t, 3> grid{0, 0, 0};
+};
+
 struct ReadOptions {
   // Detached NRRD/MetaImage headers may only name data files in their own folder unless this
   // is set: pcube may run as a backend on headers it did not write.
@@ -30,6 +42,8 @@ struct ReadOptions {
   std::int64_t frame = 0;
   // DICOM folders: the Series Instance UID to read (empty: the series with the most files).
   std::string series;
+  // Only part of the volume (above); null: all of it.
+  RegionRequest* region = nullptr;
 };
 
 // NRRD (NRRD0001..NRRD0005): attached or detached ("data file:"), raw/gzip/ascii encodings,
@@ -38,7 +52,7 @@ Result<Volume> ReadNrrd(const std::string& path, const ReadOptions& options = {}
 // MetaImage .mhd (detached, ElementDataFile) or .mha (ElementDataFile = LOCAL), raw or zlib.
 Result<Volume> ReadMetaImage(const std::string& path, const ReadOptions& options = {});
 // Headerless samples, x fastest; the file size must match the layout exactly.
-Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout);
+Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout, RegionRequest* region = nullptr);
 // NIfTI-1/NIfTI-2 .nii, .nii.gz, .hdr/.img (and ANALYZE 7.5) with nifticlib: one 3-D volume
 // (options.frame of a 4-D file), scl_slope/scl_inter applied (float32 then), pixdim as spacing;
 // the format, stored type and qform/sform orientations as Volume::facts.
@@ -57,7 +71,8 @@ Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& option
 // "blocks" or "blocks:N" (flat plateaus with sharp edges, uint8, default 64³, iso 100),
 // "sphere" or "sphere:N" (smooth radial field, float32, default 32³, iso 0.5).
 bool IsBuiltinName(const std::string& name);
-Result<Volume> MakeBuiltin(const std::string& name);
+// With a region: only its box's samples are computed (the same values as the whole volume's).
+Result<Volume> MakeBuiltin(const std::string& name, RegionRequest* region = nullptr);
 double BuiltinIsovalue(const std::string& name);
 std::vector<std::string> BuiltinNames();
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "pcube/aligned.h"
+#include "pcube/brick.h"
 #include "pcube/camera.h"
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
@@ -180,6 +181,11 @@ class TileExecutor {
 };
 std::unique_ptr<TileExecutor> MakeSerialExecutor();
 
+// Shades every pixel of `frame` from its hit, t and normal buffers and its view, as a frame's
+// tiles do at their end; returns the pixels with a hit. For a frame whose buffers were put
+// together from bricks' frames (parallel/mpi: the bricks are composited before shading).
+std::int64_t ShadeFrame(const ShadingParams& shading, Frame* frame);
+
 // Holds a volume and its acceleration structures (a min-max octree per filter and leaf size,
 // built on first use; isovalue-free), and the per-frame tables and scratch. Render calls on one
 // Renderer must not overlap (frames are parallel inside). A moved-from Renderer holds nothing:
@@ -187,6 +193,10 @@ std::unique_ptr<TileExecutor> MakeSerialExecutor();
 class Renderer {
  public:
   explicit Renderer(const Volume& volume);
+  // One brick of a larger grid (brick.h): `samples` holds BrickSamples(brick), and frames show
+  // only the brick's cubes in the whole grid's view (its octree covers only them). Render
+  // refuses a frame of another filter than the brick's.
+  Renderer(const Volume& samples, const GridBrick& brick);
   ~Renderer();
   Renderer(Renderer&&) noexcept;
   Renderer& operator=(Renderer&&) noexcept;

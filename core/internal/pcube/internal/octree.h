@@ -43,6 +43,15 @@ class MinMaxOctree {
   // kernels: whose BrickNetRanges finds the bricks' bounds (null: the scalar reference; every
   // kernel gives the same values, so the same codes).
   MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1, const Kernels* kernels = nullptr);
+  // Over a box of the volume's cubes only (`first`, `cubes` per axis; their supports inside the
+  // volume), its codes spanning [value_min, value_max] instead of the volume's own range: a
+  // brick of a larger grid (brick.h), whose leaves then get the codes the whole grid's octree
+  // gives the same cubes. Cube (0, 0, 0) of this octree is the volume's cube `first`.
+  struct Window {
+    std::array<std::int64_t, 3> first{0, 0, 0}, cubes{0, 0, 0};
+    double value_min = 0, value_max = 0;
+  };
+  MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge, const Kernels* kernels, const Window& window);
 
   Filter filter() const { return filter_; }
   int leaf_edge() const { return leaf_edge_; }
@@ -102,6 +111,7 @@ class MinMaxOctree {
   }
   // Bits 0..2 of v moved to bits 0, 3, 6.
   static std::int64_t Spread(std::int64_t v) { return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4); }
+  void Build(const Volume& volume, const Kernels* kernels, const Window* window);
 
   Filter filter_ = Filter::kQuadratic;
   int leaf_edge_ = 1;

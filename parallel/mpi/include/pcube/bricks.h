@@ -1,0 +1,70 @@
+// Sort-last distribution of a frame (pcube_mpi): the grid's cubes cut into bricks by a k-d
+// split, the bricks' visibility order for a view, each brick's hits cut out of its frame, and
+// the bricks' hits composited into one frame. No MPI here (the exchange is mpi_frame.h), so that
+// the split and the composite are tested in one process.
+//
+// Why the composite is exact (core/include/pcube/brick.h): a brick's frame holds, per pixel,
+// the first hit the whole grid's frame finds among the brick's cubes. Bricks are convex and
+// disjoint, so every ray meets them in an order that the k-d tree gives for the whole view
+// (at each split, the side the rays come from first), and all of an earlier brick's cubes
+// along a ray lie before any of a later one's. The first brick in that order with a hit on a
+// pixel so holds the smallest t, and the whole frame's hit: the same pixel bit for bit, even
+// where a hit lies on the face two bricks share (there the two t may differ in the last bit,
+// and the order, fixed by the view, picks the one the single-process walk picks).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pcube/brick.h"
+#include "pcube/camera.h"
+#include "pcube/render.h"
+
+namespace pcube {
+
+// A k-d split of a box of cubes into `count` bricks balanced by cube count (not by the cubes
+// that can hold an isovalue: the split is made before any sample is read, and does not change
+// with the isovalue). Each node splits its box's longest axis (the first of equal ones) at the
+// cube that gives its two sides cube counts in the ratio of the bricks they hold, ⌊n/2⌋ to
+// ⌈n/2⌉; a box too thin to split further along every axis holds fewer bricks (count is then
+// lowered: bricks.size() says how many there are).
+class BrickSplit {
+ public:
+  BrickSplit(const IndexBox& cubes, int count);
+  const std::vector<IndexBox>& bricks() const { return bricks_; }
+  // The bricks' indices front to back for `view`: at each split, first the side every ray of the
+  // view comes from (orthographic: the direction's sign on its axis; perspective: the eye's side
+  // of the plane). `offset` is the filter's CubeCentreOffset (the planes lie at cube faces).
+  std::vector<int> VisibilityOrder(const View& view, double offset) const;
+
+ private:
+  struct Node {
+    int axis = -1;        // -1: a leaf, holding brick `brick`
+    std::int64_t at = 0;  // split: cubes below `at` go to `low`
+    int low = -1, high = -1, brick = -1;
+  };
+  int Build(const IndexBox& box, int count);
+  std::vector<IndexBox> bricks_;
+  std::vector<Node> nodes_;
+};
+
+// A brick's hits: the bounding rectangle of its frame's hit pixels and their buffers there
+// (rectangle empty when nothing was hit). Row-major in the rectangle.
+struct BrickHits {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  std::vector<std::uint8_t> hit;
+  std::vector<float> t, position, normal;  // 1, 3 and 3 per pixel
+  std::int64_t pixels() const { return static_cast<std::int64_t>(x1 - x0) * (y1 - y0); }
+};
+BrickHits CutHits(const Frame& frame);
+// Bytes of a BrickHits as sent between processes: 4 int32 of the rectangle, then per pixel the
+// flag and the 7 floats (little-endian, as every platform pcube runs on).
+std::vector<std::uint8_t> PackHits(const BrickHits& hits);
+// The inverse of PackHits, for a frame of width × height; fails for bytes that are not one.
+Result<BrickHits> UnpackHits(const std::uint8_t* bytes, std::size_t size, int width, int height);
+// Composites the bricks' hits into `frame` (its size and view set; hit cleared here): per pixel
+// the hit of the first of `front_to_back` that has one. Shade it afterwards (ShadeFrame).
+void CompositeHits(const std::vector<const BrickHits*>& front_to_back, Frame* frame);
+
+}  // namespace pcube

@@ -1,0 +1,27 @@
+// The MPI side of distributed frames (pcube_mpi): the ranks agreeing on a failure, and the bricks'
+// hits gathered for the composite (bricks.h). Every call is collective over `comm`.
+#pragma once
+
+#include <mpi.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "pcube/status.h"
+
+namespace pcube {
+
+// Every rank's status made one: ok where all are ok, else on every rank the message of the
+// lowest failing rank, "rank R: message". No rank waits on one that failed: all call it at the
+// same step, failed or not.
+Status AgreeStatus(MPI_Comm comm, const Status& mine);
+
+// Direct send: every rank's bytes to rank 0 (MPI_Gatherv, sizes gathered first); rank 0 gets
+// them indexed by rank, the others nothing. The composite's exchange: each rank sends only the
+// bounding rectangle of its hits, which for bricks of a k-d split is about its share of the image.
+std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine);
+
+// Each rank's `values` (the same count on every rank) at rank 0, rank-major; empty elsewhere.
+std::vector<double> GatherValues(MPI_Comm comm, const std::vector<double>& values);
+
+}  // namespace pcube
