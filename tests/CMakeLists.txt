@@ -78,3 +78,25 @@ else()
   message(WARNING "chromium, chromedriver or python3-selenium missing: the view_page browser test is left out "
                   "(tools/setup.sh installs them)")
 endif()
+
+# pcube_mpi (when MPI is found): its images and AOVs for 1, 2, 3, 4 and 8 ranks byte for byte
+# pcube render's, views along and between the axes; and its refusals (tests/mpi/).
+if(TARGET pcube_mpi)
+  set(mpi_data ${PROJECT_SOURCE_DIR}/../shared/data)
+  set(mpi_scenes
+      "head|${mpi_data}/unc-cthead-paperlike/unc-cthead-paperlike.nrrd|--iso 40 --size 256|--dir 0,1,0 --up 0,0,-1|--dir 1,1,0.5 --up 0,0,-1"
+      "brain|${mpi_data}/unc-mrbrain/unc-mrbrain.nrrd|--iso 1400 --size 256|--dir 1,0,0 --up 0,-1,0|--dir 1,-1,1 --up 0,-1,0"
+      "ml|ml:41|--size 192|--dir 0,0,1 --up 0,1,0|--dir 1,2,3|--dir 1,1,0 --walk rays --leaf 4"
+      "blocks|blocks:48|--size 160 --precision double|--dir 0,1,0|--dir -1,1,-2 --camera perspective|--dir 1,1,1 --filter trilinear")
+  foreach(scene IN LISTS mpi_scenes)
+    string(REPLACE "|" ";" fields "${scene}")
+    list(POP_FRONT fields name input common)
+    separate_arguments(common_args UNIX_COMMAND "${common}")
+    add_test(NAME mpi_same_image_${name}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/same_image.sh $<TARGET_FILE:pcube_cli> $<TARGET_FILE:pcube_mpi>
+              ${CMAKE_CURRENT_BINARY_DIR}/mpi-${name} ${input} ${fields} -- ${common_args})
+    set_tests_properties(mpi_same_image_${name} PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 PROCESSORS 2 RUN_SERIAL ON)
+  endforeach()
+  add_test(NAME mpi_failures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/failures.sh $<TARGET_FILE:pcube_mpi> ${CMAKE_CURRENT_BINARY_DIR}/mpi-failures)
+  set_tests_properties(mpi_failures PROPERTIES TIMEOUT 300 RUN_SERIAL ON)
+endif()

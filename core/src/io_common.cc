@@ -113,7 +113,8 @@ std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_
 }
 
 Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
-                  const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw) {
+                  const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw,
+                  const std::array<std::int64_t, 3>& origin) {
   for (int a = 0; a < 3; ++a) {
     if (!(spacing[a] > 0) || !std::isfinite(spacing[a])) {
       Fail(path, "spacing must be positive and finite, got " + std::to_string(spacing[a]) + " on axis " + std::to_string(a));
@@ -131,9 +132,9 @@ Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& di
       float f;
       std::memcpy(&f, &raw[4 * i], 4);
       if (!std::isfinite(f)) {
-        const std::int64_t x = static_cast<std::int64_t>(i) % dims[0];
-        const std::int64_t y = (static_cast<std::int64_t>(i) / dims[0]) % dims[1];
-        const std::int64_t z = static_cast<std::int64_t>(i) / (dims[0] * dims[1]);
+        const std::int64_t x = origin[0] + static_cast<std::int64_t>(i) % dims[0];
+        const std::int64_t y = origin[1] + (static_cast<std::int64_t>(i) / dims[0]) % dims[1];
+        const std::int64_t z = origin[2] + static_cast<std::int64_t>(i) / (dims[0] * dims[1]);
         Fail(path, std::string(std::isnan(f) ? "NaN" : "Inf") + " sample at voxel (" + std::to_string(x) + ", " + std::to_string(y) +
                        ", " + std::to_string(z) + ")");
       }

@@ -44,8 +44,10 @@ std::vector<std::uint8_t> Inflate(const std::string& path, const std::uint8_t* d
 // Product of dims as bytes with overflow and limit checks.
 std::uint64_t CheckedBytes(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type, std::int64_t max_voxels);
 // Fills a volume from raw sample bytes in the given byte order; rejects NaN/Inf floats.
+// `origin`: the whole file's index of the first sample (a region's), for the message.
 Volume MakeVolume(const std::string& path, const std::array<std::int64_t, 3>& dims, SampleType type,
-                  const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw);
+                  const std::array<double, 3>& spacing, bool big_endian, std::vector<std::uint8_t> raw,
+                  const std::array<std::int64_t, 3>& origin = {0, 0, 0});
 // The box `region` asks for of a volume of `dims` (checked to lie inside them; `grid` set), or
 // the whole volume when region is null.
 IndexBox RequestedBox(const std::string& path, RegionRequest* region, const std::array<std::int64_t, 3>& dims);

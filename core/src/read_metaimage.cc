@@ -131,7 +131,7 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
     }
     if (options.region != nullptr) {  // only the part asked for: its rows, by offset
       const IndexBox box = detail::RequestedBox(path, options.region, dims);
-      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian, detail::ReadBoxBytes(data_path, offset, dims, type, box));
+      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian, detail::ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
       v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
       return v;
     }
@@ -161,7 +161,7 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout, RegionR
     if (region != nullptr) {
       const IndexBox box = detail::RequestedBox(path, region, layout.dims);
       Volume v = detail::MakeVolume(path, box.size(), layout.type, layout.spacing, layout.big_endian,
-                                    detail::ReadBoxBytes(path, 0, layout.dims, layout.type, box));
+                                    detail::ReadBoxBytes(path, 0, layout.dims, layout.type, box), box.lo);
       v.set_source_files({path});
       return v;
     }

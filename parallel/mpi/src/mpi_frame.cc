@@ -10,15 +10,17 @@ Status AgreeStatus(MPI_Comm comm, const Status& mine) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
-  int mine_failed = mine.ok() ? size : rank, first = size;
+  int mine_failed = mine.ok() ? size : rank, first = size, failed = mine.ok() ? 0 : 1, failures = 0;
   MPI_Allreduce(&mine_failed, &first, 1, MPI_INT, MPI_MIN, comm);
   if (first == size) return Status();
+  MPI_Allreduce(&failed, &failures, 1, MPI_INT, MPI_SUM, comm);
   std::string text = rank == first ? mine.message() : std::string();
   int length = static_cast<int>(text.size());
   MPI_Bcast(&length, 1, MPI_INT, first, comm);
   text.resize(static_cast<std::size_t>(length));
   MPI_Bcast(text.data(), length, MPI_CHAR, first, comm);
-  return Status::Error(size > 1 ? "rank " + std::to_string(first) + ": " + text : text);
+  // Where every rank failed (an option, a missing file) they failed alike: the message alone.
+  return Status::Error(failures < size ? "rank " + std::to_string(first) + ": " + text : text);
 }
 
 std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine) {

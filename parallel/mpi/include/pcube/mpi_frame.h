@@ -12,8 +12,8 @@
 namespace pcube {
 
 // Every rank's status made one: ok where all are ok, else on every rank the message of the
-// lowest failing rank, "rank R: message". No rank waits on one that failed: all call it at the
-// same step, failed or not.
+// lowest failing rank, "rank R: message" (the message alone where every rank failed). No rank
+// waits on one that failed: all call it at the same step, failed or not.
 Status AgreeStatus(MPI_Comm comm, const Status& mine);
 
 // Direct send: every rank's bytes to rank 0 (MPI_Gatherv, sizes gathered first); rank 0 gets

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# ctest: pcube_mpi's image and AOV for -np 1, 2, 3, 4 and 8 (oversubscribed) against pcube
+# render's, byte for byte, for each view given.
+#   same_image.sh PCUBE PCUBE_MPI WORK_DIR INPUT "VIEW OPTIONS" ["VIEW OPTIONS" ...] -- [OPTIONS FOR ALL]
+# Exit 77 (ctest: skipped) when INPUT is a file that is not there (../shared/data is optional).
+set -euo pipefail
+pcube=$1 pcube_mpi=$2 work=$3 input=$4
+shift 4
+views=()
+while [ $# -gt 0 ] && [ "$1" != "--" ]; do views+=("$1"); shift; done
+[ $# -gt 0 ] && shift
+common=("$@")
+if [[ "$input" == */* ]] && [ ! -e "$input" ]; then
+  echo "dataset missing: $input (skipped)"
+  exit 77
+fi
+mpirun=(mpirun --oversubscribe)
+[ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)  # CI runs as root; OpenMPI refuses it otherwise
+rm -rf "$work" && mkdir -p "$work"
+status=0
+for view in "${views[@]}"; do
+  read -r -a v <<<"$view"
+  "$pcube" render "$input" "${v[@]}" "${common[@]}" --threads 1 --out "$work/one.png" --aov "$work/one.nrrd" >/dev/null
+  for np in 1 2 3 4 8; do
+    rm -f "$work/mpi.png" "$work/mpi.nrrd"
+    if ! timeout 120 "${mpirun[@]}" -np "$np" "$pcube_mpi" render "$input" "${v[@]}" "${common[@]}" --threads 1 \
+        --out "$work/mpi.png" --aov "$work/mpi.nrrd" >"$work/mpi.log" 2>&1; then
+      echo "FAIL -np $np $view: pcube_mpi failed"; cat "$work/mpi.log"; status=1; continue
+    fi
+    if cmp -s "$work/one.png" "$work/mpi.png" && cmp -s "$work/one.nrrd" "$work/mpi.nrrd"; then
+      echo "same  -np $np $view"
+    else
+      echo "FAIL -np $np $view: the image or the AOV differs from pcube render's"; status=1
+    fi
+  done
+done
+exit $status
