@@ -1,0 +1,345 @@
+// Distributed frames in one process (core/include/pcube/brick.h, parallel/mpi/include/pcube/bricks.h):
+// a volume cut into bricks by the k-d split, each brick rendered from its own samples by a
+// Renderer over the brick, the bricks' hits composited in visibility order and shaded — the
+// whole volume's frame bit for bit, for every filter, walk, leaf size, camera, clipping and
+// brick count; the split, the packing and the reading of a brick's samples.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pcube/bricks.h"
+#include "pcube/io.h"
+#include "pcube/kernel_registry.h"
+#include "pcube/render.h"
+#include "pcube/internal/synthetic.h"
+#include "test_util.h"
+
+namespace pcube {
+namespace {
+
+// The samples of `box` of `v` as a volume of their own.
+Volume Crop(const Volume& v, const IndexBox& box) {
+  Volume out(box.size(), v.type(), v.spacing());
+  for (std::int64_t k = box.lo[2]; k < box.hi[2]; ++k)
+    for (std::int64_t j = box.lo[1]; j < box.hi[1]; ++j)
+      for (std::int64_t i = box.lo[0]; i < box.hi[0]; ++i) out.Set(i - box.lo[0], j - box.lo[1], k - box.lo[2], v.At(i, j, k));
+  out.set_name(v.name());
+  return out;
+}
+
+IndexBox CubesOf(Filter f, const std::array<std::int64_t, 3>& dims) {
+  IndexBox b;
+  for (int a = 0; a < 3; ++a) b.hi[a] = CubeCount(f, dims[a]);
+  return b;
+}
+
+// The frame of `whole` as `count` bricks would give it: each rendered alone, composited, shaded.
+Frame BrickedFrame(const Volume& whole, const RenderOptions& opt, int count, const Kernels& kernels) {
+  double lo = 1e300, hi = -1e300;
+  for (VoxelIndex i = 0; i < whole.voxel_count(); ++i) lo = std::min(lo, whole.AtIndex(i)), hi = std::max(hi, whole.AtIndex(i));
+  const BrickSplit split(CubesOf(opt.filter, whole.dims()), count);
+  std::vector<BrickHits> hits;
+  Frame any;
+  for (const IndexBox& cubes : split.bricks()) {
+    GridBrick brick{opt.filter, whole.dims(), cubes, lo, hi};
+    const Volume samples = Crop(whole, BrickSamples(brick));
+    Renderer renderer(samples, brick);
+    auto frame = renderer.Render(opt, kernels);
+    EXPECT_TRUE(frame.ok()) << frame.status().message();
+    if (!frame.ok()) return Frame();
+    hits.push_back(CutHits(frame.value()));
+    any = std::move(frame).value();
+  }
+  std::vector<const BrickHits*> order;
+  for (int b : split.VisibilityOrder(any.view, CubeCentreOffset(opt.filter))) order.push_back(&hits[static_cast<std::size_t>(b)]);
+  Frame out;
+  out.width = any.width, out.height = any.height, out.view = any.view;
+  CompositeHits(order, &out);
+  ShadeFrame(opt.shading, &out);
+  return out;
+}
+
+// Bitwise: hit flags and rgb everywhere, t, position and normal where hit.
+void ExpectSameFrame(const Frame& a, const Frame& b, const std::string& what) {
+  ASSERT_EQ(a.width, b.width) << what;
+  ASSERT_EQ(a.height, b.height) << what;
+  int differing = 0;
+  const std::size_t n = static_cast<std::size_t>(a.width) * a.height;
+  for (std::size_t p = 0; p < n; ++p) {
+    bool same = a.hit[p] == b.hit[p] && std::memcmp(&a.rgb[3 * p], &b.rgb[3 * p], 3) == 0;
+    if (same && a.hit[p]) {
+      same = std::memcmp(&a.t[p], &b.t[p], sizeof(float)) == 0 &&
+             std::memcmp(&a.position[3 * p], &b.position[3 * p], 3 * sizeof(float)) == 0 &&
+             std::memcmp(&a.normal[3 * p], &b.normal[3 * p], 3 * sizeof(float)) == 0;
+    }
+    differing += same ? 0 : 1;
+  }
+  EXPECT_EQ(differing, 0) << what << ": pixels that differ from the whole volume's frame";
+}
+
+struct Case {
+  std::string name;
+  std::function<void(RenderOptions&)> set;
+};
+
+TEST(Bricks, CompositedBricksAreTheWholeFrameBitwise) {
+  std::vector<std::pair<std::string, Volume>> volumes;
+  volumes.emplace_back("ml:27", MakeMarschnerLobb(27));
+  volumes.emplace_back("blocks:36", MakeBuiltin("blocks:36").value());
+  Volume noise = MakeSmoothNoise({30, 22, 17}, SampleType::kUInt16, 0, 4000, 7);
+  noise.set_spacing({1, 1, 2});
+  volumes.emplace_back("noise16", std::move(noise));
+  const std::vector<Case> cases = {
+      {"axis", [](RenderOptions& o) { o.camera.dir = {0, 1, 0}; }},
+      {"oblique", [](RenderOptions& o) { o.camera.dir = {1, -2, 0.7}; }},
+      {"back", [](RenderOptions& o) { o.camera.dir = {-1, -0.3, -0.6}; }},
+      {"rays", [](RenderOptions& o) { o.walk = Walk::kRays; }},
+      {"cubes-leaf4", [](RenderOptions& o) { o.walk = Walk::kCubes, o.leaf_edge = 4; }},
+      {"rays-leaf8", [](RenderOptions& o) { o.walk = Walk::kRays, o.leaf_edge = 8; }},
+      {"trilinear", [](RenderOptions& o) { o.filter = Filter::kTrilinear; }},
+      {"sampled-quantized", [](RenderOptions& o) { o.roots = Roots::kSampled, o.rays = RayMode::kQuantized; }},
+      {"double", [](RenderOptions& o) { o.precision = Precision::kDouble; }},
+      {"perspective", [](RenderOptions& o) { o.camera.kind = CameraKind::kPerspective; }},
+      {"inside", [](RenderOptions& o) {  // the eye inside the volume: rays start in the bricks
+         o.camera.kind = CameraKind::kPerspective;
+         o.camera.eye = Vec3{9, 8, 10};
+         o.camera.look_at = Vec3{20, 12, 6};
+       }},
+      {"clipped",
+       [](RenderOptions& o) {
+         o.camera.clip_box = ClipBox{{3, 2.5, 1}, {20, 18, 13.5}};
+         o.camera.clip_planes = {{1, 1, 0.5, -12}};
+       }},
+  };
+  const Kernels kernels = MakeKernels("auto").value();
+  for (const auto& [name, volume] : volumes) {
+    Renderer whole(volume);
+    for (const Case& c : cases) {
+      RenderOptions opt;
+      opt.camera.width = opt.camera.height = 72;
+      opt.iso = name == "blocks:36" ? 100 : name == "noise16" ? 2100 : 0.5;
+      c.set(opt);
+      auto expected = whole.Render(opt, kernels);
+      ASSERT_TRUE(expected.ok()) << expected.status().message();
+      ASSERT_GT(expected->stats.relevant_rays, 100) << name << " " << c.name << ": a frame with too little to compare";
+      for (int count : {2, 3, 5, 8}) {
+        ExpectSameFrame(BrickedFrame(volume, opt, count, kernels), expected.value(),
+                        name + " " + c.name + " in " + std::to_string(count) + " bricks");
+      }
+    }
+  }
+}
+
+// A volume above the isovalue everywhere: the whole frame shows the domain's faces as caps (hit
+// 2, 3, 4) — and no brick may show its inner faces so.
+TEST(Bricks, NoCapsAtTheBricksInnerFaces) {
+  Volume solid({20, 20, 20}, SampleType::kUInt8, {1, 1, 1});
+  for (VoxelIndex i = 0; i < solid.voxel_count(); ++i) solid.bytes()[i] = 50;
+  for (std::int64_t k = 8; k < 12; ++k) solid.Set(10, 10, k, 200);  // something inside, out of view
+  RenderOptions opt;
+  opt.iso = 30;
+  opt.camera.dir = {1, 0.4, 0.2};
+  opt.camera.width = opt.camera.height = 64;
+  const Kernels kernels = MakeKernels("auto").value();
+  auto expected = Renderer(solid).Render(opt, kernels);
+  ASSERT_TRUE(expected.ok());
+  int caps = 0;
+  for (std::uint8_t h : expected->hit) caps += h >= 2 && h <= 4;
+  ASSERT_GT(caps, 1000);
+  for (int count : {2, 4, 8}) ExpectSameFrame(BrickedFrame(solid, opt, count, kernels), expected.value(), std::to_string(count));
+}
+
+TEST(Bricks, TheSplitCoversTheCubesOnceInBalancedBoxes) {
+  IndexBox cubes;
+  cubes.hi = {97, 40, 23};
+  for (int count : {1, 2, 3, 4, 5, 7, 8, 16}) {
+    const BrickSplit split(cubes, count);
+    ASSERT_EQ(static_cast<int>(split.bricks().size()), count);
+    std::vector<int> owner(97 * 40 * 23, 0);
+    std::int64_t smallest = 1 << 30, largest = 0;
+    for (const IndexBox& b : split.bricks()) {
+      ASSERT_FALSE(b.empty());
+      const auto s = b.size();
+      smallest = std::min(smallest, s[0] * s[1] * s[2]), largest = std::max(largest, s[0] * s[1] * s[2]);
+      for (std::int64_t k = b.lo[2]; k < b.hi[2]; ++k)
+        for (std::int64_t j = b.lo[1]; j < b.hi[1]; ++j)
+          for (std::int64_t i = b.lo[0]; i < b.hi[0]; ++i) owner[static_cast<std::size_t>(i + 97 * (j + 40 * k))]++;
+    }
+    for (int o : owner) ASSERT_EQ(o, 1) << count << " bricks";
+    EXPECT_LE(static_cast<double>(largest), 1.1 * static_cast<double>(smallest) + 2000) << count << " bricks";
+  }
+  IndexBox thin;
+  thin.hi = {2, 1, 1};
+  EXPECT_EQ(BrickSplit(thin, 4).bricks().size(), 2u);  // no box of less than a cube
+}
+
+TEST(Bricks, TheVisibilityOrderPutsTheSideTheRaysComeFromFirst) {
+  IndexBox cubes;
+  cubes.hi = {40, 10, 10};
+  const BrickSplit split(cubes, 2);  // x: [0, 20) and [20, 40)
+  Volume v({40, 10, 10}, SampleType::kUInt8, {1, 1, 1});
+  CameraParams cam;
+  cam.dir = {1, 0.1, 0};
+  cam.up = {0, 0, 1};
+  EXPECT_EQ(split.VisibilityOrder(MakeView(v, cam).value(), 0), (std::vector<int>{0, 1}));
+  cam.dir = {-1, 0.1, 0};
+  EXPECT_EQ(split.VisibilityOrder(MakeView(v, cam).value(), 0), (std::vector<int>{1, 0}));
+  cam.kind = CameraKind::kPerspective;
+  cam.eye = Vec3{30, 5, 5};  // inside the high brick, looking at the low one
+  cam.look_at = Vec3{0, 5, 5};
+  EXPECT_EQ(split.VisibilityOrder(MakeView(v, cam).value(), 0), (std::vector<int>{1, 0}));
+  cam.eye = Vec3{10, 5, 5};  // inside the low one, looking at the high one
+  cam.look_at = Vec3{40, 5, 5};
+  EXPECT_EQ(split.VisibilityOrder(MakeView(v, cam).value(), 0), (std::vector<int>{0, 1}));
+}
+
+TEST(Bricks, HitsPackAndUnpackExactlyAndBadBytesAreRefused) {
+  Frame f;
+  f.width = 9, f.height = 7;
+  const std::size_t n = 63;
+  f.hit.assign(n, 0), f.t.assign(n, 0), f.position.assign(3 * n, 0), f.normal.assign(3 * n, 0);
+  for (std::size_t p : {12u, 13u, 40u}) {
+    f.hit[p] = p == 40 ? 3 : 1;
+    f.t[p] = 0.25f * static_cast<float>(p);
+    for (int c = 0; c < 3; ++c) f.position[3 * p + c] = static_cast<float>(p + c), f.normal[3 * p + c] = -static_cast<float>(c);
+  }
+  const BrickHits h = CutHits(f);
+  EXPECT_EQ(h.x0, 3);
+  EXPECT_EQ(h.x1, 5);
+  EXPECT_EQ(h.y0, 1);
+  EXPECT_EQ(h.y1, 5);
+  const auto bytes = PackHits(h);
+  auto back = UnpackHits(bytes.data(), bytes.size(), 9, 7);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(PackHits(back.value()), bytes);
+  Frame g;
+  g.width = 9, g.height = 7;
+  CompositeHits({&back.value()}, &g);
+  for (std::size_t p = 0; p < n; ++p) {
+    ASSERT_EQ(g.hit[p], f.hit[p]) << p;
+    if (!f.hit[p]) continue;
+    EXPECT_EQ(g.t[p], f.t[p]);
+    EXPECT_EQ(g.position[3 * p + 2], f.position[3 * p + 2]);
+  }
+  EXPECT_FALSE(UnpackHits(bytes.data(), bytes.size() - 1, 9, 7).ok());
+  EXPECT_FALSE(UnpackHits(bytes.data(), bytes.size(), 4, 7).ok());  // the rectangle leaves the frame
+  EXPECT_FALSE(UnpackHits(bytes.data(), 3, 9, 7).ok());
+  const auto none = PackHits(CutHits(Frame{}));
+  EXPECT_TRUE(UnpackHits(none.data(), none.size(), 9, 7).ok());
+}
+
+// Later bricks fill only what earlier ones left: the order decides a pixel both hit.
+TEST(Bricks, TheFirstBrickInTheOrderWinsAPixel) {
+  BrickHits a, b;
+  a.x0 = b.x0 = 0, a.y0 = b.y0 = 0, a.x1 = b.x1 = 2, a.y1 = b.y1 = 1;
+  a.hit = {1, 0}, b.hit = {1, 1};
+  a.t = {5, 0}, b.t = {2, 3};  // b's t is the smaller: only the order counts
+  a.position = b.position = std::vector<float>(6, 0);
+  a.normal = b.normal = std::vector<float>(6, 0);
+  Frame f;
+  f.width = 2, f.height = 1;
+  CompositeHits({&a, &b}, &f);
+  EXPECT_EQ(f.t[0], 5);
+  EXPECT_EQ(f.t[1], 3);
+}
+
+TEST(Bricks, ShadingAFrameAgainGivesItsOwnColours) {
+  RenderOptions opt;
+  opt.camera.width = opt.camera.height = 48;
+  opt.camera.dir = {1, 2, -1};
+  opt.camera.clip_planes = {{1, 0, 0, -10}};
+  auto frame = Renderer(MakeMarschnerLobb(21)).Render(opt);
+  ASSERT_TRUE(frame.ok());
+  Frame again = frame.value();
+  std::fill(again.rgb.begin(), again.rgb.end(), 7);
+  EXPECT_EQ(ShadeFrame(opt.shading, &again), frame->stats.relevant_rays);
+  EXPECT_TRUE(std::equal(again.rgb.begin(), again.rgb.end(), frame->rgb.begin()));
+}
+
+TEST(Bricks, ARendererOverABrickRefusesWhatDoesNotFitIt) {
+  const Volume ml = MakeMarschnerLobb(17);
+  GridBrick brick{Filter::kQuadratic, ml.dims(), {}, 0, 1};
+  brick.cubes.lo = {0, 0, 8}, brick.cubes.hi = {17, 17, 17};
+  const Volume samples = Crop(ml, BrickSamples(brick));
+  EXPECT_EQ(BrickSamples(brick).lo[2], 7);
+  EXPECT_EQ(BrickSamples(brick).hi[2], 17);
+  RenderOptions opt;
+  opt.filter = Filter::kTrilinear;
+  auto wrong_filter = Renderer(samples, brick).Render(opt);
+  ASSERT_FALSE(wrong_filter.ok());
+  EXPECT_NE(wrong_filter.status().message().find("--filter trilinear"), std::string::npos) << wrong_filter.status().message();
+  auto wrong_samples = Renderer(ml, brick).Render(RenderOptions());
+  ASSERT_FALSE(wrong_samples.ok());
+  EXPECT_NE(wrong_samples.status().message().find("BrickSamples"), std::string::npos) << wrong_samples.status().message();
+  GridBrick outside = brick;
+  outside.cubes.hi[2] = 18;
+  EXPECT_FALSE(CheckBrick(outside).ok());
+  GridBrick trilinear = brick;
+  trilinear.filter = Filter::kTrilinear;
+  EXPECT_EQ(BrickSamples(trilinear).hi[2], 17);  // cells up to 15, their gradients to sample 17 (cut)
+  trilinear.cubes.hi = {10, 16, 12};
+  EXPECT_EQ(BrickSamples(trilinear).hi[0], 12);  // cells up to 9: samples up to 10, gradients 11
+}
+
+// A region of a file is the same samples as the whole file there, by offset for raw data.
+TEST(Bricks, ARegionReadsTheSamplesTheWholeFileHasThere) {
+  const Volume v = MakeSmoothNoise({13, 11, 9}, SampleType::kInt16, -3000, 3000, 3);
+  std::vector<std::uint8_t> raw(v.bytes(), v.bytes() + v.byte_size());
+  const std::string dir = ::testing::TempDir();
+  const std::string header = "NRRD0004\ntype: short\ndimension: 3\nsizes: 13 11 9\nendian: little\n";
+  {
+    std::ofstream f(dir + "region.nrrd", std::ios::binary);
+    f << header << "encoding: raw\n\n";
+    f.write(reinterpret_cast<const char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
+    std::ofstream m(dir + "region.mhd");
+    m << "NDims = 3\nDimSize = 13 11 9\nElementType = MET_SHORT\nElementDataFile = region.raw\n";
+    std::ofstream r(dir + "region.raw", std::ios::binary);
+    r.write(reinterpret_cast<const char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
+  }
+  IndexBox box;
+  box.lo = {2, 3, 1}, box.hi = {11, 7, 9};
+  const Volume expected = Crop(v, box);
+  auto check = [&](const std::string& what, Result<Volume> got, const RegionRequest& region) {
+    ASSERT_TRUE(got.ok()) << what << ": " << got.status().message();
+    EXPECT_EQ(region.grid, v.dims()) << what;
+    ASSERT_EQ(got->dims(), expected.dims()) << what;
+    EXPECT_EQ(std::memcmp(got->bytes(), expected.bytes(), expected.byte_size()), 0) << what;
+  };
+  RegionRequest region;
+  region.box = [&](const std::array<std::int64_t, 3>&) -> Result<IndexBox> { return box; };
+  ReadOptions ro;
+  ro.region = &region;
+  check("nrrd", ReadNrrd(dir + "region.nrrd", ro), region);
+  check("metaimage", ReadMetaImage(dir + "region.mhd", ro), region);
+  RawLayout layout;
+  layout.dims = {13, 11, 9}, layout.type = SampleType::kInt16;
+  check("raw", ReadRaw(dir + "region.raw", layout, &region), region);
+  // The whole-file builtin and the region of it.
+  IndexBox ml_box;
+  ml_box.lo = {4, 0, 10}, ml_box.hi = {20, 9, 21};
+  RegionRequest ml_region;
+  ml_region.box = [&](const std::array<std::int64_t, 3>&) -> Result<IndexBox> { return ml_box; };
+  auto part = MakeBuiltin("ml:21", &ml_region);
+  ASSERT_TRUE(part.ok());
+  const Volume whole_ml = Crop(MakeMarschnerLobb(21), ml_box);
+  EXPECT_EQ(std::memcmp(part->bytes(), whole_ml.bytes(), whole_ml.byte_size()), 0);
+  // Outside the file, and a refusal of the box function, are the reader's errors.
+  IndexBox out = box;
+  out.hi[0] = 14;
+  region.box = [&](const std::array<std::int64_t, 3>&) -> Result<IndexBox> { return out; };
+  auto bad = ReadNrrd(dir + "region.nrrd", ro);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("outside the volume"), std::string::npos);
+  region.box = [&](const std::array<std::int64_t, 3>&) -> Result<IndexBox> { return Status::Error("no brick for you"); };
+  auto refused = ReadMetaImage(dir + "region.mhd", ro);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().message(), "no brick for you");
+}
+
+}  // namespace
+}  // namespace pcube
