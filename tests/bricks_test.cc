@@ -4,6 +4,7 @@
 // whole volume's frame bit for bit, for every filter, walk, leaf size, camera, clipping and
 // brick count; the split, the packing and the reading of a brick's samples.
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstring>
@@ -95,9 +96,18 @@ TEST(Bricks, CompositedBricksAreTheWholeFrameBitwise) {
   noise.set_spacing({1, 1, 2});
   volumes.emplace_back("noise16", std::move(noise));
   const std::vector<Case> cases = {
-      {"axis", [](RenderOptions& o) { o.camera.dir = {0, 1, 0}; }},
-      {"oblique", [](RenderOptions& o) { o.camera.dir = {1, -2, 0.7}; }},
-      {"back", [](RenderOptions& o) { o.camera.dir = {-1, -0.3, -0.6}; }},
+      {"axis",
+       [](RenderOptions& o) {
+         o.camera.dir = {0, 1, 0};
+       }},
+      {"oblique",
+       [](RenderOptions& o) {
+         o.camera.dir = {1, -2, 0.7};
+       }},
+      {"back",
+       [](RenderOptions& o) {
+         o.camera.dir = {-1, -0.3, -0.6};
+       }},
       {"rays", [](RenderOptions& o) { o.walk = Walk::kRays; }},
       {"cubes-leaf4", [](RenderOptions& o) { o.walk = Walk::kCubes, o.leaf_edge = 4; }},
       {"rays-leaf8", [](RenderOptions& o) { o.walk = Walk::kRays, o.leaf_edge = 8; }},
@@ -105,7 +115,8 @@ TEST(Bricks, CompositedBricksAreTheWholeFrameBitwise) {
       {"sampled-quantized", [](RenderOptions& o) { o.roots = Roots::kSampled, o.rays = RayMode::kQuantized; }},
       {"double", [](RenderOptions& o) { o.precision = Precision::kDouble; }},
       {"perspective", [](RenderOptions& o) { o.camera.kind = CameraKind::kPerspective; }},
-      {"inside", [](RenderOptions& o) {  // the eye inside the volume: rays start in the bricks
+      {"inside",
+       [](RenderOptions& o) {  // the eye inside the volume: rays start in the bricks
          o.camera.kind = CameraKind::kPerspective;
          o.camera.eye = Vec3{9, 8, 10};
          o.camera.look_at = Vec3{20, 12, 6};
@@ -296,6 +307,12 @@ TEST(Bricks, ARegionReadsTheSamplesTheWholeFileHasThere) {
     std::ofstream f(dir + "region.nrrd", std::ios::binary);
     f << header << "encoding: raw\n\n";
     f.write(reinterpret_cast<const char*>(raw.data()), static_cast<std::streamsize>(raw.size()));
+    uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
+    std::vector<Bytef> packed(packed_size);
+    ASSERT_EQ(compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 6), Z_OK);
+    std::ofstream z(dir + "region-z.nrrd", std::ios::binary);  // read whole, then cut
+    z << header << "encoding: gzip\n\n";
+    z.write(reinterpret_cast<const char*>(packed.data()), static_cast<std::streamsize>(packed_size));
     std::ofstream m(dir + "region.mhd");
     m << "NDims = 3\nDimSize = 13 11 9\nElementType = MET_SHORT\nElementDataFile = region.raw\n";
     std::ofstream r(dir + "region.raw", std::ios::binary);
@@ -315,7 +332,9 @@ TEST(Bricks, ARegionReadsTheSamplesTheWholeFileHasThere) {
   ReadOptions ro;
   ro.region = &region;
   check("nrrd", ReadNrrd(dir + "region.nrrd", ro), region);
+  check("nrrd gzip", ReadNrrd(dir + "region-z.nrrd", ro), region);
   check("metaimage", ReadMetaImage(dir + "region.mhd", ro), region);
+  check("by extension", ReadVolumeFile(dir + "region.mhd", ro), region);
   RawLayout layout;
   layout.dims = {13, 11, 9}, layout.type = SampleType::kInt16;
   check("raw", ReadRaw(dir + "region.raw", layout, &region), region);

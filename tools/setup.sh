@@ -19,6 +19,7 @@ packages=(
   python3-numpy python3-pytest python3-matplotlib  # its arrays, its pytest suite, its examples
   libcpp-httplib-dev pkg-config  # pcube view's HTTP server (cpp-httplib 0.11, found by pkg-config)
   libgdcm-dev libnifti2-dev      # DICOM series (GDCM 3.0) and NIfTI-1/-2 (nifticlib) readers
+  libopenmpi-dev openmpi-bin     # pcube_mpi: bricks over MPI (OpenMPI 4.1, mpirun)
   python3-nibabel python3-pydicom  # their tests: nibabel reads the same NIfTI files; pydicom's sample slices
   chromium chromium-driver python3-selenium fonts-liberation  # pcube view's browser test (headless Chromium)
 )

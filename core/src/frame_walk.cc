@@ -156,8 +156,8 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
   const double o = CubeCentreOffset(ctx_.opt.filter);
   const std::int64_t c[3] = {x, y, z};
   for (int a = 0; a < 3; ++a) {
-    const double split =
-        static_cast<double>((2 * c[a] + 1) * (std::int64_t{1} << (level - 1)) * leaf_edge_ + ctx_.place.origin[a]) + o - 0.5;
+    const double split = static_cast<double>((2 * c[a] + 1) * (std::int64_t{1} << (level - 1)) * leaf_edge_ + ctx_.place.origin[a]) +
+                         o - 0.5;
     flip[a] = ctx_.view.origin[a] >= split ? 1 : 0;
   }
   for (int i = 0; i < 8; ++i) {
@@ -367,8 +367,8 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
         const int i = order[0][ii];
         const std::int64_t ci = x * e + i;
         const CubePlacement& place = ctx_.place;
-        bool culled =
-            verdict[i] == 0 || (verdict[i] == 1 && !(place.OnGridFace(0, ci) || place.OnGridFace(1, cj) || place.OnGridFace(2, ck)));
+        bool culled = verdict[i] == 0 ||
+                      (verdict[i] == 1 && !(place.OnGridFace(0, ci) || place.OnGridFace(1, cj) || place.OnGridFace(2, ck)));
         // As for nodes (Culled): what the clipping removes, and no "inside" culling where it cuts.
         if (ctx_.kept.Cuts() && verdict[i] != 0) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};

@@ -164,7 +164,8 @@ std::vector<std::uint8_t> ReadBoxBytes(const std::string& path, std::uint64_t of
   const std::uint64_t whole = static_cast<std::uint64_t>(dims[0] * dims[1] * dims[2]) * sample;
   const std::uint64_t size = FileSize(path);
   if (offset > size || size - offset < whole) {
-    Fail(path, "truncated data: need " + std::to_string(whole) + " bytes, the file has " + std::to_string(size - std::min(size, offset)));
+    Fail(path,
+         "truncated data: need " + std::to_string(whole) + " bytes, the file has " + std::to_string(size - std::min(size, offset)));
   }
   const auto n = box.size();
   std::vector<std::uint8_t> out(static_cast<std::size_t>(n[0] * n[1] * n[2]) * sample);

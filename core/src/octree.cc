@@ -151,9 +151,10 @@ void MinMaxOctree::Build(const Volume& volume, const Kernels* kernels, const Win
   const Filter filter = filter_;
   const int leaf_edge = leaf_edge_;
   const auto& d = volume.dims();
-  const std::array<std::int64_t, 3> cubes = window != nullptr ? window->cubes
-                                                              : std::array<std::int64_t, 3>{CubeCount(filter, d[0]), CubeCount(filter, d[1]),
-                                                                                            CubeCount(filter, d[2])};
+  const std::array<std::int64_t, 3> cubes = window != nullptr
+                                                ? window->cubes
+                                                : std::array<std::int64_t, 3>{CubeCount(filter, d[0]), CubeCount(filter, d[1]),
+                                                                              CubeCount(filter, d[2])};
   const std::array<std::int64_t, 3> first = window != nullptr ? window->first : std::array<std::int64_t, 3>{0, 0, 0};
   const VoxelIndex n = volume.voxel_count();
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;

@@ -193,8 +193,8 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
   if (ctx_.leaf_verdicts->Find(static_cast<std::size_t>(index), &live)) return live;
   const int e = static_cast<int>(m.edge);
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, leaf[0] * e), ctx_.Local(1, leaf[1] * e), ctx_.Local(2, leaf[2] * e),
-             e, ctx_.opt.iso);
+  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, leaf[0] * e), ctx_.Local(1, leaf[1] * e),
+             ctx_.Local(2, leaf[2] * e), e, ctx_.opt.iso);
   const T* hi = block.highs();
   for (int i = 0; i < e * e * e; ++i) live |= static_cast<std::uint64_t>(static_cast<double>(hi[i]) > cull_below_) << i;
   ctx_.leaf_verdicts->Store(static_cast<std::size_t>(index), live);

@@ -226,7 +226,8 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
     }
     if (options.region != nullptr) {  // only the part asked for: its rows, by offset
       const IndexBox box = detail::RequestedBox(path, options.region, dims);
-      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian, detail::ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
+      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian,
+                                    detail::ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
       v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
       return v;
     }

@@ -373,9 +373,7 @@ struct Renderer::State {
 };
 
 Renderer::Renderer(const Volume& volume) : state_(std::make_unique<State>(volume)) {}
-Renderer::Renderer(const Volume& samples, const GridBrick& brick) : state_(std::make_unique<State>(samples)) {
-  state_->brick = brick;
-}
+Renderer::Renderer(const Volume& samples, const GridBrick& brick) : state_(std::make_unique<State>(samples)) { state_->brick = brick; }
 Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
@@ -409,8 +407,8 @@ Status Renderer::Render(const RenderOptions& options, const Kernels& kernels, Ti
   RenderOptions effective = options;
   effective.iso = EffectiveIsovalue(options.iso, octree.sample_min(), octree.sample_max());
   if (options.precision == Precision::kDouble) {
-    return RenderWith<double>(volume, grid, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots, st.leaf_verdicts,
-                              *frame);
+    return RenderWith<double>(volume, grid, octree, effective, kernels.d.get(), executor, st.rays_double, st.double_slots,
+                              st.leaf_verdicts, *frame);
   }
   return RenderWith<float>(volume, grid, octree, effective, kernels.f.get(), executor, st.rays_float, st.float_slots, st.leaf_verdicts,
                            *frame);

@@ -9,7 +9,7 @@ if(rc)
 endif()
 # Only the API is installed: no internal header, no benchmark helper.
 file(GLOB_RECURSE installed RELATIVE "${WORK_DIR}/prefix/include" "${WORK_DIR}/prefix/include/*")
-set(expected pcube/aligned.h pcube/camera.h pcube/filter.h pcube/io.h pcube/kernel.h pcube/kernel_registry.h
+set(expected pcube/aligned.h pcube/brick.h pcube/camera.h pcube/filter.h pcube/io.h pcube/kernel.h pcube/kernel_registry.h
     pcube/output_files.h pcube/parallel.h pcube/prefilter.h pcube/render.h pcube/shading.h pcube/status.h pcube/volume.h)
 list(SORT installed)
 if(NOT installed STREQUAL expected)

@@ -495,7 +495,8 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
       static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled), static_cast<long long>(st.work.nodes_occluded),
       octree_bytes);
 
-  if (!(s = WriteRenderOutputs(setup, frame, [&] { return StatsJsonText(setup, frame, frames_ms, octree_bytes); })).ok()) return fail(s);
+  if (!(s = WriteRenderOutputs(setup, frame, [&] { return StatsJsonText(setup, frame, frames_ms, octree_bytes); })).ok())
+    return fail(s);
   return kExitOk;
 }
 

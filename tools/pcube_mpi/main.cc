@@ -128,8 +128,9 @@ Status MpiRender::Parse() {
     setup_.options.iso = BuiltinIsovalue(in_.input);
     setup_.iso_source = "built-in default";
   } else {
-    return Status::Error("--iso: pcube_mpi needs the isovalue of a file (pcube render's default, Otsu's threshold, needs the "
-                         "whole volume's histogram, which no rank holds)");
+    return Status::Error(
+        "--iso: pcube_mpi needs the isovalue of a file (pcube render's default, Otsu's threshold, needs the "
+        "whole volume's histogram, which no rank holds)");
   }
   return Status();
 }
@@ -164,7 +165,8 @@ Status MpiRender::Load() {
   double lo = 0, hi = 0;
   setup_.volume.Visit([&](const auto* p) {
     lo = hi = static_cast<double>(p[0]);
-    for (VoxelIndex i = 0; i < setup_.volume.voxel_count(); ++i) lo = std::min(lo, static_cast<double>(p[i])), hi = std::max(hi, static_cast<double>(p[i]));
+    for (VoxelIndex i = 0; i < setup_.volume.voxel_count(); ++i)
+      lo = std::min(lo, static_cast<double>(p[i])), hi = std::max(hi, static_cast<double>(p[i]));
   });
   brick_.value_min = lo, brick_.value_max = hi;
   return Status();
@@ -194,7 +196,8 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
         hits.push_back(std::move(h).value());
       }
       std::vector<const BrickHits*> order;
-      for (int b : split_->VisibilityOrder(frame_.view, CubeCentreOffset(setup_.options.filter))) order.push_back(&hits[static_cast<std::size_t>(b)]);
+      for (int b : split_->VisibilityOrder(frame_.view, CubeCentreOffset(setup_.options.filter)))
+        order.push_back(&hits[static_cast<std::size_t>(b)]);
       composite->width = frame_.width, composite->height = frame_.height, composite->view = frame_.view;
       CompositeHits(order, composite);
       composite->stats = frame_.stats;
@@ -214,7 +217,8 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
   v[kPeakBytes] = static_cast<double>(PeakResidentBytes());
   v[kHitPixels] = static_cast<double>(frame_.stats.relevant_rays);
   v[kPairs] = static_cast<double>(frame_.stats.ray_cube_pairs);
-  for (int a = 0; a < 3; ++a) v[kCubeLo + a] = static_cast<double>(brick_.cubes.lo[a]), v[kCubeHi + a] = static_cast<double>(brick_.cubes.hi[a]);
+  for (int a = 0; a < 3; ++a)
+    v[kCubeLo + a] = static_cast<double>(brick_.cubes.lo[a]), v[kCubeHi + a] = static_cast<double>(brick_.cubes.hi[a]);
   return Status();
 }
 
@@ -223,7 +227,8 @@ double Median(std::vector<double> v) {
   return v.empty() ? 0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-std::string MpiRender::StatsText(const Frame& composite, const std::vector<double>& frames_ms, const std::vector<double>& ranks) const {
+std::string MpiRender::StatsText(const Frame& composite, const std::vector<double>& frames_ms,
+                                 const std::vector<double>& ranks) const {
   auto j = nlohmann::json::parse(StatsJsonText(setup_, composite, frames_ms, octree_bytes_));
   // The whole grid's, not rank 0's brick's; the counters are the ranks' sums (each brick
   // counts the pairs of its own cubes, also behind another brick's hits).
@@ -271,8 +276,9 @@ void MpiRender::Report(const Frame& composite, const std::vector<double>& frames
     const double* v = &ranks[static_cast<std::size_t>(r) * kRankValues];
     std::printf("rank %d: cubes [%g,%g)x[%g,%g)x[%g,%g), samples %s, octree %s, render %.2f ms, sent %.0f bytes, peak memory %s\n", r,
                 v[kCubeLo], v[kCubeHi], v[kCubeLo + 1], v[kCubeHi + 1], v[kCubeLo + 2], v[kCubeHi + 2],
-                ByteText(static_cast<std::uint64_t>(v[kSampleBytes])).c_str(), ByteText(static_cast<std::uint64_t>(v[kOctreeBytes])).c_str(),
-                v[kRenderMs], v[kBytesSent], ByteText(static_cast<std::uint64_t>(v[kPeakBytes])).c_str());
+                ByteText(static_cast<std::uint64_t>(v[kSampleBytes])).c_str(),
+                ByteText(static_cast<std::uint64_t>(v[kOctreeBytes])).c_str(), v[kRenderMs], v[kBytesSent],
+                ByteText(static_cast<std::uint64_t>(v[kPeakBytes])).c_str());
   }
 }
 

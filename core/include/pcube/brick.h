@@ -25,7 +25,7 @@ struct IndexBox {
 };
 
 struct GridBrick {
-  Filter filter = Filter::kQuadratic;  // the cube grid the box was cut from
+  Filter filter = Filter::kQuadratic;         // the cube grid the box was cut from
   std::array<std::int64_t, 3> grid{0, 0, 0};  // the whole grid's samples per axis
   IndexBox cubes;                             // the brick's cubes, whole-grid cube indices
   // The whole grid's sample range: the octree's code space and the effective isovalue
