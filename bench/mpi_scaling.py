@@ -16,10 +16,11 @@ Then the peak resident memory of `pcube render` on --memory against each of --me
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
+
+from machine import cpu_name
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.join(HERE, "..", "..", "shared", "data")
@@ -44,16 +45,6 @@ def peak_resident(command):
     if status != 0:
         sys.exit("failed: %s\n%s" % (" ".join(command), child.stderr.read().decode()))
     return usage.ru_maxrss * 1024
-
-
-def cpu_name():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def mib(b):

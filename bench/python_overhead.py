@@ -11,11 +11,11 @@ scene at 512², one thread, with the CPU and the kernel.
 """
 import argparse
 import os
-import platform
 import statistics
 import time
 
 import pcube
+from machine import cpu_name
 
 DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shared", "data")
 SCENES = [
@@ -23,16 +23,6 @@ SCENES = [
     ("head-face", os.path.join(DATA, "unc-cthead-paperlike", "unc-cthead-paperlike.nrrd"), 40, dict(dir=(0, 1, 0), up=(0, 0, -1))),
     ("ml, perspective", "ml", 0.5, dict(dir=(0, 1, 0), up=(0, 0, 1), camera="perspective")),
 ]
-
-
-def cpu_name():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def main():

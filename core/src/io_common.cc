@@ -183,6 +183,21 @@ std::vector<std::uint8_t> ReadBoxBytes(const std::string& path, std::uint64_t of
   return out;
 }
 
+Volume ReadRawVolume(const std::string& path, const std::string& data_path, std::uint64_t offset,
+                     const std::array<std::int64_t, 3>& dims, SampleType type, const std::array<double, 3>& spacing, bool big_endian,
+                     RegionRequest* region) {
+  Volume v;
+  if (region != nullptr) {
+    const IndexBox box = RequestedBox(path, region, dims);
+    v = MakeVolume(path, box.size(), type, spacing, big_endian, ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
+  } else {
+    const std::uint64_t bytes = static_cast<std::uint64_t>(dims[0] * dims[1] * dims[2]) * SampleBytes(type);
+    v = MakeVolume(path, dims, type, spacing, big_endian, ReadBytes(data_path, offset, bytes));
+  }
+  v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
+  return v;
+}
+
 Volume CropVolume(const Volume& v, const IndexBox& box) {
   Volume out(box.size(), v.type(), v.spacing());
   const std::size_t sample = SampleBytes(v.type());

@@ -55,6 +55,11 @@ IndexBox RequestedBox(const std::string& path, RegionRequest* region, const std:
 // read one at a time (count checked against the file size first).
 std::vector<std::uint8_t> ReadBoxBytes(const std::string& path, std::uint64_t offset, const std::array<std::int64_t, 3>& dims,
                                        SampleType type, const IndexBox& box);
+// A header's raw samples, `dims` of them from `offset` in `data_path`: all, or with a region
+// only its box's rows (ReadBoxBytes). Source files: the header and, if another, its data file.
+Volume ReadRawVolume(const std::string& path, const std::string& data_path, std::uint64_t offset,
+                     const std::array<std::int64_t, 3>& dims, SampleType type, const std::array<double, 3>& spacing, bool big_endian,
+                     RegionRequest* region);
 // The samples of `box` (inside v's dims) as a volume of their own, with v's name, spacing,
 // source files and facts.
 Volume CropVolume(const Volume& v, const IndexBox& box);

@@ -129,14 +129,7 @@ Volume ReadMetaImageImpl(const std::string& path, const ReadOptions& options) {
     } else if (header_size > 0) {
       offset += static_cast<std::uint64_t>(header_size);
     }
-    if (options.region != nullptr) {  // only the part asked for: its rows, by offset
-      const IndexBox box = detail::RequestedBox(path, options.region, dims);
-      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian,
-                                    detail::ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
-      v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
-      return v;
-    }
-    raw = detail::ReadBytes(data_path, offset, bytes);
+    return detail::ReadRawVolume(path, data_path, offset, dims, type, spacing, big_endian, options.region);
   }
   Volume v = detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
   v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
@@ -159,17 +152,7 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout, RegionR
                              std::to_string(layout.dims[1]) + "," + std::to_string(layout.dims[2]) + " of " +
                              std::string(SampleTypeName(layout.type)) + " (" + std::to_string(bytes) + " bytes)");
     }
-    if (region != nullptr) {
-      const IndexBox box = detail::RequestedBox(path, region, layout.dims);
-      Volume v = detail::MakeVolume(path, box.size(), layout.type, layout.spacing, layout.big_endian,
-                                    detail::ReadBoxBytes(path, 0, layout.dims, layout.type, box), box.lo);
-      v.set_source_files({path});
-      return v;
-    }
-    Volume v = detail::MakeVolume(path, layout.dims, layout.type, layout.spacing, layout.big_endian,
-                                  detail::ReadBytes(path, 0, bytes));
-    v.set_source_files({path});
-    return v;
+    return detail::ReadRawVolume(path, path, 0, layout.dims, layout.type, layout.spacing, layout.big_endian, region);
   });
 }
 

@@ -224,14 +224,7 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
         Fail(data_path, "truncated data: need " + std::to_string(bytes) + " bytes, the file has " + std::to_string(data_size));
       offset = data_size - bytes;
     }
-    if (options.region != nullptr) {  // only the part asked for: its rows, by offset
-      const IndexBox box = detail::RequestedBox(path, options.region, dims);
-      Volume v = detail::MakeVolume(path, box.size(), type, spacing, big_endian,
-                                    detail::ReadBoxBytes(data_path, offset, dims, type, box), box.lo);
-      v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
-      return v;
-    }
-    raw = detail::ReadBytes(data_path, offset, bytes);
+    return detail::ReadRawVolume(path, data_path, offset, dims, type, spacing, big_endian, options.region);
   } else {
     if (data_offset > data_size) Fail(data_path, "truncated: no data after the header");
     std::vector<std::uint8_t> stored = detail::ReadBytes(data_path, data_offset, data_size - data_offset);
