@@ -1,7 +1,7 @@
 // Status agreement and the gathers of distributed frames (mpi_frame.h).
 #include "pcube/mpi_frame.h"
 
-#include <limits>
+#include <algorithm>
 #include <string>
 
 namespace pcube {
@@ -27,27 +27,29 @@ std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vec
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
-  // A brick's hits are at most 29 bytes a pixel of a 16384² image: beyond int counts, refused
-  // by the caller's image size check long before; checked here all the same.
-  if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) MPI_Abort(comm, 1);
-  const int count = static_cast<int>(mine.size());
-  std::vector<int> counts(rank == 0 ? static_cast<std::size_t>(size) : 0), offsets(counts.size());
-  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
-  std::vector<std::uint8_t> all;
-  if (rank == 0) {
-    long long total = 0;
-    for (int r = 0; r < size; ++r) {
-      offsets[static_cast<std::size_t>(r)] = static_cast<int>(total);
-      total += counts[static_cast<std::size_t>(r)];
-    }
-    if (total > std::numeric_limits<int>::max()) MPI_Abort(comm, 1);
-    all.resize(static_cast<std::size_t>(total));
-  }
-  MPI_Gatherv(mine.data(), count, MPI_BYTE, all.data(), counts.data(), offsets.data(), MPI_BYTE, 0, comm);
+  // Point to point, in pieces of at most 1 GiB: MPI counts are ints, and a rank's hits of a
+  // large image (29 bytes a pixel) or all ranks' together can pass 2 GiB.
+  constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
+  constexpr int kTag = 22;
   std::vector<std::vector<std::uint8_t>> out;
-  for (int r = 0; rank == 0 && r < size; ++r) {
-    const auto* p = all.data() + offsets[static_cast<std::size_t>(r)];
-    out.emplace_back(p, p + counts[static_cast<std::size_t>(r)]);
+  if (rank != 0) {
+    const std::uint64_t count = mine.size();
+    MPI_Send(&count, 1, MPI_UINT64_T, 0, kTag, comm);
+    for (std::uint64_t at = 0; at < count; at += kPiece) {
+      MPI_Send(mine.data() + at, static_cast<int>(std::min(kPiece, count - at)), MPI_BYTE, 0, kTag, comm);
+    }
+    return out;
+  }
+  out.resize(static_cast<std::size_t>(size));
+  out[0] = mine;
+  for (int r = 1; r < size; ++r) {
+    std::uint64_t count = 0;
+    MPI_Recv(&count, 1, MPI_UINT64_T, r, kTag, comm, MPI_STATUS_IGNORE);
+    std::vector<std::uint8_t>& bytes = out[static_cast<std::size_t>(r)];
+    bytes.resize(count);
+    for (std::uint64_t at = 0; at < count; at += kPiece) {
+      MPI_Recv(bytes.data() + at, static_cast<int>(std::min(kPiece, count - at)), MPI_BYTE, r, kTag, comm, MPI_STATUS_IGNORE);
+    }
   }
   return out;
 }

@@ -16,9 +16,10 @@ namespace pcube {
 // waits on one that failed: all call it at the same step, failed or not.
 Status AgreeStatus(MPI_Comm comm, const Status& mine);
 
-// Direct send: every rank's bytes to rank 0 (MPI_Gatherv, sizes gathered first); rank 0 gets
-// them indexed by rank, the others nothing. The composite's exchange: each rank sends only the
-// bounding rectangle of its hits, which for bricks of a k-d split is about its share of the image.
+// Direct send: every rank's bytes to rank 0 (point to point, the size first, then pieces of at
+// most 1 GiB: no int count limits them); rank 0 gets them indexed by rank, the others nothing.
+// The composite's exchange: each rank sends only the bounding rectangle of its hits, which for
+// bricks of a k-d split is about its share of the image.
 std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine);
 
 // Each rank's `values` (the same count on every rank) at rank 0, rank-major; empty elsewhere.
