@@ -284,6 +284,9 @@ TEST(Bricks, ARendererOverABrickRefusesWhatDoesNotFitIt) {
   auto wrong_filter = Renderer(samples, brick).Render(opt);
   ASSERT_FALSE(wrong_filter.ok());
   EXPECT_NE(wrong_filter.status().message().find("--filter trilinear"), std::string::npos) << wrong_filter.status().message();
+  Renderer over(samples, brick);
+  EXPECT_EQ(over.BuildAcceleration(Filter::kTrilinear), 0u);  // not its filter: nothing built
+  EXPECT_GT(over.BuildAcceleration(Filter::kQuadratic), 0u);
   auto wrong_samples = Renderer(ml, brick).Render(RenderOptions());
   ASSERT_FALSE(wrong_samples.ok());
   EXPECT_NE(wrong_samples.status().message().find("BrickSamples"), std::string::npos) << wrong_samples.status().message();

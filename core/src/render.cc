@@ -40,7 +40,31 @@ bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlus
 struct FrameGrid {
   std::array<std::int64_t, 3> samples;
   CubePlacement place;
+  bool brick = false;
 };
+
+// The pixels a brick's frame can hit: the bounding rectangle of its box's projected corners
+// (perspective: all of the image where a corner lies at or behind the eye's plane), widened by
+// two pixels — more than the rounding of the walks' footprints and the quantized rays' half-pixel
+// lists. x0 > x1 when the brick lies outside the image.
+PixelRect BrickFootprint(const View& view, const CubePlacement& place, Filter filter) {
+  const double o = CubeCentreOffset(filter) - 0.5;
+  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    Vec3 corner;
+    for (int a = 0; a < 3; ++a) corner[a] = static_cast<double>(place.origin[a] + (((c >> a) & 1) ? place.cubes[a] : 0)) + o;
+    double x, y, z;
+    view.Project(corner, &x, &y, &z);
+    if (view.perspective()) {
+      if (!(z > 0)) return {0, view.width - 1, 0, view.height - 1};
+      x /= z, y /= z;
+    }
+    a0 = std::min(a0, x), a1 = std::max(a1, x), b0 = std::min(b0, y), b1 = std::max(b1, y);
+  }
+  constexpr double kMargin = 2;
+  return {FirstCentre(a0 - kMargin, 0, view.width - 1), LastCentre(a1 + kMargin, 0, view.width - 1),
+          FirstCentre(b0 - kMargin, 0, view.height - 1), LastCentre(b1 + kMargin, 0, view.height - 1)};
+}
 
 template <typename T>
 Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctree& octree, const RenderOptions& opt,
@@ -103,6 +127,10 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
   std::vector<FrameStats>& tile_stats = frame.tile_stats;
   tile_stats.assign(static_cast<std::size_t>(tiles), FrameStats());
   if (scratch.size() < static_cast<std::size_t>(executor.Slots())) scratch.resize(static_cast<std::size_t>(executor.Slots()));
+  // A brick's frame walks only the tiles its box projects into; the others are misses.
+  const PixelRect reach = grid.brick ? BrickFootprint(frame.view, grid.place, opt.filter)
+                                     : PixelRect{0, frame.width - 1, 0, frame.height - 1};
+  const FrameShader background(opt.shading, frame.view);
   auto run_tiles = [&](const auto& walk) {
     executor.Run(tiles, [&](int index, int slot) {
       Tile tile;
@@ -110,6 +138,13 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
       tile.y0 = (index / tiles_x) * opt.tile;
       tile.x1 = std::min(tile.x0 + opt.tile, frame.width);
       tile.y1 = std::min(tile.y0 + opt.tile, frame.height);
+      if (tile.x1 <= reach.x0 || tile.x0 > reach.x1 || tile.y1 <= reach.y0 || tile.y0 > reach.y1) {
+        for (int y = tile.y0; y < tile.y1; ++y) {
+          std::fill_n(frame.hit.data() + static_cast<std::size_t>(y) * frame.width + tile.x0, tile.x1 - tile.x0, std::uint8_t{0});
+        }
+        ShadePixels(background, frame.view, tile.x0, tile.y0, tile.x1, tile.y1, frame);
+        return;
+      }
       tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
       Scratch<T>& sc = scratch[static_cast<std::size_t>(slot)];
       tile.words = (tile.x1 - tile.x0 + 63) / 64;
@@ -343,7 +378,7 @@ struct Renderer::State {
     for (const auto& o : octrees)
       if (o->filter() == filter && o->leaf_edge() == leaf_edge) return *o;
     if (brick) {
-      const FrameGrid g = Grid();
+      const FrameGrid g = Grid(filter);
       MinMaxOctree::Window window{g.place.first, g.place.cubes, brick->value_min, brick->value_max};
       octrees.push_back(std::make_unique<MinMaxOctree>(*volume, filter, leaf_edge, kernels, window));
     } else {
@@ -353,7 +388,7 @@ struct Renderer::State {
   }
   // A whole volume's grid: its own cubes from (0, 0, 0). A brick's: the whole grid, the octree
   // over the brick's cubes, the volume's samples from BrickSamples' first.
-  FrameGrid Grid(Filter filter = Filter::kQuadratic) const {
+  FrameGrid Grid(Filter filter) const {
     FrameGrid g;
     if (!brick) {
       g.samples = volume->dims();
@@ -361,6 +396,7 @@ struct Renderer::State {
       return g;
     }
     g.samples = brick->grid;
+    g.brick = true;
     const IndexBox samples = BrickSamples(*brick);
     for (int a = 0; a < 3; ++a) {
       g.place.origin[a] = brick->cubes.lo[a];
@@ -385,6 +421,7 @@ const Volume& Renderer::volume() const {
 
 std::size_t Renderer::BuildAcceleration(Filter filter, int leaf_edge, const Kernels* kernels) {
   PCUBE_DCHECK(state_ != nullptr);
+  if (state_->brick && filter != state_->brick->filter) return 0;  // its frames refuse that filter
   return state_->Octree(filter, leaf_edge, kernels).bytes();
 }
 

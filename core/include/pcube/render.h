@@ -195,7 +195,8 @@ class Renderer {
   explicit Renderer(const Volume& volume);
   // One brick of a larger grid (brick.h): `samples` holds BrickSamples(brick), and frames show
   // only the brick's cubes in the whole grid's view (its octree covers only them). Render
-  // refuses a frame of another filter than the brick's.
+  // refuses a frame of another filter than the brick's (BuildAcceleration builds nothing for it).
+  // The samples must outlive the Renderer, as a whole volume must.
   Renderer(const Volume& samples, const GridBrick& brick);
   ~Renderer();
   Renderer(Renderer&&) noexcept;
