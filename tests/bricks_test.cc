@@ -44,7 +44,7 @@ Frame BrickedFrame(const Volume& whole, const RenderOptions& opt, int count, con
   double lo = 1e300, hi = -1e300;
   for (VoxelIndex i = 0; i < whole.voxel_count(); ++i) lo = std::min(lo, whole.AtIndex(i)), hi = std::max(hi, whole.AtIndex(i));
   const BrickSplit split(CubesOf(opt.filter, whole.dims()), count);
-  std::vector<BrickHits> hits;
+  std::vector<std::vector<std::uint8_t>> hits;
   Frame any;
   for (const IndexBox& cubes : split.bricks()) {
     GridBrick brick{opt.filter, whole.dims(), cubes, lo, hi};
@@ -53,14 +53,17 @@ Frame BrickedFrame(const Volume& whole, const RenderOptions& opt, int count, con
     auto frame = renderer.Render(opt, kernels);
     EXPECT_TRUE(frame.ok()) << frame.status().message();
     if (!frame.ok()) return Frame();
-    hits.push_back(CutHits(frame.value()));
+    hits.emplace_back();
+    PackHits(frame.value(), &hits.back());
     any = std::move(frame).value();
   }
-  std::vector<const BrickHits*> order;
-  for (int b : split.VisibilityOrder(any.view, CubeCentreOffset(opt.filter))) order.push_back(&hits[static_cast<std::size_t>(b)]);
+  std::vector<PackedHits> order;
+  for (int b : split.VisibilityOrder(any.view, CubeCentreOffset(opt.filter))) {
+    order.push_back({hits[static_cast<std::size_t>(b)].data(), hits[static_cast<std::size_t>(b)].size()});
+  }
   Frame out;
   out.width = any.width, out.height = any.height, out.view = any.view;
-  CompositeHits(order, &out);
+  EXPECT_TRUE(CompositeHits(order, &out).ok());
   ShadeFrame(opt.shading, &out);
   return out;
 }
@@ -209,54 +212,67 @@ TEST(Bricks, TheVisibilityOrderPutsTheSideTheRaysComeFromFirst) {
   EXPECT_EQ(split.VisibilityOrder(MakeView(v, cam).value(), 0), (std::vector<int>{0, 1}));
 }
 
-TEST(Bricks, HitsPackAndUnpackExactlyAndBadBytesAreRefused) {
+// A frame of 9 × 7 with hits at the given pixels (flag 1, or 3 for the last), t and the rest
+// made from the pixel index.
+Frame FrameWithHits(const std::vector<std::size_t>& pixels, float t_scale) {
   Frame f;
   f.width = 9, f.height = 7;
   const std::size_t n = 63;
-  f.hit.assign(n, 0), f.t.assign(n, 0), f.position.assign(3 * n, 0), f.normal.assign(3 * n, 0);
-  for (std::size_t p : {12u, 13u, 40u}) {
-    f.hit[p] = p == 40 ? 3 : 1;
-    f.t[p] = 0.25f * static_cast<float>(p);
+  f.hit.assign(n, 0), f.t.assign(n, -1), f.position.assign(3 * n, -1), f.normal.assign(3 * n, -1);
+  for (std::size_t p : pixels) {
+    f.hit[p] = p == pixels.back() ? 3 : 1;
+    f.t[p] = t_scale * static_cast<float>(p);
     for (int c = 0; c < 3; ++c) f.position[3 * p + c] = static_cast<float>(p + c), f.normal[3 * p + c] = -static_cast<float>(c);
   }
-  const BrickHits h = CutHits(f);
-  EXPECT_EQ(h.x0, 3);
-  EXPECT_EQ(h.x1, 5);
-  EXPECT_EQ(h.y0, 1);
-  EXPECT_EQ(h.y1, 5);
-  const auto bytes = PackHits(h);
-  auto back = UnpackHits(bytes.data(), bytes.size(), 9, 7);
-  ASSERT_TRUE(back.ok()) << back.status().message();
-  EXPECT_EQ(PackHits(back.value()), bytes);
+  return f;
+}
+
+TEST(Bricks, HitsPackIntoTheirRectangleAndCompositeBackExactly) {
+  const Frame f = FrameWithHits({12, 13, 40}, 0.25f);
+  std::vector<std::uint8_t> bytes;
+  PackHits(f, &bytes);
+  std::int32_t rect[4];
+  std::memcpy(rect, bytes.data(), sizeof rect);
+  EXPECT_EQ(rect[0], 3);  // pixels 12 and 13: (3, 1), (4, 1); 40: (4, 4)
+  EXPECT_EQ(rect[1], 1);
+  EXPECT_EQ(rect[2], 5);
+  EXPECT_EQ(rect[3], 5);
+  EXPECT_EQ(bytes.size(), 16u + 2 * 4 * 29);
   Frame g;
   g.width = 9, g.height = 7;
-  CompositeHits({&back.value()}, &g);
-  for (std::size_t p = 0; p < n; ++p) {
+  ASSERT_TRUE(CompositeHits({{bytes.data(), bytes.size()}}, &g).ok());
+  for (std::size_t p = 0; p < 63; ++p) {
     ASSERT_EQ(g.hit[p], f.hit[p]) << p;
     if (!f.hit[p]) continue;
     EXPECT_EQ(g.t[p], f.t[p]);
-    EXPECT_EQ(g.position[3 * p + 2], f.position[3 * p + 2]);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(g.position[3 * p + c], f.position[3 * p + c]);
+      EXPECT_EQ(g.normal[3 * p + c], f.normal[3 * p + c]);
+    }
   }
-  EXPECT_FALSE(UnpackHits(bytes.data(), bytes.size() - 1, 9, 7).ok());
-  EXPECT_FALSE(UnpackHits(bytes.data(), bytes.size(), 4, 7).ok());  // the rectangle leaves the frame
-  EXPECT_FALSE(UnpackHits(bytes.data(), 3, 9, 7).ok());
-  const auto none = PackHits(CutHits(Frame{}));
-  EXPECT_TRUE(UnpackHits(none.data(), none.size(), 9, 7).ok());
+  // Bytes that are not a frame's packed hits are refused, and nothing is composited from them.
+  EXPECT_FALSE(CompositeHits({{bytes.data(), bytes.size() - 1}}, &g).ok());
+  EXPECT_FALSE(CheckPackedHits({bytes.data(), bytes.size()}, 4, 7).ok());  // the rectangle leaves the frame
+  EXPECT_FALSE(CheckPackedHits({bytes.data(), 3}, 9, 7).ok());
+  std::vector<std::uint8_t> none;
+  PackHits(FrameWithHits({}, 1), &none);
+  EXPECT_EQ(none.size(), 16u);
+  EXPECT_TRUE(CheckPackedHits({none.data(), none.size()}, 9, 7).ok());
 }
 
-// Later bricks fill only what earlier ones left: the order decides a pixel both hit.
+// Later bricks fill only what earlier ones left: the order decides a pixel both hit, not t.
 TEST(Bricks, TheFirstBrickInTheOrderWinsAPixel) {
-  BrickHits a, b;
-  a.x0 = b.x0 = 0, a.y0 = b.y0 = 0, a.x1 = b.x1 = 2, a.y1 = b.y1 = 1;
-  a.hit = {1, 0}, b.hit = {1, 1};
-  a.t = {5, 0}, b.t = {2, 3};  // b's t is the smaller: only the order counts
-  a.position = b.position = std::vector<float>(6, 0);
-  a.normal = b.normal = std::vector<float>(6, 0);
+  const Frame near = FrameWithHits({20, 21}, 2.0f), far = FrameWithHits({21, 22}, 0.5f);  // far's t is the smaller
+  std::vector<std::uint8_t> a, b;
+  PackHits(near, &a);
+  PackHits(far, &b);
   Frame f;
-  f.width = 2, f.height = 1;
-  CompositeHits({&a, &b}, &f);
-  EXPECT_EQ(f.t[0], 5);
-  EXPECT_EQ(f.t[1], 3);
+  f.width = 9, f.height = 7;
+  ASSERT_TRUE(CompositeHits({{a.data(), a.size()}, {b.data(), b.size()}}, &f).ok());
+  EXPECT_EQ(f.t[20], near.t[20]);
+  EXPECT_EQ(f.t[21], near.t[21]);
+  EXPECT_EQ(f.t[22], far.t[22]);
+  EXPECT_EQ(f.hit[23], 0);
 }
 
 TEST(Bricks, ShadingAFrameAgainGivesItsOwnColours) {

@@ -101,6 +101,9 @@ class MpiRender {
   std::unique_ptr<TileExecutor> executor_;
   std::size_t octree_bytes_ = 0;
   Frame frame_;  // this rank's brick
+  // Its packed hits and, at rank 0, the others' (kept from frame to frame: no page faults).
+  std::vector<std::uint8_t> packed_;
+  std::vector<std::vector<std::uint8_t>> received_;
   double composite_ms_ = 0;
 };
 
@@ -179,27 +182,22 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
   Status s = Guarded([&] { return renderer_->Render(setup_.options, setup_.kernels, *executor_, &frame_); });
   PCUBE_RETURN_IF_ERROR(AgreeStatus(comm_, s));
   const auto t1 = Clock::now();
-  std::vector<std::uint8_t> packed;
   s = Guarded([&] {
-    packed = PackHits(CutHits(frame_));
+    PackHits(frame_, &packed_);
     return Status();
   });
   PCUBE_RETURN_IF_ERROR(AgreeStatus(comm_, s));
-  const auto gathered = GatherBytes(comm_, packed);
+  GatherBytes(comm_, packed_, &received_);
   const auto t2 = Clock::now();
   if (rank_ == 0) {
     s = Guarded([&] {
-      std::vector<BrickHits> hits;
-      for (const auto& bytes : gathered) {
-        auto h = UnpackHits(bytes.data(), bytes.size(), frame_.width, frame_.height);
-        if (!h.ok()) return h.status();
-        hits.push_back(std::move(h).value());
+      std::vector<PackedHits> order;
+      for (int b : split_->VisibilityOrder(frame_.view, CubeCentreOffset(setup_.options.filter))) {
+        const auto& bytes = b == 0 ? packed_ : received_[static_cast<std::size_t>(b)];
+        order.push_back({bytes.data(), bytes.size()});
       }
-      std::vector<const BrickHits*> order;
-      for (int b : split_->VisibilityOrder(frame_.view, CubeCentreOffset(setup_.options.filter)))
-        order.push_back(&hits[static_cast<std::size_t>(b)]);
       composite->width = frame_.width, composite->height = frame_.height, composite->view = frame_.view;
-      CompositeHits(order, composite);
+      PCUBE_RETURN_IF_ERROR(CompositeHits(order, composite));
       composite->stats = frame_.stats;
       composite->stats.relevant_rays = ShadeFrame(setup_.options.shading, composite);
       return Status();
@@ -211,7 +209,7 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
   v.assign(kRankValues, 0);
   v[kRenderMs] = Ms(t0, t1);
   v[kSendMs] = Ms(t1, t2);
-  v[kBytesSent] = static_cast<double>(packed.size());
+  v[kBytesSent] = static_cast<double>(packed_.size());
   v[kOctreeBytes] = static_cast<double>(octree_bytes_);
   v[kSampleBytes] = static_cast<double>(setup_.volume.byte_size());
   v[kPeakBytes] = static_cast<double>(PeakResidentBytes());

@@ -56,8 +56,12 @@ std::vector<int> BrickSplit::VisibilityOrder(const View& view, double offset) co
   return order;
 }
 
-BrickHits CutHits(const Frame& f) {
-  BrickHits h;
+namespace {
+constexpr std::size_t kHeaderBytes = 4 * sizeof(std::int32_t);
+constexpr std::size_t kPixelBytes = 1 + 7 * sizeof(float);
+}  // namespace
+
+void PackHits(const Frame& f, std::vector<std::uint8_t>* bytes) {
   int x0 = f.width, y0 = f.height, x1 = 0, y1 = 0;
   for (int y = 0; y < f.height; ++y)
     for (int x = 0; x < f.width; ++x)
@@ -65,83 +69,69 @@ BrickHits CutHits(const Frame& f) {
         x0 = std::min(x0, x), x1 = std::max(x1, x + 1);
         y0 = std::min(y0, y), y1 = std::max(y1, y + 1);
       }
-  if (x1 <= x0) return h;
-  h.x0 = x0, h.y0 = y0, h.x1 = x1, h.y1 = y1;
-  const auto n = static_cast<std::size_t>(h.pixels());
-  h.hit.resize(n);
-  h.t.resize(n);
-  h.position.resize(3 * n);
-  h.normal.resize(3 * n);
+  if (x1 <= x0) x0 = y0 = x1 = y1 = 0;
+  const auto n = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
+  bytes->resize(kHeaderBytes + n * kPixelBytes);
+  std::uint8_t* b = bytes->data();
+  const std::int32_t rect[4] = {x0, y0, x1, y1};
+  std::memcpy(b, rect, sizeof rect);
+  std::uint8_t* hit = b + kHeaderBytes;
+  std::uint8_t* t = hit + n;  // the floats: t, then position, then normal, each a run
+  std::uint8_t* position = t + 4 * n;
+  std::uint8_t* normal = position + 12 * n;
+  constexpr float kZero[3] = {0, 0, 0};
   std::size_t i = 0;
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x, ++i) {
       const std::size_t p = static_cast<std::size_t>(y) * f.width + x;
-      h.hit[i] = f.hit[p];
-      if (!f.hit[p]) continue;  // t, position and normal are defined only where hit (render.h)
-      h.t[i] = f.t[p];
-      for (int c = 0; c < 3; ++c) h.position[3 * i + c] = f.position[3 * p + c], h.normal[3 * i + c] = f.normal[3 * p + c];
+      hit[i] = f.hit[p];
+      // t, position and normal are defined only where hit (render.h): zeros elsewhere.
+      std::memcpy(t + 4 * i, f.hit[p] ? &f.t[p] : kZero, 4);
+      std::memcpy(position + 12 * i, f.hit[p] ? &f.position[3 * p] : kZero, 12);
+      std::memcpy(normal + 12 * i, f.hit[p] ? &f.normal[3 * p] : kZero, 12);
     }
-  return h;
 }
 
-namespace {
-constexpr std::size_t kHeaderBytes = 4 * sizeof(std::int32_t);
-constexpr std::size_t kPixelBytes = 1 + 7 * sizeof(float);
-}  // namespace
-
-std::vector<std::uint8_t> PackHits(const BrickHits& h) {
-  const auto n = static_cast<std::size_t>(h.pixels());
-  std::vector<std::uint8_t> b(kHeaderBytes + n * kPixelBytes);
-  const std::int32_t rect[4] = {h.x0, h.y0, h.x1, h.y1};
-  std::memcpy(b.data(), rect, sizeof rect);
-  std::uint8_t* p = b.data() + kHeaderBytes;
-  std::memcpy(p, h.hit.data(), n);
-  std::memcpy(p + n, h.t.data(), 4 * n);
-  std::memcpy(p + 5 * n, h.position.data(), 12 * n);
-  std::memcpy(p + 17 * n, h.normal.data(), 12 * n);
-  return b;
-}
-
-Result<BrickHits> UnpackHits(const std::uint8_t* bytes, std::size_t size, int width, int height) {
-  if (size < kHeaderBytes) return Status::Error("brick hits: " + std::to_string(size) + " bytes hold no rectangle");
+Status CheckPackedHits(const PackedHits& h, int width, int height) {
+  if (h.size < kHeaderBytes) return Status::Error("brick hits: " + std::to_string(h.size) + " bytes hold no rectangle");
   std::int32_t r[4];
-  std::memcpy(r, bytes, sizeof r);
-  BrickHits h;
+  std::memcpy(r, h.bytes, sizeof r);
   const bool empty = r[0] == 0 && r[1] == 0 && r[2] == 0 && r[3] == 0;
   if (!empty && !(0 <= r[0] && r[0] < r[2] && r[2] <= width && 0 <= r[1] && r[1] < r[3] && r[3] <= height)) {
     return Status::Error("brick hits: the rectangle lies outside the frame");
   }
-  h.x0 = r[0], h.y0 = r[1], h.x1 = r[2], h.y1 = r[3];
-  const auto n = static_cast<std::size_t>(h.pixels());
-  if (size != kHeaderBytes + n * kPixelBytes) return Status::Error("brick hits: the size does not match the rectangle");
-  const std::uint8_t* p = bytes + kHeaderBytes;
-  h.hit.assign(p, p + n);
-  h.t.resize(n);
-  h.position.resize(3 * n);
-  h.normal.resize(3 * n);
-  std::memcpy(h.t.data(), p + n, 4 * n);
-  std::memcpy(h.position.data(), p + 5 * n, 12 * n);
-  std::memcpy(h.normal.data(), p + 17 * n, 12 * n);
-  return h;
+  const auto n = static_cast<std::size_t>(r[2] - r[0]) * static_cast<std::size_t>(r[3] - r[1]);
+  if (h.size != kHeaderBytes + n * kPixelBytes) return Status::Error("brick hits: the size does not match the rectangle");
+  return Status();
 }
 
-void CompositeHits(const std::vector<const BrickHits*>& front_to_back, Frame* f) {
+Status CompositeHits(const std::vector<PackedHits>& front_to_back, Frame* f) {
+  for (const PackedHits& h : front_to_back) PCUBE_RETURN_IF_ERROR(CheckPackedHits(h, f->width, f->height));
   const std::size_t pixels = static_cast<std::size_t>(f->width) * f->height;
   f->hit.assign(pixels, 0);
   f->t.resize(pixels);
   f->position.resize(3 * pixels);
   f->normal.resize(3 * pixels);
-  for (const BrickHits* h : front_to_back) {
+  for (const PackedHits& h : front_to_back) {
+    std::int32_t r[4];
+    std::memcpy(r, h.bytes, sizeof r);
+    const auto n = static_cast<std::size_t>(r[2] - r[0]) * static_cast<std::size_t>(r[3] - r[1]);
+    const std::uint8_t* hit = h.bytes + kHeaderBytes;
+    const std::uint8_t* t = hit + n;
+    const std::uint8_t* position = t + 4 * n;
+    const std::uint8_t* normal = position + 12 * n;
     std::size_t i = 0;
-    for (int y = h->y0; y < h->y1; ++y)
-      for (int x = h->x0; x < h->x1; ++x, ++i) {
+    for (int y = r[1]; y < r[3]; ++y)
+      for (int x = r[0]; x < r[2]; ++x, ++i) {
         const std::size_t p = static_cast<std::size_t>(y) * f->width + x;
-        if (f->hit[p] || !h->hit[i]) continue;  // an earlier brick's hit stands
-        f->hit[p] = h->hit[i];
-        f->t[p] = h->t[i];
-        for (int c = 0; c < 3; ++c) f->position[3 * p + c] = h->position[3 * i + c], f->normal[3 * p + c] = h->normal[3 * i + c];
+        if (f->hit[p] || !hit[i]) continue;  // an earlier brick's hit stands
+        f->hit[p] = hit[i];
+        std::memcpy(&f->t[p], t + 4 * i, 4);
+        std::memcpy(&f->position[3 * p], position + 12 * i, 12);
+        std::memcpy(&f->normal[3 * p], normal + 12 * i, 12);
       }
   }
+  return Status();
 }
 
 }  // namespace pcube

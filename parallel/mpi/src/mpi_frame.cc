@@ -23,7 +23,7 @@ Status AgreeStatus(MPI_Comm comm, const Status& mine) {
   return Status::Error(failures < size ? "rank " + std::to_string(first) + ": " + text : text);
 }
 
-std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine) {
+void GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine, std::vector<std::vector<std::uint8_t>>* received) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
@@ -31,27 +31,24 @@ std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vec
   // large image (29 bytes a pixel) or all ranks' together can pass 2 GiB.
   constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
   constexpr int kTag = 22;
-  std::vector<std::vector<std::uint8_t>> out;
   if (rank != 0) {
     const std::uint64_t count = mine.size();
     MPI_Send(&count, 1, MPI_UINT64_T, 0, kTag, comm);
     for (std::uint64_t at = 0; at < count; at += kPiece) {
       MPI_Send(mine.data() + at, static_cast<int>(std::min(kPiece, count - at)), MPI_BYTE, 0, kTag, comm);
     }
-    return out;
+    return;
   }
-  out.resize(static_cast<std::size_t>(size));
-  out[0] = mine;
+  received->resize(static_cast<std::size_t>(size));
   for (int r = 1; r < size; ++r) {
     std::uint64_t count = 0;
     MPI_Recv(&count, 1, MPI_UINT64_T, r, kTag, comm, MPI_STATUS_IGNORE);
-    std::vector<std::uint8_t>& bytes = out[static_cast<std::size_t>(r)];
+    std::vector<std::uint8_t>& bytes = (*received)[static_cast<std::size_t>(r)];
     bytes.resize(count);
     for (std::uint64_t at = 0; at < count; at += kPiece) {
       MPI_Recv(bytes.data() + at, static_cast<int>(std::min(kPiece, count - at)), MPI_BYTE, r, kTag, comm, MPI_STATUS_IGNORE);
     }
   }
-  return out;
 }
 
 std::vector<double> GatherValues(MPI_Comm comm, const std::vector<double>& values) {

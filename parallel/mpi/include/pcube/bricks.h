@@ -49,22 +49,22 @@ class BrickSplit {
   std::vector<Node> nodes_;
 };
 
-// A brick's hits: the bounding rectangle of its frame's hit pixels and their buffers there
-// (rectangle empty when nothing was hit). Row-major in the rectangle.
-struct BrickHits {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  std::vector<std::uint8_t> hit;
-  std::vector<float> t, position, normal;  // 1, 3 and 3 per pixel
-  std::int64_t pixels() const { return static_cast<std::int64_t>(x1 - x0) * (y1 - y0); }
+// A brick's hits as sent to rank 0: the bounding rectangle of its frame's hit pixels (4 int32:
+// x0, y0, x1, y1, half-open; all zero when nothing was hit), then for each pixel of the
+// rectangle, row by row, the hit flag, and then t, position and normal (7 floats; zeros where
+// nothing was hit), little-endian as on every platform pcube runs on: 29 bytes a pixel. Written
+// into *bytes, whose capacity is kept from frame to frame.
+void PackHits(const Frame& frame, std::vector<std::uint8_t>* bytes);
+// A brick's packed hits: where they lie, for a frame of width × height; fails for bytes that are
+// not PackHits' of such a frame.
+struct PackedHits {
+  const std::uint8_t* bytes = nullptr;
+  std::size_t size = 0;
 };
-BrickHits CutHits(const Frame& frame);
-// Bytes of a BrickHits as sent between processes: 4 int32 of the rectangle, then per pixel the
-// flag and the 7 floats (little-endian, as every platform pcube runs on).
-std::vector<std::uint8_t> PackHits(const BrickHits& hits);
-// The inverse of PackHits, for a frame of width × height; fails for bytes that are not one.
-Result<BrickHits> UnpackHits(const std::uint8_t* bytes, std::size_t size, int width, int height);
-// Composites the bricks' hits into `frame` (its size and view set; hit cleared here): per pixel
-// the hit of the first of `front_to_back` that has one. Shade it afterwards (ShadeFrame).
-void CompositeHits(const std::vector<const BrickHits*>& front_to_back, Frame* frame);
+Status CheckPackedHits(const PackedHits& hits, int width, int height);
+// Composites the bricks' packed hits into `frame` (its size and view set; hit cleared here): per
+// pixel the hit of the first of `front_to_back` that has one. Checks each first
+// (CheckPackedHits). Shade it afterwards (ShadeFrame).
+Status CompositeHits(const std::vector<PackedHits>& front_to_back, Frame* frame);
 
 }  // namespace pcube

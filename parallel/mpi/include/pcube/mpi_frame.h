@@ -16,11 +16,12 @@ namespace pcube {
 // waits on one that failed: all call it at the same step, failed or not.
 Status AgreeStatus(MPI_Comm comm, const Status& mine);
 
-// Direct send: every rank's bytes to rank 0 (point to point, the size first, then pieces of at
-// most 1 GiB: no int count limits them); rank 0 gets them indexed by rank, the others nothing.
-// The composite's exchange: each rank sends only the bounding rectangle of its hits, which for
-// bricks of a k-d split is about its share of the image.
-std::vector<std::vector<std::uint8_t>> GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine);
+// Direct send: every other rank's bytes to rank 0 (point to point, the size first, then pieces
+// of at most 1 GiB: no int count limits them), into (*received)[rank] there (its own entry left
+// alone, its vectors' capacity kept from call to call); the others only send. The composite's
+// exchange: each rank sends only the bounding rectangle of its hits, which for bricks of a k-d
+// split is about its share of the image.
+void GatherBytes(MPI_Comm comm, const std::vector<std::uint8_t>& mine, std::vector<std::vector<std::uint8_t>>* received);
 
 // Each rank's `values` (the same count on every rank) at rank 0, rank-major; empty elsewhere.
 std::vector<double> GatherValues(MPI_Comm comm, const std::vector<double>& values);
