@@ -63,6 +63,7 @@ def main():
     args = parser.parse_args()
     mpirun = ["mpirun", "--oversubscribe"] + (["--allow-run-as-root"] if os.geteuid() == 0 else [])
     rows = []
+    kernel = "?"
     with tempfile.TemporaryDirectory() as tmp:
         stats = os.path.join(tmp, "stats.json")
         for name, volume, view in SCENES:
@@ -72,6 +73,7 @@ def main():
             options = [volume] + view + ["--size", args.size, "--threads", "1", "--frames", str(args.frames), "--stats", stats]
             run([os.path.join(args.bin, "pcube"), "render"] + options)
             one = json.load(open(stats))
+            kernel = one["kernel"]
             rows.append((name, "pcube render", "%.1f" % one["median_ms"], "", "", "", ""))
             for n in [int(r) for r in args.ranks.split(",")]:
                 run(mpirun + ["-np", str(n), os.path.join(args.bin, "pcube_mpi"), "render"] + options)
@@ -94,11 +96,11 @@ def main():
             print("memory: one process %s, ranks %s" % (mib(single), ", ".join(mib(b) for b in per_rank)), flush=True)
     with open(args.out, "w") as f:
         f.write("# pcube_mpi: render and composite time per rank count\n\n")
-        f.write("Written by `bench/mpi_scaling.py --bin %s --ranks %s --frames %d --size %s` on %s, %d cores; "
+        f.write("Written by `bench/mpi_scaling.py --bin %s --ranks %s --frames %d --size %s` on %s, %d cores, kernel %s; "
                 "every rank and `pcube render` on one thread (`--threads 1`), %s² images. Ranks beyond the cores share "
                 "them (`--oversubscribe`), so those rows measure the composite's cost more than the render's "
                 "scaling.\n\n" % (os.path.relpath(args.bin, os.path.join(HERE, "..")), args.ranks, args.frames, args.size,
-                                  cpu_name(), os.cpu_count(), args.size))
+                                  cpu_name(), os.cpu_count(), kernel, args.size))
         f.write("Frame: median over the frames, from the barrier before the render to the shaded composite. Render: "
                 "the slowest rank's last frame. Composite: rank 0's gather of the ranks' hit rectangles, their "
                 "composite and the shading. Sent: bytes per frame, the largest rank's / all ranks' (29 bytes per pixel "

@@ -263,11 +263,11 @@ std::string MpiRender::StatsText(const Frame& composite, const std::vector<doubl
 void MpiRender::Report(const Frame& composite, const std::vector<double>& frames_ms, const std::vector<double>& ranks) const {
   const RenderOptions& opt = setup_.options;
   const auto& g = brick_.grid;
-  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, walk %s, kernel %s, %d ranks (k-d split by cube count)\n",
+  std::printf("%s %lldx%lldx%lld %s, iso %g (%s), %dx%d, %s filter, walk %s, kernel %s, %d rank%s (k-d split by cube count)\n",
               in_.input.c_str(), static_cast<long long>(g[0]), static_cast<long long>(g[1]), static_cast<long long>(g[2]),
               std::string(SampleTypeName(setup_.volume.type())).c_str(), opt.iso, setup_.iso_source.c_str(), composite.width,
               composite.height, std::string(FilterName(opt.filter)).c_str(), std::string(WalkName(frame_.stats.walk)).c_str(),
-              frame_.stats.kernel.c_str(), size_);
+              frame_.stats.kernel.c_str(), size_, size_ == 1 ? "" : "s");
   std::printf("frame time: median %.2f ms over %d frame%s (render, gather, composite and shading); relevant rays %lld\n",
               Median(frames_ms), setup_.frames, setup_.frames == 1 ? "" : "s", static_cast<long long>(composite.stats.relevant_rays));
   for (int r = 0; r < size_; ++r) {
