@@ -8,7 +8,7 @@ the bytes each rank sends and the peak memory per rank, from the --stats JSON (p
 section). Ranks beyond the machine's cores share them: their times say what the composite costs,
 not how the render scales.
 
-    /usr/bin/python3 bench/mpi_scaling.py [--bin build/test/bin] [--ranks 1,2,4,8] [--frames 5]
+    /usr/bin/python3 bench/mpi_scaling.py [--bin build/test/bin] [--ranks 1,2,4,8] [--frames 5] [--rounds 3]
         [--memory ml:512 --memory-ranks 4]
 
 Then the peak resident memory of `pcube render` on --memory against each of --memory-ranks ranks.
@@ -18,6 +18,7 @@ import json
 import os
 import subprocess
 import sys
+import statistics
 import tempfile
 
 from machine import cpu_name
@@ -56,6 +57,7 @@ def main():
     parser.add_argument("--bin", default=os.path.join(HERE, "..", "build", "test", "bin"))
     parser.add_argument("--ranks", default="1,2,4,8")
     parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--size", default="512")
     parser.add_argument("--out", default=os.path.join(HERE, "MPI.md"))
     parser.add_argument("--memory", default="ml:512", help="volume of the memory rows (empty: none)")
@@ -71,17 +73,29 @@ def main():
                 print("dataset missing: %s (skipped)" % volume)
                 continue
             options = [volume] + view + ["--size", args.size, "--threads", "1", "--frames", str(args.frames), "--stats", stats]
-            run([os.path.join(args.bin, "pcube"), "render"] + options)
-            one = json.load(open(stats))
-            kernel = one["kernel"]
-            rows.append((name, "pcube render", "%.1f" % one["median_ms"], "", "", "", ""))
+            runs = [("pcube render", [os.path.join(args.bin, "pcube"), "render"])]
             for n in [int(r) for r in args.ranks.split(",")]:
-                run(mpirun + ["-np", str(n), os.path.join(args.bin, "pcube_mpi"), "render"] + options)
-                s = json.load(open(stats))
+                runs.append(("%d rank%s" % (n, "" if n == 1 else "s"),
+                             mpirun + ["-np", str(n), os.path.join(args.bin, "pcube_mpi"), "render"]))
+            # Round after round, every run once a round (the machine's neighbours slow whatever
+            # runs beside them: taking turns spreads that over all), then each row's medians.
+            seen = {label: [] for label, _ in runs}
+            for _ in range(args.rounds):
+                for label, command in runs:
+                    run(command + options)
+                    seen[label].append(json.load(open(stats)))
+            for label, _ in runs:
+                all_stats = seen[label]
+                s = all_stats[-1]
+                kernel = s["kernel"]
+                frame = "%.1f" % statistics.median(x["median_ms"] for x in all_stats)
+                if "mpi" not in s:
+                    rows.append((name, label, frame, "", "", "", ""))
+                    continue
                 ranks = s["mpi"]["per_rank"]
                 sent = [r["bytes_sent"] for r in ranks]
-                rows.append((name, "%d rank%s" % (n, "" if n == 1 else "s"), "%.1f" % s["median_ms"],
-                             "%.1f" % max(r["render_ms"] for r in ranks), "%.1f" % s["mpi"]["composite_ms"],
+                rows.append((name, label, frame, "%.1f" % statistics.median(max(r["render_ms"] for r in x["mpi"]["per_rank"]) for x in all_stats),
+                             "%.1f" % statistics.median(x["mpi"]["composite_ms"] for x in all_stats),
                              "%.0f / %.0f" % (max(sent), sum(sent)), mib(max(r["peak_resident_bytes"] for r in ranks))))
                 print(" | ".join(rows[-1]), flush=True)
     memory = None
@@ -96,12 +110,13 @@ def main():
             print("memory: one process %s, ranks %s" % (mib(single), ", ".join(mib(b) for b in per_rank)), flush=True)
     with open(args.out, "w") as f:
         f.write("# pcube_mpi: render and composite time per rank count\n\n")
-        f.write("Written by `bench/mpi_scaling.py --bin %s --ranks %s --frames %d --size %s` on %s, %d cores, kernel %s; "
+        f.write("Written by `bench/mpi_scaling.py --bin %s --ranks %s --frames %d --rounds %d --size %s` on %s, %d cores, kernel %s; "
                 "every rank and `pcube render` on one thread (`--threads 1`), %s² images. Ranks beyond the cores share "
                 "them (`--oversubscribe`), so those rows measure the composite's cost more than the render's "
-                "scaling.\n\n" % (os.path.relpath(args.bin, os.path.join(HERE, "..")), args.ranks, args.frames, args.size,
+                "scaling.\n\n" % (os.path.relpath(args.bin, os.path.join(HERE, "..")), args.ranks, args.frames, args.rounds, args.size,
                                   cpu_name(), os.cpu_count(), kernel, args.size))
-        f.write("Frame: median over the frames, from the barrier before the render to the shaded composite. Render: "
+        f.write("Runs take turns, one of each a round; each cell is the median over the rounds. Frame: the run's "
+                "median over its frames (pcube_mpi: from the barrier before the render to the shaded composite). Render: "
                 "the slowest rank's last frame. Composite: rank 0's gather of the ranks' hit rectangles, their "
                 "composite and the shading. Sent: bytes per frame, the largest rank's / all ranks' (29 bytes per pixel "
                 "of the bounding rectangle of a rank's hits). Peak: the largest rank's resident memory.\n\n")
