@@ -1,6 +1,6 @@
 // Sort-last distribution of a frame (pcube_mpi): the grid's cubes cut into bricks by a k-d
-// split, the bricks' visibility order for a view, each brick's hits cut out of its frame, and
-// the bricks' hits composited into one frame. No MPI here (the exchange is mpi_frame.h), so that
+// split, the bricks' visibility order for a view, each brick's hits packed (the rectangle of its
+// frame that holds them), and the bricks' hits composited into one frame. No MPI here (the exchange is mpi_frame.h), so that
 // the split and the composite are tested in one process.
 //
 // Why the composite is exact (core/include/pcube/brick.h): a brick's frame holds, per pixel,
