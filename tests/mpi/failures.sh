@@ -5,6 +5,9 @@
 #   failures.sh PCUBE_MPI WORK_DIR
 set -uo pipefail
 pcube_mpi=$1 work=$2
+# Containers often forbid the cross-process reads (CMA) OpenMPI's shared-memory transport uses
+# for large messages; copying through shared memory instead works everywhere.
+export OMPI_MCA_btl_vader_single_copy_mechanism=${OMPI_MCA_btl_vader_single_copy_mechanism:-none}
 mpirun=(mpirun --oversubscribe -np 3)
 [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)
 rm -rf "$work" && mkdir -p "$work"

@@ -14,6 +14,9 @@ if [[ "$input" == */* ]] && [ ! -e "$input" ]; then
   echo "dataset missing: $input (skipped)"
   exit 77
 fi
+# Containers often forbid the cross-process reads (CMA) OpenMPI's shared-memory transport uses
+# for large messages; copying through shared memory instead works everywhere.
+export OMPI_MCA_btl_vader_single_copy_mechanism=${OMPI_MCA_btl_vader_single_copy_mechanism:-none}
 mpirun=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)  # CI runs as root; OpenMPI refuses it otherwise
 rm -rf "$work" && mkdir -p "$work"
