@@ -43,7 +43,9 @@ IndexBox CubesOf(Filter f, const std::array<std::int64_t, 3>& dims) {
 Frame BrickedFrame(const Volume& whole, const RenderOptions& opt, int count, const Kernels& kernels) {
   double lo = 1e300, hi = -1e300;
   for (VoxelIndex i = 0; i < whole.voxel_count(); ++i) lo = std::min(lo, whole.AtIndex(i)), hi = std::max(hi, whole.AtIndex(i));
-  const BrickSplit split(CubesOf(opt.filter, whole.dims()), count);
+  // Odd counts cut across the view (pcube_mpi's split), even ones along the longest axes.
+  const Vec3 forward = count % 2 == 1 ? MakeView(whole, opt.camera).value().forward : Vec3{0, 0, 0};
+  const BrickSplit split(CubesOf(opt.filter, whole.dims()), count, forward);
   std::vector<std::vector<std::uint8_t>> hits;
   Frame any;
   for (const IndexBox& cubes : split.bricks()) {
@@ -189,7 +191,26 @@ TEST(Bricks, TheSplitCoversTheCubesOnceInBalancedBoxes) {
   }
   IndexBox thin;
   thin.hi = {2, 1, 1};
-  EXPECT_EQ(BrickSplit(thin, 4).bricks().size(), 2u);  // no box of less than a cube
+  EXPECT_EQ(BrickSplit(thin, 4).bricks().size(), 2u);             // no box of less than a cube
+  EXPECT_EQ(BrickSplit(thin, 4, {1, 0, 0}).bricks().size(), 2u);  // along the view if nothing else
+}
+
+// Cut across the view: bricks side by side in the image, each with a part of its pixels.
+TEST(Bricks, TheSplitCutsAcrossTheView) {
+  IndexBox brain;
+  brain.hi = {256, 256, 109};
+  const auto cut_axis = [](const BrickSplit& s) {
+    const auto& b = s.bricks();
+    for (int a = 0; a < 3; ++a)
+      if (b[0].lo[a] != b[1].lo[a]) return a;
+    return -1;
+  };
+  EXPECT_EQ(cut_axis(BrickSplit(brain, 2)), 0);             // no view: the first longest axis
+  EXPECT_EQ(cut_axis(BrickSplit(brain, 2, {1, 0, 0})), 1);  // looking along x: cut y
+  EXPECT_EQ(cut_axis(BrickSplit(brain, 2, {0, -3, 0})), 0);
+  EXPECT_EQ(cut_axis(BrickSplit(brain, 2, {0.6, 0.8, 0})), 0);  // x spans 0.8 of its length, y 0.6
+  const BrickSplit eight(brain, 8, {1, 0, 0});
+  for (const IndexBox& b : eight.bricks()) EXPECT_EQ(b.size()[0], 256) << "x is never cut";
 }
 
 TEST(Bricks, TheVisibilityOrderPutsTheSideTheRaysComeFromFirst) {

@@ -149,7 +149,9 @@ Status MpiRender::Load() {
       cubes.hi[a] = CubeCount(filter, dims[a]);
       if (cubes.hi[a] < 1) return Status::Error(in_.input + ": no cubes along an axis of one sample (the trilinear filter's cells)");
     }
-    split_.emplace(cubes, size_);
+    // Cut across the view where the volume allows (BrickSplit): its direction needs no samples.
+    auto view = MakeView(dims, {1, 1, 1}, in_.input, setup_.options.camera);
+    split_.emplace(cubes, size_, view.ok() ? view->forward : Vec3{0, 0, 0});
     if (static_cast<int>(split_->bricks().size()) < size_) {
       return Status::Error(in_.input + ": its " + std::to_string(cubes.hi[0]) + "x" + std::to_string(cubes.hi[1]) + "x" +
                            std::to_string(cubes.hi[2]) + " cubes cannot be cut into " + std::to_string(size_) +

@@ -2,19 +2,26 @@
 #include "pcube/bricks.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 namespace pcube {
 
-BrickSplit::BrickSplit(const IndexBox& cubes, int count) { Build(cubes, std::max(count, 1)); }
+BrickSplit::BrickSplit(const IndexBox& cubes, int count, const Vec3& forward) { Build(cubes, std::max(count, 1), forward); }
 
-int BrickSplit::Build(const IndexBox& box, int count) {
+int BrickSplit::Build(const IndexBox& box, int count, const Vec3& forward) {
   const auto size = box.size();
-  int axis = 0;
-  for (int a = 1; a < 3; ++a)
-    if (size[a] > size[axis]) axis = a;
+  const double norm = std::sqrt(forward[0] * forward[0] + forward[1] * forward[1] + forward[2] * forward[2]);
+  int axis = -1;
+  double best = -1;
+  for (int a = 0; a < 3; ++a) {
+    if (size[a] < 2) continue;  // a layer of cubes cannot be cut
+    const double f = norm > 0 ? forward[a] / norm : 0;
+    const double across = static_cast<double>(size[a]) * std::sqrt(std::max(0.0, 1 - f * f));
+    if (across > best) axis = a, best = across;
+  }
   Node node;
-  if (count == 1 || size[axis] < 2) {
+  if (count == 1 || axis < 0) {
     node.brick = static_cast<int>(bricks_.size());
     bricks_.push_back(box);
     nodes_.push_back(node);
@@ -30,8 +37,8 @@ int BrickSplit::Build(const IndexBox& box, int count) {
   IndexBox low = box, high = box;
   low.hi[axis] = node.at;
   high.lo[axis] = node.at;
-  const int l = Build(low, low_count);
-  const int h = Build(high, count - low_count);
+  const int l = Build(low, low_count, forward);
+  const int h = Build(high, count - low_count, forward);
   nodes_[static_cast<std::size_t>(index)].low = l;
   nodes_[static_cast<std::size_t>(index)].high = h;
   return index;

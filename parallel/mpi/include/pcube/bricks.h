@@ -25,13 +25,15 @@ namespace pcube {
 
 // A k-d split of a box of cubes into `count` bricks balanced by cube count (not by the cubes
 // that can hold an isovalue: the split is made before any sample is read, and does not change
-// with the isovalue). Each node splits its box's longest axis (the first of equal ones) at the
-// cube that gives its two sides cube counts in the ratio of the bricks they hold, ⌊n/2⌋ to
-// ⌈n/2⌉; a box too thin to split further along every axis holds fewer bricks (count is then
-// lowered: bricks.size() says how many there are).
+// with the isovalue). Each node splits the axis of its box that spans the most of the image —
+// its length times √(1 − f²), f the axis' component of the unit view direction `forward` (zero:
+// no view, the longest axis), the first of equal ones — at the cube that gives its two sides cube
+// counts in the ratio of the bricks they hold, ⌊n/2⌋ to ⌈n/2⌉. Bricks that cut the image share
+// a frame's work; bricks stacked along the view would each walk all of it. A box too thin to
+// split further along every axis holds fewer bricks (bricks().size() says how many there are).
 class BrickSplit {
  public:
-  BrickSplit(const IndexBox& cubes, int count);
+  BrickSplit(const IndexBox& cubes, int count, const Vec3& forward = {0, 0, 0});
   const std::vector<IndexBox>& bricks() const { return bricks_; }
   // The bricks' indices front to back for `view`: at each split, first the side every ray of the
   // view comes from (orthographic: the direction's sign on its axis; perspective: the eye's side
@@ -44,7 +46,7 @@ class BrickSplit {
     std::int64_t at = 0;  // split: cubes below `at` go to `low`
     int low = -1, high = -1, brick = -1;
   };
-  int Build(const IndexBox& box, int count);
+  int Build(const IndexBox& box, int count, const Vec3& forward);
   std::vector<IndexBox> bricks_;
   std::vector<Node> nodes_;
 };
