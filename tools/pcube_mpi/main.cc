@@ -255,7 +255,7 @@ std::string MpiRender::StatsText(const Frame& composite, const std::vector<doubl
   j["pairs_per_relevant_ray"] = composite.stats.relevant_rays ? pairs / static_cast<double>(composite.stats.relevant_rays) : 0.0;
   j["octree_bytes"] = static_cast<std::uint64_t>(octree);
   j["mpi"] = {{"ranks", size_},
-              {"split", "k-d, by cube count"},
+              {"split", "k-d by cube count, cut across the view"},
               {"composite", "direct send to rank 0, front to back"},
               {"composite_ms", composite_ms_},
               {"per_rank", per_rank}};
