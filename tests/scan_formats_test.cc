@@ -281,6 +281,28 @@ std::string WriteNifti(const std::string& path, const std::vector<short>& dim, s
   return path;
 }
 
+// A region of a NIfTI file (pcube_mpi's bricks): read whole, then cut — the whole volume's
+// samples there, and the file's dims reported.
+TEST_F(ScanFormats, ANiftiRegionIsTheWholeVolumesSamplesThere) {
+  const std::string file = WriteNifti(dir_ + "/region.nii", {4, 3, 4, 5, 2}, DT_INT16, 16, 2, -1, 3 * 4 * 5 * 2 * 2);
+  ReadOptions o;
+  o.frame = 1;
+  auto whole = ReadNifti(file, o);
+  ASSERT_TRUE(whole.ok()) << whole.status().message();
+  IndexBox box;
+  box.lo = {1, 0, 2}, box.hi = {3, 3, 5};
+  RegionRequest region;
+  region.box = [&](const std::array<std::int64_t, 3>&) -> Result<IndexBox> { return box; };
+  o.region = &region;
+  auto part = ReadNifti(file, o);
+  ASSERT_TRUE(part.ok()) << part.status().message();
+  EXPECT_EQ(region.grid, whole->dims());
+  ASSERT_EQ(part->dims(), (std::array<std::int64_t, 3>{2, 3, 3}));
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 2; ++i) EXPECT_EQ(part->At(i, j, k), whole->At(i + 1, j, k + 2));
+}
+
 TEST_F(ScanFormats, NiftiReadsOneVolumeScaledAndRefusesWhatItCannotHold) {
   // 4-D int16, two volumes, scaled: the second volume with --frame 1, as float32.
   const std::string good = WriteNifti(dir_ + "/good.nii", {4, 3, 4, 5, 2}, DT_INT16, 16, 2, -1, 3 * 4 * 5 * 2 * 2);

@@ -198,6 +198,11 @@ Volume ReadRawVolume(const std::string& path, const std::string& data_path, std:
   return v;
 }
 
+Result<Volume> CutRegion(const std::string& path, RegionRequest* region, Result<Volume> v) {
+  if (!v.ok() || region == nullptr) return v;
+  return Guarded(path, [&] { return CropVolume(v.value(), RequestedBox(path, region, v->dims())); });
+}
+
 Volume CropVolume(const Volume& v, const IndexBox& box) {
   Volume out(box.size(), v.type(), v.spacing());
   const std::size_t sample = SampleBytes(v.type());

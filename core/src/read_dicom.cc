@@ -70,7 +70,7 @@ struct Slice {
 }  // namespace
 
 Result<Volume> ReadDicom(const std::string& path, const ReadOptions& options) {
-  return detail::Guarded(path, [&]() -> Result<Volume> {
+  Result<Volume> whole = detail::Guarded(path, [&]() -> Result<Volume> {
     gdcm::Trace::SetError(false);  // GDCM's own messages; ours name the file and the problem
     gdcm::Trace::SetWarning(false);
     gdcm::Trace::SetDebug(false);
@@ -290,6 +290,7 @@ Result<Volume> ReadDicom(const std::string& path, const ReadOptions& options) {
     v.set_facts(std::move(facts));
     return v;
   });
+  return detail::CutRegion(path, options.region, std::move(whole));  // read whole, then cut
 }
 
 }  // namespace pcube

@@ -156,14 +156,6 @@ Result<Volume> ReadRaw(const std::string& path, const RawLayout& layout, RegionR
   });
 }
 
-namespace {
-// NIfTI and DICOM are read whole; a region is then cut out of them.
-Result<Volume> CutRegion(const std::string& path, Result<Volume> v, RegionRequest* region) {
-  if (!v.ok() || region == nullptr) return v;
-  return detail::Guarded(path, [&] { return detail::CropVolume(v.value(), detail::RequestedBox(path, region, v->dims())); });
-}
-}  // namespace
-
 Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& options) {
   const std::string lower = detail::Lower(path);
   auto ends = [&](const char* ext) {
@@ -173,15 +165,15 @@ Result<Volume> ReadVolumeFile(const std::string& path, const ReadOptions& option
   if (ends(".nrrd") || ends(".nhdr")) return ReadNrrd(path, options);
   if (ends(".mhd") || ends(".mha")) return ReadMetaImage(path, options);
   if (ends(".nii") || ends(".nii.gz") || ends(".hdr") || ends(".img") || ends(".hdr.gz") || ends(".img.gz"))
-    return CutRegion(path, ReadNifti(path, options), options.region);
+    return ReadNifti(path, options);
   std::error_code ec;
-  if (ends(".dcm") || std::filesystem::is_directory(path, ec)) return CutRegion(path, ReadDicom(path, options), options.region);
+  if (ends(".dcm") || std::filesystem::is_directory(path, ec)) return ReadDicom(path, options);
   try {
     const std::uint64_t size = detail::FileSize(path);
     const auto head = detail::ReadBytes(path, 0, std::min<std::uint64_t>(size, 132));
     const std::string text(head.begin(), head.end());
     if (text.rfind("NRRD", 0) == 0) return ReadNrrd(path, options);
-    if (text.size() == 132 && text.compare(128, 4, "DICM") == 0) return CutRegion(path, ReadDicom(path, options), options.region);
+    if (text.size() == 132 && text.compare(128, 4, "DICM") == 0) return ReadDicom(path, options);
   } catch (const detail::ReadError& e) {
     return Status::Error(e.what());
   }

@@ -76,7 +76,7 @@ std::string AxesText(const nifti_dmat44& m) {
 }  // namespace
 
 Result<Volume> ReadNifti(const std::string& path, const ReadOptions& options) {
-  return detail::Guarded(path, [&]() -> Result<Volume> {
+  Result<Volume> whole = detail::Guarded(path, [&]() -> Result<Volume> {
     detail::FileSize(path);    // a regular file that exists, or the reader's own message
     nifti_set_debug_level(0);  // nifticlib prints its own complaints otherwise; ours name the file
     std::unique_ptr<nifti_image, NiftiFree> nim(nifti_image_read(path.c_str(), 0));
@@ -187,6 +187,7 @@ Result<Volume> ReadNifti(const std::string& path, const ReadOptions& options) {
     v.set_facts(std::move(facts));
     return v;
   });
+  return detail::CutRegion(path, options.region, std::move(whole));  // read whole, then cut
 }
 
 }  // namespace pcube
