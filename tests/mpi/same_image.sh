@@ -10,6 +10,10 @@ views=()
 while [ $# -gt 0 ] && [ "$1" != "--" ]; do views+=("$1"); shift; done
 [ $# -gt 0 ] && shift
 common=("$@")
+# raw:FILE — FILE (a gzip NRRD) copied as a raw NRRD first, so that the ranks read their bricks
+# from it by offset.
+raw=""
+if [[ "$input" == raw:* ]]; then raw=${input#raw:} input=$raw; fi
 if [[ "$input" == */* ]] && [ ! -e "$input" ]; then
   echo "dataset missing: $input (skipped)"
   exit 77
@@ -20,6 +24,17 @@ export OMPI_MCA_btl_vader_single_copy_mechanism=${OMPI_MCA_btl_vader_single_copy
 mpirun=(mpirun --oversubscribe)
 [ "$(id -u)" -eq 0 ] && mpirun+=(--allow-run-as-root)  # CI runs as root; OpenMPI refuses it otherwise
 rm -rf "$work" && mkdir -p "$work"
+if [ -n "$raw" ]; then
+  /usr/bin/env python3 - "$raw" "$work/raw.nrrd" <<'PY'
+import gzip, sys
+data = open(sys.argv[1], "rb").read()
+head, body = data.split(b"\n\n", 1)
+lines = [l for l in head.split(b"\n") if not l.startswith(b"encoding:")]
+assert b"encoding: gzip" in head, "expected a gzip NRRD"
+open(sys.argv[2], "wb").write(b"\n".join(lines) + b"\nencoding: raw\n\n" + gzip.decompress(body))
+PY
+  input="$work/raw.nrrd"
+fi
 status=0
 for view in "${views[@]}"; do
   read -r -a v <<<"$view"
