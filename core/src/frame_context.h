@@ -36,8 +36,9 @@ struct CubePlacement {
   std::array<std::int64_t, 3> first{0, 0, 0};   // the volume's index of it
   std::array<std::int64_t, 3> cubes{0, 0, 0};   // the octree's cubes per axis
   std::array<std::int64_t, 3> grid{0, 0, 0};    // the whole grid's cubes per axis
-  // Whether the walks' cube c along axis a lies on the whole grid's first or last layer.
-  bool OnGridFace(int a, std::int64_t c) const { return c + origin[a] == 0 || c + origin[a] == grid[a] - 1; }
+  // Whether the walks' cubes [lo, hi) along axis a reach the whole grid's first or last layer
+  // (hi may pass the grid: a node of the pyramid covers whole powers of two).
+  bool OnGridFace(int a, std::int64_t lo, std::int64_t hi) const { return lo + origin[a] == 0 || hi + origin[a] >= grid[a]; }
 };
 
 template <typename T>

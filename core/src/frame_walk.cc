@@ -99,10 +99,8 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
   if (!culled && CullInside() && lo > iso_code_) {
     const std::int64_t c[3] = {x, y, z};
     bool boundary = false;
-    for (int a = 0; a < 3; ++a) {
-      const std::int64_t span = (std::int64_t{1} << level) * leaf_edge_, at = ctx_.place.origin[a];
-      boundary |= at + c[a] * span == 0 || at + (c[a] + 1) * span >= ctx_.place.grid[a];  // the whole grid's faces
-    }
+    const std::int64_t span = (std::int64_t{1} << level) * leaf_edge_;
+    for (int a = 0; a < 3; ++a) boundary |= ctx_.place.OnGridFace(a, c[a] * span, (c[a] + 1) * span);
     if (!boundary && ctx_.kept.Cuts()) boundary = ctx_.kept.Touches(NodeBox(level, x, y, z));
     culled = !boundary;
   }
@@ -191,31 +189,16 @@ Box FrameWalk<T, kExperimental>::NodeBox(int level, std::int64_t x, std::int64_t
   return CubesBox(c0, c1);
 }
 
-// A convex box in front of the eye projects into the convex hull of its corners' projections,
-// so their bounding rectangle holds every pixel centre whose ray meets the box.
+// Perspective: the pixel centres the box's projection may hold (ProjectedBounds).
 template <typename T, bool kExperimental>
 bool FrameWalk<T, kExperimental>::BoxSkipped(const Tile& tile, const Box& box, PixelRect* rect, FrameStats& st) const {
-  // The corners' (x, y, z) from the first one's and the box's edges (the projection is linear).
-  const View& view = ctx_.view;
-  double base[3], edge[3][3];
-  view.Project(box.lo, &base[0], &base[1], &base[2]);
-  for (int r = 0; r < 3; ++r)
-    for (int a = 0; a < 3; ++a) edge[a][r] = view.inverse[r][a] * (box.hi[a] - box.lo[a]);
-  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
-  for (int c = 0; c < 8; ++c) {
-    double p[3] = {base[0], base[1], base[2]};
-    for (int a = 0; a < 3; ++a)
-      if ((c >> a) & 1) p[0] += edge[a][0], p[1] += edge[a][1], p[2] += edge[a][2];
-    if (!(p[2] > 0)) {  // reaches the eye's plane: any pixel may see it
-      *rect = {tile.x0, tile.x1 - 1, tile.y0, tile.y1 - 1};
-      return RectSkipped(tile, *rect, st);
-    }
-    const double inv = 1 / p[2], a = p[0] * inv, b = p[1] * inv;
-    a0 = std::min(a0, a), a1 = std::max(a1, a);
-    b0 = std::min(b0, b), b1 = std::max(b1, b);
+  double r[4];
+  if (!ProjectedBounds(ctx_.view, box, r)) {  // reaches the eye's plane: any pixel may see it
+    *rect = {tile.x0, tile.x1 - 1, tile.y0, tile.y1 - 1};
+    return RectSkipped(tile, *rect, st);
   }
-  *rect = {FirstCentre(a0 - margin_, tile.x0, tile.x1 - 1), LastCentre(a1 + margin_, tile.x0, tile.x1 - 1),
-           FirstCentre(b0 - margin_, tile.y0, tile.y1 - 1), LastCentre(b1 + margin_, tile.y0, tile.y1 - 1)};
+  *rect = {FirstCentre(r[0] - margin_, tile.x0, tile.x1 - 1), LastCentre(r[1] + margin_, tile.x0, tile.x1 - 1),
+           FirstCentre(r[2] - margin_, tile.y0, tile.y1 - 1), LastCentre(r[3] + margin_, tile.y0, tile.y1 - 1)};
   return RectSkipped(tile, *rect, st);
 }
 
@@ -367,8 +350,8 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
         const int i = order[0][ii];
         const std::int64_t ci = x * e + i;
         const CubePlacement& place = ctx_.place;
-        bool culled = verdict[i] == 0 ||
-                      (verdict[i] == 1 && !(place.OnGridFace(0, ci) || place.OnGridFace(1, cj) || place.OnGridFace(2, ck)));
+        bool culled = verdict[i] == 0 || (verdict[i] == 1 && !(place.OnGridFace(0, ci, ci + 1) || place.OnGridFace(1, cj, cj + 1) ||
+                                                               place.OnGridFace(2, ck, ck + 1)));
         // As for nodes (Culled): what the clipping removes, and no "inside" culling where it cuts.
         if (ctx_.kept.Cuts() && verdict[i] != 0) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};

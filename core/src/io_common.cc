@@ -198,9 +198,14 @@ Volume ReadRawVolume(const std::string& path, const std::string& data_path, std:
   return v;
 }
 
+Volume CutRegion(const std::string& path, RegionRequest* region, Volume v) {
+  if (region == nullptr) return v;
+  return CropVolume(v, RequestedBox(path, region, v.dims()));
+}
+
 Result<Volume> CutRegion(const std::string& path, RegionRequest* region, Result<Volume> v) {
-  if (!v.ok() || region == nullptr) return v;
-  return Guarded(path, [&] { return CropVolume(v.value(), RequestedBox(path, region, v->dims())); });
+  if (!v.ok()) return v;
+  return Guarded(path, [&] { return CutRegion(path, region, std::move(v).value()); });
 }
 
 Volume CropVolume(const Volume& v, const IndexBox& box) {

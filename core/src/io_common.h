@@ -63,8 +63,9 @@ Volume ReadRawVolume(const std::string& path, const std::string& data_path, std:
 // The samples of `box` (inside v's dims) as a volume of their own, with v's name, spacing,
 // source files and facts.
 Volume CropVolume(const Volume& v, const IndexBox& box);
-// A volume read whole with the part a region asks for cut out of it (NIfTI, DICOM); `v` itself
-// when region is null or v failed.
+// A volume read whole with the part a region asks for cut out of it (compressed and ascii data,
+// NIfTI, DICOM); `v` itself when region is null (or, for the Result, when v failed).
+Volume CutRegion(const std::string& path, RegionRequest* region, Volume v);
 Result<Volume> CutRegion(const std::string& path, RegionRequest* region, Result<Volume> v);
 // Resolves a detached data file relative to the header's folder, enforcing the folder rule.
 std::string ResolveDataFile(const std::string& header_path, const std::string& name, bool allow_outside);

@@ -245,8 +245,7 @@ Volume ReadNrrdImpl(const std::string& path, const ReadOptions& options) {
   }
   Volume v = detail::MakeVolume(path, dims, type, spacing, big_endian, std::move(raw));
   v.set_source_files(data_path == path ? std::vector<std::string>{path} : std::vector<std::string>{path, data_path});
-  if (options.region != nullptr) return detail::CropVolume(v, detail::RequestedBox(path, options.region, dims));  // read whole
-  return v;
+  return detail::CutRegion(path, options.region, std::move(v));  // read whole, then cut
 }
 
 }  // namespace

@@ -44,26 +44,21 @@ struct FrameGrid {
 };
 
 // The pixels a brick's frame can hit: the bounding rectangle of its box's projected corners
-// (perspective: all of the image where a corner lies at or behind the eye's plane), widened by
-// two pixels — more than the rounding of the walks' footprints and the quantized rays' half-pixel
-// lists. x0 > x1 when the brick lies outside the image.
+// (ProjectedBounds; all of the image where a corner lies at or behind the eye's plane), widened
+// by two pixels — more than the rounding of the walks' footprints and the quantized rays'
+// half-pixel lists. x0 > x1 when the brick lies outside the image.
 PixelRect BrickFootprint(const View& view, const CubePlacement& place, Filter filter) {
   const double o = CubeCentreOffset(filter) - 0.5;
-  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
-  for (int c = 0; c < 8; ++c) {
-    Vec3 corner;
-    for (int a = 0; a < 3; ++a) corner[a] = static_cast<double>(place.origin[a] + (((c >> a) & 1) ? place.cubes[a] : 0)) + o;
-    double x, y, z;
-    view.Project(corner, &x, &y, &z);
-    if (view.perspective()) {
-      if (!(z > 0)) return {0, view.width - 1, 0, view.height - 1};
-      x /= z, y /= z;
-    }
-    a0 = std::min(a0, x), a1 = std::max(a1, x), b0 = std::min(b0, y), b1 = std::max(b1, y);
+  Box box;
+  for (int a = 0; a < 3; ++a) {
+    box.lo[a] = static_cast<double>(place.origin[a]) + o;
+    box.hi[a] = static_cast<double>(place.origin[a] + place.cubes[a]) + o;
   }
+  double r[4];
+  if (!ProjectedBounds(view, box, r)) return {0, view.width - 1, 0, view.height - 1};
   constexpr double kMargin = 2;
-  return {FirstCentre(a0 - kMargin, 0, view.width - 1), LastCentre(a1 + kMargin, 0, view.width - 1),
-          FirstCentre(b0 - kMargin, 0, view.height - 1), LastCentre(b1 + kMargin, 0, view.height - 1)};
+  return {FirstCentre(r[0] - kMargin, 0, view.width - 1), LastCentre(r[1] + kMargin, 0, view.width - 1),
+          FirstCentre(r[2] - kMargin, 0, view.height - 1), LastCentre(r[3] + kMargin, 0, view.height - 1)};
 }
 
 template <typename T>

@@ -7,7 +7,9 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "pcube/camera.h"
 #include "pcube/internal/debug_check.h"
+#include "ray_clipping.h"
 
 namespace pcube {
 
@@ -31,6 +33,34 @@ inline int LastCentre(double v, int lo, int hi) {
 struct PixelRect {
   int x0, x1, y0, y1;
 };
+
+// The bounding rectangle {a0, a1, b0, b1}, in pixel coordinates, of a box's projected corners: a
+// convex box projects into their convex hull, so it holds every pixel centre whose ray meets the
+// box. False for a perspective view where a corner lies at or behind the eye's plane (then any
+// pixel may see the box). The corners from the first one's projection and the box's edges (the
+// projection is linear).
+inline bool ProjectedBounds(const View& view, const Box& box, double bounds[4]) {
+  double base[3], edge[3][3];
+  view.Project(box.lo, &base[0], &base[1], &base[2]);
+  for (int r = 0; r < 3; ++r)
+    for (int a = 0; a < 3; ++a) edge[a][r] = view.inverse[r][a] * (box.hi[a] - box.lo[a]);
+  double a0 = 1e300, a1 = -1e300, b0 = 1e300, b1 = -1e300;
+  for (int c = 0; c < 8; ++c) {
+    double p[3] = {base[0], base[1], base[2]};
+    for (int a = 0; a < 3; ++a)
+      if ((c >> a) & 1) p[0] += edge[a][0], p[1] += edge[a][1], p[2] += edge[a][2];
+    double a = p[0], b = p[1];
+    if (view.perspective()) {
+      if (!(p[2] > 0)) return false;
+      const double inv = 1 / p[2];
+      a *= inv, b *= inv;
+    }
+    a0 = std::min(a0, a), a1 = std::max(a1, a);
+    b0 = std::min(b0, b), b1 = std::max(b1, b);
+  }
+  bounds[0] = a0, bounds[1] = a1, bounds[2] = b0, bounds[3] = b1;
+  return true;
+}
 
 struct Tile {
   int x0, y0, x1, y1;

@@ -62,6 +62,8 @@ Status ParseByteSize(const std::string& option, const std::string& text, std::ui
 std::uint64_t DefaultMemoryLimit();
 // "1.5 GiB"-style text for messages.
 std::string ByteText(std::uint64_t bytes);
+// The median of frame times (the mean of the middle two for an even count; 0 for none).
+double MedianOf(std::vector<double> values);
 
 // What `pcube render` and `pcube verify` were told, as typed: AddRenderOptions binds one of
 // these per subcommand (each CommandLine its own, so nothing a parse set outlives it) and

@@ -171,6 +171,12 @@ Result<Volume> LoadInput(const InputPlan& plan, RegionRequest* region) {
   return volume;
 }
 
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0 : n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
 Volume ViewOf(const std::shared_ptr<const Volume>& volume) {
   // Borrow fails only for samples that do not match their dimensions: a Volume's always do.
   auto v = Volume::Borrow(volume->dims(), volume->type(), volume->spacing(), volume->bytes(), volume->byte_size(), volume);

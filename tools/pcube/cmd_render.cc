@@ -334,11 +334,7 @@ std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const st
   const std::string& iso_source = setup.iso_source;
   const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
       crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
-  std::vector<double> sorted = frames_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.empty()           ? 0
-                        : sorted.size() % 2 == 1 ? sorted[sorted.size() / 2]
-                                                 : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  const double median = MedianOf(frames_ms);
   nlohmann::json j;
   j["input"] = volume->name();
   j["dims"] = {d[0], d[1], d[2]};
@@ -466,10 +462,8 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
     if (!(s = renderer.Render(opt, setup.kernels, *executor, &frame)).ok()) return fail(s);
     frames_ms.push_back(frame.stats.total_ms);
   }
-  std::vector<double> sorted = frames_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted.size() % 2 ? sorted[sorted.size() / 2]
-                                          : 0.5 * (sorted[sorted.size() / 2 - 1] + sorted[sorted.size() / 2]);
+  const double median = MedianOf(frames_ms);
+  const auto [fastest, slowest] = std::minmax_element(frames_ms.begin(), frames_ms.end());
   const FrameStats& st = frame.stats;
   const std::string filter(FilterName(opt.filter)), rays(RayModeName(opt.rays)), precision(PrecisionName(opt.precision)),
       crossing(CrossingName(opt.crossing)), roots(RootsName(opt.roots)), bound_skip(BoundSkipName(opt.experimental.bound_skip));
@@ -484,8 +478,7 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
                 setup.prefilter_bytes);
   }
   std::printf("frame time: median %.2f ms over %d frame%s (min %.2f, max %.2f); setup %.2f ms, traversal %.2f ms, shading %.2f ms\n",
-              median, setup.frames, setup.frames == 1 ? "" : "s", sorted.front(), sorted.back(), st.setup_ms, st.traverse_ms,
-              st.shade_ms);
+              median, setup.frames, setup.frames == 1 ? "" : "s", *fastest, *slowest, st.setup_ms, st.traverse_ms, st.shade_ms);
   std::printf(
       "relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
       "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",

@@ -222,11 +222,6 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
   return Status();
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-
 std::string MpiRender::StatsText(const Frame& composite, const std::vector<double>& frames_ms,
                                  const std::vector<double>& ranks) const {
   auto j = nlohmann::json::parse(StatsJsonText(setup_, composite, frames_ms, octree_bytes_));
@@ -271,7 +266,8 @@ void MpiRender::Report(const Frame& composite, const std::vector<double>& frames
               composite.height, std::string(FilterName(opt.filter)).c_str(), std::string(WalkName(frame_.stats.walk)).c_str(),
               frame_.stats.kernel.c_str(), size_, size_ == 1 ? "" : "s");
   std::printf("frame time: median %.2f ms over %d frame%s (render, gather, composite and shading); relevant rays %lld\n",
-              Median(frames_ms), setup_.frames, setup_.frames == 1 ? "" : "s", static_cast<long long>(composite.stats.relevant_rays));
+              MedianOf(frames_ms), setup_.frames, setup_.frames == 1 ? "" : "s",
+              static_cast<long long>(composite.stats.relevant_rays));
   for (int r = 0; r < size_; ++r) {
     const double* v = &ranks[static_cast<std::size_t>(r) * kRankValues];
     std::printf("rank %d: cubes [%g,%g)x[%g,%g)x[%g,%g), samples %s, octree %s, render %.2f ms, sent %.0f bytes, peak memory %s\n", r,

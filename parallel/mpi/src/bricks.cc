@@ -66,6 +66,19 @@ std::vector<int> BrickSplit::VisibilityOrder(const View& view, double offset) co
 namespace {
 constexpr std::size_t kHeaderBytes = 4 * sizeof(std::int32_t);
 constexpr std::size_t kPixelBytes = 1 + 7 * sizeof(float);
+
+// Where the runs of packed hits of n pixels start: the flags, then t, position and normal.
+template <typename Byte>
+struct Runs {
+  Byte *hit, *t, *position, *normal;
+  Runs(Byte* packed, std::size_t n) : hit(packed + kHeaderBytes), t(hit + n), position(t + 4 * n), normal(position + 12 * n) {}
+};
+
+// The rectangle of packed hits and its pixel count.
+std::size_t PackedRect(const std::uint8_t* bytes, std::int32_t r[4]) {
+  std::memcpy(r, bytes, 4 * sizeof(std::int32_t));
+  return static_cast<std::size_t>(r[2] - r[0]) * static_cast<std::size_t>(r[3] - r[1]);
+}
 }  // namespace
 
 void PackHits(const Frame& f, std::vector<std::uint8_t>* bytes) {
@@ -79,35 +92,30 @@ void PackHits(const Frame& f, std::vector<std::uint8_t>* bytes) {
   if (x1 <= x0) x0 = y0 = x1 = y1 = 0;
   const auto n = static_cast<std::size_t>(x1 - x0) * static_cast<std::size_t>(y1 - y0);
   bytes->resize(kHeaderBytes + n * kPixelBytes);
-  std::uint8_t* b = bytes->data();
   const std::int32_t rect[4] = {x0, y0, x1, y1};
-  std::memcpy(b, rect, sizeof rect);
-  std::uint8_t* hit = b + kHeaderBytes;
-  std::uint8_t* t = hit + n;  // the floats: t, then position, then normal, each a run
-  std::uint8_t* position = t + 4 * n;
-  std::uint8_t* normal = position + 12 * n;
+  std::memcpy(bytes->data(), rect, sizeof rect);
+  const Runs<std::uint8_t> out(bytes->data(), n);
   constexpr float kZero[3] = {0, 0, 0};
   std::size_t i = 0;
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x, ++i) {
       const std::size_t p = static_cast<std::size_t>(y) * f.width + x;
-      hit[i] = f.hit[p];
+      out.hit[i] = f.hit[p];
       // t, position and normal are defined only where hit (render.h): zeros elsewhere.
-      std::memcpy(t + 4 * i, f.hit[p] ? &f.t[p] : kZero, 4);
-      std::memcpy(position + 12 * i, f.hit[p] ? &f.position[3 * p] : kZero, 12);
-      std::memcpy(normal + 12 * i, f.hit[p] ? &f.normal[3 * p] : kZero, 12);
+      std::memcpy(out.t + 4 * i, f.hit[p] ? &f.t[p] : kZero, 4);
+      std::memcpy(out.position + 12 * i, f.hit[p] ? &f.position[3 * p] : kZero, 12);
+      std::memcpy(out.normal + 12 * i, f.hit[p] ? &f.normal[3 * p] : kZero, 12);
     }
 }
 
 Status CheckPackedHits(const PackedHits& h, int width, int height) {
   if (h.size < kHeaderBytes) return Status::Error("brick hits: " + std::to_string(h.size) + " bytes hold no rectangle");
   std::int32_t r[4];
-  std::memcpy(r, h.bytes, sizeof r);
+  const std::size_t n = PackedRect(h.bytes, r);
   const bool empty = r[0] == 0 && r[1] == 0 && r[2] == 0 && r[3] == 0;
   if (!empty && !(0 <= r[0] && r[0] < r[2] && r[2] <= width && 0 <= r[1] && r[1] < r[3] && r[3] <= height)) {
     return Status::Error("brick hits: the rectangle lies outside the frame");
   }
-  const auto n = static_cast<std::size_t>(r[2] - r[0]) * static_cast<std::size_t>(r[3] - r[1]);
   if (h.size != kHeaderBytes + n * kPixelBytes) return Status::Error("brick hits: the size does not match the rectangle");
   return Status();
 }
@@ -121,21 +129,16 @@ Status CompositeHits(const std::vector<PackedHits>& front_to_back, Frame* f) {
   f->normal.resize(3 * pixels);
   for (const PackedHits& h : front_to_back) {
     std::int32_t r[4];
-    std::memcpy(r, h.bytes, sizeof r);
-    const auto n = static_cast<std::size_t>(r[2] - r[0]) * static_cast<std::size_t>(r[3] - r[1]);
-    const std::uint8_t* hit = h.bytes + kHeaderBytes;
-    const std::uint8_t* t = hit + n;
-    const std::uint8_t* position = t + 4 * n;
-    const std::uint8_t* normal = position + 12 * n;
+    const Runs<const std::uint8_t> in(h.bytes, PackedRect(h.bytes, r));
     std::size_t i = 0;
     for (int y = r[1]; y < r[3]; ++y)
       for (int x = r[0]; x < r[2]; ++x, ++i) {
         const std::size_t p = static_cast<std::size_t>(y) * f->width + x;
-        if (f->hit[p] || !hit[i]) continue;  // an earlier brick's hit stands
-        f->hit[p] = hit[i];
-        std::memcpy(&f->t[p], t + 4 * i, 4);
-        std::memcpy(&f->position[3 * p], position + 12 * i, 12);
-        std::memcpy(&f->normal[3 * p], normal + 12 * i, 12);
+        if (f->hit[p] || !in.hit[i]) continue;  // an earlier brick's hit stands
+        f->hit[p] = in.hit[i];
+        std::memcpy(&f->t[p], in.t + 4 * i, 4);
+        std::memcpy(&f->position[3 * p], in.position + 12 * i, 12);
+        std::memcpy(&f->normal[3 * p], in.normal + 12 * i, 12);
       }
   }
   return Status();
