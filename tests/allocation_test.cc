@@ -100,20 +100,22 @@ TEST(Allocation, ARepeatedFrameAllocatesAFewTimesWhateverTheTilesAndCubes) {
 }
 
 // The image-order walk's verdicts on bricked leaves (9 bytes a leaf) are in the estimate.
-TEST(Allocation, TheEstimateCountsTheRaysLeafVerdicts) {
+TEST(Allocation, TheEstimateCountsTheKeptLeafVerdicts) {
+  // Bricked leaves of 4³ cubes keep their cubes' verdicts (leaf_verdicts.h), for either walk: a
+  // mark and a slot count per 64 leaves, and at most a quarter of the leaves' slots of 18 bytes.
   const Volume v({160, 120, 96}, SampleType::kUInt8, {1, 1, 1});
   RenderOptions o;
-  o.leaf_edge = 4;
-  o.walk = Walk::kCubes;
-  const auto cubes = EstimateFrameMemory(v, o, 1, true);
-  o.walk = Walk::kRays;
-  const auto rays = EstimateFrameMemory(v, o, 1, true);
-  ASSERT_TRUE(cubes.ok() && rays.ok());
-  EXPECT_EQ(rays->tables - cubes->tables, 40u * 30 * 24 * 9);
   o.leaf_edge = 8;  // 512 cubes a leaf: decided one by one, nothing kept
   const auto eight = EstimateFrameMemory(v, o, 1, true);
   ASSERT_TRUE(eight.ok());
-  EXPECT_EQ(eight->tables, cubes->tables);
+  const std::uint64_t leaves = 40 * 30 * 24;
+  for (Walk walk : {Walk::kCubes, Walk::kRays}) {
+    o.leaf_edge = 4;
+    o.walk = walk;
+    const auto four = EstimateFrameMemory(v, o, 1, true);
+    ASSERT_TRUE(four.ok());
+    EXPECT_EQ(four->tables - eight->tables, leaves / 64 * 16 + leaves / 4 * 18);
+  }
 }
 
 TEST(Allocation, TheFirstFrameStaysWithinItsMemoryEstimate) {

@@ -17,7 +17,7 @@ int FlippedOctant(int i, const int flip[3]) {
 
 template <typename T, bool kExperimental>
 FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
-    : ctx_(ctx), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx) {
+    : ctx_(ctx), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -26,11 +26,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   }
   iso_code_ = octree.IsoCode(opt.iso);
   leaf_edge_ = octree.leaf_edge();
-  // A leaf's codes cull where hi_code < iso_code and count as inside where lo_code > iso_code;
-  // for a cube's own net range (of P - iso) the same decisions are these two thresholds.
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  cull_below_ = iso_code_ == 0 ? -kInf : iso_code_ > 65535 ? kInf : octree.CodeValue(iso_code_ - 1) - opt.iso;
-  inside_from_ = iso_code_ >= 65535 ? kInf : octree.CodeValue(iso_code_ + 1) - opt.iso;
+  PCUBE_DCHECK((ctx.leaf_verdicts != nullptr) == KeepsLeafVerdicts(leaf_edge_));
   // A footprint is the projected box's bounding rectangle widened by a margin: half a pixel for
   // the quantized rays, whose pixel lists hold the pixels of a cube centre's quantized sub-pixel
   // cell (quantization.h); for exact rays only the rounding of the walk's accumulated centres
@@ -314,11 +310,34 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
       any = true;
     }
   if (!any) return;
+  // The verdicts on the rows' cubes: kept from earlier frames or tiles where the leaf has a
+  // slot and they are known (leaf_verdicts.h, leaves of ≤ 64 cubes); otherwise found from the
+  // leaf's samples (LeafBlock), which then also give the cubes their supports.
   LeafBlock<T>& block = sc.block;
-  block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
-             ctx_.opt.iso, rows);
-  const T* lo = block.lows();
-  const T* hi = block.highs();
+  LeafVerdicts* kept = ctx_.leaf_verdicts;
+  std::uint32_t wanted = 0;  // bit j + e·k: row (j, k)
+  std::int64_t slot = LeafVerdicts::kNoSlot;
+  if (kept != nullptr) {
+    for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
+    slot = kept->Slot(LeafIndex(x, y, z));
+  }
+  const bool known = slot != LeafVerdicts::kNoSlot && (kept->KnownRows(slot) & wanted) == wanted;
+  std::uint64_t not_below = 0, above = 0;
+  if (known) {
+    not_below = kept->NotBelow(slot), above = kept->Above(slot);
+  } else {
+    block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
+               ctx_.opt.iso, rows);
+    if (kept != nullptr) block.Verdicts(wanted, net_.cull_below, net_.inside_from, &not_below, &above);
+    if (slot != LeafVerdicts::kNoSlot) kept->Store(slot, wanted, not_below, above);
+  }
+  // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its range.
+  auto below_at = [&](int c) {
+    return kept != nullptr ? ((not_below >> c) & 1) == 0 : static_cast<double>(block.highs()[c]) <= net_.cull_below;
+  };
+  auto above_at = [&](int c) {
+    return kept != nullptr ? ((above >> c) & 1) != 0 : static_cast<double>(block.lows()[c]) >= net_.inside_from;
+  };
   const bool inside = CullInside();
   int order[3][LeafBlock<T>::kMaxEdge];
   BrickOrder(0, x * e, in_grid[0], order[0]);
@@ -331,15 +350,13 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
       const int j = order[1][jj];
       if (((rows[k] >> j) & 1) == 0) continue;
       const std::int64_t cj = y * e + j;
-      // Each cube's verdict from its net range, the row in one branch-free pass: 0 below the
-      // isovalue, 1 above it (culled unless on the domain's boundary), 2 to visit.
+      // Each cube's verdict, the row in one branch-free pass: 0 below the isovalue, 1 above it
+      // (culled unless on the domain's boundary), 2 to visit.
       std::uint8_t verdict[LeafBlock<T>::kMaxEdge];
       int to_visit = 0;
       for (int i = 0; i < in_grid[0]; ++i) {
         const int c = i + e * (j + e * k);
-        const bool below = static_cast<double>(hi[c]) <= cull_below_;
-        const bool above = inside && static_cast<double>(lo[c]) >= inside_from_;
-        verdict[i] = static_cast<std::uint8_t>(below ? 0 : above ? 1 : 2);
+        verdict[i] = static_cast<std::uint8_t>(below_at(c) ? 0 : inside && above_at(c) ? 1 : 2);
         to_visit |= verdict[i];
       }
       if (to_visit == 0) {  // the whole row lies below the isovalue
@@ -363,20 +380,21 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
           continue;
         }
         // The footprint before the support: a cube of a row with pending pixels may have none.
+        // Known verdicts leave the support to the batcher (FrameContext::Support: the same values).
         T support[kSupport];
         if (perspective_) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};
           PixelRect rect;
           if (BoxSkipped(tile, CubesBox(c0, c1), &rect, st)) continue;
-          block.Support(i, j, k, support);
-          ProcessCube(ci, cj, ck, 0, 0, 0, support, &rect, tile, sc, st);
+          if (!known) block.Support(i, j, k, support);
+          ProcessCube(ci, cj, ck, 0, 0, 0, known ? nullptr : support, &rect, tile, sc, st);
           continue;
         }
         double a, b, t;
         ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
         if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
-        block.Support(i, j, k, support);
-        ProcessCube(ci, cj, ck, a, b, t, support, nullptr, tile, sc, st);
+        if (!known) block.Support(i, j, k, support);
+        ProcessCube(ci, cj, ck, a, b, t, known ? nullptr : support, nullptr, tile, sc, st);
       }
     }
   }

@@ -57,6 +57,11 @@ class FrameWalk {
   // orthographic, the view's direction; perspective, outwards from the eye's cube.
   void BrickOrder(int a, std::int64_t first, int n, int* order) const;
   void PrepareLevels();
+  // Leaf (x, y, z)'s index in LeafVerdicts: x + dims_x·(y + dims_y·z).
+  std::size_t LeafIndex(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    const auto& d = ctx_.octree.LevelDims(0);
+    return static_cast<std::size_t>(x + d[0] * (y + d[1] * z));
+  }
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
@@ -84,8 +89,8 @@ class FrameWalk {
   int flip_[3];
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
-  double cull_below_ = 0, inside_from_ = 0;  // bricked leaves: a cube's net range against iso
-  double margin_ = 0.5;                      // of a footprint, in pixels (the constructor says why)
+  NetThresholds net_;    // bricked leaves: a cube's net range against iso
+  double margin_ = 0.5;  // of a footprint, in pixels (the constructor says why)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

@@ -89,6 +89,20 @@ void LeafBlock<T>::Support(int i, int j, int k, T* out) const {
     }
 }
 
+template <typename T>
+void LeafBlock<T>::Verdicts(std::uint32_t rows, double cull_below, double inside_from, std::uint64_t* not_below,
+                            std::uint64_t* above) const {
+  std::uint64_t nb = 0, ab = 0;
+  for (int r = 0; r < edge_ * edge_; ++r) {
+    if (((rows >> r) & 1) == 0) continue;
+    for (int c = edge_ * r; c < edge_ * (r + 1); ++c) {
+      nb |= static_cast<std::uint64_t>(static_cast<double>(hi_[c]) > cull_below) << c;
+      ab |= static_cast<std::uint64_t>(static_cast<double>(lo_[c]) >= inside_from) << c;
+    }
+  }
+  *not_below = nb, *above = ab;
+}
+
 template class LeafBlock<float>;
 template class LeafBlock<double>;
 

@@ -39,6 +39,10 @@ class LeafBlock {
   const T* highs() const { return hi_.data(); }
   // The cube's 27-slot support (GatherSupport's layout and values).
   void Support(int i, int j, int k, T* out) const;
+  // The verdicts on the cubes of `rows` (bit j + edge·k for the row (j, k) along x), as bits
+  // i + edge·(j + edge·k) (edge³ ≤ 64): not_below where the net's top lies above cull_below,
+  // above where its bottom lies at or above inside_from (NetThresholds); other rows' bits clear.
+  void Verdicts(std::uint32_t rows, double cull_below, double inside_from, std::uint64_t* not_below, std::uint64_t* above) const;
 
  private:
   int Cube(int i, int j, int k) const { return i + edge_ * (j + edge_ * k); }

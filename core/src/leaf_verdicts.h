@@ -1,43 +1,137 @@
-// The image-order walk's verdicts on the cubes of bricked leaves (internal to the renderer): for
-// each leaf of ≤ 64 cubes that a frame's rays enter, one bit per cube whose control net may hold
-// the isovalue, found once per frame (LeafBlock) instead of once per ray and shared by all
-// tiles. A leaf's word is a pure function of the leaf and the isovalue, so tiles that find it at
-// the same time store the same bits: relaxed atomics, with the flag published after the word.
+// The verdicts on the cubes of bricked leaves (internal to the renderer), kept from frame to frame
+// while the octree, the isovalue and the precision stay.
+//
+// A bricked leaf (octree.h) bounds its e³ cubes together; which of them can hold the isovalue
+// is found from their own control nets (LeafBlock), which needs the leaf's (e + 2)³ samples and
+// BrickNetRanges — most of a bricked frame when done for every leaf a frame enters. A cube's
+// verdict is a pure function of its samples, the octree's code thresholds and iso (the nets are
+// the values ControlNetRange gives, on every kernel: kernel.h), so it is found once and kept:
+// frames that move the camera, the light or the image at the same isovalue — exploring a scan —
+// reuse it; a new isovalue, octree or precision forgets it (Prepare).
+//
+// Kept for the leaves whose codes straddle the isovalue (lo_code ≤ iso_code ≤ hi_code), the
+// only ones a walk enters away from the grid's faces and the clipping's cuts, up to a quarter of
+// all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds two words of a bit per cube
+// (bit i + e·(j + e·k): "not below", the net's top above the cull threshold; "above", its bottom
+// at or above the inside threshold) and the rows of cubes (bit j + e·k) whose bits are known.
+// A walk finds only the rows it needs (the object-order walk's rows with pending pixels); tiles
+// that find a row at the same time store the same bits, so the words take them by relaxed
+// fetch_or and the rows are published after them (release / acquire).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
+#include <vector>
+
+#include "pcube/internal/octree.h"
 
 namespace pcube {
 
+// A cube's own net range (of P − iso) decided as the octree's codes decide a one-cube leaf: culled
+// where hi_code < iso_code — for the range, hi ≤ cull_below — and inside where lo_code >
+// iso_code — lo ≥ inside_from. Both walks and the kept verdicts use these.
+struct NetThresholds {
+  double cull_below = 0, inside_from = 0;
+  NetThresholds(const MinMaxOctree& octree, double iso) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const std::uint32_t code = octree.IsoCode(iso);
+    cull_below = code == 0 ? -kInf : code > 65535 ? kInf : octree.CodeValue(code - 1) - iso;
+    inside_from = code >= 65535 ? kInf : octree.CodeValue(code + 1) - iso;
+  }
+};
+
+// Whether frames over leaves of leaf_edge³ cubes keep verdicts (a word of ≤ 64 cube bits).
+inline bool KeepsLeafVerdicts(int leaf_edge) { return leaf_edge > 1 && leaf_edge * leaf_edge * leaf_edge <= 64; }
+
 class LeafVerdicts {
  public:
-  // Every leaf unknown, for a frame over `leaves` leaves.
-  void Reset(std::size_t leaves) {
-    if (leaves > capacity_) {
-      live_ = std::make_unique<std::atomic<std::uint64_t>[]>(leaves);
-      known_ = std::make_unique<std::atomic<std::uint8_t>[]>(leaves);
-      capacity_ = leaves;
+  static constexpr std::int64_t kNoSlot = -1;
+
+  // Before a frame over `octree` at `iso` (the frame's effective isovalue) in a precision of
+  // real_bytes: keeps what is known when all three are those of the frames before, otherwise
+  // forgets it and gives a slot to each leaf whose codes straddle iso.
+  void Prepare(const MinMaxOctree& octree, double iso, int real_bytes) {
+    if (octree_ == &octree && iso_ == iso && real_bytes_ == real_bytes) return;
+    octree_ = &octree, iso_ = iso, real_bytes_ = real_bytes;
+    const auto& d = octree.LevelDims(0);
+    const std::uint32_t iso_code = octree.IsoCode(iso);
+    const auto leaves = static_cast<std::size_t>(d[0] * d[1] * d[2]);
+    marks_.assign((leaves + 63) / 64, 0);
+    rank_.assign(marks_.size(), 0);
+    std::size_t slots = 0;
+    for (std::int64_t z = 0; z < d[2]; ++z)
+      for (std::int64_t y = 0; y < d[1]; ++y)
+        for (std::int64_t x = 0; x < d[0]; ++x) {
+          std::uint32_t lo, hi;
+          octree.Codes(0, x, y, z, &lo, &hi);
+          if (lo <= iso_code && iso_code <= hi) {
+            const auto leaf = static_cast<std::size_t>(x + d[0] * (y + d[1] * z));
+            marks_[leaf / 64] |= std::uint64_t{1} << (leaf % 64);
+          }
+        }
+    for (std::size_t w = 0; w < marks_.size(); ++w) {
+      rank_[w] = slots;
+      slots += static_cast<std::size_t>(std::popcount(marks_[w]));
     }
-    for (std::size_t i = 0; i < leaves; ++i) known_[i].store(0, std::memory_order_relaxed);
+    slots = std::min(slots, MaxSlots(leaves));
+    if (slots > capacity_) {
+      not_below_ = std::make_unique<std::atomic<std::uint64_t>[]>(slots);
+      above_ = std::make_unique<std::atomic<std::uint64_t>[]>(slots);
+      rows_ = std::make_unique<std::atomic<std::uint16_t>[]>(slots);
+      capacity_ = slots;
+    }
+    slots_ = slots;
+    for (std::size_t i = 0; i < slots; ++i) {
+      not_below_[i].store(0, std::memory_order_relaxed);
+      above_[i].store(0, std::memory_order_relaxed);
+      rows_[i].store(0, std::memory_order_relaxed);
+    }
   }
-  bool Find(std::size_t leaf, std::uint64_t* live) const {
-    if (known_[leaf].load(std::memory_order_acquire) == 0) return false;
-    *live = live_[leaf].load(std::memory_order_relaxed);
-    return true;
+  // The slot of leaf index x + dims_x·(y + dims_y·z), or kNoSlot.
+  std::int64_t Slot(std::size_t leaf) const {
+    const std::uint64_t word = marks_[leaf / 64], bit = std::uint64_t{1} << (leaf % 64);
+    if ((word & bit) == 0) return kNoSlot;
+    const std::uint64_t slot = rank_[leaf / 64] + static_cast<std::uint64_t>(std::popcount(word & (bit - 1)));
+    return slot < slots_ ? static_cast<std::int64_t>(slot) : kNoSlot;
   }
-  void Store(std::size_t leaf, std::uint64_t live) {
-    live_[leaf].store(live, std::memory_order_relaxed);
-    known_[leaf].store(1, std::memory_order_release);
+  // At most a quarter of the leaves get a slot (a volume of noise may straddle iso everywhere);
+  // the others' verdicts are found whenever a walk needs them.
+  static std::size_t MaxSlots(std::size_t leaves) { return (leaves + 3) / 4; }
+  // The most a frame over `leaves` leaves keeps (EstimateFrameMemory).
+  static std::uint64_t MaxBytes(std::uint64_t leaves) {
+    return (leaves + 63) / 64 * 2 * sizeof(std::uint64_t) + MaxSlots(static_cast<std::size_t>(leaves)) * kSlotBytes;
   }
-  std::size_t bytes() const { return capacity_ * (sizeof(std::uint64_t) + 1); }
+  // The rows whose bits are known; read before the words.
+  std::uint32_t KnownRows(std::int64_t slot) const { return rows_[static_cast<std::size_t>(slot)].load(std::memory_order_acquire); }
+  std::uint64_t NotBelow(std::int64_t slot) const {
+    return not_below_[static_cast<std::size_t>(slot)].load(std::memory_order_relaxed);
+  }
+  std::uint64_t Above(std::int64_t slot) const { return above_[static_cast<std::size_t>(slot)].load(std::memory_order_relaxed); }
+  // The bits of `rows` (those of other rows' cubes clear).
+  void Store(std::int64_t slot, std::uint32_t rows, std::uint64_t not_below, std::uint64_t above) {
+    const auto s = static_cast<std::size_t>(slot);
+    not_below_[s].fetch_or(not_below, std::memory_order_relaxed);
+    above_[s].fetch_or(above, std::memory_order_relaxed);
+    rows_[s].fetch_or(static_cast<std::uint16_t>(rows), std::memory_order_release);
+  }
+  std::size_t slots() const { return slots_; }
+  std::size_t bytes() const { return (marks_.capacity() + rank_.capacity()) * sizeof(std::uint64_t) + capacity_ * kSlotBytes; }
+  static constexpr std::size_t kSlotBytes = 2 * sizeof(std::uint64_t) + sizeof(std::uint16_t);
 
  private:
-  std::size_t capacity_ = 0;
-  std::unique_ptr<std::atomic<std::uint64_t>[]> live_;
-  std::unique_ptr<std::atomic<std::uint8_t>[]> known_;
+  const MinMaxOctree* octree_ = nullptr;
+  double iso_ = 0;
+  int real_bytes_ = 0;
+  std::vector<std::uint64_t> marks_;  // a bit per leaf: whether it has a slot
+  std::vector<std::uint64_t> rank_;   // slots before each word of marks_
+  std::size_t slots_ = 0, capacity_ = 0;
+  std::unique_ptr<std::atomic<std::uint64_t>[]> not_below_, above_;
+  std::unique_ptr<std::atomic<std::uint16_t>[]> rows_;
 };
 
 }  // namespace pcube

@@ -16,7 +16,8 @@ namespace pcube {
 // leaves — the cubes. The ray's cells are found in cube coordinates u = x − (centre offset − ½),
 // where cube i spans [i, i + 1) on each axis.
 template <typename T>
-RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), hits_(ctx), perspective_(ctx.view.perspective()) {
+RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
+    : ctx_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso), perspective_(ctx.view.perspective()) {
   const MinMaxOctree& octree = ctx.octree;
   for (int a = 0; a < 3; ++a) cubes_[a] = ctx.place.cubes[a];
   const std::int64_t e = octree.leaf_edge();
@@ -29,13 +30,10 @@ RayMarch<T>::RayMarch(const FrameContext<T>& ctx) : ctx_(ctx), crossings_(ctx), 
       while ((m.edge << m.shift) < levels_[i - 1].edge) ++m.shift;
   }
   PCUBE_DCHECK(static_cast<int>(levels_.size()) <= kMaxLevels);
-  leaf_verdicts_ = ctx.leaf_verdicts != nullptr;  // RenderWith gives them where UsesLeafVerdicts
-  PCUBE_DCHECK(leaf_verdicts_ == UsesLeafVerdicts(static_cast<int>(e)));
+  leaf_verdicts_ = ctx.leaf_verdicts != nullptr;  // RenderWith gives them where KeepsLeafVerdicts
+  PCUBE_DCHECK(leaf_verdicts_ == KeepsLeafVerdicts(static_cast<int>(e)));
   own_net_ = e * e * e > 64;
   iso_code_ = octree.IsoCode(ctx.opt.iso);
-  // The one-cube leaves' rule `hi_code < iso_code` for a cube's own net range of P − iso (as
-  // the object-order walk tests the cubes of bricked leaves).
-  cull_below_ = iso_code_ == 0 ? -std::numeric_limits<double>::infinity() : octree.CodeValue(iso_code_ - 1) - ctx.opt.iso;
 }
 
 template <typename T>
@@ -179,26 +177,55 @@ bool RayMarch<T>::NetCulled(const T* support) const {
   for (int c = 0; c < width; ++c)
     for (int b = 0; b < width; ++b)
       for (int a = 0; a < width; ++a) top = std::max(top, support[a + 3 * b + 9 * c]);
-  if (static_cast<double>(top) <= cull_below_) return true;
+  if (static_cast<double>(top) <= net_.cull_below) return true;
   T lo, hi;
   ControlNetRange(ctx_.opt.filter, support, &lo, &hi);
-  return static_cast<double>(hi) <= cull_below_;
+  return static_cast<double>(hi) <= net_.cull_below;
 }
 
+// A leaf the walk enters is not below the isovalue by its codes. One above it by them (lo_code >
+// iso_code, no slot) has every cube's net at least two code steps above the cull threshold: all
+// of them live (debug builds check it from the samples). The others' verdicts are kept in their
+// slot, or found each time where they have none.
 template <typename T>
 std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const {
   const Level& m = levels_[levels_.size() - 2];
-  const std::int64_t index = leaf[0] + m.dims[0] * (leaf[1] + m.dims[1] * leaf[2]);
-  std::uint64_t live = 0;
-  if (ctx_.leaf_verdicts->Find(static_cast<std::size_t>(index), &live)) return live;
   const int e = static_cast<int>(m.edge);
+  const std::uint32_t all_rows = (std::uint32_t{1} << (e * e)) - 1;
+  LeafVerdicts& kept = *ctx_.leaf_verdicts;
+  const std::int64_t slot = kept.Slot(static_cast<std::size_t>(leaf[0] + m.dims[0] * (leaf[1] + m.dims[1] * leaf[2])));
+  if (slot != LeafVerdicts::kNoSlot && kept.KnownRows(slot) == all_rows) return kept.NotBelow(slot);
+  bool above = false;
+  if (slot == LeafVerdicts::kNoSlot) {
+    std::uint32_t lo, hi;
+    ctx_.octree.Codes(m.octree_level, leaf[0], leaf[1], leaf[2], &lo, &hi);
+    above = lo > iso_code_;
+  }
+  const std::uint64_t all_cubes = ~std::uint64_t{0} >> (64 - e * e * e);
+  if (above && !kDebugChecks) return all_cubes;
   LeafBlock<T>& block = sc.block;
   block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, leaf[0] * e), ctx_.Local(1, leaf[1] * e),
              ctx_.Local(2, leaf[2] * e), e, ctx_.opt.iso);
-  const T* hi = block.highs();
-  for (int i = 0; i < e * e * e; ++i) live |= static_cast<std::uint64_t>(static_cast<double>(hi[i]) > cull_below_) << i;
-  ctx_.leaf_verdicts->Store(static_cast<std::size_t>(index), live);
-  return live;
+  std::uint64_t not_below = 0, inside = 0;
+  block.Verdicts(all_rows, net_.cull_below, net_.inside_from, &not_below, &inside);
+  if (above) {
+    PCUBE_DCHECK((not_below & InGridCubes(leaf, e)) == InGridCubes(leaf, e));
+    return all_cubes;
+  }
+  if (slot != LeafVerdicts::kNoSlot) kept.Store(slot, all_rows, not_below, inside);
+  return not_below;
+}
+
+// The bits of leaf (x, y, z)'s cubes that lie inside the grid (a leaf at its far edge may hold fewer).
+template <typename T>
+std::uint64_t RayMarch<T>::InGridCubes(const std::int64_t leaf[3], int e) const {
+  std::uint64_t bits = 0;
+  for (int k = 0; k < e; ++k)
+    for (int j = 0; j < e; ++j)
+      for (int i = 0; i < e; ++i)
+        if (leaf[0] * e + i < cubes_[0] && leaf[1] * e + j < cubes_[1] && leaf[2] * e + k < cubes_[2])
+          bits |= std::uint64_t{1} << (i + e * (j + e * k));
+  return bits;
 }
 
 template <typename T>

@@ -38,8 +38,6 @@ class RayMarch {
   // Rays marched at once: one vector of the widest target's float lanes (PairBatch::kFlushPairs).
   static constexpr int kLanes = static_cast<int>(PairBatch<T>::kFlushPairs);
   static constexpr int kMaxLevels = 24;
-  // Whether a frame over leaves of leaf_edge³ cubes keeps their verdicts (FrameContext::leaf_verdicts).
-  static bool UsesLeafVerdicts(int leaf_edge) { return leaf_edge > 1 && leaf_edge * leaf_edge * leaf_edge <= 64; }
 
  private:
   // A level the DDA steps through: cells of `edge` cubes per axis; `octree_level` ≥ 0 where the
@@ -81,7 +79,8 @@ class RayMarch {
   bool NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc) const;
   // The verdicts on the cubes of leaf (x, y, z): bit i + e·(j + e·k) set where cube (i, j, k)'s
   // net may hold the isovalue.
-  std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // found once a frame
+  std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // kept from frame to frame
+  std::uint64_t InGridCubes(const std::int64_t leaf[3], int e) const;
   // Adds a ray's counts to the tile's as it leaves the group.
   void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
@@ -95,7 +94,7 @@ class RayMarch {
   std::vector<Level> levels_;  // coarsest first, cubes last
   std::int64_t cubes_[3];
   std::uint32_t iso_code_ = 0;
-  double cull_below_ = 0;  // a cube's net range (of P − iso) at or below it cannot reach iso
+  NetThresholds net_;  // a cube's net range (of P − iso) against iso (leaf_verdicts.h)
   bool perspective_ = false;
   bool leaf_verdicts_ = false;  // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
   bool own_net_ = false;        // bricked leaves of more: each cube's net on its own (NetCulled)

@@ -98,11 +98,8 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
   const KeptRegion kept(frame.view, DomainBox(opt.filter, grid.samples));
   const Walk chosen = FrameWalkOf(opt, frame.view);
   const bool rays = chosen == Walk::kRays;
-  const bool leaf_verdicts = rays && RayMarch<T>::UsesLeafVerdicts(octree.leaf_edge());
-  if (leaf_verdicts) {
-    const auto& d = octree.LevelDims(0);
-    verdicts.Reset(static_cast<std::size_t>(d[0] * d[1] * d[2]));
-  }
+  const bool leaf_verdicts = KeepsLeafVerdicts(octree.leaf_edge());
+  if (leaf_verdicts) verdicts.Prepare(octree, opt.iso, static_cast<int>(sizeof(T)));
   const FrameContext<T> context{volume,
                                 octree,
                                 opt,
@@ -330,11 +327,11 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
     const double rays = static_cast<double>(o.ray_table) * o.ray_table * static_cast<double>(64 + real * (kKTableSize + 8));
     m.tables = static_cast<std::uint64_t>(std::min(lists + rays, 1e19));
   }
-  // The image-order walk over bricked leaves keeps a verdict word and a flag per leaf
-  // (leaf_verdicts.h), counted with the frame's tables.
-  if (FrameWalkOf(o, view.value()) == Walk::kRays && RayMarch<float>::UsesLeafVerdicts(o.leaf_edge)) {
+  // Frames over bricked leaves keep their cubes' verdicts (leaf_verdicts.h), counted with the
+  // frame's tables: at most LeafVerdicts::MaxBytes.
+  if (KeepsLeafVerdicts(o.leaf_edge)) {
     const std::array<std::int64_t, 3> leaves = MinMaxOctree::Plan(cubes, o.leaf_edge).dims[0];
-    m.tables += static_cast<std::uint64_t>(leaves[0] * leaves[1] * leaves[2]) * (sizeof(std::uint64_t) + 1);
+    m.tables += LeafVerdicts::MaxBytes(static_cast<std::uint64_t>(leaves[0] * leaves[1] * leaves[2]));
   }
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
   // The slot's batch: up to kFlushPairs queued pairs, then one more cube's (at most its footprint
@@ -367,7 +364,7 @@ struct Renderer::State {
   // that a frame allocates nothing per slot.
   std::vector<Scratch<float>> float_slots;
   std::vector<Scratch<double>> double_slots;
-  LeafVerdicts leaf_verdicts;  // the image-order walk's, over bricked leaves (one frame at a time)
+  LeafVerdicts leaf_verdicts;  // over bricked leaves, kept from frame to frame at the same isovalue
 
   const MinMaxOctree& Octree(Filter filter, int leaf_edge, const Kernels* kernels) {
     for (const auto& o : octrees)

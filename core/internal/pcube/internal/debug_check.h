@@ -5,6 +5,9 @@
 #pragma once
 
 #if defined(PCUBE_DCHECKS)
+namespace pcube {
+inline constexpr bool kDebugChecks = true;  // for checks that need more than a condition
+}
 #include <cstdio>
 #include <cstdlib>
 #define PCUBE_DCHECK(cond)                                                                 \
@@ -15,6 +18,9 @@
     }                                                                                      \
   } while (false)
 #else
+namespace pcube {
+inline constexpr bool kDebugChecks = false;
+}
 #define PCUBE_DCHECK(cond) \
   do {                     \
   } while (false && (cond))
