@@ -441,6 +441,9 @@ struct Way {
   int threads;
   std::shared_ptr<const Volume> volume;  // the renderer's volume, kept alive with the row
   std::string kernel = "auto";
+  // Odd iterations render at options.iso + iso_step: every frame at another isovalue than the
+  // one before (what keeps per-isovalue state from frame to frame then gains nothing).
+  double iso_step = 0;
 };
 // `make` gives the two ways when the row first runs: a large built-in volume is made (and its
 // octree built) only when its row is selected.
@@ -458,10 +461,14 @@ void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Wa
                                  if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, nullptr, ka)) return;
                                  if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, nullptr, kb)) return;
                                  std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
+                                 RenderOptions oa = a.options, ob = b.options;
                                  for (auto _ : state) {
+                                   const bool odd = ta.size() % 2 == 0;  // the warm-up frames were at options.iso
+                                   oa.iso = a.options.iso + (odd ? a.iso_step : 0);
+                                   ob.iso = b.options.iso + (odd ? b.iso_step : 0);
                                    double ma = 0, mb = 0;
-                                   if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, &ma, ka)) return;
-                                   if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, &mb, kb)) return;
+                                   if (!RenderOrSkip(state, *a.renderer, oa, *ea, &fa, &ma, ka)) return;
+                                   if (!RenderOrSkip(state, *b.renderer, ob, *eb, &fb, &mb, kb)) return;
                                    ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
                                    tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
                                    tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
@@ -492,7 +499,12 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     speedup; `speedup` = 1/ratio is reported too);
 //   Alternating/leaf:<N>/<scene>/<size>: A one-cube octree leaves (the paper's), B bricks of N³
 //     cubes whose cubes are tested from their samples, N = 4 and 8, at 512² and 128² (ratio: what
-//     the brick's 1/57 or 1/455 of the octree costs a frame, full size and zoomed out);
+//     the brick's 1/57 or 1/455 of the octree costs a frame, full size and zoomed out; the
+//     bricks' cube verdicts, found by the first frame, are kept: what exploring a scan at one
+//     isovalue costs);
+//   Alternating/leaf-new-iso:4/<scene>/<size>: the same with every frame at another isovalue
+//     than the frame before (iso and iso + 1e-4·max(1, |iso|) in turn), so that each bricked
+//     frame finds its verdicts anew (what dragging the isovalue costs);
 //   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
 //     never missing a thin surface costs);
 //   Alternating/pixels/<scene>: A 512², B 128² of the same view, also on ml:512 (ratio: the small frame's share,
@@ -518,6 +530,10 @@ void RegisterAlternatingRows() {
         one.leaf_edge = 1, brick.leaf_edge = leaf;
         RegisterAlternating("Alternating/leaf:" + std::to_string(leaf) + "/" + scene.name + "/" + std::to_string(size),
                             {renderer, one, 1, volume}, {renderer, brick, 1, volume});
+        if (leaf != 4) continue;
+        const double step = 1e-4 * std::max(1.0, std::fabs(one.iso));
+        RegisterAlternating("Alternating/leaf-new-iso:4/" + scene.name + "/" + std::to_string(size),
+                            {renderer, one, 1, volume, "auto", step}, {renderer, brick, 1, volume, "auto", step});
       }
     for (int size : {512, 256, 192, 128}) {
       RenderOptions cubes = SceneOptions(scene, size), rays = cubes;

@@ -87,7 +87,7 @@ if(TARGET pcube_mpi)
       "head|${mpi_data}/unc-cthead-paperlike/unc-cthead-paperlike.nrrd|--iso 40 --size 256|--dir 0,1,0 --up 0,0,-1|--dir 1,1,0.5 --up 0,0,-1"
       "brain|${mpi_data}/unc-mrbrain/unc-mrbrain.nrrd|--iso 1400 --size 256|--dir 1,0,0 --up 0,-1,0|--dir 1,-1,1 --up 0,-1,0"
       "head_raw|raw:${mpi_data}/unc-cthead-paperlike/unc-cthead-paperlike.nrrd|--iso 90 --size 192|--dir 0,1,0.2 --up 0,0,-1"
-      "ml|ml:41|--size 192|--dir 0,0,1 --up 0,1,0|--dir 1,2,3|--dir 1,1,0 --walk rays --leaf 4"
+      "ml|ml:41|--size 192|--dir 0,0,1 --up 0,1,0|--dir 1,2,3|--dir 1,1,0 --walk rays --leaf 1"
       "blocks|blocks:48|--size 160 --precision double|--dir 0,1,0|--dir -1,1,-2 --camera perspective|--dir 1,1,1 --filter trilinear")
   foreach(scene IN LISTS mpi_scenes)
     string(REPLACE "|" ";" fields "${scene}")

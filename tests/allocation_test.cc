@@ -102,13 +102,14 @@ TEST(Allocation, ARepeatedFrameAllocatesAFewTimesWhateverTheTilesAndCubes) {
 // The image-order walk's verdicts on bricked leaves (9 bytes a leaf) are in the estimate.
 TEST(Allocation, TheEstimateCountsTheKeptLeafVerdicts) {
   // Bricked leaves of 4³ cubes keep their cubes' verdicts (leaf_verdicts.h), for either walk: a
-  // mark and a slot count per 64 leaves, and at most a quarter of the leaves' slots of 18 bytes.
+  // mark and a slot count per 64 leaves, and at most a quarter of the leaves' slots of 18 bytes —
+  // leaves as the octree stores them: 40 × 30 × 24, the axes padded to its bricks of 8 leaves.
   const Volume v({160, 120, 96}, SampleType::kUInt8, {1, 1, 1});
   RenderOptions o;
   o.leaf_edge = 8;  // 512 cubes a leaf: decided one by one, nothing kept
   const auto eight = EstimateFrameMemory(v, o, 1, true);
   ASSERT_TRUE(eight.ok());
-  const std::uint64_t leaves = 40 * 30 * 24;
+  const std::uint64_t leaves = 40 * 32 * 24;
   for (Walk walk : {Walk::kCubes, Walk::kRays}) {
     o.leaf_edge = 4;
     o.walk = walk;

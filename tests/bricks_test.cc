@@ -114,7 +114,7 @@ TEST(Bricks, CompositedBricksAreTheWholeFrameBitwise) {
          o.camera.dir = {-1, -0.3, -0.6};
        }},
       {"rays", [](RenderOptions& o) { o.walk = Walk::kRays; }},
-      {"cubes-leaf4", [](RenderOptions& o) { o.walk = Walk::kCubes, o.leaf_edge = 4; }},
+      {"cubes-leaf1", [](RenderOptions& o) { o.walk = Walk::kCubes, o.leaf_edge = 1; }},
       {"rays-leaf8", [](RenderOptions& o) { o.walk = Walk::kRays, o.leaf_edge = 8; }},
       {"trilinear", [](RenderOptions& o) { o.filter = Filter::kTrilinear; }},
       {"sampled-quantized", [](RenderOptions& o) { o.roots = Roots::kSampled, o.rays = RayMode::kQuantized; }},

@@ -9,7 +9,7 @@ namespace {
 
 TEST(CommandLine, EachParseKeepsItsOwnOptions) {
   auto a = MakeCommandLine();
-  const char* args_a[] = {"pcube", "render", "ml:9", "--leaf", "4", "--filter", "trilinear", "--no-occlusion"};
+  const char* args_a[] = {"pcube", "render", "ml:9", "--leaf", "2", "--filter", "trilinear", "--no-occlusion"};
   ASSERT_FALSE(ParseCommandLine(*a, 8, args_a).has_value());
   auto b = MakeCommandLine();  // made after a's parse
   const char* args_b[] = {"pcube", "verify", "ml:9", "--rays", "quantized"};
@@ -18,11 +18,11 @@ TEST(CommandLine, EachParseKeepsItsOwnOptions) {
   RenderSetup sa, sb;
   ASSERT_TRUE(ParseRenderOptions(a->render_in, a->render_flags, *a->render, &sa).ok());
   ASSERT_TRUE(ParseRenderOptions(b->verify_in, b->verify_flags, *b->verify, &sb).ok());
-  EXPECT_EQ(sa.options.leaf_edge, 4);
+  EXPECT_EQ(sa.options.leaf_edge, 2);
   EXPECT_EQ(sa.options.filter, Filter::kTrilinear);
   EXPECT_FALSE(sa.options.experimental.occlusion);
   EXPECT_EQ(sa.options.rays, RayMode::kExact);
-  EXPECT_EQ(sb.options.leaf_edge, 1);
+  EXPECT_EQ(sb.options.leaf_edge, 4);  // the default
   EXPECT_EQ(sb.options.filter, Filter::kQuadratic);
   EXPECT_TRUE(sb.options.experimental.occlusion);
   EXPECT_EQ(sb.options.rays, RayMode::kQuantized);

@@ -133,7 +133,9 @@ TEST_F(CliTest, RenderWritesImageAovAndStats) {
   EXPECT_EQ(j["threads"], 1);
   EXPECT_EQ(j["options"]["steps"], 8);
   EXPECT_GT(j["work"]["cubes_visited"].get<long long>(), 0);
-  EXPECT_GE(j["work"]["nodes_visited"].get<long long>(), j["work"]["cubes_visited"].get<long long>() / 8);
+  // Bricks of 4³ cubes (the default): a node above the leaves holds 8 of them, 512 cubes.
+  EXPECT_GT(j["work"]["nodes_visited"].get<long long>(), 0);
+  EXPECT_GE(j["work"]["nodes_visited"].get<long long>(), j["work"]["cubes_visited"].get<long long>() / 512);
   EXPECT_EQ(Outputs(), (std::vector<std::string>{"a.json", "a.nrrd", "a.png"}));  // no temporaries left
 }
 

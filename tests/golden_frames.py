@@ -11,12 +11,12 @@ import sys
 import tempfile
 
 SCENES = [
-    "ml --size 96",
-    "ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3",
-    "blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16",
+    "ml --size 96 --leaf 1",
+    "ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3 --leaf 1",
+    "blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16 --leaf 1",
     "sphere --size 64 --precision double --leaf 4 --prefilter",
-    "blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25",
-    "ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14",
+    "blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25 --leaf 1",
+    "ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14 --leaf 1",
     "blocks:40 --size 64 --camera perspective --eye 20,20,20 --dir 1,0.2,0.3 --fov 90 --near 1 --clip-box 0,0,0,39,39,26 --leaf 4",
 ]
 

@@ -39,13 +39,13 @@ std::vector<Setting> Settings() {
          o.roots = Roots::kSampled;
          o.experimental.bound_skip = BoundSkip::kOn;
        }},
+      {"leaf1", [](RenderOptions& o) { o.leaf_edge = 1; }},  // the default: 4
       {"leaf2", [](RenderOptions& o) { o.leaf_edge = 2; }},
-      {"leaf4", [](RenderOptions& o) { o.leaf_edge = 4; }},
       {"leaf8", [](RenderOptions& o) { o.leaf_edge = 8; }},
-      {"trilinear-leaf4",
+      {"trilinear-leaf1",
        [](RenderOptions& o) {
          o.filter = Filter::kTrilinear;
-         o.leaf_edge = 4;
+         o.leaf_edge = 1;
        }},
       // Along an axis, every ray runs in a plane of cube faces or between them: ties in the DDA.
       {"axis",
@@ -66,11 +66,11 @@ std::vector<Setting> Settings() {
          o.camera.eye = Vec3{10, 11, 12};
          o.camera.fov_deg = 70;
        }},
-      {"perspective-leaf4",
+      {"perspective-leaf1",
        [](RenderOptions& o) {
          o.camera.kind = CameraKind::kPerspective;
          o.camera.azimuth_deg = 40;
-         o.leaf_edge = 4;
+         o.leaf_edge = 1;
        }},
       {"clip-plane",
        [](RenderOptions& o) {

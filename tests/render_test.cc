@@ -404,6 +404,7 @@ TEST(Render, InsideCullingDoesNotChangeTheImage) {
   // Occlusion skipping off: behind the blocks' faces it skips most of the interiors too (their
   // footprints are all hit by then), which would hide what this skip does alone.
   o.experimental.occlusion = false;
+  o.leaf_edge = 1;  // the interiors' nodes down to single cubes (bricks decide their cubes inside)
   auto on = r.Render(o, KernelsNamed("auto"));
   o.experimental.cull_inside = false;
   auto off = r.Render(o, KernelsNamed("auto"));
@@ -913,6 +914,7 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
     for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
       RenderOptions o = Options(100, 110, rays, Precision::kFloat);
       o.camera.dir = dir;
+      o.leaf_edge = 1;
       auto reference = r.Render(o, KernelsNamed("auto"));
       ASSERT_TRUE(reference.ok());
       for (int leaf : {2, 4, 8}) {

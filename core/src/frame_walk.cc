@@ -319,7 +319,7 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
   std::int64_t slot = LeafVerdicts::kNoSlot;
   if (kept != nullptr) {
     for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
-    slot = kept->Slot(LeafIndex(x, y, z));
+    slot = kept->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
   }
   const bool known = slot != LeafVerdicts::kNoSlot && (kept->KnownRows(slot) & wanted) == wanted;
   std::uint64_t not_below = 0, above = 0;

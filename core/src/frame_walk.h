@@ -57,11 +57,6 @@ class FrameWalk {
   // orthographic, the view's direction; perspective, outwards from the eye's cube.
   void BrickOrder(int a, std::int64_t first, int n, int* order) const;
   void PrepareLevels();
-  // Leaf (x, y, z)'s index in LeafVerdicts: x + dims_x·(y + dims_y·z).
-  std::size_t LeafIndex(std::int64_t x, std::int64_t y, std::int64_t z) const {
-    const auto& d = ctx_.octree.LevelDims(0);
-    return static_cast<std::size_t>(x + d[0] * (y + d[1] * z));
-  }
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,

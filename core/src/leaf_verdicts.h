@@ -58,22 +58,16 @@ class LeafVerdicts {
   void Prepare(const MinMaxOctree& octree, double iso, int real_bytes) {
     if (octree_ == &octree && iso_ == iso && real_bytes_ == real_bytes) return;
     octree_ = &octree, iso_ = iso, real_bytes_ = real_bytes;
-    const auto& d = octree.LevelDims(0);
     const std::uint32_t iso_code = octree.IsoCode(iso);
-    const auto leaves = static_cast<std::size_t>(d[0] * d[1] * d[2]);
+    const std::size_t leaves = octree.LeafSlots();
+    const std::uint16_t* codes = octree.LeafCodes();
     marks_.assign((leaves + 63) / 64, 0);
     rank_.assign(marks_.size(), 0);
     std::size_t slots = 0;
-    for (std::int64_t z = 0; z < d[2]; ++z)
-      for (std::int64_t y = 0; y < d[1]; ++y)
-        for (std::int64_t x = 0; x < d[0]; ++x) {
-          std::uint32_t lo, hi;
-          octree.Codes(0, x, y, z, &lo, &hi);
-          if (lo <= iso_code && iso_code <= hi) {
-            const auto leaf = static_cast<std::size_t>(x + d[0] * (y + d[1] * z));
-            marks_[leaf / 64] |= std::uint64_t{1} << (leaf % 64);
-          }
-        }
+    for (std::size_t leaf = 0; leaf < leaves; ++leaf) {
+      const bool straddles = codes[2 * leaf] <= iso_code && iso_code <= codes[2 * leaf + 1];
+      marks_[leaf / 64] |= static_cast<std::uint64_t>(straddles) << (leaf % 64);
+    }
     for (std::size_t w = 0; w < marks_.size(); ++w) {
       rank_[w] = slots;
       slots += static_cast<std::size_t>(std::popcount(marks_[w]));
@@ -92,7 +86,7 @@ class LeafVerdicts {
       rows_[i].store(0, std::memory_order_relaxed);
     }
   }
-  // The slot of leaf index x + dims_x·(y + dims_y·z), or kNoSlot.
+  // The slot of the leaf stored at octree.LeafSlot(x, y, z), or kNoSlot.
   std::int64_t Slot(std::size_t leaf) const {
     const std::uint64_t word = marks_[leaf / 64], bit = std::uint64_t{1} << (leaf % 64);
     if ((word & bit) == 0) return kNoSlot;

@@ -193,7 +193,7 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
   const int e = static_cast<int>(m.edge);
   const std::uint32_t all_rows = (std::uint32_t{1} << (e * e)) - 1;
   LeafVerdicts& kept = *ctx_.leaf_verdicts;
-  const std::int64_t slot = kept.Slot(static_cast<std::size_t>(leaf[0] + m.dims[0] * (leaf[1] + m.dims[1] * leaf[2])));
+  const std::int64_t slot = kept.Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(leaf[0], leaf[1], leaf[2])));
   if (slot != LeafVerdicts::kNoSlot && kept.KnownRows(slot) == all_rows) return kept.NotBelow(slot);
   bool above = false;
   if (slot == LeafVerdicts::kNoSlot) {

@@ -330,8 +330,7 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
   // Frames over bricked leaves keep their cubes' verdicts (leaf_verdicts.h), counted with the
   // frame's tables: at most LeafVerdicts::MaxBytes.
   if (KeepsLeafVerdicts(o.leaf_edge)) {
-    const std::array<std::int64_t, 3> leaves = MinMaxOctree::Plan(cubes, o.leaf_edge).dims[0];
-    m.tables += LeafVerdicts::MaxBytes(static_cast<std::uint64_t>(leaves[0] * leaves[1] * leaves[2]));
+    m.tables += LeafVerdicts::MaxBytes(static_cast<std::uint64_t>(MinMaxOctree::Plan(cubes, o.leaf_edge).slots[0]));
   }
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
   // The slot's batch: up to kFlushPairs queued pairs, then one more cube's (at most its footprint

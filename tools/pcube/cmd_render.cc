@@ -117,7 +117,8 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   app->add_option("--kernel", g.kernel, "kernel: " + KernelNames())->capture_default_str();
   app->add_option("--threads", g.threads, "worker threads (0: all cores)")->capture_default_str();
   app->add_option("--tile", g.tile, "tile edge in pixels")->capture_default_str();
-  app->add_option("--leaf", g.leaf, "octree leaves of N³ cubes: 1 (the paper's), 2, 4 or 8 (smaller octree, slower frames)")
+  app->add_option("--leaf", g.leaf,
+                  "octree leaves of N³ cubes: 4 (bricks: 1/57 of the paper's octree), 2, 8, or 1 (the paper's: one a cube)")
       ->capture_default_str();
   app->add_option("--frames", g.frames, "render this many frames and report their times")->capture_default_str();
   app->add_flag("--prefilter", g.prefilter, "interpolating quadratic spline: prefilter the samples into B-spline coefficients");

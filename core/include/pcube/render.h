@@ -93,10 +93,12 @@ struct RenderOptions {
   int subdivisions = 64;  // sub-pixel positions per axis for the pixel lists (paper: 64)
   int ray_table = 64;     // precomputed rays per axis of the hexagon's rectangle (paper: 64)
   int tile = 64;          // tile edge in pixels
-  // Octree leaves of leaf_edge³ cubes: 1 (the paper's one per cube) or bricks of 2, 4 or 8,
-  // whose octree takes a fraction of the memory for somewhat slower frames (bench rows
-  // Alternating/leaf:4 and leaf:8, `pcube info` gives the sizes).
-  int leaf_edge = 1;
+  // Octree leaves of leaf_edge³ cubes: bricks of 4 (the default), 2 or 8, or 1 (the paper's one
+  // per cube). A brick's cubes are decided by their own control nets, found by the first frame
+  // at an isovalue and kept for the frames after it, so every size culls the same cubes and
+  // renders the same frame; the sizes differ in memory and time (`pcube info` gives the
+  // octree's bytes; bench rows Alternating/leaf:4, leaf:8 and leaf-new-iso:4 the frames').
+  int leaf_edge = 4;
   CameraParams camera;
   ShadingParams shading;
   ExperimentalOptions experimental;

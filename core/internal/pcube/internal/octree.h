@@ -71,6 +71,11 @@ class MinMaxOctree {
     *lo = code[0];
     *hi = code[1];
   }
+  // The leaves' codes in storage order, lo and hi per storage slot (LeafSlot); slots past the
+  // grid's edge hold the empty bound lo = 65535, hi = 0.
+  const std::uint16_t* LeafCodes() const { return levels_.empty() ? nullptr : levels_[0].data(); }
+  std::size_t LeafSlots() const { return levels_.empty() ? 0 : levels_[0].size() / 2; }
+  std::int64_t LeafSlot(std::int64_t x, std::int64_t y, std::int64_t z) const { return Slot(0, x, y, z); }
   std::uint32_t IsoCode(double iso) const;
   // The codes a leaf bound [lo, hi] is stored with: the largest code whose value is ≤ lo and the
   // smallest whose value is ≥ hi (so decoded bounds always enclose the true ones).
