@@ -53,6 +53,46 @@ TEST(MinMaxOctree, BoundsNeverExcludeTheFieldOnRandomVolumes) {
   }
 }
 
+TEST(MinMaxOctree, ByteCodesAreTheSixteenBitCodes) {
+  // Integer samples spanning ≤ 255 keep their codes as bytes. The same samples as 16-bit ones with
+  // one more value at the far corner (span 256: 16-bit codes, the same offset and scale) give
+  // every leaf away from that corner the same codes, in twice the storage.
+  const Volume v8 = test::RandomVolume({21, 18, 15}, SampleType::kUInt8, 0, 255, 44);
+  Volume v16(v8.dims(), SampleType::kUInt16, v8.spacing());
+  const auto& d = v8.dims();
+  for (std::int64_t k = 0; k < d[2]; ++k)
+    for (std::int64_t j = 0; j < d[1]; ++j)
+      for (std::int64_t i = 0; i < d[0]; ++i) v16.Set(i, j, k, v8.At(i, j, k));
+  v16.Set(d[0] - 1, d[1] - 1, d[2] - 1, 256);
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+    for (int leaf : {1, 4}) {
+      const MinMaxOctree bytes(v8, f, leaf), wide(v16, f, leaf);
+      ASSERT_EQ(bytes.sample_min(), wide.sample_min());
+      EXPECT_TRUE(bytes.byte_codes());
+      EXPECT_FALSE(wide.byte_codes());
+      EXPECT_LT(bytes.bytes(), wide.bytes());
+      if (leaf == 1) EXPECT_LT(static_cast<double>(bytes.bytes()), 0.55 * static_cast<double>(wide.bytes()));
+      const auto& n = bytes.LevelDims(0);
+      std::int64_t compared = 0;
+      for (std::int64_t z = 0; z < n[2]; ++z)
+        for (std::int64_t y = 0; y < n[1]; ++y)
+          for (std::int64_t x = 0; x < n[0]; ++x) {
+            // Leaves holding a cube whose support may reach the corner sample are left out.
+            const std::int64_t c[3] = {x, y, z};
+            bool near_corner = true;
+            for (int a = 0; a < 3; ++a) near_corner &= (c[a] + 1) * leaf > CubeCount(f, d[a]) - 3;
+            if (near_corner) continue;
+            std::uint32_t lo, hi, wlo, whi;
+            bytes.Codes(0, x, y, z, &lo, &hi);
+            wide.Codes(0, x, y, z, &wlo, &whi);
+            ASSERT_EQ(lo, wlo) << "leaf " << x << "," << y << "," << z;
+            ASSERT_EQ(hi, whi) << "leaf " << x << "," << y << "," << z;
+            ++compared;
+          }
+      EXPECT_GT(compared, n[0] * n[1] * n[2] / 2);
+    }
+}
+
 TEST(MinMaxOctree, BrickedLeavesBoundEveryCubeTheyHold) {
   // Leaves of 2³, 4³ and 8³ cubes (grids not multiples of the brick, so edge bricks are cut).
   std::uint32_t seed = 70;

@@ -60,12 +60,13 @@ class LeafVerdicts {
     octree_ = &octree, iso_ = iso, real_bytes_ = real_bytes;
     const std::uint32_t iso_code = octree.IsoCode(iso);
     const std::size_t leaves = octree.LeafSlots();
-    const std::uint16_t* codes = octree.LeafCodes();
     marks_.assign((leaves + 63) / 64, 0);
     rank_.assign(marks_.size(), 0);
     std::size_t slots = 0;
     for (std::size_t leaf = 0; leaf < leaves; ++leaf) {
-      const bool straddles = codes[2 * leaf] <= iso_code && iso_code <= codes[2 * leaf + 1];
+      std::uint32_t lo, hi;
+      octree.LeafCodes(leaf, &lo, &hi);
+      const bool straddles = lo <= iso_code && iso_code <= hi;
       marks_[leaf / 64] |= static_cast<std::uint64_t>(straddles) << (leaf % 64);
     }
     for (std::size_t w = 0; w < marks_.size(); ++w) {

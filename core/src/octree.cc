@@ -285,6 +285,17 @@ void MinMaxOctree::Build(const Volume& volume, const Kernels* kernels, const Win
           levels_[level][2 * i + 1] = mx;
         }
   }
+  // Integer samples spanning ≤ 255 have codes 0..255 (value − minimum): kept as bytes, the empty
+  // bound of padding slots (65535, 0) becoming (255, 0).
+  if (scale_ == 1 && sample_max_ - sample_min_ <= 255) {
+    for (const auto& wide : levels_) {
+      std::vector<std::uint8_t> narrow(wide.size());
+      for (std::size_t i = 0; i < wide.size(); ++i) narrow[i] = static_cast<std::uint8_t>(std::min<std::uint16_t>(wide[i], 255));
+      byte_levels_.push_back(std::move(narrow));
+    }
+    levels_.clear();
+    levels_.shrink_to_fit();
+  }
 }
 
 MinMaxOctree::Layout MinMaxOctree::Plan(const std::array<std::int64_t, 3>& cubes, int leaf_edge) {
@@ -323,6 +334,7 @@ std::size_t MinMaxOctree::bytes() const {
   std::size_t b = sizeof(*this) +
                   layout_.dims.size() * (sizeof(layout_.dims[0]) + sizeof(layout_.bricks[0]) + sizeof(layout_.slots[0]));
   for (const auto& l : levels_) b += l.size() * sizeof(std::uint16_t);
+  for (const auto& l : byte_levels_) b += l.size();
   return b;
 }
 

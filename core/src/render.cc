@@ -165,6 +165,7 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
 
   st.setup_ms = ElapsedMs(start, setup_end);
   st.table_bytes = qrays ? qrays->bytes() : 0;
+  st.verdict_bytes = leaf_verdicts ? verdicts.bytes() : 0;
   st.tiles = tiles;
   st.threads = executor.Slots();
   st.kernel = kernel->Name();

@@ -356,6 +356,7 @@ std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const st
   j["octree_bytes"] = octree_bytes;
   j["volume_bytes"] = volume->byte_size();
   j["table_bytes"] = st.table_bytes;
+  j["verdict_bytes"] = st.verdict_bytes;
   j["phases_ms"] = {{"setup", st.setup_ms}, {"traversal", st.traverse_ms}, {"shading", st.shade_ms}};
   j["tiles"] = st.tiles;
   j["max_tile_ms"] = st.max_tile_ms;
@@ -482,12 +483,12 @@ int RunRender(const InputOptions& in, const RenderFlags& flags, const CLI::App& 
               median, setup.frames, setup.frames == 1 ? "" : "s", *fastest, *slowest, st.setup_ms, st.traverse_ms, st.shade_ms);
   std::printf(
       "relevant rays %lld, ray-cube pairs %lld (%.2f per relevant ray, %lld decided by the bound); work of %d tiles: "
-      "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes\n",
+      "cubes visited %lld, nodes and cubes culled %lld, occluded %lld; octree %zu bytes, verdicts %zu bytes\n",
       static_cast<long long>(st.relevant_rays), static_cast<long long>(st.ray_cube_pairs),
       st.relevant_rays ? static_cast<double>(st.ray_cube_pairs) / static_cast<double>(st.relevant_rays) : 0.0,
       static_cast<long long>(st.pairs_bounded), st.tiles, static_cast<long long>(st.work.cubes_visited),
       static_cast<long long>(st.work.cubes_culled + st.work.nodes_culled), static_cast<long long>(st.work.nodes_occluded),
-      octree_bytes);
+      octree_bytes, st.verdict_bytes);
 
   if (!(s = WriteRenderOutputs(setup, frame, [&] { return StatsJsonText(setup, frame, frames_ms, octree_bytes); })).ok())
     return fail(s);

@@ -60,6 +60,7 @@ enum RankValue {
   kSendMs,
   kBytesSent,
   kOctreeBytes,
+  kVerdictBytes,
   kSampleBytes,
   kPeakBytes,
   kHitPixels,
@@ -213,6 +214,7 @@ Status MpiRender::RenderFrame(Frame* composite, std::vector<double>* mine) {
   v[kSendMs] = Ms(t1, t2);
   v[kBytesSent] = static_cast<double>(packed_.size());
   v[kOctreeBytes] = static_cast<double>(octree_bytes_);
+  v[kVerdictBytes] = static_cast<double>(frame_.stats.verdict_bytes);
   v[kSampleBytes] = static_cast<double>(setup_.volume.byte_size());
   v[kPeakBytes] = static_cast<double>(PeakResidentBytes());
   v[kHitPixels] = static_cast<double>(frame_.stats.relevant_rays);
@@ -229,11 +231,11 @@ std::string MpiRender::StatsText(const Frame& composite, const std::vector<doubl
   // counts the pairs of its own cubes, also behind another brick's hits).
   j["dims"] = {brick_.grid[0], brick_.grid[1], brick_.grid[2]};
   j["volume_bytes"] = static_cast<std::uint64_t>(brick_.grid[0] * brick_.grid[1] * brick_.grid[2]) * SampleBytes(setup_.volume.type());
-  double pairs = 0, octree = 0;
+  double pairs = 0, octree = 0, verdicts = 0;
   nlohmann::json per_rank = nlohmann::json::array();
   for (int r = 0; r < size_; ++r) {
     const double* v = &ranks[static_cast<std::size_t>(r) * kRankValues];
-    pairs += v[kPairs], octree += v[kOctreeBytes];
+    pairs += v[kPairs], octree += v[kOctreeBytes], verdicts += v[kVerdictBytes];
     per_rank.push_back({{"rank", r},
                         {"cubes_lo", {v[kCubeLo], v[kCubeLo + 1], v[kCubeLo + 2]}},
                         {"cubes_hi", {v[kCubeHi], v[kCubeHi + 1], v[kCubeHi + 2]}},
@@ -242,6 +244,7 @@ std::string MpiRender::StatsText(const Frame& composite, const std::vector<doubl
                         {"bytes_sent", v[kBytesSent]},
                         {"sample_bytes", v[kSampleBytes]},
                         {"octree_bytes", v[kOctreeBytes]},
+                        {"verdict_bytes", v[kVerdictBytes]},
                         {"peak_resident_bytes", v[kPeakBytes]},
                         {"hit_pixels", v[kHitPixels]},
                         {"ray_cube_pairs", v[kPairs]}});
@@ -249,6 +252,7 @@ std::string MpiRender::StatsText(const Frame& composite, const std::vector<doubl
   j["ray_cube_pairs"] = static_cast<std::int64_t>(pairs);
   j["pairs_per_relevant_ray"] = composite.stats.relevant_rays ? pairs / static_cast<double>(composite.stats.relevant_rays) : 0.0;
   j["octree_bytes"] = static_cast<std::uint64_t>(octree);
+  j["verdict_bytes"] = static_cast<std::uint64_t>(verdicts);
   j["mpi"] = {{"ranks", size_},
               {"split", "k-d by cube count, cut across the view"},
               {"composite", "direct send to rank 0, front to back"},
@@ -270,11 +274,13 @@ void MpiRender::Report(const Frame& composite, const std::vector<double>& frames
               static_cast<long long>(composite.stats.relevant_rays));
   for (int r = 0; r < size_; ++r) {
     const double* v = &ranks[static_cast<std::size_t>(r) * kRankValues];
-    std::printf("rank %d: cubes [%g,%g)x[%g,%g)x[%g,%g), samples %s, octree %s, render %.2f ms, sent %.0f bytes, peak memory %s\n", r,
-                v[kCubeLo], v[kCubeHi], v[kCubeLo + 1], v[kCubeHi + 1], v[kCubeLo + 2], v[kCubeHi + 2],
-                ByteText(static_cast<std::uint64_t>(v[kSampleBytes])).c_str(),
-                ByteText(static_cast<std::uint64_t>(v[kOctreeBytes])).c_str(), v[kRenderMs], v[kBytesSent],
-                ByteText(static_cast<std::uint64_t>(v[kPeakBytes])).c_str());
+    std::printf(
+        "rank %d: cubes [%g,%g)x[%g,%g)x[%g,%g), samples %s, octree %s, verdicts %s, render %.2f ms, sent %.0f bytes, "
+        "peak memory %s\n",
+        r, v[kCubeLo], v[kCubeHi], v[kCubeLo + 1], v[kCubeHi + 1], v[kCubeLo + 2], v[kCubeHi + 2],
+        ByteText(static_cast<std::uint64_t>(v[kSampleBytes])).c_str(), ByteText(static_cast<std::uint64_t>(v[kOctreeBytes])).c_str(),
+        ByteText(static_cast<std::uint64_t>(v[kVerdictBytes])).c_str(), v[kRenderMs], v[kBytesSent],
+        ByteText(static_cast<std::uint64_t>(v[kPeakBytes])).c_str());
   }
 }
 

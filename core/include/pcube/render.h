@@ -148,6 +148,9 @@ struct FrameStats {
   double total_ms = 0;  // wall time of the frame
   double max_tile_ms = 0, mean_tile_ms = 0;
   std::size_t table_bytes = 0;  // quantization tables
+  // Bricked leaves: the verdicts on their cubes the Renderer keeps for this isovalue (found by
+  // the first frame at it, reused by the frames after it), 0 for one-cube leaves.
+  std::size_t verdict_bytes = 0;
   int tiles = 0;
   int threads = 1;
   std::string kernel;

@@ -15,7 +15,9 @@
 // Storage: a pyramid of levels (level 0 = cubes, each level halves every axis, rounding up), so
 // children need no pointers. Bounds are 16-bit codes of the volume's value range, min rounded
 // down and max rounded up (exact for 8- and 16-bit data): 4 bytes per leaf, about 1.14 × 4 bytes
-// per cube in all — 2.3× a 16-bit volume, near the paper's 2.5× with pointers.
+// per cube in all — 2.3× a 16-bit volume, near the paper's 2.5× with pointers. Where every code
+// fits a byte (integer samples spanning ≤ 255: 8-bit scans) they are stored as bytes, half of
+// that, the same codes.
 // The three finest levels are stored in bricks (8³ cubes, 4³ and 2³ nodes) in Morton order, so
 // that the 8 children of every node lie in one 32-byte run: the front-to-back walk then touches
 // one cache line per node instead of four. Coarser levels are linear.
@@ -55,27 +57,28 @@ class MinMaxOctree {
 
   Filter filter() const { return filter_; }
   int leaf_edge() const { return leaf_edge_; }
-  int levels() const { return static_cast<int>(levels_.size()); }
+  int levels() const { return static_cast<int>(layout_.dims.size()); }
   const std::array<std::int64_t, 3>& LevelDims(int level) const { return layout_.dims[level]; }
   // Conservative value bounds of node (x,y,z) at `level` (0 = one leaf of leaf_edge³ cubes).
   void Bounds(int level, std::int64_t x, std::int64_t y, std::int64_t z, double* lo, double* hi) const {
-    const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
-    *lo = offset_ + scale_ * code[0];
-    *hi = offset_ + scale_ * code[1];
+    std::uint32_t c0, c1;
+    Codes(level, x, y, z, &c0, &c1);
+    *lo = offset_ + scale_ * c0;
+    *hi = offset_ + scale_ * c1;
   }
   // The same bounds as codes: value = offset + scale·code. IsoCode(iso) is the smallest code
   // whose value is ≥ iso, so `hi < iso` ⇔ `hi_code < IsoCode(iso)` and `lo ≥ iso` ⇔
   // `lo_code ≥ IsoCode(iso)`: the traversal compares integers.
   void Codes(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t* lo, std::uint32_t* hi) const {
-    const std::uint16_t* code = &levels_[level][2 * Slot(level, x, y, z)];
-    *lo = code[0];
-    *hi = code[1];
+    StoredCodes(level, static_cast<std::size_t>(Slot(level, x, y, z)), lo, hi);
   }
-  // The leaves' codes in storage order, lo and hi per storage slot (LeafSlot); slots past the
-  // grid's edge hold the empty bound lo = 65535, hi = 0.
-  const std::uint16_t* LeafCodes() const { return levels_.empty() ? nullptr : levels_[0].data(); }
-  std::size_t LeafSlots() const { return levels_.empty() ? 0 : levels_[0].size() / 2; }
+  // The leaves in storage order: their count (LeafSlot numbers them) and the codes of one; slots
+  // past the grid's edge hold an empty bound (lo > hi).
+  std::size_t LeafSlots() const { return static_cast<std::size_t>(layout_.slots.empty() ? 0 : layout_.slots[0]); }
   std::int64_t LeafSlot(std::int64_t x, std::int64_t y, std::int64_t z) const { return Slot(0, x, y, z); }
+  void LeafCodes(std::size_t slot, std::uint32_t* lo, std::uint32_t* hi) const { StoredCodes(0, slot, lo, hi); }
+  // Whether the codes are stored as bytes.
+  bool byte_codes() const { return !byte_levels_.empty(); }
   std::uint32_t IsoCode(double iso) const;
   // The codes a leaf bound [lo, hi] is stored with: the largest code whose value is ≤ lo and the
   // smallest whose value is ≥ hi (so decoded bounds always enclose the true ones).
@@ -117,6 +120,15 @@ class MinMaxOctree {
   // Bits 0..2 of v moved to bits 0, 3, 6.
   static std::int64_t Spread(std::int64_t v) { return (v & 1) | ((v & 2) << 2) | ((v & 4) << 4); }
   void Build(const Volume& volume, const Kernels* kernels, const Window* window);
+  void StoredCodes(int level, std::size_t slot, std::uint32_t* lo, std::uint32_t* hi) const {
+    if (!byte_levels_.empty()) {
+      const std::uint8_t* code = &byte_levels_[static_cast<std::size_t>(level)][2 * slot];
+      *lo = code[0], *hi = code[1];
+    } else {
+      const std::uint16_t* code = &levels_[static_cast<std::size_t>(level)][2 * slot];
+      *lo = code[0], *hi = code[1];
+    }
+  }
 
   Filter filter_ = Filter::kQuadratic;
   int leaf_edge_ = 1;
@@ -124,7 +136,8 @@ class MinMaxOctree {
   double sample_min_ = 0, sample_max_ = 0;
   bool samples_finite_ = true;
   Layout layout_;
-  std::vector<std::vector<std::uint16_t>> levels_;
+  std::vector<std::vector<std::uint16_t>> levels_;      // the codes while building, and after it where any exceeds 255
+  std::vector<std::vector<std::uint8_t>> byte_levels_;  // otherwise (empty: 255, 0)
 };
 
 }  // namespace pcube
