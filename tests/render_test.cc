@@ -910,9 +910,12 @@ TEST(Render, BrickedLeavesGiveTheSameImage) {
   Renderer r(blocks.value());
   // Views along each octant's diagonal sign pattern, so that every axis is walked both ways
   // (the cubes of a brick front to back along −x, −y and −z too).
+  // Isovalue 100.5: one code below it is 100, the top of many cubes' nets (the blocks' 0 and 200
+  // average to it), where a brick's cube must be culled as the one-cube leaf's code culls it.
   for (const Vec3& dir : {Vec3{0.3, 1, 0.45}, Vec3{-0.45, -1, -0.3}, Vec3{-1, 0.35, -0.2}})
-    for (RayMode rays : {RayMode::kQuantized, RayMode::kExact}) {
-      RenderOptions o = Options(100, 110, rays, Precision::kFloat);
+    for (const auto& [rays, iso] :
+         {std::pair{RayMode::kQuantized, 100.0}, std::pair{RayMode::kExact, 100.0}, std::pair{RayMode::kExact, 100.5}}) {
+      RenderOptions o = Options(iso, 110, rays, Precision::kFloat);
       o.camera.dir = dir;
       o.leaf_edge = 1;
       auto reference = r.Render(o, KernelsNamed("auto"));

@@ -273,10 +273,11 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
 // The cubes of a leaf, front to back (each axis in the direction of the view). A one-cube
 // leaf's bounds and footprint were tested by Visit. A brick's rows of cubes (along x) have their
 // footprints tested first, against the tile and its coverage: zoomed out many hold no pixel
-// centre, and behind the tile's hits many have nothing left to find. Only the other rows have
-// their samples gathered and their cubes' control-net ranges found (LeafBlock); each of their
-// cubes is then tested by the same rule and code thresholds as a one-cube leaf, so that every
-// leaf size culls the same cubes, and by its own footprint.
+// centre, and behind the tile's hits many have nothing left to find. Only the other rows are
+// decided: by the verdicts kept from an earlier frame or tile at this isovalue, else from their
+// samples and their cubes' control-net ranges (LeafBlock), by the same rule and code thresholds
+// as a one-cube leaf (NetThresholds), so that every leaf size culls the same cubes; each cube
+// left is then tested by its own footprint.
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
                                               FrameStats& st) const {
