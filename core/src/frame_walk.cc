@@ -315,29 +315,29 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
   // slot and they are known (leaf_verdicts.h, leaves of ≤ 64 cubes); otherwise found from the
   // leaf's samples (LeafBlock), which then also give the cubes their supports.
   LeafBlock<T>& block = sc.block;
-  LeafVerdicts* kept = ctx_.leaf_verdicts;
+  LeafVerdicts* verdicts = ctx_.leaf_verdicts;
   std::uint32_t wanted = 0;  // bit j + e·k: row (j, k)
   std::int64_t slot = LeafVerdicts::kNoSlot;
-  if (kept != nullptr) {
+  if (verdicts != nullptr) {
     for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
-    slot = kept->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
+    slot = verdicts->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
   }
-  const bool known = slot != LeafVerdicts::kNoSlot && (kept->KnownRows(slot) & wanted) == wanted;
+  const bool known = slot != LeafVerdicts::kNoSlot && (verdicts->KnownRows(slot) & wanted) == wanted;
   std::uint64_t not_below = 0, above = 0;
   if (known) {
-    not_below = kept->NotBelow(slot), above = kept->Above(slot);
+    not_below = verdicts->NotBelow(slot), above = verdicts->Above(slot);
   } else {
     block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
                ctx_.opt.iso, rows);
-    if (kept != nullptr) block.Verdicts(wanted, net_.cull_below, net_.inside_from, &not_below, &above);
-    if (slot != LeafVerdicts::kNoSlot) kept->Store(slot, wanted, not_below, above);
+    if (verdicts != nullptr) block.Verdicts(wanted, net_.cull_below, net_.inside_from, &not_below, &above);
+    if (slot != LeafVerdicts::kNoSlot) verdicts->Store(slot, wanted, not_below, above);
   }
   // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its range.
   auto below_at = [&](int c) {
-    return kept != nullptr ? ((not_below >> c) & 1) == 0 : static_cast<double>(block.highs()[c]) <= net_.cull_below;
+    return verdicts != nullptr ? ((not_below >> c) & 1) == 0 : static_cast<double>(block.highs()[c]) <= net_.cull_below;
   };
   auto above_at = [&](int c) {
-    return kept != nullptr ? ((above >> c) & 1) != 0 : static_cast<double>(block.lows()[c]) >= net_.inside_from;
+    return verdicts != nullptr ? ((above >> c) & 1) != 0 : static_cast<double>(block.lows()[c]) >= net_.inside_from;
   };
   const bool inside = CullInside();
   int order[3][LeafBlock<T>::kMaxEdge];

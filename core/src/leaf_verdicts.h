@@ -11,9 +11,10 @@
 //
 // Kept for the leaves whose codes straddle the isovalue (lo_code ≤ iso_code ≤ hi_code), the
 // only ones a walk enters away from the grid's faces and the clipping's cuts, up to a quarter of
-// all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds two words of a bit per cube
-// (bit i + e·(j + e·k): "not below", the net's top above the cull threshold; "above", its bottom
-// at or above the inside threshold) and the rows of cubes (bit j + e·k) whose bits are known.
+// all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds
+// two words of a bit per cube (bit i + e·(j + e·k): "not below", the net's top above the cull
+// threshold; "above", its bottom at or above the inside threshold) and the rows of cubes (bit
+// j + e·k) whose bits are known.
 // A walk finds only the rows it needs (the object-order walk's rows with pending pixels); tiles
 // that find a row at the same time store the same bits, so the words take them by relaxed
 // fetch_or and the rows are published after them (release / acquire).
@@ -114,7 +115,6 @@ class LeafVerdicts {
     above_[s].fetch_or(above, std::memory_order_relaxed);
     rows_[s].fetch_or(static_cast<std::uint16_t>(rows), std::memory_order_release);
   }
-  std::size_t slots() const { return slots_; }
   std::size_t bytes() const { return (marks_.capacity() + rank_.capacity()) * sizeof(std::uint64_t) + capacity_ * kSlotBytes; }
   static constexpr std::size_t kSlotBytes = 2 * sizeof(std::uint64_t) + sizeof(std::uint16_t);
 

@@ -192,9 +192,9 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
   const Level& m = levels_[levels_.size() - 2];
   const int e = static_cast<int>(m.edge);
   const std::uint32_t all_rows = (std::uint32_t{1} << (e * e)) - 1;
-  LeafVerdicts& kept = *ctx_.leaf_verdicts;
-  const std::int64_t slot = kept.Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(leaf[0], leaf[1], leaf[2])));
-  if (slot != LeafVerdicts::kNoSlot && kept.KnownRows(slot) == all_rows) return kept.NotBelow(slot);
+  LeafVerdicts& verdicts = *ctx_.leaf_verdicts;
+  const std::int64_t slot = verdicts.Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(leaf[0], leaf[1], leaf[2])));
+  if (slot != LeafVerdicts::kNoSlot && verdicts.KnownRows(slot) == all_rows) return verdicts.NotBelow(slot);
   bool above = false;
   if (slot == LeafVerdicts::kNoSlot) {
     std::uint32_t lo, hi;
@@ -212,7 +212,7 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
     PCUBE_DCHECK((not_below & InGridCubes(leaf, e)) == InGridCubes(leaf, e));
     return all_cubes;
   }
-  if (slot != LeafVerdicts::kNoSlot) kept.Store(slot, all_rows, not_below, inside);
+  if (slot != LeafVerdicts::kNoSlot) verdicts.Store(slot, all_rows, not_below, inside);
   return not_below;
 }
 
