@@ -8,7 +8,7 @@ worktree, and the tree after it). For each scene and size both render in turn, `
 one thread, `frames` frames each: the table gives the range of their median frame times and
 the median over the turns of B's over A's. Then the whole first frame of a session (read, octree, one frame):
 wall time and peak resident memory (wait4), in turn `rounds` times. Turns alternate A and B so
-that a machine slowing down slows both. Scenes missing from DIR are left out with a line saying so.
+that a machine slowing down slows both, on one CPU (--cpu). Scenes missing from DIR are left out with a line saying so.
 """
 import argparse
 import os
@@ -54,7 +54,14 @@ def main():
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--frames", type=int, default=20)
     ap.add_argument("--data", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "data"))
+    ap.add_argument("--cpu", type=int, default=max(os.sched_getaffinity(0)),
+                    help="the CPU both programs run on (default: the highest this process may use)")
     o = ap.parse_args()
+    # Both sides on one CPU: a shared VM's CPUs need not run at the same speed (on the 2-core VM
+    # of bench/notes/2026-12-17-kept-verdicts.md one ran 40% slower), and a turn landing on the
+    # other one would decide the ratio.
+    os.sched_setaffinity(0, {o.cpu})
+    print(f"both programs on CPU {o.cpu}")
     present = []
     for name, path, extra in scenes(o.data):
         if path != "ml" and not os.path.exists(path):
