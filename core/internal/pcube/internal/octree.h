@@ -41,7 +41,8 @@ class MinMaxOctree {
   // control net. 2, 4 or 8: bricks of leaf_edge³ cubes, 1/leaf_edge³ of the leaves, each bounded
   // by the union of its cubes' nets (found a brick at a time, core/src/leaf_block.h); the
   // renderer tests the cubes of a brick it enters against their own nets again, with these
-  // codes' thresholds, so that every leaf size culls the same cubes.
+  // codes' thresholds, so that every leaf size culls the same cubes (once per isovalue: the
+  // verdicts are kept, core/src/leaf_verdicts.h). The renderer's default is 4.
   // kernels: whose BrickNetRanges finds the bricks' bounds (null: the scalar reference; every
   // kernel gives the same values, so the same codes).
   MinMaxOctree(const Volume& volume, Filter filter, int leaf_edge = 1, const Kernels* kernels = nullptr);
