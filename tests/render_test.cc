@@ -897,6 +897,39 @@ TEST(Render, BatchedPairsCountWhatThePerCubeWalkComputes) {
 namespace pcube {
 namespace {
 
+TEST(Render, BrickedLeavesCullAPlateauOneCodeUnderIso) {
+  // 16-bit samples of 40000 around a block of 40002, iso 40000.7: a cube of 40000s has its net's
+  // top one code under iso, where a one-cube leaf's code culls it; a brick's cube, decided from
+  // P − iso in float (40000 − 40000.7 rounds to −0.69999999), must be culled too — the same pairs
+  // for every leaf size, precision and walk.
+  Volume plateau({30, 28, 26}, SampleType::kUInt16, {1, 1, 1});
+  for (std::int64_t k = 0; k < 26; ++k)
+    for (std::int64_t j = 0; j < 28; ++j)
+      for (std::int64_t i = 0; i < 30; ++i) {
+        const bool block = i >= 9 && i < 21 && j >= 8 && j < 20 && k >= 7 && k < 19;
+        plateau.Set(i, j, k, block ? 40002 : 40000);
+      }
+  Renderer r(plateau);
+  for (Precision precision : {Precision::kFloat, Precision::kDouble})
+    for (Walk walk : {Walk::kCubes, Walk::kRays}) {
+      RenderOptions o = Options(40000.7, 96, RayMode::kExact, precision);
+      o.camera.dir = {0.3, 1, 0.45};
+      o.walk = walk;
+      o.leaf_edge = 1;
+      auto one = r.Render(o, KernelsNamed("auto"));
+      ASSERT_TRUE(one.ok());
+      EXPECT_GT(one->stats.relevant_rays, 500);
+      for (int leaf : {2, 4, 8}) {
+        o.leaf_edge = leaf;
+        auto bricks = r.Render(o, KernelsNamed("auto"));
+        ASSERT_TRUE(bricks.ok());
+        EXPECT_TRUE(test::SameFrame(one.value(), bricks.value())) << "leaf " << leaf;
+        EXPECT_EQ(one->stats.ray_cube_pairs, bricks->stats.ray_cube_pairs)
+            << "leaf " << leaf << (precision == Precision::kFloat ? " float" : " double") << " walk " << WalkName(walk);
+      }
+    }
+}
+
 TEST(Render, BrickedLeavesGiveTheSameImage) {
   // Leaves of 1, 2, 4 and 8 cubes per edge: the cubes are still tested one by one against the
   // range of their own control net, by the same rule as a one-cube leaf. With exact rays the frame is bitwise the same (a pixel's first

@@ -84,8 +84,8 @@ class FrameWalk {
   int flip_[3];
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
-  NetThresholds net_;    // bricked leaves: a cube's net range against iso
-  double margin_ = 0.5;  // of a footprint, in pixels (the constructor says why)
+  NetThresholds<T> net_;  // bricked leaves: a cube's net range against iso
+  double margin_ = 0.5;   // of a footprint, in pixels (the constructor says why)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

@@ -33,16 +33,22 @@
 
 namespace pcube {
 
-// A cube's own net range (of P − iso) decided as the octree's codes decide a one-cube leaf: culled
-// where hi_code < iso_code — for the range, hi ≤ cull_below — and inside where lo_code >
-// iso_code — lo ≥ inside_from. Both walks and the kept verdicts use these.
+// A cube's own net range (of P − iso, in T) decided as the octree's codes decide a one-cube
+// leaf: culled where hi_code < iso_code — for the range, hi ≤ cull_below, the largest code value
+// under iso minus iso — and inside where lo_code > iso_code — lo ≥ inside_from. Each threshold
+// is rounded to T as a sample of that value would be (GatherSupport: s − iso in double, then to
+// T), so that a cube of samples at the code value, whose net is that very number, meets its
+// threshold exactly: in float, 40000 − 40000.7 rounds to −0.69999999, above −0.70000000 in
+// double, and every cube of a 16-bit plateau one code under iso would be kept. Both walks and the
+// kept verdicts use these.
+template <typename T>
 struct NetThresholds {
   double cull_below = 0, inside_from = 0;
   NetThresholds(const MinMaxOctree& octree, double iso) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const std::uint32_t code = octree.IsoCode(iso);
-    cull_below = code == 0 ? -kInf : code > 65535 ? kInf : octree.CodeValue(code - 1) - iso;
-    inside_from = code >= 65535 ? kInf : octree.CodeValue(code + 1) - iso;
+    cull_below = code == 0 ? -kInf : code > 65535 ? kInf : static_cast<double>(static_cast<T>(octree.CodeValue(code - 1) - iso));
+    inside_from = code >= 65535 ? kInf : static_cast<double>(static_cast<T>(octree.CodeValue(code + 1) - iso));
   }
 };
 

@@ -94,7 +94,7 @@ class RayMarch {
   std::vector<Level> levels_;  // coarsest first, cubes last
   std::int64_t cubes_[3];
   std::uint32_t iso_code_ = 0;
-  NetThresholds net_;  // a cube's net range (of P − iso) against iso (leaf_verdicts.h)
+  NetThresholds<T> net_;  // a cube's net range (of P − iso) against iso (leaf_verdicts.h)
   bool perspective_ = false;
   bool leaf_verdicts_ = false;  // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
   bool own_net_ = false;        // bricked leaves of more: each cube's net on its own (NetCulled)
