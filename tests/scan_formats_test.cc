@@ -281,10 +281,15 @@ std::string WriteNifti(const std::string& path, const std::vector<short>& dim, s
   return path;
 }
 
+// 4-D int16, two volumes of 3 × 4 × 5, scaled by 2 and offset by −1.
+std::string WriteTwoScaledVolumes(const std::string& path) {
+  return WriteNifti(path, {4, 3, 4, 5, 2}, DT_INT16, 16, 2, -1, 3 * 4 * 5 * 2 * 2);
+}
+
 // A region of a NIfTI file (pcube_mpi's bricks): read whole, then cut — the whole volume's
 // samples there, and the file's dims reported.
 TEST_F(ScanFormats, ANiftiRegionIsTheWholeVolumesSamplesThere) {
-  const std::string file = WriteNifti(dir_ + "/region.nii", {4, 3, 4, 5, 2}, DT_INT16, 16, 2, -1, 3 * 4 * 5 * 2 * 2);
+  const std::string file = WriteTwoScaledVolumes(dir_ + "/region.nii");
   ReadOptions o;
   o.frame = 1;
   auto whole = ReadNifti(file, o);
@@ -305,7 +310,7 @@ TEST_F(ScanFormats, ANiftiRegionIsTheWholeVolumesSamplesThere) {
 
 TEST_F(ScanFormats, NiftiReadsOneVolumeScaledAndRefusesWhatItCannotHold) {
   // 4-D int16, two volumes, scaled: the second volume with --frame 1, as float32.
-  const std::string good = WriteNifti(dir_ + "/good.nii", {4, 3, 4, 5, 2}, DT_INT16, 16, 2, -1, 3 * 4 * 5 * 2 * 2);
+  const std::string good = WriteTwoScaledVolumes(dir_ + "/good.nii");
   ReadOptions o;
   o.frame = 1;
   auto v = ReadVolumeFile(good, o);

@@ -3,7 +3,7 @@
 //
 // A bricked leaf (octree.h) bounds its e³ cubes together; which of them can hold the isovalue
 // is found from their own control nets (LeafBlock), which needs the leaf's (e + 2)³ samples and
-// BrickNetRanges — most of a bricked frame when done for every leaf a frame enters. A cube's
+// BrickNetRanges — work a frame would otherwise repeat for every leaf it enters. A cube's
 // verdict is a pure function of its samples, the octree's code thresholds and iso (the nets are
 // the values ControlNetRange gives, on every kernel: kernel.h), so it is found once and kept:
 // frames that move the camera, the light or the image at the same isovalue — exploring a scan —
