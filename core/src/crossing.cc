@@ -30,9 +30,9 @@ void PairCrossings<T>::Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const
   PairBatch<T>& b = sc.batch;
   const std::size_t first = b.size() - n;
   const T* s = b.cubes.back().s;
-  b.tau.resize(b.size());
+  PairBatch<T>::GrowTo(b.tau, b.size());
   if (batched_) {
-    b.c.resize(b.size() * kRayCoefficients);
+    PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);
     Polynomials(s, n, sc, &b.c[first * kRayCoefficients]);
   } else if (bound_skip_) {
     BoundedSampledCrossings(s, n, sc, &b.tau[first], st);

@@ -9,6 +9,7 @@
 // hit stage, hit_writing.h); pixels hit by an earlier batch are never queued.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -26,6 +27,7 @@ struct PairBatch {
   static constexpr std::size_t kFlushPairs = 16;
 
   struct Cube {
+    Cube() {}              // left unset: the batcher sets every member of the cube it queues
     std::int64_t i, j, k;  // cube index
     double tc;             // ray parameter of the cube centre's projection
     T s[kSupport];         // S_ijk (eq. 1b)
@@ -35,8 +37,11 @@ struct PairBatch {
   std::vector<std::int32_t> pixel;  // frame pixel
   std::vector<std::int32_t> cube;   // index into cubes
   std::vector<double> s0, s1;       // the ray's parameter interval in the cube, relative to tc
-  std::vector<T> c;                 // C_n, kRayCoefficients a pair (crossings found per batch)
-  std::vector<T> tau;               // first crossing in [0, 1] of the interval, < 0 for none
+  // C_n, kRayCoefficients a pair (crossings found per batch), and the first crossing in [0, 1] of
+  // each pair's interval, < 0 for none: the first size() pairs' are the batch's. Grown, never
+  // cleared (GrowTo), since the kernels write every value the batch reads.
+  std::vector<T> c;
+  std::vector<T> tau;
 
   std::size_t size() const { return pixel.size(); }
   // Queues a pair: its pixel, its cube (an index into cubes) and its interval.
@@ -52,8 +57,10 @@ struct PairBatch {
     cube.clear();
     s0.clear();
     s1.clear();
-    c.clear();
-    tau.clear();
+  }
+  // v holds at least n values (a vector's resize would zero every value it adds, per cube).
+  static void GrowTo(std::vector<T>& v, std::size_t n) {
+    if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
   }
 };
 
