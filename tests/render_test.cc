@@ -851,17 +851,23 @@ TEST(Render, ExactRaysVisitOnlyCubesOverPixelCentres) {
   // A pixel's own ray crosses a cube only where the pixel's centre lies in the cube's
   // projection, so with exact rays a footprint needs no margin beyond rounding: zoomed out, where
   // a cube is a fraction of a pixel, the walk reaches few cubes without a pending ray (with the
-  // quantized rays' half-pixel margin every cube reached would cover some pixel centre).
+  // quantized rays' half-pixel margin every cube reached would cover some pixel centre). The
+  // object-order walk (`auto` marches rays this far out), with one-cube leaves, whose footprints
+  // the walk tests, and bricks, whose cubes' footprints the batcher's pass over their pixels
+  // tests: a cube holding no pixel centre counts as outside the tile, not idle, either way.
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
-  for (int size : {24, 64}) {
-    RenderOptions o = Options(0.5, size, RayMode::kExact, Precision::kFloat);
-    auto f = r.Render(o, KernelsNamed("auto"));
-    ASSERT_TRUE(f.ok());
-    EXPECT_GT(f->stats.work.cubes_visited, 0);
-    // (Half a pixel of margin: more idle cubes than visited ones at both sizes.)
-    EXPECT_LE(4 * f->stats.work.cubes_idle, f->stats.work.cubes_visited) << size;
-  }
+  for (int leaf : {1, 4})
+    for (int size : {24, 64}) {
+      RenderOptions o = Options(0.5, size, RayMode::kExact, Precision::kFloat);
+      o.walk = Walk::kCubes;
+      o.leaf_edge = leaf;
+      auto f = r.Render(o, KernelsNamed("auto"));
+      ASSERT_TRUE(f.ok());
+      EXPECT_GT(f->stats.work.cubes_visited, 0);
+      // (Half a pixel of margin: more idle cubes than visited ones at both sizes.)
+      EXPECT_LE(4 * f->stats.work.cubes_idle, f->stats.work.cubes_visited) << "leaf " << leaf << ", " << size << "²";
+    }
 }
 
 TEST(Render, BatchedPairsCountWhatThePerCubeWalkComputes) {

@@ -139,7 +139,7 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
   if (BoxSkipped(tile, NodeBox(level, x, y, z), &rect, st)) return;
   if (level == 0) {
     if (leaf_edge_ == 1) {
-      ProcessCube(x, y, z, 0, 0, 0, nullptr, &rect, tile, sc, st);
+      ProcessCube(x, y, z, 0, 0, 0, {}, &rect, true, tile, sc, st);
     } else {
       ProcessLeaf(x, y, z, tile, sc, st);
     }
@@ -277,7 +277,8 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
 // decided: by the verdicts kept from an earlier frame or tile at this isovalue, else from their
 // samples and their cubes' control-net ranges (LeafBlock), by the same rule and code thresholds
 // as a one-cube leaf (NetThresholds), so that every leaf size culls the same cubes; each cube
-// left is then tested by its own footprint.
+// left is then tested by its own footprint (with exact orthographic rays, by the batcher's pass
+// over the footprint's pixels, which a separate test would only repeat).
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
                                               FrameStats& st) const {
@@ -380,22 +381,24 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
           st.work.cubes_culled++;
           continue;
         }
-        // The footprint before the support: a cube of a row with pending pixels may have none.
-        // Known verdicts leave the support to the batcher (FrameContext::Support: the same values).
-        T support[kSupport];
+        // The support only for a cube with a pair: from the block where this walk filled it,
+        // else gathered by the batcher (FrameContext::Support: the same values).
+        const BlockCube from = known ? BlockCube{} : BlockCube{&block, i, j, k};
         if (perspective_) {
           const std::int64_t c0[3] = {ci, cj, ck}, c1[3] = {ci + 1, cj + 1, ck + 1};
           PixelRect rect;
           if (BoxSkipped(tile, CubesBox(c0, c1), &rect, st)) continue;
-          if (!known) block.Support(i, j, k, support);
-          ProcessCube(ci, cj, ck, 0, 0, 0, known ? nullptr : support, &rect, tile, sc, st);
+          ProcessCube(ci, cj, ck, 0, 0, 0, from, &rect, true, tile, sc, st);
           continue;
         }
         double a, b, t;
         ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
-        if (FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
-        if (!known) block.Support(i, j, k, support);
-        ProcessCube(ci, cj, ck, a, b, t, known ? nullptr : support, nullptr, tile, sc, st);
+        // Exact rays: the batcher's own pass over the footprint's pixels is the test (a cube of
+        // a row with pending pixels mostly has some too); the quantized rays' footprint has a
+        // half-pixel margin the pixel lists do not.
+        const bool tested = ctx_.qrays != nullptr;
+        if (tested && FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
+        ProcessCube(ci, cj, ck, a, b, t, from, nullptr, tested, tile, sc, st);
       }
     }
   }
@@ -409,20 +412,40 @@ void FrameWalk<T, kExperimental>::ProcessCubeAt(std::int64_t ci, std::int64_t cj
                                                 FrameStats& st) const {
   double a, b, t;
   ctx_.view.Project(ctx_.Centre(ci, cj, ck), &a, &b, &t);
-  ProcessCube(ci, cj, ck, a, b, t, nullptr, nullptr, tile, sc, st);
+  ProcessCube(ci, cj, ck, a, b, t, {}, nullptr, true, tile, sc, st);
 }
 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written
 // once it is full (or after every cube, where the crossings are found per cube).
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                              const T* gathered, const PixelRect* rect, Tile& tile, Scratch<T>& sc,
+                                              BlockCube from, const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc,
                                               FrameStats& st) const {
-  const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, gathered, rect, tile, sc, st);
-  if (n == 0) {
-    if (!LazyCoefficients()) batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
+  typename PairBatcher<T>::Met met;
+  const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, rect, tile, sc, st, &met);
+  // A cube without a pair: skipped by its footprint where the walk did not test that itself
+  // (counted as FootprintSkipped counts), otherwise idle.
+  if (n == 0 && !walk_tested && met == PairBatcher<T>::Met::kNoPixel) {
+    st.work.nodes_outside++;
     return;
   }
+  if (n == 0 && !walk_tested && Occlusion() && met == PairBatcher<T>::Met::kAllHit) {
+    st.work.nodes_occluded++;
+    return;
+  }
+  if (n == 0) st.work.cubes_idle++;
+  if (n == 0 && LazyCoefficients()) return;
+  T support[kSupport];
+  const T* gathered = nullptr;
+  if (from.block != nullptr) {
+    from.block->Support(from.i, from.j, from.k, support);
+    gathered = support;
+  }
+  if (n == 0) {
+    batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
+    return;
+  }
+  batcher_.SetCoefficients(gathered, sc);
   crossings_.Cube(n, sc, st);
   if (!crossings_.Batched() || sc.batch.size() >= PairBatch<T>::kFlushPairs) WriteBatch(tile, sc, st);
 }

@@ -59,8 +59,15 @@ class FrameWalk {
   void PrepareLevels();
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
-  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
-                   const PixelRect* rect, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  // Where a cube's support comes from: its leaf's block (a brick whose verdicts this walk found
+  // from its samples), cube (i, j, k) of it; or, with no block, the volume.
+  struct BlockCube {
+    const LeafBlock<T>* block = nullptr;
+    int i = 0, j = 0, k = 0;
+  };
+  // `walk_tested`: whether the walk tested the cube's own footprint first (PairBatcher::Queue).
+  void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, BlockCube from,
+                   const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool CullInside() const {
     if constexpr (kExperimental) return ctx_.opt.experimental.cull_inside;

@@ -12,31 +12,34 @@ namespace pcube {
 
 template <typename T>
 std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                  const T* gathered, const PixelRect* rect, const Tile& tile, Scratch<T>& sc, FrameStats& st) const {
+                                  const PixelRect* rect, const Tile& tile, Scratch<T>& sc, FrameStats& st, Met* met) const {
   PairBatch<T>& b = sc.batch;
   const std::size_t first = b.size();
   const auto cube = static_cast<std::int32_t>(b.cubes.size());
   sc.k.clear();
   sc.segment.clear();
+  *met = Met::kPending;
   if (rect != nullptr) {
     QueueFromEye(ctx_.Centre(ci, cj, ck), *rect, cube, sc);
     tc = 0;  // the intervals are absolute
   } else if (ctx_.qrays != nullptr) {
     QueueQuantized(ac, bc, cube, tile, sc);
   } else {
-    QueueExact(ac, bc, tc, cube, tile, sc);
+    *met = QueueExact(ac, bc, tc, cube, tile, sc);
   }
   const std::size_t n = b.size() - first;
-  if (n == 0) {  // S is computed only for cubes that some pending ray crosses
-    st.work.cubes_idle++;
-    return 0;
-  }
+  if (n == 0) return 0;  // S is computed only for cubes that some pending ray crosses
   st.work.cubes_visited++;
   b.cubes.emplace_back();
   typename PairBatch<T>::Cube& c = b.cubes.back();
   c.i = ci, c.j = cj, c.k = ck, c.tc = tc;
-  Coefficients(ci, cj, ck, gathered, c.s);
   return n;
+}
+
+template <typename T>
+void PairBatcher<T>::SetCoefficients(const T* gathered, Scratch<T>& sc) const {
+  typename PairBatch<T>::Cube& c = sc.batch.cubes.back();
+  Coefficients(c.i, c.j, c.k, gathered, c.s);
 }
 
 template <typename T>
@@ -84,16 +87,20 @@ void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, con
 }
 
 template <typename T>
-void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const {
+typename PairBatcher<T>::Met PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile,
+                                                        Scratch<T>& sc) const {
   PairBatch<T>& b = sc.batch;
   const View& view = ctx_.view;
   const int width = ctx_.frame.width;
   const int pa0 = FirstCentre(ac + hex_.a_min, tile.x0, tile.x1 - 1), pa1 = LastCentre(ac + hex_.a_max, tile.x0, tile.x1 - 1);
   const int pb0 = FirstCentre(bc + hex_.b_min, tile.y0, tile.y1 - 1), pb1 = LastCentre(bc + hex_.b_max, tile.y0, tile.y1 - 1);
+  if (pa0 > pa1 || pb0 > pb1) return Met::kNoPixel;
+  bool pending = false;
   for (int py = pb0; py <= pb1; ++py)
     for (int px = pa0; px <= pa1; ++px) {
       const auto p = static_cast<std::int32_t>(py * width + px);
       if (ctx_.frame.hit[p]) continue;
+      pending = true;
       double s0, s1;
       Segment<T> seg;
       if (!OrthographicPair(view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
@@ -101,6 +108,7 @@ void PairBatcher<T>::QueueExact(double ac, double bc, double tc, std::int32_t cu
       b.Add(p, cube, s0, s1);
       sc.segment.push_back(seg);
     }
+  return pending ? Met::kPending : Met::kAllHit;
 }
 
 // Each pixel's own ray from the eye against the cube (pair_segment.h).

@@ -23,20 +23,27 @@ class PairBatcher {
   // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
   // quantized pixel lists, or each pixel's own ray clipped to the cube. The cube's rays go to
   // the slot's per-cube buffers too (segments, or K tables for the polynomial crossing), for the
-  // crossing stage. `gathered`: the cube's support minus iso, or null to gather it here. S is
-  // computed only for a cube with a pair (eq. 1b); returns the number of pairs queued.
+  // crossing stage, and the cube to the batch, its S left to SetCoefficients (eq. 1b: only a
+  // cube with a pair gets one). Returns the number of pairs queued.
   // Perspective views: `rect` is the cube's footprint (the walk's), (ac, bc, tc) unused, and each
   // pixel's ray from the eye is clipped to the cube. Either camera: each ray's interval is cut
   // to what the clipping keeps (ray_clipping.h).
-  std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const T* gathered,
-                    const PixelRect* rect, const Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  // *met: what of the footprint's rectangle the exact orthographic rays met in the tile (no
+  // pixel centre, only pixels with a hit, or some without), for a walk that did not test the
+  // footprint itself; kPending for the other rays.
+  enum class Met { kNoPixel, kAllHit, kPending };
+  std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const PixelRect* rect,
+                    const Tile& tile, Scratch<T>& sc, FrameStats& st, Met* met) const;
+  // S of the cube Queue just queued: from `gathered` (its support minus iso), or from its
+  // support gathered here where null.
+  void SetCoefficients(const T* gathered, Scratch<T>& sc) const;
   // S of a cube Queue found no pair for, computed anyway and dropped (counted in cubes_eager):
   // what ExperimentalOptions::lazy_coefficients = false measures.
   void EagerCoefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Scratch<T>& sc, FrameStats& st) const;
 
  private:
   void QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
-  void QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  Met QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
   void QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const;
   // S of cube (ci, cj, ck) (eq. 1b), from `gathered` or its support gathered here.
   void Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const;
