@@ -338,43 +338,74 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
 
 // ---- Gradient and value at points ----------------------------------------------------------
 // Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
-// the same over y and z.
+// the same over y and z. coef(o) is the vector of S_o over the lanes: one cube's broadcast
+// (PointsWith) or each lane's own cube (GradientsInCubesWith), the same operations either way.
+template <bool kGradient, class D, class Coef, typename T>
+HWY_INLINE void HornerAt(D d, const Coef& coef, hn::Vec<D> x, hn::Vec<D> y, hn::Vec<D> z, T (*out)[kMaxLanes<T>]) {
+  using V = hn::Vec<D>;
+  const V two = hn::Set(d, T(2));
+  V b[3], bx[3], by[3];
+  for (int kz = 0; kz < 3; ++kz) {
+    V a[3], ax[3];
+    for (int jy = 0; jy < 3; ++jy) {
+      const int o = 3 * jy + 9 * kz;
+      const V s0 = coef(o), s1 = coef(o + 1), s2 = coef(o + 2);
+      a[jy] = hn::MulAdd(hn::MulAdd(s2, x, s1), x, s0);
+      ax[jy] = hn::MulAdd(hn::Mul(two, s2), x, s1);
+    }
+    b[kz] = hn::MulAdd(hn::MulAdd(a[2], y, a[1]), y, a[0]);
+    bx[kz] = hn::MulAdd(hn::MulAdd(ax[2], y, ax[1]), y, ax[0]);
+    by[kz] = hn::MulAdd(hn::Mul(two, a[2]), y, a[1]);
+  }
+  if (kGradient) {
+    hn::Store(hn::MulAdd(hn::MulAdd(bx[2], z, bx[1]), z, bx[0]), d, out[0]);
+    hn::Store(hn::MulAdd(hn::MulAdd(by[2], z, by[1]), z, by[0]), d, out[1]);
+    hn::Store(hn::MulAdd(hn::Mul(two, b[2]), z, b[1]), d, out[2]);
+  } else {
+    hn::Store(hn::MulAdd(hn::MulAdd(b[2], z, b[1]), z, b[0]), d, out[0]);
+  }
+}
+
 template <bool kGradient, class D, typename T>
 HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RESTRICT pts, std::size_t count, T* HWY_RESTRICT value,
                            Point3<T>* HWY_RESTRICT grad) {
-  using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[3][kMaxLanes<T>];
   HWY_ALIGN T out[3][kMaxLanes<T>];
-  const V two = hn::Set(d, T(2));
+  auto coef = [&](int o) HWY_ATTR { return hn::Set(d, s[o]); };
   for (std::size_t r0 = 0; r0 < count; r0 += n) {
     const std::size_t live = std::min(n, count - r0);
     for (std::size_t l = 0; l < n; ++l)
       for (int a = 0; a < 3; ++a) lanes[a][l] = pts[r0 + std::min(l, live - 1)].v[a];
-    const V x = hn::Load(d, lanes[0]), y = hn::Load(d, lanes[1]), z = hn::Load(d, lanes[2]);
-    V b[3], bx[3], by[3];
-    for (int kz = 0; kz < 3; ++kz) {
-      V a[3], ax[3];
-      for (int jy = 0; jy < 3; ++jy) {
-        const T* sr = s + 3 * jy + 9 * kz;
-        const V s0 = hn::Set(d, sr[0]), s1 = hn::Set(d, sr[1]), s2 = hn::Set(d, sr[2]);
-        a[jy] = hn::MulAdd(hn::MulAdd(s2, x, s1), x, s0);
-        ax[jy] = hn::MulAdd(hn::Mul(two, s2), x, s1);
-      }
-      b[kz] = hn::MulAdd(hn::MulAdd(a[2], y, a[1]), y, a[0]);
-      bx[kz] = hn::MulAdd(hn::MulAdd(ax[2], y, ax[1]), y, ax[0]);
-      by[kz] = hn::MulAdd(hn::Mul(two, a[2]), y, a[1]);
-    }
+    HornerAt<kGradient>(d, coef, hn::Load(d, lanes[0]), hn::Load(d, lanes[1]), hn::Load(d, lanes[2]), out);
     if (kGradient) {
-      hn::Store(hn::MulAdd(hn::MulAdd(bx[2], z, bx[1]), z, bx[0]), d, out[0]);
-      hn::Store(hn::MulAdd(hn::MulAdd(by[2], z, by[1]), z, by[0]), d, out[1]);
-      hn::Store(hn::MulAdd(hn::Mul(two, b[2]), z, b[1]), d, out[2]);
       for (std::size_t l = 0; l < live; ++l)
         for (int a = 0; a < 3; ++a) grad[r0 + l].v[a] = out[a][l];
     } else {
-      hn::Store(hn::MulAdd(hn::MulAdd(b[2], z, b[1]), z, b[0]), d, out[0]);
       for (std::size_t l = 0; l < live; ++l) value[r0 + l] = out[0][l];
     }
+  }
+}
+
+// Each lane its own cube: the lanes' 27 coefficients transposed into vectors first.
+template <class D, typename T>
+HWY_INLINE void GradientsInCubesWith(D d, const T* const* HWY_RESTRICT cubes, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
+                                     Point3<T>* HWY_RESTRICT grad) {
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[3][kMaxLanes<T>];
+  HWY_ALIGN T coefs[kSupport][kMaxLanes<T>];
+  HWY_ALIGN T out[3][kMaxLanes<T>];
+  auto coef = [&](int o) HWY_ATTR { return hn::Load(d, coefs[o]); };
+  for (std::size_t r0 = 0; r0 < count; r0 += n) {
+    const std::size_t live = std::min(n, count - r0);
+    for (std::size_t l = 0; l < n; ++l) {
+      const std::size_t r = r0 + std::min(l, live - 1);
+      for (int a = 0; a < 3; ++a) lanes[a][l] = pts[r].v[a];
+      for (int o = 0; o < kSupport; ++o) coefs[o][l] = cubes[r][o];
+    }
+    HornerAt<true>(d, coef, hn::Load(d, lanes[0]), hn::Load(d, lanes[1]), hn::Load(d, lanes[2]), out);
+    for (std::size_t l = 0; l < live; ++l)
+      for (int a = 0; a < 3; ++a) grad[r0 + l].v[a] = out[a][l];
   }
 }
 
@@ -538,6 +569,12 @@ HWY_INLINE void WithWidthFor(std::size_t count, const F& f) {
 }
 
 template <typename T>
+void GradientsInCubesImpl(const T* const* HWY_RESTRICT cubes, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
+                          Point3<T>* HWY_RESTRICT grad) {
+  WithWidthFor<T>(count, [&](auto d) HWY_ATTR { GradientsInCubesWith(d, cubes, pts, count, grad); });
+}
+
+template <typename T>
 void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau) {
   NewtonCandidates<T> cand;
   for (std::size_t b0 = 0; b0 < count; b0 += NewtonCandidates<T>::kBlock) {
@@ -691,6 +728,9 @@ class HwyKernel final : public CubeKernel<T> {
   }
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     PointsImpl<T, false>(s, local, count, value, nullptr);
+  }
+  void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
+    GradientsInCubesImpl(cubes, local, count, grad);
   }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     PCUBE_DCHECK(edge == 2 || edge == 4 || edge == 8);

@@ -122,6 +122,9 @@ class CountingKernel final : public CubeKernel<float> {
   void Gradients(const float* s, const Point3<float>* local, std::size_t count, Point3<float>* grad) const override {
     ref_->Gradients(s, local, count, grad);
   }
+  void GradientsInCubes(const float* const* cubes, const Point3<float>* local, std::size_t count, Point3<float>* grad) const override {
+    ref_->GradientsInCubes(cubes, local, count, grad);
+  }
   void Evaluate(const float* s, const Point3<float>* local, std::size_t count, float* value) const override {
     ref_->Evaluate(s, local, count, value);
   }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -314,6 +315,35 @@ void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
   }
 }
 
+// Each point in its own cube (a batch's hits): the gradient a one-point Gradients call on the
+// same kernel gives, bit for bit (the same operations lane by lane), for counts that leave the
+// last vector part full; so within Gradients' tolerance of the reference too.
+template <typename T>
+void CheckGradientsInCubes(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<std::array<T, kSupport>> cubes;
+  for (const auto& p : Supports<T>(rng)) {
+    cubes.emplace_back();
+    CubeCoefficientsRef(Filter::kQuadratic, p.data(), cubes.back().data());
+  }
+  ASSERT_GE(cubes.size(), 4u);
+  for (std::size_t count : {std::size_t{1}, std::size_t{3}, lanes, 2 * lanes + 3, 5 * lanes + 1}) {
+    std::vector<const T*> of(count);
+    std::vector<Point3<T>> pts(count), g(count);
+    for (std::size_t r = 0; r < count; ++r) {
+      of[r] = cubes[(r * 7 + 3) % cubes.size()].data();
+      for (auto& x : pts[r].v) x = static_cast<T>(u(rng));
+    }
+    k.GradientsInCubes(of.data(), pts.data(), count, g.data());
+    for (std::size_t r = 0; r < count; ++r) {
+      Point3<T> one;
+      k.Gradients(of[r], &pts[r], 1, &one);
+      for (int a = 0; a < 3; ++a) EXPECT_EQ(g[r].v[a], one.v[a]) << "point " << r << " of " << count << ", axis " << a;
+    }
+  }
+}
+
 // First crossings of polynomials built from their roots, h(t) = σ·Π(t − r_i) with σ making
 // h(0) < 0, so the answer is known without any root finder: the smallest root in [0, 1] (a
 // double root there, a tangent touch, included), none when no root lies in [0, 1]. 2–6 roots:
@@ -495,6 +525,16 @@ TEST_P(SimdKernel, ExactFirstCrossingsMatchTheReference) {
 TEST_P(SimdKernel, GradientsAndValuesMatchTheReference) {
   CheckPoints<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
   CheckPoints<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST_P(SimdKernel, GradientsInCubesAreEachPointsOwnGradient) {
+  CheckGradientsInCubes<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckGradientsInCubes<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST(ScalarKernel, GradientsInCubesAreEachPointsOwnGradient) {
+  CheckGradientsInCubes<float>(*MakeScalarKernel<float>(), 1);
+  CheckGradientsInCubes<double>(*MakeScalarKernel<double>(), 1);
 }
 
 // A brick's net ranges against the reference, every brick size and filter: integer samples

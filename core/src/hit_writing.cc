@@ -17,6 +17,10 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
   Frame& frame = ctx_.frame;
   const View& view = ctx_.view;
   const int width = frame.width;
+  const bool quadratic = ctx_.opt.filter == Filter::kQuadratic;
+  // The quadratic filter's normals a chunk of hits at a time, each hit in its own cube (the
+  // kernel's lanes hold the hits); every other buffer is written as the hit is found.
+  PendingNormals pending;
   for (std::size_t r = 0; r < b.size(); ++r) {
     const std::int32_t p = b.pixel[r];
     if (frame.hit[p]) {  // queued behind this batch's hit on the pixel
@@ -35,34 +39,52 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
     const Vec3 centre = ctx_.Centre(cube.i, cube.j, cube.k);
     Point3<T> local;
     for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
-    Vec3 g = Gradient(cube.i, cube.j, cube.k, cube.s, local);
-    const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-    if (len > 0 && std::isfinite(len)) {  // the value-range check (Renderer::Render) keeps it finite
-      for (double& x : g) x /= len;
-    } else {
-      g = {-view.forward[0], -view.forward[1], -view.forward[2]};  // flat field: face the viewer
-    }
     frame.hit[p] = tau == 0 ? HitFlag(px, py, t) : 1;
     tile.MarkHit(px, py);
     frame.t[p] = static_cast<float>(t);
-    for (int i = 0; i < 3; ++i) {
-      frame.position[3 * p + i] = static_cast<float>(pos[i]);
-      frame.normal[3 * p + i] = static_cast<float>(g[i]);
-    }
+    for (int i = 0; i < 3; ++i) frame.position[3 * p + i] = static_cast<float>(pos[i]);
     tile.remaining--;
+    if (!quadratic) {
+      StoreNormal(p, TrilinearGradient(cube.i, cube.j, cube.k, local));
+      continue;
+    }
+    pending.pixel[pending.size] = p;
+    pending.cube[pending.size] = cube.s;
+    pending.local[pending.size] = local;
+    if (++pending.size == PendingNormals::kChunk) WriteNormals(pending);
   }
+  WriteNormals(pending);
 }
 
-// ∇h in index space: analytic (eq. 5) for the quadratic filter; for trilinear, the trilinear
-// interpolation of the central-difference gradients at the cell's 8 corners (the paper's
-// ray-casting comparison).
 template <typename T>
-Vec3 HitWriter<T>::Gradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* s, const Point3<T>& local) const {
-  if (ctx_.opt.filter == Filter::kQuadratic) {
-    Point3<T> g;
-    ctx_.kernel.Gradients(s, &local, 1, &g);
-    return {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])};
+void HitWriter<T>::WriteNormals(PendingNormals& pending) const {
+  if (pending.size == 0) return;
+  ctx_.kernel.GradientsInCubes(pending.cube, pending.local, pending.size, pending.grad);
+  for (int h = 0; h < pending.size; ++h) {
+    const Point3<T>& g = pending.grad[h];
+    StoreNormal(pending.pixel[h], {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])});
   }
+  pending.size = 0;
+}
+
+// The unit gradient into the normal buffer; a flat field's faces the viewer.
+template <typename T>
+void HitWriter<T>::StoreNormal(std::int32_t p, Vec3 g) const {
+  const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+  if (len > 0 && std::isfinite(len)) {  // the value-range check (Renderer::Render) keeps it finite
+    for (double& x : g) x /= len;
+  } else {
+    const View& view = ctx_.view;
+    g = {-view.forward[0], -view.forward[1], -view.forward[2]};
+  }
+  for (int i = 0; i < 3; ++i) ctx_.frame.normal[3 * p + i] = static_cast<float>(g[i]);
+}
+
+// The trilinear filter's ∇h in index space (the paper's ray-casting comparison): the trilinear
+// interpolation of the central-difference gradients at the cell's 8 corners. (The quadratic
+// filter's is analytic, eq. 5: the kernel's GradientsInCubes.)
+template <typename T>
+Vec3 HitWriter<T>::TrilinearGradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const Point3<T>& local) const {
   // The cell's local coordinates run over [−½, ½] per axis (f(u) = (P0 + P1)/2 + (P1 − P0)·u),
   // so the trilinear weights of the corners are ½ − u and ½ + u: 24 multiply-adds in double
   // on the eight corner gradients, instead of three monomial transforms and evaluations.

@@ -50,6 +50,9 @@ class ScalarKernel final : public CubeKernel<T> {
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     for (std::size_t r = 0; r < count; ++r) value[r] = EvaluateRef(s, local[r].v);
   }
+  void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
+    for (std::size_t r = 0; r < count; ++r) GradientRef(cubes[r], local[r].v, grad[r].v);
+  }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     BrickNetRangesRef(f, edge, samples, rows, scratch, lo, hi);
   }

@@ -105,6 +105,9 @@ class CubeKernel {
   // interpolated central-difference normals).
   virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
   virtual void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const = 0;
+  // ∇h at local[r] in the cube whose S is cubes[r]: each point in its own cube (a batch's hits),
+  // the points as the vector lanes; the values Gradients(cubes[r], &local[r], 1, ...) gives.
+  virtual void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
 
   // The control-net range of every cube of a brick of edge³ cubes (edge 2, 4 or 8), with the
   // cubes as the vector lanes: `samples` holds the brick's (edge + 2)³ (quadratic) or (edge + 1)³
