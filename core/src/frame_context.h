@@ -3,6 +3,7 @@
 // stages write. One per frame, shared read-only by all tiles.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -76,6 +77,23 @@ struct FrameContext {
     } else {
       GatherSupport(volume, opt.filter, Local(0, ci), Local(1, cj), Local(2, ck), opt.iso, out);
     }
+  }
+  // Asks for the cache lines of cube (ci, cj, ck)'s support ahead of Support: the image-order
+  // walk finds the next cube of each ray of a group first, so that the loads of their supports,
+  // far apart in the volume, overlap instead of each waiting for the one before.
+  void PrefetchSupport(std::int64_t ci, std::int64_t cj, std::int64_t ck) const {
+    const auto& d = volume.dims();
+    const std::int64_t bytes = static_cast<std::int64_t>(SampleBytes(volume.type()));
+    const std::int64_t x0 = std::clamp<std::int64_t>(SupportStart(opt.filter, Local(0, ci)), 0, d[0] - 1);
+    const std::int64_t x1 = std::min<std::int64_t>(x0 + SupportWidth(opt.filter) - 1, d[0] - 1);
+    const std::int64_t y0 = SupportStart(opt.filter, Local(1, cj)), z0 = SupportStart(opt.filter, Local(2, ck));
+    for (int c = 0; c < SupportWidth(opt.filter); ++c)
+      for (int b = 0; b < SupportWidth(opt.filter); ++b) {
+        const std::int64_t y = std::clamp<std::int64_t>(y0 + b, 0, d[1] - 1), z = std::clamp<std::int64_t>(z0 + c, 0, d[2] - 1);
+        const std::uint8_t* row = volume.bytes() + bytes * d[0] * (y + d[1] * z);
+        __builtin_prefetch(row + bytes * x0);
+        __builtin_prefetch(row + bytes * x1);
+      }
   }
   // The polynomial crossing works on C_n from the quantized rays' K tables.
   bool UsesK() const { return opt.crossing == Crossing::kPolynomial; }

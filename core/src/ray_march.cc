@@ -74,6 +74,7 @@ bool RayMarch<T>::Start(int px, int py, Cursor& c) const {
   const double pad = 1e-9 * (1 + std::fabs(t0) + std::fabs(t1));
   c.depth = 0;
   c.nodes_visited = c.nodes_culled = c.cubes_culled = 0;
+  c.next_cube[0] = c.next_cube[1] = c.next_cube[2] = -1;
   Enter(c, 0, t0 - pad, t1 + pad);
   return true;
 }
@@ -229,10 +230,20 @@ std::uint64_t RayMarch<T>::InGridCubes(const std::int64_t leaf[3], int e) const 
 }
 
 template <typename T>
+bool RayMarch<T>::FindNext(Cursor& c, Scratch<T>& sc) const {
+  std::int64_t* q = c.next_cube;
+  const std::int64_t y = q[1], z = q[2];  // the ray's cube before (or -1 before its first)
+  if (!NextCube(c, q, sc)) return false;
+  // A step along x keeps the support's rows, whose lines the cube before loaded.
+  if (q[1] != y || q[2] != z) ctx_.PrefetchSupport(q[0], q[1], q[2]);
+  return true;
+}
+
+template <typename T>
 bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
-  for (;;) {
-    std::int64_t q[3];
-    if (!NextCube(c, q, sc)) return false;
+  for (bool first = true;; first = false) {
+    std::int64_t q[3] = {c.next_cube[0], c.next_cube[1], c.next_cube[2]};
+    if (!first && !NextCube(c, q, sc)) return false;
     T support[kSupport];
     ctx_.Support(q[0], q[1], q[2], support);
     if (own_net_ && NetCulled(support)) {
@@ -309,7 +320,16 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
       }
     }
     if (active == 0) break;
-    for (int l = 0; l < active;) {  // one pair per ray; a ray past the volume is a miss
+    // One pair per ray; a ray past the volume is a miss. Every ray's next cube first (its
+    // support's lines asked for), then the pairs.
+    for (int l = 0; l < active;) {
+      if (FindNext(cursors[static_cast<std::size_t>(lane[l])], sc)) {
+        ++l;
+      } else {
+        leave(l);
+      }
+    }
+    for (int l = 0; l < active;) {
       if (QueueNext(cursors[static_cast<std::size_t>(lane[l])], sc, st)) {
         ++l;
       } else {
