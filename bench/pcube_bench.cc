@@ -273,7 +273,8 @@ void RegisterFrames() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());  // built once per volume, outside the timed frames
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge,
+                                BestKernels());  // built once per volume, outside the timed frames
     // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel;
     // Marschner–Lobb also from above (the sweep's view), where rays graze the ripples' crests
     // and a third of the pairs cross: the case that costs exact mode the most.
@@ -354,7 +355,7 @@ void RegisterSkips() {
       {"all", nullptr, [](RenderOptions&) {}},
       {"no-occlusion", "all", [](RenderOptions& o) { o.experimental.occlusion = false; }},
       {"no-cull-inside", "all", [](RenderOptions& o) { o.experimental.cull_inside = false; }},
-      {"leaf4", "all", [](RenderOptions& o) { o.leaf_edge = 4; }},
+      {"leaf1", "all", [](RenderOptions& o) { o.leaf_edge = 1; }},  // the paper's one-cube leaves
       {"eager-coefficients", "all", [](RenderOptions& o) { o.experimental.lazy_coefficients = false; }},
       {"bound-on-simd", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }},
       {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOff; }},
@@ -405,7 +406,7 @@ void RegisterScaling() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "scaling");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     auto one_thread_ms = std::make_shared<std::vector<double>>();  // the 1-thread row's repetitions
     for (int threads = 1; threads <= max_threads; ++threads) {
       const std::string name = "Scaling/" + scene->name + "/" + std::to_string(size) + "/threads:" + std::to_string(threads);
@@ -560,7 +561,7 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
     RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
   }
@@ -570,7 +571,7 @@ void RegisterAlternatingRows() {
   RegisterAlternatingMade("Alternating/pixels/" + ml512.name, [ml512] {
     auto volume = LoadSceneVolume(ml512.name, ml512.file, "alternating");
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume}, Way{renderer, SceneOptions(ml512, 128), 1, volume});
   });
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
@@ -580,8 +581,8 @@ void RegisterAlternatingRows() {
     auto plain = std::make_shared<Renderer>(*volume);
     auto coefficients = std::make_shared<Volume>(PrefilterQuadratic(*volume));
     auto prefiltered = std::make_shared<Renderer>(*coefficients);
-    plain->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
-    prefiltered->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    plain->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
+    prefiltered->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     const RenderOptions o = SceneOptions(scene, 512);
     RegisterAlternating("Alternating/prefilter/" + scene.name, {plain, o, 1, volume}, {prefiltered, o, 1, coefficients});
     if (volume->type() != SampleType::kFloat32) {
@@ -592,7 +593,7 @@ void RegisterAlternatingRows() {
         for (std::int64_t j = 0; j < d[1]; ++j)
           for (std::int64_t i = 0; i < d[0]; ++i) as_float->Set(i, j, k, volume->At(i, j, k));
       auto float_renderer = std::make_shared<Renderer>(*as_float);
-      float_renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+      float_renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
       RegisterAlternating("Alternating/float32/" + scene.name, {plain, o, 1, volume}, {float_renderer, o, 1, as_float});
     }
     if (scene.name == "brain") continue;
@@ -647,7 +648,7 @@ void RegisterEfficiency() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "efficiency");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     benchmark::RegisterBenchmark(
         ("Efficiency/" + scene.name + "/512").c_str(),
         [=](benchmark::State& state) {
@@ -709,8 +710,8 @@ void RegisterTwins() {
   auto volume = LoadSceneVolume(scene.name, scene.file, "twins");
   if (!volume || DefaultThreadCount() < 2) return;
   auto first = std::make_shared<Renderer>(*volume), second = std::make_shared<Renderer>(*volume);
-  first->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
-  second->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+  first->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
+  second->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
   benchmark::RegisterBenchmark("Twins/ml/512",
                                [=](benchmark::State& state) {
                                  const RenderOptions o = SceneOptions(scene, 512);
@@ -785,7 +786,7 @@ void RegisterCores() {
     auto volume = LoadSceneVolume(scene->name, scene->file, "cores");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     const std::string name = "Cores/" + scene->name + "/" + std::to_string(size);
     benchmark::RegisterBenchmark(name.c_str(),
                                  [=, scene = scene, size = size](benchmark::State& state) {
@@ -949,7 +950,7 @@ void RegisterTables() {
       }
     }
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, 1, BestKernels());
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     for (int s = 0; s < 3; ++s) {
       for (const char* settings : {"paper", "pcube"}) {
         for (int threads : {1, 0}) {
