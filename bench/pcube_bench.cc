@@ -273,8 +273,8 @@ void RegisterFrames() {
     auto volume = LoadSceneVolume(scene.name, scene.file, "frame");
     if (!volume) continue;
     auto renderer = std::make_shared<Renderer>(*volume);
-    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge,
-                                BestKernels());  // built once per volume, outside the timed frames
+    // Built once per volume, outside the timed frames.
+    renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     // Sampled (the paper's 16 steps) against exact first crossings, one thread, best kernel;
     // Marschner–Lobb also from above (the sweep's view), where rays graze the ripples' crests
     // and a third of the pairs cross: the case that costs exact mode the most.

@@ -333,13 +333,9 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
     if (verdicts != nullptr) block.Verdicts(wanted, net_.cull_below, net_.inside_from, &not_below, &above);
     if (slot != LeafVerdicts::kNoSlot) verdicts->Store(slot, wanted, not_below, above);
   }
-  // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its range.
-  auto below_at = [&](int c) {
-    return verdicts != nullptr ? ((not_below >> c) & 1) == 0 : static_cast<double>(block.highs()[c]) <= net_.cull_below;
-  };
-  auto above_at = [&](int c) {
-    return verdicts != nullptr ? ((above >> c) & 1) != 0 : static_cast<double>(block.lows()[c]) >= net_.inside_from;
-  };
+  // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its net's range.
+  auto below_at = [&](int c) { return verdicts != nullptr ? ((not_below >> c) & 1) == 0 : block.NetBelow(c, net_.cull_below); };
+  auto above_at = [&](int c) { return verdicts != nullptr ? ((above >> c) & 1) != 0 : block.NetAbove(c, net_.inside_from); };
   const bool inside = CullInside();
   int order[3][LeafBlock<T>::kMaxEdge];
   BrickOrder(0, x * e, in_grid[0], order[0]);
@@ -423,18 +419,20 @@ void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, 
                                               FrameStats& st) const {
   typename PairBatcher<T>::Met met;
   const std::size_t n = batcher_.Queue(ci, cj, ck, ac, bc, tc, rect, tile, sc, st, &met);
-  // A cube without a pair: skipped by its footprint where the walk did not test that itself
-  // (counted as FootprintSkipped counts), otherwise idle.
-  if (n == 0 && !walk_tested && met == PairBatcher<T>::Met::kNoPixel) {
-    st.work.nodes_outside++;
-    return;
+  if (n == 0) {
+    // Skipped by its footprint where the walk did not test that itself (counted as
+    // FootprintSkipped counts), otherwise idle.
+    if (!walk_tested && met == PairBatcher<T>::Met::kNoPixel) {
+      st.work.nodes_outside++;
+      return;
+    }
+    if (!walk_tested && Occlusion() && met == PairBatcher<T>::Met::kAllHit) {
+      st.work.nodes_occluded++;
+      return;
+    }
+    st.work.cubes_idle++;
+    if (LazyCoefficients()) return;
   }
-  if (n == 0 && !walk_tested && Occlusion() && met == PairBatcher<T>::Met::kAllHit) {
-    st.work.nodes_occluded++;
-    return;
-  }
-  if (n == 0) st.work.cubes_idle++;
-  if (n == 0 && LazyCoefficients()) return;
   T support[kSupport];
   const T* gathered = nullptr;
   if (from.block != nullptr) {

@@ -96,8 +96,8 @@ void LeafBlock<T>::Verdicts(std::uint32_t rows, double cull_below, double inside
   for (int r = 0; r < edge_ * edge_; ++r) {
     if (((rows >> r) & 1) == 0) continue;
     for (int c = edge_ * r; c < edge_ * (r + 1); ++c) {
-      nb |= static_cast<std::uint64_t>(static_cast<double>(hi_[c]) > cull_below) << c;
-      ab |= static_cast<std::uint64_t>(static_cast<double>(lo_[c]) >= inside_from) << c;
+      nb |= static_cast<std::uint64_t>(!NetBelow(c, cull_below)) << c;
+      ab |= static_cast<std::uint64_t>(NetAbove(c, inside_from)) << c;
     }
   }
   *not_below = nb, *above = ab;

@@ -34,11 +34,12 @@ class LeafBlock {
   // Net range of the cube at (i, j, k) inside the leaf.
   T lo(int i, int j, int k) const { return lo_[Cube(i, j, k)]; }
   T hi(int i, int j, int k) const { return hi_[Cube(i, j, k)]; }
-  // All of them, cube i + edge·(j + edge·k).
-  const T* lows() const { return lo_.data(); }
-  const T* highs() const { return hi_.data(); }
   // The cube's 27-slot support (GatherSupport's layout and values).
   void Support(int i, int j, int k, T* out) const;
+  // Cube c's (i + edge·(j + edge·k)) net against the thresholds (NetThresholds): its top at or
+  // below cull_below, its bottom at or above inside_from.
+  bool NetBelow(int c, double cull_below) const { return static_cast<double>(hi_[c]) <= cull_below; }
+  bool NetAbove(int c, double inside_from) const { return static_cast<double>(lo_[c]) >= inside_from; }
   // The verdicts on the cubes of `rows` (bit j + edge·k for the row (j, k) along x), as bits
   // i + edge·(j + edge·k) (edge³ ≤ 64): not_below where the net's top lies above cull_below,
   // above where its bottom lies at or above inside_from (NetThresholds); other rows' bits clear.

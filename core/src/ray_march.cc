@@ -232,7 +232,7 @@ std::uint64_t RayMarch<T>::InGridCubes(const std::int64_t leaf[3], int e) const 
 template <typename T>
 bool RayMarch<T>::FindNext(Cursor& c, Scratch<T>& sc) const {
   std::int64_t* q = c.next_cube;
-  const std::int64_t y = q[1], z = q[2];  // the ray's cube before (or -1 before its first)
+  const std::int64_t y = q[1], z = q[2];  // the ray's last cube (or -1 before its first)
   if (!NextCube(c, q, sc)) return false;
   // A step along x keeps the support's rows, whose lines the cube before loaded.
   if (q[1] != y || q[2] != z) ctx_.PrefetchSupport(q[0], q[1], q[2]);
@@ -241,9 +241,8 @@ bool RayMarch<T>::FindNext(Cursor& c, Scratch<T>& sc) const {
 
 template <typename T>
 bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
-  for (bool first = true;; first = false) {
-    std::int64_t q[3] = {c.next_cube[0], c.next_cube[1], c.next_cube[2]};
-    if (!first && !NextCube(c, q, sc)) return false;
+  std::int64_t* q = c.next_cube;  // FindNext's cube, then each one after it (a `continue` takes the next)
+  do {
     T support[kSupport];
     ctx_.Support(q[0], q[1], q[2], support);
     if (own_net_ && NetCulled(support)) {
@@ -277,7 +276,8 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
     crossings_.Cube(1, sc, st);
     st.work.cubes_visited++;
     return true;
-  }
+  } while (NextCube(c, q, sc));
+  return false;
 }
 
 template <typename T>

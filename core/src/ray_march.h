@@ -61,7 +61,7 @@ class RayMarch {
     int step[3] = {};
     int depth = 0;
     std::uint64_t live = 0;          // bricked leaves of ≤ 64 cubes: the verdicts of the leaf being crossed
-    std::int64_t next_cube[3] = {};  // FindNext's
+    std::int64_t next_cube[3] = {};  // FindNext's, then the last cube QueueNext met
     // The ray's share of TraversalWork, added to the tile's when it leaves the group.
     std::int64_t nodes_visited = 0, nodes_culled = 0, cubes_culled = 0;
     struct Cell {
