@@ -71,7 +71,9 @@ TEST(MinMaxOctree, ByteCodesAreTheSixteenBitCodes) {
       EXPECT_TRUE(bytes.byte_codes());
       EXPECT_FALSE(wide.byte_codes());
       EXPECT_LT(bytes.bytes(), wide.bytes());
-      if (leaf == 1) EXPECT_LT(static_cast<double>(bytes.bytes()), 0.55 * static_cast<double>(wide.bytes()));
+      if (leaf == 1) {
+        EXPECT_LT(static_cast<double>(bytes.bytes()), 0.55 * static_cast<double>(wide.bytes()));
+      }
       const auto& n = bytes.LevelDims(0);
       std::int64_t compared = 0;
       for (std::int64_t z = 0; z < n[2]; ++z)

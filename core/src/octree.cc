@@ -229,11 +229,11 @@ void MinMaxOctree::Build(const Volume& volume, const Kernels* kernels, const Win
     static_assert(LeafBlock<float>::kMaxEdge == 1 << kBrickLevels, "a block is one storage brick");
     for_each_block(0.0f, LeafBlock<float>::kMaxEdge,
                    [&](std::int64_t bx, std::int64_t by, std::int64_t bz, const auto& block, const int* in_grid) {
-                     const std::int64_t first = Slot(0, bx, by, bz);
+                     const std::int64_t base = Slot(0, bx, by, bz);
                      for (int k = 0; k < in_grid[2]; ++k)
                        for (int j = 0; j < in_grid[1]; ++j)
                          for (int i = 0; i < in_grid[0]; ++i)
-                           store_slot(first | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2), block.lo(i, j, k), block.hi(i, j, k));
+                           store_slot(base | Spread(i) | (Spread(j) << 1) | (Spread(k) << 2), block.lo(i, j, k), block.hi(i, j, k));
                    });
   } else if (leaf_edge == 1) {
     // One cube per leaf: the range of its control net, one row of cubes at a time.

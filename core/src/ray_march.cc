@@ -11,21 +11,24 @@
 
 namespace pcube {
 
-// The DDA's levels: the octree's coarsest level, then every other level down to the leaves (a
-// cell holds 4³ cells of the next level, 2³ on the last step to the leaves), then — for bricked
-// leaves — the cubes. The ray's cells are found in cube coordinates u = x − (centre offset − ½),
-// where cube i spans [i, i + 1) on each axis.
+// The DDA's levels: from two below the octree's root (the root is one node: its cell was a step
+// for every ray that decided nothing its descendants' codes do not), every other level down to
+// the leaves (a cell holds 4³ cells of the next level, 2³ on the last step to the leaves), then
+// — for bricked leaves — the cubes. The ray's cells are found in cube coordinates
+// u = x − (centre offset − ½), where cube i spans [i, i + 1) on each axis.
 template <typename T>
 RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
     : ctx_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso), perspective_(ctx.view.perspective()) {
   const MinMaxOctree& octree = ctx.octree;
   for (int a = 0; a < 3; ++a) cubes_[a] = ctx.place.cubes[a];
   const std::int64_t e = octree.leaf_edge();
-  for (int l = octree.levels() - 1; l >= 0; l = l > 1 ? l - 2 : l - 1) levels_.push_back({l, e << l, octree.LevelDims(l), 0, 0});
-  if (e > 1) levels_.push_back({-1, 1, {cubes_[0], cubes_[1], cubes_[2]}, 0, 0});
+  const int top = octree.levels() > 2 ? octree.levels() - 3 : octree.levels() - 1;
+  for (int l = top; l >= 0; l = l > 1 ? l - 2 : l - 1) levels_.push_back({l, e << l, octree.LevelDims(l), 0, 0, 0});
+  if (e > 1) levels_.push_back({-1, 1, {cubes_[0], cubes_[1], cubes_[2]}, 0, 0, 0});
   for (std::size_t i = 0; i < levels_.size(); ++i) {
     Level& m = levels_[i];
     m.inv_edge = 1 / static_cast<double>(m.edge);
+    m.edge_real = static_cast<double>(m.edge);
     if (i > 0)
       while ((m.edge << m.shift) < levels_[i - 1].edge) ++m.shift;
   }
@@ -34,13 +37,6 @@ RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
   PCUBE_DCHECK(leaf_verdicts_ == KeepsLeafVerdicts(static_cast<int>(e)));
   own_net_ = e * e * e > 64;
   iso_code_ = octree.IsoCode(ctx.opt.iso);
-}
-
-template <typename T>
-double RayMarch<T>::Boundary(const Cursor& c, int a, std::int64_t cell, std::int64_t edge) const {
-  if (c.step[a] == 0) return std::numeric_limits<double>::infinity();
-  const auto b = static_cast<double>((cell + (c.step[a] > 0 ? 1 : 0)) * edge);
-  return (b - c.u0[a]) * c.inv[a];
 }
 
 // The pixel's ray cut to the grid of cubes (the filter's domain) and to what the clipping keeps,
@@ -58,11 +54,12 @@ bool RayMarch<T>::Start(int px, int py, Cursor& c) const {
     c.u0[a] = c.origin[a] - base - static_cast<double>(ctx_.place.origin[a]);  // the octree's cube coordinates
     const double d = c.dir[a];
     if (d == 0) {
-      c.step[a] = 0, c.inv[a] = 0;
+      c.step[a] = 0, c.inv[a] = 0, c.sign[a] = 0;
       if (c.u0[a] < 0 || c.u0[a] > static_cast<double>(cubes_[a])) return false;
       continue;
     }
     c.step[a] = d > 0 ? 1 : -1;
+    c.sign[a] = d > 0 ? 1.0 : -1.0;
     c.inv[a] = 1 / d;
     double ta = -c.u0[a] * c.inv[a], tb = (static_cast<double>(cubes_[a]) - c.u0[a]) * c.inv[a];
     if (ta > tb) std::swap(ta, tb);
@@ -94,7 +91,9 @@ void RayMarch<T>::Enter(Cursor& c, int depth, double t, double end) const {
     const double u = (c.u0[a] + t * c.dir[a]) * m.inv_edge;
     // Clamped before the conversion (a truncation: the range starts at 0 or above).
     L.cell[a] = static_cast<std::int64_t>(std::clamp(u, static_cast<double>(L.lo[a]), static_cast<double>(L.hi[a])));
-    L.next[a] = Boundary(c, a, L.cell[a], m.edge);
+    // The far side of the cell along the ray (none for an axis the ray does not move along).
+    L.bound[a] = static_cast<double>((L.cell[a] + (c.step[a] > 0 ? 1 : 0)) * m.edge);
+    L.next[a] = c.step[a] == 0 ? std::numeric_limits<double>::infinity() : (L.bound[a] - c.u0[a]) * c.inv[a];
   }
   L.t = t, L.end = end;
 }
@@ -111,7 +110,9 @@ void RayMarch<T>::Advance(Cursor& c, int depth) const {
     L.t = std::numeric_limits<double>::infinity();
     return;
   }
-  L.next[a] = Boundary(c, a, L.cell[a], levels_[static_cast<std::size_t>(depth)].edge);
+  // a has the nearest finite boundary, so the ray moves along it (step ≠ 0).
+  L.bound[a] += c.sign[a] * levels_[static_cast<std::size_t>(depth)].edge_real;
+  L.next[a] = (L.bound[a] - c.u0[a]) * c.inv[a];
 }
 
 template <typename T>

@@ -2,8 +2,8 @@
 // through the min-max octree and the cubes of the leaves it enters, stopping at its first
 // crossing, so that a frame costs what its pixels cost rather than what its voxels cost.
 //
-// A ray is marched by a 3-D DDA on a few of the octree's levels (every other one, from the
-// coarsest: cells of 4³ children), descending into a cell only where its codes hold the
+// A ray is marched by a 3-D DDA on a few of the octree's levels (every other one, from two
+// below the root: cells of 4³ children), descending into a cell only where its codes hold the
 // isovalue, down to the cubes; a cube of a bricked leaf is tested by its own control net
 // (ControlNetRange, filter.h), with the codes' threshold, before its S is formed. The rays of a
 // tile go through in groups of kLanes: each round takes the next pair of every ray of the group
@@ -47,18 +47,22 @@ class RayMarch {
     int octree_level;
     std::int64_t edge;
     std::array<std::int64_t, 3> dims;
-    int shift;        // log2 of the parent's cells per axis of this level's (0 at the top)
-    double inv_edge;  // 1 / edge (a power of two: exact)
+    int shift;         // log2 of the parent's cells per axis of this level's (0 at the top)
+    double inv_edge;   // 1 / edge (a power of two: exact)
+    double edge_real;  // edge as a double (exact)
   };
   // One ray's place in the DDA: per level the current cell, the range of cells its parent holds,
-  // the t of the next cell boundary on each axis, the t where it entered the cell and where the
-  // parent's cell (or the ray) ends.
+  // the coordinate (cube units) and t of the next cell boundary on each axis, the t where it
+  // entered the cell and where the parent's cell (or the ray) ends. The boundary's coordinate
+  // is an integer, stepped by ±edge in double (exact below 2^53): the t of the next boundary is
+  // (coordinate − u0)·inv without converting the cell index for every step.
   struct Cursor {
     int px = 0, py = 0;
     std::int32_t pixel = 0;
     Vec3 origin{}, dir{};  // the pixel's ray (camera.h) in index coordinates
     double u0[3] = {}, inv[3] = {};
     int step[3] = {};
+    double sign[3] = {};  // step as a double
     int depth = 0;
     std::uint64_t live = 0;          // bricked leaves of ≤ 64 cubes: the verdicts of the leaf being crossed
     std::int64_t next_cube[3] = {};  // FindNext's, then the last cube QueueNext met
@@ -66,7 +70,7 @@ class RayMarch {
     std::int64_t nodes_visited = 0, nodes_culled = 0, cubes_culled = 0;
     struct Cell {
       std::int64_t cell[3], lo[3], hi[3];
-      double next[3];
+      double bound[3], next[3];
       double t, end;
     } lv[kMaxLevels];
   };
@@ -75,7 +79,6 @@ class RayMarch {
   bool Start(int px, int py, Cursor& c) const;
   void Enter(Cursor& c, int depth, double t, double end) const;
   void Advance(Cursor& c, int depth) const;
-  double Boundary(const Cursor& c, int a, std::int64_t cell, std::int64_t edge) const;
   // The ray's next cube (front to back) that its levels' codes do not cull; false past the end.
   bool NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc) const;
   // The verdicts on the cubes of leaf (x, y, z): bit i + e·(j + e·k) set where cube (i, j, k)'s
