@@ -156,14 +156,16 @@ bool RayMarch<T>::NextCube(Cursor& c, std::int64_t cube[3], Scratch<T>& sc) cons
       return true;
     }
     c.nodes_visited++;
+    const double exit = std::min(std::min(L.next[0], L.next[1]), std::min(L.next[2], L.end));
     if (leaf_verdicts_ && c.depth + 1 == last) {
       c.live = LeafLive(L.cell, sc);
-      if (c.live == 0) {  // none of the leaf's cubes can hold the isovalue
+      // None of the leaf's cubes can hold the isovalue, or none of those the ray's stretch
+      // through the leaf can reach.
+      if ((c.live & ReachableCubes(c, L.cell, L.t, exit)) == 0) {
         Advance(c, c.depth);
         continue;
       }
     }
-    const double exit = std::min(std::min(L.next[0], L.next[1]), std::min(L.next[2], L.end));
     Enter(c, c.depth + 1, L.t, exit);
     ++c.depth;
   }
@@ -216,6 +218,30 @@ std::uint64_t RayMarch<T>::LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) 
   }
   if (slot != LeafVerdicts::kNoSlot) verdicts.Store(slot, all_rows, not_below, inside);
   return not_below;
+}
+
+// The bits of leaf (x, y, z)'s cubes (bit i + e·(j + e·k)) that the ray's stretch [t0, t1] can
+// meet: those of the box spanned by its two ends' cubes, widened by a cube on each side where an
+// end lies within rounding of a face (the DDA's steps, which propose the cubes, round too).
+template <typename T>
+std::uint64_t RayMarch<T>::ReachableCubes(const Cursor& c, const std::int64_t leaf[3], double t0, double t1) const {
+  const int e = static_cast<int>(levels_[levels_.size() - 2].edge);
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    const double u0 = c.u0[a] + t0 * c.dir[a], u1 = c.u0[a] + t1 * c.dir[a];
+    const double first = static_cast<double>(leaf[a] * e);
+    const double pad = 1e-9 * (1 + std::fabs(u0) + std::fabs(u1));
+    const double from = std::clamp(std::min(u0, u1) - pad - first, 0.0, e - 1.0);
+    const double to = std::clamp(std::max(u0, u1) + pad - first, 0.0, e - 1.0);
+    lo[a] = static_cast<int>(from), hi[a] = static_cast<int>(to);  // truncation: floor of values ≥ 0
+  }
+  std::uint64_t bits = 0;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j) {
+      const std::uint64_t row = ((std::uint64_t{2} << (hi[0] - lo[0])) - 1) << lo[0];
+      bits |= row << (e * (j + e * k));
+    }
+  return bits;
 }
 
 // The bits of leaf (x, y, z)'s cubes that lie inside the grid (a leaf at its far edge may hold fewer).

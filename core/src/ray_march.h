@@ -5,7 +5,8 @@
 // A ray is marched by a 3-D DDA on a few of the octree's levels (every other one, from two
 // below the root: cells of 4³ children), descending into a cell only where its codes hold the
 // isovalue, down to the cubes; a cube of a bricked leaf is tested by its own control net
-// (ControlNetRange, filter.h), with the codes' threshold, before its S is formed. The rays of a
+// (ControlNetRange, filter.h), with the codes' threshold, before its S is formed, and a leaf
+// whose live cubes all lie off the ray's stretch through it is not entered. The rays of a
 // tile go through in groups of kLanes: each round takes the next pair of every ray of the group
 // — one pair per ray, so the crossing kernel's lanes hold distinct rays and nothing is queued
 // behind a hit — finds their crossings in one batch and writes the hits; a ray with a hit or
@@ -85,6 +86,7 @@ class RayMarch {
   // net may hold the isovalue.
   std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // kept from frame to frame
   std::uint64_t InGridCubes(const std::int64_t leaf[3], int e) const;
+  std::uint64_t ReachableCubes(const Cursor& c, const std::int64_t leaf[3], double t0, double t1) const;
   // Adds a ray's counts to the tile's as it leaves the group.
   void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
