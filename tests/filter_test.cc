@@ -9,6 +9,7 @@
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
 #include "pcube/internal/kernel_reference.h"
+#include "support_gather.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -204,6 +205,33 @@ TEST(Filter, CornerGradientsAreTheCentralDifferencesAtTheCellCorners) {
                       << "cell " << i << "," << j << "," << k << " corner " << a << b << c;
               }
         }
+  }
+}
+
+// The renderer's 8-bit gather (a table of P − iso per byte value, and rows read without clamped
+// indices away from the grid's faces) gives every cube's support exactly as GatherSupport does:
+// each cube of a small grid, the faces' clamped ones included, both filters and precisions.
+template <typename T>
+void ExpectByteSupportsAreGatherSupports(Filter f) {
+  const Volume v = test::RandomVolume({7, 6, 5}, SampleType::kUInt8, 0, 255, 41);
+  const double iso = 100.3;
+  T values[256];
+  for (int b = 0; b < 256; ++b) values[b] = static_cast<T>(static_cast<double>(b) - iso);
+  const auto& d = v.dims();
+  for (std::int64_t k = 0; k < CubeCount(f, d[2]); ++k)
+    for (std::int64_t j = 0; j < CubeCount(f, d[1]); ++j)
+      for (std::int64_t i = 0; i < CubeCount(f, d[0]); ++i) {
+        T bytes[kSupport], want[kSupport];
+        GatherByteSupport(v, f, i, j, k, values, bytes);
+        GatherSupport(v, f, i, j, k, iso, want);
+        for (int a = 0; a < kSupport; ++a) ASSERT_EQ(bytes[a], want[a]) << "cube " << i << "," << j << "," << k << " slot " << a;
+      }
+}
+
+TEST(GatherSupport, TheByteTableGivesEveryCubesSupport) {
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    ExpectByteSupportsAreGatherSupports<float>(f);
+    ExpectByteSupportsAreGatherSupports<double>(f);
   }
 }
 

@@ -69,6 +69,19 @@ void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, 
 
 template <typename T>
 void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
+  const auto& d = v.dims();
+  // A quadratic cube away from the grid's faces (nearly all of them): its 3×3 rows of three
+  // contiguous samples, none clamped.
+  if (f == Filter::kQuadratic && ci >= 1 && cj >= 1 && ck >= 1 && ci + 1 < d[0] && cj + 1 < d[1] && ck + 1 < d[2]) {
+    const std::uint8_t* first = v.bytes() + (ci - 1) + d[0] * ((cj - 1) + d[1] * (ck - 1));
+    for (int c = 0; c < 3; ++c)
+      for (int b = 0; b < 3; ++b) {
+        const std::uint8_t* row = first + d[0] * (b + d[1] * c);
+        T* o = out + 3 * b + 9 * c;
+        o[0] = values[row[0]], o[1] = values[row[1]], o[2] = values[row[2]];
+      }
+    return;
+  }
   GatherRows(
       v, f, ci, cj, ck, v.bytes(), [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; }, out);
 }
