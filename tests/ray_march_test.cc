@@ -1,10 +1,13 @@
 // The image-order walk (core/src/ray_march.h) against the object-order walk: the same pairs in
 // the same order along every ray, so bitwise the same frames and counters, for every filter,
 // precision, root finder, crossing, kernel, leaf size, camera and clipping; and the choice
-// --walk auto makes.
+// --walk auto makes. And the pair both walks form (pair_segment.h) against an independent
+// interval.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -13,6 +16,7 @@
 #include "pcube/parallel.h"
 #include "pcube/render.h"
 #include "pcube/internal/synthetic.h"
+#include "pair_segment.h"
 #include "test_util.h"
 
 namespace pcube {
@@ -265,6 +269,60 @@ TEST(RayMarch, QuantizedRaysRefuseTheRays) {
   EXPECT_EQ(s.message().rfind("--walk rays: ", 0), 0u) << s.message();
   EXPECT_EQ(ParseWalk("diagonal").status().message(), "unknown walk 'diagonal' (choose auto, rays or cubes)");
   for (Walk w : {Walk::kAuto, Walk::kRays, Walk::kCubes}) EXPECT_EQ(ParseWalk(WalkName(w)).value(), w);
+}
+
+// An orthographic pixel's ray against a cube: OrthographicPair's interval is the one where the
+// ray lies in the cube, found again in long double one axis at a time (an axis the ray does not
+// move along bounds the pixels instead), for views along an axis, between two and oblique, and
+// pixels around the cube's projection (those just past its faces included).
+TEST(PairSegment, OrthographicIntervalIsWhereTheRayIsInTheCube) {
+  const std::array<std::int64_t, 3> dims{24, 24, 24};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> centre(4, 20);
+  int crossed = 0, missed = 0;
+  for (const Vec3& dir : {Vec3{0, 1, 0}, Vec3{1, 0, 0}, Vec3{1, 1, 0}, Vec3{0.3, 1, -0.4}}) {
+    CameraParams cam;
+    cam.dir = dir;
+    cam.up = std::fabs(dir[2]) > 0.9 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
+    cam.width = cam.height = 64;
+    const View view = MakeView(dims, {1, 1, 1}, "pairs", cam).value();
+    const KeptRegion kept(view, DomainBox(Filter::kQuadratic, dims));
+    const OrthographicRays rays(view);
+    for (int trial = 0; trial < 300; ++trial) {
+      double ac, bc, tc;
+      view.Project({centre(rng), centre(rng), centre(rng)}, &ac, &bc, &tc);
+      for (int py = static_cast<int>(bc) - 2; py <= static_cast<int>(bc) + 2; ++py)
+        for (int px = static_cast<int>(ac) - 2; px <= static_cast<int>(ac) + 2; ++px) {
+          long double lo = -1e30L, hi = 1e30L;
+          bool still_outside = false;
+          for (int i = 0; i < 3; ++i) {
+            const long double q = (static_cast<long double>(px) - ac) * view.du[i] + (static_cast<long double>(py) - bc) * view.dv[i];
+            if (view.dir[i] == 0) {
+              still_outside |= std::fabs(q) > 0.5L;
+              continue;
+            }
+            long double a = (-0.5L - q) / view.dir[i], b = (0.5L - q) / view.dir[i];
+            if (a > b) std::swap(a, b);
+            lo = std::max(lo, a), hi = std::min(hi, b);
+          }
+          double s0, s1;
+          Segment<float> seg;
+          const bool found = OrthographicPair(rays, view, kept, px, py, ac, bc, tc, &s0, &s1, &seg);
+          const long double length = still_outside ? -1 : hi - lo;
+          if (std::fabs(length) < 1e-9L) continue;  // grazing: either answer is within rounding
+          ASSERT_EQ(found, length > 0) << "pixel " << px << "," << py << " dir " << dir[0] << "," << dir[1] << "," << dir[2];
+          if (!found) {
+            ++missed;
+            continue;
+          }
+          ++crossed;
+          EXPECT_NEAR(s0, static_cast<double>(lo), 1e-9);
+          EXPECT_NEAR(s1, static_cast<double>(hi), 1e-9);
+        }
+    }
+  }
+  EXPECT_GT(crossed, 1000);  // both outcomes are exercised
+  EXPECT_GT(missed, 1000);
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ typename PairBatcher<T>::Met PairBatcher<T>::QueueExact(double ac, double bc, do
       pending = true;
       double s0, s1;
       Segment<T> seg;
-      if (!OrthographicPair(view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
+      if (!OrthographicPair(rays_, view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
       PCUBE_DCHECK(s0 <= s1);
       b.Add(p, cube, s0, s1);
       sc.segment.push_back(seg);

@@ -9,6 +9,7 @@
 #include "pcube/render.h"
 #include "frame_context.h"
 #include "frame_scratch.h"
+#include "pair_segment.h"
 #include "ray_clipping.h"
 #include "tile_coverage.h"
 
@@ -17,7 +18,7 @@ namespace pcube {
 template <typename T>
 class PairBatcher {
  public:
-  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), hex_(TemplateHexagon(ctx.view)) {}
+  explicit PairBatcher(const FrameContext<T>& ctx) : ctx_(ctx), hex_(TemplateHexagon(ctx.view)), rays_(ctx.view) {}
 
   // Queues the cube (ci, cj, ck), centred at pixel (ac, bc) and ray parameter tc: a pair for
   // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
@@ -50,6 +51,7 @@ class PairBatcher {
 
   const FrameContext<T>& ctx_;
   HexagonBounds hex_;
+  OrthographicRays rays_;
 };
 
 }  // namespace pcube

@@ -18,7 +18,7 @@ namespace pcube {
 // u = x − (centre offset − ½), where cube i spans [i, i + 1) on each axis.
 template <typename T>
 RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
-    : ctx_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso), perspective_(ctx.view.perspective()) {
+    : ctx_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso), perspective_(ctx.view.perspective()), rays_(ctx.view) {
   const MinMaxOctree& octree = ctx.octree;
   for (int a = 0; a < 3; ++a) cubes_[a] = ctx.place.cubes[a];
   const std::int64_t e = octree.leaf_edge();
@@ -286,7 +286,7 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
     } else {
       double ac, bc;
       ctx_.view.Project(centre, &ac, &bc, &tc);
-      crosses = OrthographicPair(ctx_.view, ctx_.kept, c.px, c.py, ac, bc, tc, &s0, &s1, &seg);
+      crosses = OrthographicPair(rays_, ctx_.view, ctx_.kept, c.px, c.py, ac, bc, tc, &s0, &s1, &seg);
     }
     if (!crosses) {
       st.work.cubes_idle++;

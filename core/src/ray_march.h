@@ -24,6 +24,7 @@
 #include "frame_context.h"
 #include "frame_scratch.h"
 #include "hit_writing.h"
+#include "pair_segment.h"
 #include "tile_coverage.h"
 
 namespace pcube {
@@ -105,6 +106,7 @@ class RayMarch {
   std::uint32_t iso_code_ = 0;
   NetThresholds<T> net_;  // a cube's net range (of P − iso) against iso (leaf_verdicts.h)
   bool perspective_ = false;
+  OrthographicRays rays_;       // orthographic views: the pixels' rays as OrthographicPair reads them
   bool leaf_verdicts_ = false;  // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
   bool own_net_ = false;        // bricked leaves of more: each cube's net on its own (NetCulled)
 };
