@@ -5,7 +5,6 @@
 #pragma once
 
 #include <algorithm>
-#include <utility>
 
 #include "pcube/camera.h"
 #include "pcube/kernel.h"
@@ -13,16 +12,15 @@
 
 namespace pcube {
 
-// An orthographic view's rays as OrthographicPair reads them: per axis, whether they move
-// along it and 1/dir — the value CubeInterval (camera.h) computes for every ray, found once.
+// An orthographic view's rays as OrthographicPair reads them: the pixel steps, the direction
+// and 1/dir per axis (0 where they do not move along it, the value CubeInterval computes for
+// every ray, found once), side by side.
 struct OrthographicRays {
-  double du[3], dv[3], dir[3], inv[3];
-  bool moves[3];
+  double du[3], dv[3], dir[3], inv_dir[3];
   explicit OrthographicRays(const View& view) {
     for (int i = 0; i < 3; ++i) {
       du[i] = view.du[i], dv[i] = view.dv[i], dir[i] = view.dir[i];
-      moves[i] = dir[i] != 0;
-      inv[i] = moves[i] ? 1.0 / dir[i] : 0.0;
+      inv_dir[i] = dir[i] != 0 ? 1.0 / dir[i] : 0.0;
     }
   }
 };
@@ -30,26 +28,15 @@ struct OrthographicRays {
 // Orthographic: the cube's centre projects to pixel (ac, bc) at ray parameter tc; the ray of
 // pixel (px, py) relative to the centre is q + s·dir with q = (px − ac)·du + (py − bc)·dv, so
 // [s0, s1] is relative to tc (t = tc + s). False when the ray misses the cube or what the
-// clipping keeps of it. The interval is CubeInterval's, operation for operation.
+// clipping keeps of it.
 template <typename T>
 inline bool OrthographicPair(const OrthographicRays& rays, const View& view, const KeptRegion& kept, int px, int py, double ac,
                              double bc, double tc, double* s0, double* s1, Segment<T>* seg) {
   const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
   double q[3];
   for (int i = 0; i < 3; ++i) q[i] = ea * rays.du[i] + eb * rays.dv[i];
-  double lo = -1e300, hi = 1e300;
-  for (int i = 0; i < 3; ++i) {
-    if (!rays.moves[i]) {
-      if (q[i] < -0.5 || q[i] > 0.5) return false;
-      continue;
-    }
-    double ta = (-0.5 - q[i]) * rays.inv[i], tb = (0.5 - q[i]) * rays.inv[i];
-    if (ta > tb) std::swap(ta, tb);
-    if (ta > lo) lo = ta;
-    if (tb < hi) hi = tb;
-  }
-  *s0 = lo, *s1 = hi;
-  if (!(hi > lo)) return false;
+  static constexpr double kHalf[3] = {0.5, 0.5, 0.5};
+  if (!BoxIntervalInverse(q, rays.inv_dir, kHalf, s0, s1)) return false;
   if (kept.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
     double t0 = -1e300, t1 = 1e300;
     if (!kept.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) return false;

@@ -11,11 +11,11 @@
 
 namespace pcube {
 
-// The DDA's levels: from two below the octree's root (the root is one node: its cell was a step
-// for every ray that decided nothing its descendants' codes do not), every other level down to
-// the leaves (a cell holds 4³ cells of the next level, 2³ on the last step to the leaves), then
-// — for bricked leaves — the cubes. The ray's cells are found in cube coordinates
-// u = x − (centre offset − ½), where cube i spans [i, i + 1) on each axis.
+// The DDA's levels: from two below the octree's root (the root is one node: stepping through
+// it would add a step to every ray and decide nothing its descendants' codes do not), every
+// other level down to the leaves (a cell holds 4³ cells of the next level, 2³ on the last step
+// to the leaves), then — for bricked leaves — the cubes. The ray's cells are found in cube
+// coordinates u = x − (centre offset − ½), where cube i spans [i, i + 1) on each axis.
 template <typename T>
 RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
     : ctx_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso), perspective_(ctx.view.perspective()), rays_(ctx.view) {

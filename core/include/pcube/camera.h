@@ -134,17 +134,18 @@ Status ValidateCamera(const CameraParams& camera);
 inline constexpr double kMinSpacingRatio = 1e-6;
 Status CheckSpacing(const std::array<double, 3>& spacing);
 
-// Ray q + s·d against the box [-h, h] per axis (h = ½: the cube in local coordinates): the
-// parameter interval [s0, s1] where the ray is inside. False when it misses or only touches.
-inline bool BoxInterval(const double q[3], const double d[3], const double h[3], double* s0, double* s1) {
+// Ray q + s·d against the box [-h, h] per axis (h = ½: the cube in local coordinates), given
+// inv_d = 1/d per axis (0 where d is 0: that axis bounds q instead): the parameter interval
+// [s0, s1] where the ray is inside. False when it misses or only touches. Callers that meet
+// many rays of one direction find inv_d once.
+inline bool BoxIntervalInverse(const double q[3], const double inv_d[3], const double h[3], double* s0, double* s1) {
   double lo = -1e300, hi = 1e300;
   for (int i = 0; i < 3; ++i) {
-    if (d[i] == 0) {
+    if (inv_d[i] == 0) {
       if (q[i] < -h[i] || q[i] > h[i]) return false;
       continue;
     }
-    const double inv = 1.0 / d[i];
-    double ta = (-h[i] - q[i]) * inv, tb = (h[i] - q[i]) * inv;
+    double ta = (-h[i] - q[i]) * inv_d[i], tb = (h[i] - q[i]) * inv_d[i];
     if (ta > tb) {
       const double x = ta;
       ta = tb;
@@ -156,6 +157,10 @@ inline bool BoxInterval(const double q[3], const double d[3], const double h[3],
   *s0 = lo;
   *s1 = hi;
   return hi > lo;
+}
+inline bool BoxInterval(const double q[3], const double d[3], const double h[3], double* s0, double* s1) {
+  const double inv_d[3] = {d[0] != 0 ? 1.0 / d[0] : 0.0, d[1] != 0 ? 1.0 / d[1] : 0.0, d[2] != 0 ? 1.0 / d[2] : 0.0};
+  return BoxIntervalInverse(q, inv_d, h, s0, s1);
 }
 inline bool CubeInterval(const double q[3], const double d[3], double* s0, double* s1) {
   static constexpr double kHalf[3] = {0.5, 0.5, 0.5};
