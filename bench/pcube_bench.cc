@@ -66,6 +66,8 @@ std::unique_ptr<CubeKernel<float>> KernelFor(const Choice& c) {
 // Inputs as a renderer meets them: a cube of 16-bit data minus an isovalue, rays through it.
 struct Inputs {
   std::vector<float> support = std::vector<float>(kSupport), s = std::vector<float>(kSupport);
+  // kCubeLanes cubes' supports in lanes (kernel.h): the one above and its variations.
+  AlignedVector<float> lanes_support = AlignedVector<float>(kLanesSize), lanes_s = AlignedVector<float>(kLanesSize);
   AlignedVector<float> k = AlignedVector<float>(kPairs * kKTableSize);
   AlignedVector<float> k_rows = AlignedVector<float>(kPairs * 7 * 32, 0.f);
   std::vector<const float*> kp, kp_rows;
@@ -76,6 +78,9 @@ struct Inputs {
     std::uniform_real_distribution<double> u(-0.6, 0.6), val(0, 4000);
     std::normal_distribution<double> nd(0, 1);
     for (auto& x : support) x = static_cast<float>(val(rng) - 2000);
+    for (int a = 0; a < kSupport; ++a)
+      for (int l = 0; l < kCubeLanes; ++l)
+        lanes_support[a * kCubeLanes + l] = support[static_cast<std::size_t>(a)] + static_cast<float>(l);
     CubeCoefficientsRef(Filter::kQuadratic, support.data(), s.data());
     while (seg.size() < kPairs) {
       double q[3] = {u(rng), u(rng), u(rng)}, d[3] = {nd(rng), nd(rng), nd(rng)}, s0, s1;
@@ -127,6 +132,13 @@ void RegisterKernels() {
                         for (std::size_t i = 0; i < 256; ++i) k.CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
                         benchmark::DoNotOptimize(in.s.data());
                       });
+    // The frame's S (exact rays): a batch's cubes as the vector lanes, 16 cubes a call.
+    RegisterKernelRow("CubeCoefficientsInLanes/" + l, choice, 256, 2.0 * 3 * 27 * 3, [](const CubeKernel<float>& k, Inputs& in) {
+      for (std::size_t i = 0; i < 256; i += kCubeLanes) {
+        k.CubeCoefficientsInLanes(Filter::kQuadratic, in.lanes_support.data(), kCubeLanes, in.lanes_s.data());
+        benchmark::DoNotOptimize(in.lanes_s.data());
+      }
+    });
     RegisterKernelRow("RayPolynomialsFromK/" + l, choice, pairs, kFlopsC, [](const CubeKernel<float>& k, Inputs& in) {
       k.RayPolynomialsFromK(in.s.data(), in.kp.data(), kPairs, in.c.data());
     });
@@ -639,7 +651,7 @@ void RegisterOctreeBuild() {
 // after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
 // through the kernel's crossing (exact roots: RayPolynomialsFromSegments and
 // ExactFirstCrossings; sampled: FirstCrossingsDirect; batches of 4096 pairs) and its cubes
-// with S computed through CubeCoefficients, on the kernel rows' inputs; and the same
+// with S computed through CubeCoefficientsInLanes (16 a call), on the kernel rows' inputs; and the same
 // frame with the scalar reference. Counters (medians): frame_ms, floor_ms (that arithmetic),
 // ratio = frame_ms / floor_ms (target ≤ 2), scalar_ms and simd_speedup = scalar_ms / frame_ms
 // (target ≥ 4), pairs, cubes.
@@ -676,9 +688,9 @@ void RegisterEfficiency() {
               }
               benchmark::DoNotOptimize(in.tau.data());
             }
-            for (std::int64_t c = 0; c < cubes; ++c) {
-              best.f->CubeCoefficients(Filter::kQuadratic, in.support.data(), in.s.data());
-              benchmark::DoNotOptimize(in.s.data());
+            for (std::int64_t c = 0; c < cubes; c += kCubeLanes) {
+              best.f->CubeCoefficientsInLanes(Filter::kQuadratic, in.lanes_support.data(), kCubeLanes, in.lanes_s.data());
+              benchmark::DoNotOptimize(in.lanes_s.data());
             }
             const double floor = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
             if (!RenderOrSkip(state, *renderer, o, *executor, &reference, &ref_ms, scalar)) return;

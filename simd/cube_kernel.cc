@@ -2,20 +2,21 @@
 // per target through foreach_target.h and chosen at run time. Which loop each kernel vectorizes
 // and why is in simd/README.md; the scalar reference in core/src/kernel_scalar.cc is the oracle.
 //
-//   CubeCoefficients     S = W·P (eq. 1b as a 27×27 matrix): vectors over the outputs o,
-//                        27 broadcasts of P_a, two accumulator chains.
+//   CubeCoefficients     eq. (1b) in the separable form: vectors over a batch's cubes
+//                        (CubeCoefficientsInLanes), one-lane vectors for one cube.
 //   RayPolynomialsFromK  eq. (6) with the K table as rows of 4 (degree ≤ 3) and 8 coefficients:
 //                        vectors over (row, n) flattened, so C_0..C_7 fall out of whole-vector
 //                        FMAs with the cube's S expanded once per call; six accumulator chains.
 //   RayPolynomialsFromSegments  exact rays: vectors over rays (S broadcast), contracting x,
-//                        then y, then z.
+//                        then y, then z; RayPolynomialsInLanes the same, each ray's own S.
 //   FirstCrossings       eq. (3)–(4): vectors over the sample points t_n of one ray, Horner
 //                        with broadcast C_n, first lane with h ≥ 0.
 //   FirstCrossingsDirect the same crossing from eq. (1b) at u(t_n), vectors over samples.
 //   ExactFirstCrossings  pcube/exact_roots.h: vectors over rays to classify by the Bernstein
 //                        hull, then safeguarded Newton in lanes over the dense batch of pairs
 //                        with one sign change; the rare rest take the scalar subdivision.
-//   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis.
+//   Gradients/Evaluate   eq. (5): vectors over points, nested Horner per axis (GradientsInLanes:
+//                        each point's own cube).
 //   BrickNetRanges       the control-net ranges of a brick's cubes: vectors over the cubes
 //                        along x and their halved-net points, one axis at a time.
 
@@ -51,23 +52,65 @@ namespace hn = hwy::HWY_NAMESPACE;
 template <typename T>
 constexpr std::size_t kMaxLanes = HWY_MAX_BYTES / sizeof(T);
 
-// ---- S = W·P -------------------------------------------------------------------------------
+// ---- S = M⊗M⊗M·P (eq. 1b) --------------------------------------------------------------------
+// The separable form: each of the 27 values one vector, transformed in place along x (nine
+// lines of three values), then y, then z, by M's rows (kernel_tables.h) — quadratic:
+// q0 = (p0 + p2)/8 + 3/4·p1, q1 = (p2 − p0)/2, q2 = (p0 + p2)/2 − p1; trilinear:
+// q0 = (p0 + p1)/2, q1 = p1 − p0, q2 = 0. Six operations per line (three for trilinear), 162 in
+// all. In lanes the vectors hold a batch's cubes (a whole vector of cubes for 162 operations,
+// against 54 multiply-adds of one cube's outputs in the 27×27 form W·P); one cube is the same
+// operations on one-lane vectors, so that a cube's S has the same bits either way.
+template <class D>
+HWY_INLINE void AxisTransform(D d, Filter f, hn::Vec<D>& p0, hn::Vec<D>& p1, hn::Vec<D>& p2) {
+  using T = hn::TFromD<D>;
+  if (f == Filter::kQuadratic) {
+    const auto e = hn::Add(p0, p2);
+    const auto q0 = hn::MulAdd(hn::Set(d, T(kQuadraticM[0][0])), e, hn::Mul(hn::Set(d, T(kQuadraticM[0][1])), p1));
+    const auto q1 = hn::Mul(hn::Set(d, T(kQuadraticM[1][2])), hn::Sub(p2, p0));
+    p2 = hn::MulSub(hn::Set(d, T(kQuadraticM[2][0])), e, p1);
+    p0 = q0, p1 = q1;
+  } else {
+    const auto q1 = hn::Sub(p1, p0);
+    p0 = hn::Mul(hn::Set(d, T(kTrilinearM[0][0])), hn::Add(p0, p1));
+    p1 = q1;
+    p2 = hn::Zero(d);
+  }
+}
+
+// Value a of the vector's cubes at support[a·stride] (and S the same): stride 1 for one cube,
+// kCubeLanes in lanes.
+template <class D, typename T>
+HWY_INLINE void SeparableCoefficients(D d, Filter f, const T* HWY_RESTRICT support, std::size_t stride, T* HWY_RESTRICT s) {
+  // Unrolled whole, so that the 27 values stay in registers (one-lane vectors included).
+  hn::Vec<D> v[kSupport];
+  HWY_UNROLL(27)
+  for (int a = 0; a < kSupport; ++a) v[a] = hn::LoadU(d, support + a * stride);
+  HWY_UNROLL(9)
+  for (int line = 0; line < 9; ++line) {  // along x: (y, z) = (line % 3, line / 3)
+    const int o = 3 * line;
+    AxisTransform(d, f, v[o], v[o + 1], v[o + 2]);
+  }
+  HWY_UNROLL(9)
+  for (int line = 0; line < 9; ++line) {  // along y: (x, z)
+    const int o = line % 3 + 9 * (line / 3);
+    AxisTransform(d, f, v[o], v[o + 3], v[o + 6]);
+  }
+  HWY_UNROLL(9)
+  for (int o = 0; o < 9; ++o) AxisTransform(d, f, v[o], v[o + 9], v[o + 18]);  // along z: (x, y)
+  HWY_UNROLL(27)
+  for (int a = 0; a < kSupport; ++a) hn::StoreU(v[a], d, s + a * stride);
+}
+
 template <typename T>
 void CubeCoefficientsImpl(Filter f, const T* HWY_RESTRICT support, T* HWY_RESTRICT s) {
+  SeparableCoefficients(hn::CappedTag<T, 1>(), f, support, 1, s);
+}
+
+template <typename T>
+void CubeCoefficientsInLanesImpl(Filter f, const T* HWY_RESTRICT support, std::size_t count, T* HWY_RESTRICT s) {
   const hn::ScalableTag<T> d;
-  const std::size_t n = hn::Lanes(d);
-  const T* HWY_RESTRICT w = f == Filter::kQuadratic ? kQuadraticW<T>.w : kTrilinearW<T>.w;
-  HWY_ALIGN T out[kWRows + kMaxLanes<T>];
-  for (std::size_t o = 0; o < static_cast<std::size_t>(kSupport); o += n) {
-    auto acc0 = hn::Zero(d), acc1 = hn::Zero(d);
-    for (int a = 0; a + 1 < kSupport; a += 2) {
-      acc0 = hn::MulAdd(hn::Load(d, w + a * kWRows + o), hn::Set(d, support[a]), acc0);
-      acc1 = hn::MulAdd(hn::Load(d, w + (a + 1) * kWRows + o), hn::Set(d, support[a + 1]), acc1);
-    }
-    acc0 = hn::MulAdd(hn::Load(d, w + (kSupport - 1) * kWRows + o), hn::Set(d, support[kSupport - 1]), acc0);
-    hn::Store(hn::Add(acc0, acc1), d, out + o);
-  }
-  std::memcpy(s, out, kSupport * sizeof(T));
+  for (std::size_t l = 0; l < count; l += hn::Lanes(d))
+    SeparableCoefficients(d, f, support + l, static_cast<std::size_t>(kCubeLanes), s + l);
 }
 
 // ---- C from the quantized K tables ---------------------------------------------------------
@@ -143,11 +186,55 @@ void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRI
   }
 }
 
+// ---- Each ray's own S ---------------------------------------------------------------------
+// S_o of each lane's ray (or point) from S in lanes: broadcast where a vector's rays share one
+// cube (a cube zoomed in on holds many), loaded where they are consecutive lanes (the
+// image-order walk: ray l in lane l), else looked up in the row of the batch's S_o where that
+// row is one vector (16 floats: AVX-512), or gathered.
+template <typename T>
+struct LaneCoefficient {
+  using TI = hwy::MakeSigned<T>;
+  const T* HWY_RESTRICT s;
+  const std::int32_t* HWY_RESTRICT lane;
+  enum class Kind { kOne, kConsecutive, kGather } kind = Kind::kOne;
+  std::int32_t first = 0;
+  HWY_ALIGN TI index[kMaxLanes<T>];
+
+  template <class D>
+  HWY_INLINE void Start(D d, std::size_t r0, std::size_t live) {
+    const std::size_t n = hn::Lanes(d);
+    first = lane[r0];
+    bool one = true, consecutive = static_cast<std::size_t>(first) + n <= static_cast<std::size_t>(kCubeLanes);
+    for (std::size_t l = 0; l < n; ++l) {
+      const std::int32_t v = lane[r0 + std::min(l, live - 1)];
+      index[l] = static_cast<TI>(v);
+      one &= v == first;
+      consecutive &= l >= live || v == first + static_cast<std::int32_t>(l);
+    }
+    kind = one ? Kind::kOne : consecutive ? Kind::kConsecutive : Kind::kGather;
+  }
+  template <class D>
+  HWY_INLINE hn::Vec<D> operator()(D d, int o) const {
+    const T* row = s + o * kCubeLanes;
+    if (kind == Kind::kOne) return hn::Set(d, row[first]);
+    if (kind == Kind::kConsecutive) return hn::LoadU(d, row + first);
+    const hn::RebindToSigned<D> di;
+    if constexpr (hn::MaxLanes(D()) == static_cast<std::size_t>(kCubeLanes)) {
+      return hn::TableLookupLanes(hn::LoadU(d, row), hn::IndicesFromVec(d, hn::Load(di, index)));  // the row is one vector
+    } else {
+      return hn::GatherIndex(d, row, hn::Load(di, index));
+    }
+  }
+};
+
 // ---- C from exact segments -----------------------------------------------------------------
 // Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
 // with x(t) = e + d·t and its square expanded per lane.
-template <class D, typename T>
-HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+// `coef.Start(d, r0, live)` readies the S of the rays r0.. (live of them), `coef(d, o)` then
+// gives S_o of each lane's ray: one cube's S broadcast (CubeCoefficient), or each ray's own
+// cube's from S in lanes (LaneCoefficient).
+template <class D, typename T, class Coef>
+HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
                                                T* HWY_RESTRICT c) {
   using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
@@ -156,6 +243,7 @@ HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, con
   const V two = hn::Set(d, T(2));
   for (std::size_t r0 = 0; r0 < count; r0 += n) {
     const std::size_t live = std::min(n, count - r0);
+    coef.Start(d, r0, live);
     for (std::size_t l = 0; l < n; ++l) {
       const Segment<T>& sg = seg[r0 + std::min(l, live - 1)];
       for (int a = 0; a < 3; ++a) lanes[a][l] = sg.entry[a], lanes[3 + a][l] = sg.delta[a];
@@ -173,8 +261,7 @@ HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, con
       V b[5];
       for (auto& v : b) v = hn::Zero(d);
       for (int jy = 0; jy < 3; ++jy) {
-        const V s0 = hn::Set(d, s[0 + 3 * jy + 9 * kz]), s1 = hn::Set(d, s[1 + 3 * jy + 9 * kz]),
-                s2 = hn::Set(d, s[2 + 3 * jy + 9 * kz]);
+        const V s0 = coef(d, 0 + 3 * jy + 9 * kz), s1 = coef(d, 1 + 3 * jy + 9 * kz), s2 = coef(d, 2 + 3 * jy + 9 * kz);
         // A(t) = s0 + s1·x + s2·x²
         const V a0 = hn::MulAdd(s2, p[0][2][0], hn::MulAdd(s1, p[0][1][0], s0));
         const V a1 = hn::MulAdd(s2, p[0][2][1], hn::Mul(s1, p[0][1][1]));
@@ -204,15 +291,40 @@ HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, const T* HWY_RESTRICT s, con
 // full vector runs on 4-lane vectors, which cost less per instruction than full-width ones
 // (AVX-512 executes a 512-bit FMA as two 256-bit halves on this CPU) and need fewer lane copies.
 template <typename T>
-void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
-                                    T* HWY_RESTRICT c) {
+struct CubeCoefficient {
+  const T* HWY_RESTRICT s;
+  template <class D>
+  HWY_INLINE void Start(D, std::size_t, std::size_t) {}
+  template <class D>
+  HWY_INLINE hn::Vec<D> operator()(D d, int o) const {
+    return hn::Set(d, s[o]);
+  }
+};
+
+template <typename T, class Coef>
+void RayPolynomialsWith(Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count, T* HWY_RESTRICT c) {
   const hn::ScalableTag<T> full;
   const hn::CappedTag<T, 4> quarter;
   if (count <= 4 && hn::Lanes(full) > 4) {
-    RayPolynomialsFromSegmentsWith(quarter, s, seg, count, c);
+    RayPolynomialsFromSegmentsWith(quarter, coef, seg, count, c);
   } else {
-    RayPolynomialsFromSegmentsWith(full, s, seg, count, c);
+    RayPolynomialsFromSegmentsWith(full, coef, seg, count, c);
   }
+}
+
+template <typename T>
+void RayPolynomialsFromSegmentsImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                                    T* HWY_RESTRICT c) {
+  CubeCoefficient<T> coef{s};
+  RayPolynomialsWith(coef, seg, count, c);
+}
+
+template <typename T>
+void RayPolynomialsInLanesImpl(const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTRICT lane, const Segment<T>* HWY_RESTRICT seg,
+                               std::size_t count, T* HWY_RESTRICT c) {
+  LaneCoefficient<T> coef;
+  coef.s = s, coef.lane = lane;
+  RayPolynomialsWith(coef, seg, count, c);
 }
 
 // ---- First crossing ------------------------------------------------------------------------
@@ -339,7 +451,7 @@ void FirstCrossingsDirectImpl(const T* HWY_RESTRICT s, const Segment<T>* HWY_RES
 // ---- Gradient and value at points ----------------------------------------------------------
 // Nested Horner per axis: A_jk = S_0jk + x(S_1jk + x S_2jk) and ∂A_jk/∂x = S_1jk + 2x S_2jk, then
 // the same over y and z. coef(o) is the vector of S_o over the lanes: one cube's broadcast
-// (PointsWith) or each lane's own cube (GradientsInCubesWith), the same operations either way.
+// (PointsWith) or each lane's own cube (GradientsInLanesWith), the same operations either way.
 template <bool kGradient, class D, class Coef, typename T>
 HWY_INLINE void HornerAt(D d, const Coef& coef, hn::Vec<D> x, hn::Vec<D> y, hn::Vec<D> z, T (*out)[kMaxLanes<T>]) {
   using V = hn::Vec<D>;
@@ -387,22 +499,21 @@ HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RE
   }
 }
 
-// Each lane its own cube: the lanes' 27 coefficients transposed into vectors first.
+// Each lane its own cube's S, from S in lanes (LaneCoefficient, below).
 template <class D, typename T>
-HWY_INLINE void GradientsInCubesWith(D d, const T* const* HWY_RESTRICT cubes, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
-                                     Point3<T>* HWY_RESTRICT grad) {
+HWY_INLINE void GradientsInLanesWith(D d, const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTRICT lane,
+                                     const Point3<T>* HWY_RESTRICT pts, std::size_t count, Point3<T>* HWY_RESTRICT grad) {
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[3][kMaxLanes<T>];
-  HWY_ALIGN T coefs[kSupport][kMaxLanes<T>];
   HWY_ALIGN T out[3][kMaxLanes<T>];
-  auto coef = [&](int o) HWY_ATTR { return hn::Load(d, coefs[o]); };
+  LaneCoefficient<T> from;
+  from.s = s, from.lane = lane;
+  auto coef = [&](int o) HWY_ATTR { return from(d, o); };
   for (std::size_t r0 = 0; r0 < count; r0 += n) {
     const std::size_t live = std::min(n, count - r0);
-    for (std::size_t l = 0; l < n; ++l) {
-      const std::size_t r = r0 + std::min(l, live - 1);
-      for (int a = 0; a < 3; ++a) lanes[a][l] = pts[r].v[a];
-      for (int o = 0; o < kSupport; ++o) coefs[o][l] = cubes[r][o];
-    }
+    from.Start(d, r0, live);
+    for (std::size_t l = 0; l < n; ++l)
+      for (int a = 0; a < 3; ++a) lanes[a][l] = pts[r0 + std::min(l, live - 1)].v[a];
     HornerAt<true>(d, coef, hn::Load(d, lanes[0]), hn::Load(d, lanes[1]), hn::Load(d, lanes[2]), out);
     for (std::size_t l = 0; l < live; ++l)
       for (int a = 0; a < 3; ++a) grad[r0 + l].v[a] = out[a][l];
@@ -569,9 +680,9 @@ HWY_INLINE void WithWidthFor(std::size_t count, const F& f) {
 }
 
 template <typename T>
-void GradientsInCubesImpl(const T* const* HWY_RESTRICT cubes, const Point3<T>* HWY_RESTRICT pts, std::size_t count,
-                          Point3<T>* HWY_RESTRICT grad) {
-  WithWidthFor<T>(count, [&](auto d) HWY_ATTR { GradientsInCubesWith(d, cubes, pts, count, grad); });
+void GradientsInLanesImpl(const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTRICT lane, const Point3<T>* HWY_RESTRICT pts,
+                          std::size_t count, Point3<T>* HWY_RESTRICT grad) {
+  WithWidthFor<T>(count, [&](auto d) HWY_ATTR { GradientsInLanesWith(d, s, lane, pts, count, grad); });
 }
 
 template <typename T>
@@ -710,11 +821,18 @@ class HwyKernel final : public CubeKernel<T> {
  public:
   std::string Name() const override { return std::string("simd:") + hwy::TargetName(HWY_TARGET); }
   void CubeCoefficients(Filter f, const T* support, T* s) const override { CubeCoefficientsImpl(f, support, s); }
+  void CubeCoefficientsInLanes(Filter f, const T* support, std::size_t count, T* s) const override {
+    PCUBE_DCHECK(count <= static_cast<std::size_t>(kCubeLanes));
+    CubeCoefficientsInLanesImpl(f, support, count, s);
+  }
   void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const override {
     RayPolynomialsFromKImpl(s, k, count, c);
   }
   void RayPolynomialsFromSegments(const T* s, const Segment<T>* seg, std::size_t count, T* c) const override {
     RayPolynomialsFromSegmentsImpl(s, seg, count, c);
+  }
+  void RayPolynomialsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* seg, std::size_t count, T* c) const override {
+    RayPolynomialsInLanesImpl(s, lane, seg, count, c);
   }
   void FirstCrossings(const T* c, std::size_t count, int steps, T* tau, int* step) const override {
     FirstCrossingsImpl(c, count, steps, tau, step);
@@ -729,8 +847,9 @@ class HwyKernel final : public CubeKernel<T> {
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     PointsImpl<T, false>(s, local, count, value, nullptr);
   }
-  void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
-    GradientsInCubesImpl(cubes, local, count, grad);
+  void GradientsInLanes(const T* s, const std::int32_t* lane, const Point3<T>* local, std::size_t count,
+                        Point3<T>* grad) const override {
+    GradientsInLanesImpl(s, lane, local, count, grad);
   }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     PCUBE_DCHECK(edge == 2 || edge == 4 || edge == 8);

@@ -105,11 +105,18 @@ class CountingKernel final : public CubeKernel<float> {
  public:
   std::string Name() const override { return "counting " + ref_->Name(); }
   void CubeCoefficients(Filter f, const float* support, float* s) const override { ref_->CubeCoefficients(f, support, s); }
+  void CubeCoefficientsInLanes(Filter f, const float* support, std::size_t count, float* s) const override {
+    ref_->CubeCoefficientsInLanes(f, support, count, s);
+  }
   void RayPolynomialsFromK(const float* s, const float* const* k, std::size_t count, float* c) const override {
     ref_->RayPolynomialsFromK(s, k, count, c);
   }
   void RayPolynomialsFromSegments(const float* s, const Segment<float>* seg, std::size_t count, float* c) const override {
     ref_->RayPolynomialsFromSegments(s, seg, count, c);
+  }
+  void RayPolynomialsInLanes(const float* s, const std::int32_t* lane, const Segment<float>* seg, std::size_t count,
+                             float* c) const override {
+    ref_->RayPolynomialsInLanes(s, lane, seg, count, c);
   }
   void FirstCrossings(const float* c, std::size_t count, int steps, float* tau, int* step) const override {
     ref_->FirstCrossings(c, count, steps, tau, step);
@@ -122,8 +129,9 @@ class CountingKernel final : public CubeKernel<float> {
   void Gradients(const float* s, const Point3<float>* local, std::size_t count, Point3<float>* grad) const override {
     ref_->Gradients(s, local, count, grad);
   }
-  void GradientsInCubes(const float* const* cubes, const Point3<float>* local, std::size_t count, Point3<float>* grad) const override {
-    ref_->GradientsInCubes(cubes, local, count, grad);
+  void GradientsInLanes(const float* s, const std::int32_t* lane, const Point3<float>* local, std::size_t count,
+                        Point3<float>* grad) const override {
+    ref_->GradientsInLanes(s, lane, local, count, grad);
   }
   void Evaluate(const float* s, const Point3<float>* local, std::size_t count, float* value) const override {
     ref_->Evaluate(s, local, count, value);

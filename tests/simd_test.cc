@@ -109,6 +109,79 @@ void CheckCoefficients(const CubeKernel<T>& k) {
   }
 }
 
+// A batch's cubes in lanes (kernel.h): each lane within the per-cube bound of the reference,
+// and each lane's S the same bits whatever its lane, the batch's size and the other lanes hold
+// (a cube's S must not depend on the batch it was queued in).
+template <typename T>
+void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
+  std::mt19937 rng(48);
+  const auto supports = Supports<T>(rng);
+  ASSERT_GE(supports.size(), static_cast<std::size_t>(kCubeLanes));
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear}) {
+    for (std::size_t count : {std::size_t{1}, std::size_t{5}, std::size_t{kCubeLanes}}) {
+      for (std::size_t shift = 0; shift < supports.size(); shift += 7) {
+        std::vector<T> in(kLanesSize, T(0)), s(kLanesSize, T(0));
+        for (std::size_t l = 0; l < count; ++l)
+          for (int a = 0; a < kSupport; ++a) in[a * kCubeLanes + l] = supports[(l + shift) % supports.size()][a];
+        k.CubeCoefficientsInLanes(f, in.data(), count, s.data());
+        for (std::size_t l = 0; l < count; ++l) {
+          const auto& p = supports[(l + shift) % supports.size()];
+          T s_ref[kSupport];
+          CubeCoefficientsRef(f, p.data(), s_ref);
+          double mag = 0;
+          for (T v : p) mag += std::fabs(static_cast<double>(v));
+          // The same support alone in the last lane of a full batch whose other lanes differ.
+          std::vector<T> alone(kLanesSize, T(3)), s_alone(kLanesSize, T(0));
+          for (int a = 0; a < kSupport; ++a) alone[a * kCubeLanes + kCubeLanes - 1] = p[a];
+          k.CubeCoefficientsInLanes(f, alone.data(), kCubeLanes, s_alone.data());
+          for (int o = 0; o < kSupport; ++o) {
+            const T v = s[o * kCubeLanes + l];
+            EXPECT_NEAR(v, s_ref[o], 8 * Eps<T>() * mag + 1e-30) << "lane " << l << " of " << count << ", o=" << o;
+            EXPECT_EQ(v, s_alone[o * kCubeLanes + kCubeLanes - 1]) << "lane " << l << " of " << count << ", o=" << o;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Each ray in its own lane's cube: the bits RayPolynomialsFromSegments gives on that lane's S,
+// for rays sharing a cube (broadcast), rays in consecutive lanes from lane 0 and from lane 11
+// (past the batch's end: not one load), and scattered lanes; counts around the vector width.
+template <typename T>
+void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(49);
+  const auto supports = Supports<T>(rng);
+  std::vector<T> s(kLanesSize);
+  for (int l = 0; l < kCubeLanes; ++l) {
+    T one[kSupport];
+    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
+    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
+  }
+  const std::size_t counts[] = {1, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
+  for (int pattern = 0; pattern < 4; ++pattern)
+    for (std::size_t count : counts) {
+      const auto segs = Segments<T>(rng, static_cast<int>(count));
+      std::vector<std::int32_t> lane(count);
+      for (std::size_t r = 0; r < count; ++r) {
+        const auto ri = static_cast<std::int32_t>(r);
+        lane[r] = pattern == 0   ? 6
+                  : pattern == 1 ? ri % kCubeLanes
+                  : pattern == 2 ? (11 + ri) % kCubeLanes
+                                 : (ri * 7 + 3) % kCubeLanes;
+      }
+      std::vector<T> c(count * kRayCoefficients);
+      k.RayPolynomialsInLanes(s.data(), lane.data(), segs.data(), count, c.data());
+      for (std::size_t r = 0; r < count; ++r) {
+        T own[kSupport], one[kRayCoefficients];
+        for (int a = 0; a < kSupport; ++a) own[a] = s[a * kCubeLanes + lane[r]];
+        k.RayPolynomialsFromSegments(own, &segs[r], 1, one);
+        for (int n = 0; n < kRayCoefficients; ++n)
+          EXPECT_EQ(c[r * kRayCoefficients + n], one[n]) << "pattern " << pattern << ", ray " << r << " of " << count << ", n=" << n;
+      }
+    }
+}
+
 template <typename T>
 void CheckRayPolynomials(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(41);
@@ -319,26 +392,28 @@ void CheckPoints(const CubeKernel<T>& k, std::size_t lanes) {
 // same kernel gives, bit for bit (the same operations lane by lane), for counts that leave the
 // last vector part full; so within Gradients' tolerance of the reference too.
 template <typename T>
-void CheckGradientsInCubes(const CubeKernel<T>& k, std::size_t lanes) {
+void CheckGradientsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(47);
   std::uniform_real_distribution<double> u(-0.5, 0.5);
-  std::vector<std::array<T, kSupport>> cubes;
-  for (const auto& p : Supports<T>(rng)) {
-    cubes.emplace_back();
-    CubeCoefficientsRef(Filter::kQuadratic, p.data(), cubes.back().data());
+  const auto supports = Supports<T>(rng);
+  std::vector<T> s(kLanesSize);
+  std::vector<std::array<T, kSupport>> cubes(kCubeLanes);
+  for (int l = 0; l < kCubeLanes; ++l) {
+    auto& cube = cubes[static_cast<std::size_t>(l)];
+    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), cube.data());
+    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = cube[static_cast<std::size_t>(a)];
   }
-  ASSERT_GE(cubes.size(), 4u);
   for (std::size_t count : {std::size_t{1}, std::size_t{3}, lanes, 2 * lanes + 3, 5 * lanes + 1}) {
-    std::vector<const T*> of(count);
+    std::vector<std::int32_t> lane(count);
     std::vector<Point3<T>> pts(count), g(count);
     for (std::size_t r = 0; r < count; ++r) {
-      of[r] = cubes[(r * 7 + 3) % cubes.size()].data();
+      lane[r] = static_cast<std::int32_t>((r * 7 + 3) % kCubeLanes);
       for (auto& x : pts[r].v) x = static_cast<T>(u(rng));
     }
-    k.GradientsInCubes(of.data(), pts.data(), count, g.data());
+    k.GradientsInLanes(s.data(), lane.data(), pts.data(), count, g.data());
     for (std::size_t r = 0; r < count; ++r) {
       Point3<T> one;
-      k.Gradients(of[r], &pts[r], 1, &one);
+      k.Gradients(cubes[static_cast<std::size_t>(lane[r])].data(), &pts[r], 1, &one);
       for (int a = 0; a < 3; ++a) EXPECT_EQ(g[r].v[a], one.v[a]) << "point " << r << " of " << count << ", axis " << a;
     }
   }
@@ -527,14 +602,34 @@ TEST_P(SimdKernel, GradientsAndValuesMatchTheReference) {
   CheckPoints<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
 }
 
-TEST_P(SimdKernel, GradientsInCubesAreEachPointsOwnGradient) {
-  CheckGradientsInCubes<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
-  CheckGradientsInCubes<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+TEST_P(SimdKernel, GradientsInLanesAreEachPointsOwnGradient) {
+  CheckGradientsInLanes<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckGradientsInLanes<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
 }
 
-TEST(ScalarKernel, GradientsInCubesAreEachPointsOwnGradient) {
-  CheckGradientsInCubes<float>(*MakeScalarKernel<float>(), 1);
-  CheckGradientsInCubes<double>(*MakeScalarKernel<double>(), 1);
+TEST(ScalarKernel, GradientsInLanesAreEachPointsOwnGradient) {
+  CheckGradientsInLanes<float>(*MakeScalarKernel<float>(), 1);
+  CheckGradientsInLanes<double>(*MakeScalarKernel<double>(), 1);
+}
+
+TEST_P(SimdKernel, CoefficientsInLanesMatchTheReferenceLaneByLane) {
+  CheckCoefficientsInLanes<float>(*Make<float>(GetParam()));
+  CheckCoefficientsInLanes<double>(*Make<double>(GetParam()));
+}
+
+TEST(ScalarKernel, CoefficientsInLanesMatchTheReferenceLaneByLane) {
+  CheckCoefficientsInLanes<float>(*MakeScalarKernel<float>());
+  CheckCoefficientsInLanes<double>(*MakeScalarKernel<double>());
+}
+
+TEST_P(SimdKernel, RayPolynomialsInLanesAreEachRaysOwnCubes) {
+  CheckRayPolynomialsInLanes<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckRayPolynomialsInLanes<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST(ScalarKernel, RayPolynomialsInLanesAreEachRaysOwnCubes) {
+  CheckRayPolynomialsInLanes<float>(*MakeScalarKernel<float>(), 1);
+  CheckRayPolynomialsInLanes<double>(*MakeScalarKernel<double>(), 1);
 }
 
 // A brick's net ranges against the reference, every brick size and filter: integer samples

@@ -12,38 +12,50 @@ PairCrossings<T>::PairCrossings(const FrameContext<T>& ctx) : ctx_(ctx) {
   bound_skip_ = o.roots == Roots::kSampled && (o.experimental.bound_skip == BoundSkip::kOn ||
                                                (o.experimental.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
   batched_ = o.roots == Roots::kExact || (!bound_skip_ && o.crossing == Crossing::kPolynomial);
+  in_lanes_ = batched_ && !(ctx.qrays != nullptr && ctx.UsesK());
 }
 
 // C_n of the cube's rays: from the quantized rays' K tables (polynomial crossing) or from each
 // ray's segment.
 template <typename T>
-void PairCrossings<T>::Polynomials(const T* s, std::size_t n, const Scratch<T>& sc, T* c) const {
+void PairCrossings<T>::Polynomials(const T* s, std::size_t n, const Scratch<T>& sc, const Segment<T>* seg, T* c) const {
   if (ctx_.qrays != nullptr && ctx_.UsesK()) {
     ctx_.kernel.RayPolynomialsFromK(s, sc.k.data(), n, c);
   } else {
-    ctx_.kernel.RayPolynomialsFromSegments(s, sc.segment.data(), n, c);
+    ctx_.kernel.RayPolynomialsFromSegments(s, seg, n, c);
   }
 }
 
 template <typename T>
 void PairCrossings<T>::Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const {
+  if (in_lanes_) return;  // S and C wait for the batch (Flush)
   PairBatch<T>& b = sc.batch;
-  const std::size_t first = b.size() - n;
-  const T* s = b.cubes.back().s;
+  const std::size_t first = b.size() - n, cube = b.cubes.size() - 1;
+  T support[kSupport], s[kSupport];
+  b.SupportOf(cube, support);
+  ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
+  b.SetCoefficients(cube, s);  // for the hits' normals
+  const Segment<T>* seg = b.segment.data() + first;
   PairBatch<T>::GrowTo(b.tau, b.size());
   if (batched_) {
     PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);
-    Polynomials(s, n, sc, &b.c[first * kRayCoefficients]);
+    Polynomials(s, n, sc, seg, &b.c[first * kRayCoefficients]);
   } else if (bound_skip_) {
-    BoundedSampledCrossings(s, n, sc, &b.tau[first], st);
+    BoundedSampledCrossings(s, n, sc, seg, &b.tau[first], st);
   } else {
-    ctx_.kernel.FirstCrossingsDirect(s, sc.segment.data(), n, ctx_.opt.steps, &b.tau[first], nullptr);
+    ctx_.kernel.FirstCrossingsDirect(s, seg, n, ctx_.opt.steps, &b.tau[first], nullptr);
   }
 }
 
 template <typename T>
 void PairCrossings<T>::Flush(PairBatch<T>& b) const {
   if (!batched_ || b.size() == 0) return;
+  if (in_lanes_) {
+    PairBatch<T>::GrowTo(b.tau, b.size());
+    PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);
+    ctx_.kernel.CubeCoefficientsInLanes(ctx_.opt.filter, b.support, b.cubes.size(), b.s);
+    ctx_.kernel.RayPolynomialsInLanes(b.s, b.cube.data(), b.segment.data(), b.size(), b.c.data());
+  }
   if (ctx_.opt.roots == Roots::kExact) {
     ctx_.kernel.ExactFirstCrossings(b.c.data(), b.size(), b.tau.data());
   } else {
@@ -56,9 +68,10 @@ void PairCrossings<T>::Flush(PairBatch<T>& b) const {
 // than rounding) means no sample can reach the isovalue, and b_0 ≥ 0 is the entry hit eq. (4)
 // would return; only the other pairs are sampled, in one compacted batch.
 template <typename T>
-void PairCrossings<T>::BoundedSampledCrossings(const T* s, std::size_t n, Scratch<T>& sc, T* tau, FrameStats& st) const {
+void PairCrossings<T>::BoundedSampledCrossings(const T* s, std::size_t n, Scratch<T>& sc, const Segment<T>* seg, T* tau,
+                                               FrameStats& st) const {
   sc.c.resize(n * kRayCoefficients);
-  Polynomials(s, n, sc, sc.c.data());
+  Polynomials(s, n, sc, seg, sc.c.data());
   sc.pending.clear();
   for (std::size_t r = 0; r < n; ++r) {
     const T* c = &sc.c[r * kRayCoefficients];
@@ -84,7 +97,7 @@ void PairCrossings<T>::BoundedSampledCrossings(const T* s, std::size_t n, Scratc
   sc.pending_tau.resize(m);
   if (ctx_.opt.crossing == Crossing::kDirect) {
     sc.pending_segment.resize(m);
-    for (std::size_t i = 0; i < m; ++i) sc.pending_segment[i] = sc.segment[sc.pending[i]];
+    for (std::size_t i = 0; i < m; ++i) sc.pending_segment[i] = seg[sc.pending[i]];
     ctx_.kernel.FirstCrossingsDirect(s, sc.pending_segment.data(), m, ctx_.opt.steps, sc.pending_tau.data(), nullptr);
   } else {
     sc.pending_c.resize(m * kRayCoefficients);

@@ -15,9 +15,8 @@ namespace pcube {
 // a line.
 template <typename T>
 struct alignas(64) Scratch {
-  // The rays of the cube being queued (its pairs' part of the batch).
+  // The rays of the cube being queued (its pairs' part of the batch; their segments are the batch's).
   std::vector<const T*> k;                  // quantized, polynomial crossing: K table per ray
-  std::vector<Segment<T>> segment;          // otherwise: the ray's segment in the cube
   std::vector<T> c;                         // bound skip: the cube's C_n
   std::vector<std::uint32_t> pending;       // bound skip: pairs left to sample
   std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)

@@ -443,7 +443,7 @@ void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, 
     batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
     return;
   }
-  batcher_.SetCoefficients(gathered, sc);
+  batcher_.SetSupport(gathered, sc);
   crossings_.Cube(n, sc, st);
   if (!crossings_.Batched() || sc.batch.size() >= PairBatch<T>::kFlushPairs) WriteBatch(tile, sc, st);
 }

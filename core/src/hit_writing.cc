@@ -49,17 +49,17 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
       continue;
     }
     pending.pixel[pending.size] = p;
-    pending.cube[pending.size] = cube.s;
+    pending.lane[pending.size] = b.cube[r];
     pending.local[pending.size] = local;
-    if (++pending.size == PendingNormals::kChunk) WriteNormals(pending);
+    if (++pending.size == PendingNormals::kChunk) WriteNormals(b, pending);
   }
-  WriteNormals(pending);
+  WriteNormals(b, pending);
 }
 
 template <typename T>
-void HitWriter<T>::WriteNormals(PendingNormals& pending) const {
+void HitWriter<T>::WriteNormals(const PairBatch<T>& b, PendingNormals& pending) const {
   if (pending.size == 0) return;
-  ctx_.kernel.GradientsInCubes(pending.cube, pending.local, pending.size, pending.grad);
+  ctx_.kernel.GradientsInLanes(b.s, pending.lane, pending.local, pending.size, pending.grad);
   for (int h = 0; h < pending.size; ++h) {
     const Point3<T>& g = pending.grad[h];
     StoreNormal(pending.pixel[h], {static_cast<double>(g.v[0]), static_cast<double>(g.v[1]), static_cast<double>(g.v[2])});
@@ -82,7 +82,7 @@ void HitWriter<T>::StoreNormal(std::int32_t p, Vec3 g) const {
 
 // The trilinear filter's ∇h in index space (the paper's ray-casting comparison): the trilinear
 // interpolation of the central-difference gradients at the cell's 8 corners. (The quadratic
-// filter's is analytic, eq. 5: the kernel's GradientsInCubes.)
+// filter's is analytic, eq. 5: the kernel's GradientsInLanes.)
 template <typename T>
 Vec3 HitWriter<T>::TrilinearGradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const Point3<T>& local) const {
   // The cell's local coordinates run over [−½, ½] per axis (f(u) = (P0 + P1)/2 + (P1 − P0)·u),

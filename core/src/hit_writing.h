@@ -28,16 +28,16 @@ class HitWriter {
   std::int64_t Shade(const Tile& tile) const;
 
  private:
-  // Hits whose normals wait for one GradientsInCubes call.
+  // Hits whose normals wait for one GradientsInLanes call.
   struct PendingNormals {
     static constexpr int kChunk = 64;
     int size = 0;
     std::int32_t pixel[kChunk];
-    const T* cube[kChunk];  // S of the hit's cube
+    std::int32_t lane[kChunk];  // the hit's cube: its lane of the batch's S
     Point3<T> local[kChunk];
     Point3<T> grad[kChunk];
   };
-  void WriteNormals(PendingNormals& pending) const;
+  void WriteNormals(const PairBatch<T>& b, PendingNormals& pending) const;
   void StoreNormal(std::int32_t p, Vec3 g) const;
   Vec3 TrilinearGradient(std::int64_t ci, std::int64_t cj, std::int64_t ck, const Point3<T>& local) const;
   std::uint8_t HitFlag(int px, int py, double t) const;

@@ -27,6 +27,21 @@ class ScalarKernel final : public CubeKernel<T> {
  public:
   std::string Name() const override { return "scalar"; }
   void CubeCoefficients(Filter f, const T* support, T* s) const override { CubeCoefficientsRef(f, support, s); }
+  void CubeCoefficientsInLanes(Filter f, const T* support, std::size_t count, T* s) const override {
+    for (std::size_t l = 0; l < count; ++l) {
+      T p[kSupport], out[kSupport];
+      for (int a = 0; a < kSupport; ++a) p[a] = support[a * kCubeLanes + l];
+      CubeCoefficientsRef(f, p, out);
+      for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = out[a];
+    }
+  }
+  void RayPolynomialsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* seg, std::size_t count, T* c) const override {
+    for (std::size_t r = 0; r < count; ++r) {
+      T own[kSupport];
+      LaneCoefficients(s, lane[r], own);
+      RayPolynomialFromSegmentRef(own, seg[r], c + r * kRayCoefficients);
+    }
+  }
   void RayPolynomialsFromK(const T* s, const T* const* k, std::size_t count, T* c) const override {
     for (std::size_t r = 0; r < count; ++r) RayPolynomialFromKRef(s, k[r], c + r * kRayCoefficients);
   }
@@ -50,11 +65,22 @@ class ScalarKernel final : public CubeKernel<T> {
   void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const override {
     for (std::size_t r = 0; r < count; ++r) value[r] = EvaluateRef(s, local[r].v);
   }
-  void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
-    for (std::size_t r = 0; r < count; ++r) GradientRef(cubes[r], local[r].v, grad[r].v);
+  void GradientsInLanes(const T* s, const std::int32_t* lane, const Point3<T>* local, std::size_t count,
+                        Point3<T>* grad) const override {
+    for (std::size_t r = 0; r < count; ++r) {
+      T own[kSupport];
+      LaneCoefficients(s, lane[r], own);
+      GradientRef(own, local[r].v, grad[r].v);
+    }
   }
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     BrickNetRangesRef(f, edge, samples, rows, scratch, lo, hi);
+  }
+
+ private:
+  // The S of the cube in lane l of S in lanes.
+  static void LaneCoefficients(const T* s, std::int32_t l, T* own) {
+    for (int a = 0; a < kSupport; ++a) own[a] = s[a * kCubeLanes + l];
   }
 };
 

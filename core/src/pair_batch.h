@@ -7,6 +7,12 @@
 // (in walk order) with a crossing holds the first crossing along the ray — the hit the per-cube
 // walk would have written. Pairs queued behind it are discarded when the batch is written (the
 // hit stage, hit_writing.h); pixels hit by an earlier batch are never queued.
+//
+// The batch's cubes keep their supports and S side by side, cube c in lane c (kernel.h's "in
+// lanes"): with exact rays the crossing stage computes every cube's S in one kernel call and
+// every pair's C in another, each pair reading its own cube's lane (crossing.h). A batch is full
+// at kFlushPairs pairs, and every cube it holds has a pair, so it never holds more than
+// kCubeLanes cubes.
 #pragma once
 
 #include <algorithm>
@@ -25,18 +31,23 @@ struct PairBatch {
   // A larger batch fills the lanes no better and queues more pairs behind hits not yet written
   // (each costs its C_n and roots, and its cube's S): a ray meets about two cubes before its hit.
   static constexpr std::size_t kFlushPairs = 16;
+  static_assert(kFlushPairs <= static_cast<std::size_t>(kCubeLanes), "a batch's cubes are one lane each");
 
   struct Cube {
     Cube() {}              // left unset: the batcher sets every member of the cube it queues
     std::int64_t i, j, k;  // cube index
     double tc;             // ray parameter of the cube centre's projection
-    T s[kSupport];         // S_ijk (eq. 1b)
   };
   std::vector<Cube> cubes;
+  // Cube c's support minus iso and its S_ijk (eq. 1b) in lane c (kernel.h). Zero until written,
+  // so that the lanes past the batch's cubes, which a kernel may compute too, hold finite values.
+  alignas(64) T support[kLanesSize] = {};
+  alignas(64) T s[kLanesSize] = {};
   // Per pair, in walk order:
   std::vector<std::int32_t> pixel;  // frame pixel
-  std::vector<std::int32_t> cube;   // index into cubes
+  std::vector<std::int32_t> cube;   // index into cubes: its lane
   std::vector<double> s0, s1;       // the ray's parameter interval in the cube, relative to tc
+  std::vector<Segment<T>> segment;  // exact rays: the ray's segment in the cube (eq. 2)
   // C_n, kRayCoefficients a pair (crossings found per batch), and the first crossing in [0, 1] of
   // each pair's interval, < 0 for none: the first size() pairs' are the batch's. Grown, never
   // cleared (GrowTo), since the kernels write every value the batch reads.
@@ -57,6 +68,19 @@ struct PairBatch {
     cube.clear();
     s0.clear();
     s1.clear();
+    segment.clear();
+  }
+  // The support of the last cube queued into its lane.
+  void SetSupport(const T* p) {
+    const std::size_t l = cubes.size() - 1;
+    for (int a = 0; a < kSupport; ++a) support[a * kCubeLanes + l] = p[a];
+  }
+  // S of cube `lane` (one cube's layout) into its lane; its support out of its lane.
+  void SetCoefficients(std::size_t lane, const T* cube_s) {
+    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + lane] = cube_s[a];
+  }
+  void SupportOf(std::size_t lane, T* p) const {
+    for (int a = 0; a < kSupport; ++a) p[a] = support[a * kCubeLanes + lane];
   }
   // v holds at least n values (a vector's resize would zero every value it adds, per cube).
   static void GrowTo(std::vector<T>& v, std::size_t n) {

@@ -17,7 +17,6 @@ std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t
   const std::size_t first = b.size();
   const auto cube = static_cast<std::int32_t>(b.cubes.size());
   sc.k.clear();
-  sc.segment.clear();
   *met = Met::kPending;
   if (rect != nullptr) {
     QueueFromEye(ctx_.Centre(ci, cj, ck), *rect, cube, sc);
@@ -37,9 +36,16 @@ std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t
 }
 
 template <typename T>
-void PairBatcher<T>::SetCoefficients(const T* gathered, Scratch<T>& sc) const {
-  typename PairBatch<T>::Cube& c = sc.batch.cubes.back();
-  Coefficients(c.i, c.j, c.k, gathered, c.s);
+void PairBatcher<T>::SetSupport(const T* gathered, Scratch<T>& sc) const {
+  PairBatch<T>& b = sc.batch;
+  if (gathered != nullptr) {
+    b.SetSupport(gathered);
+    return;
+  }
+  const typename PairBatch<T>::Cube& c = b.cubes.back();
+  T own[kSupport];
+  ctx_.Support(c.i, c.j, c.k, own);
+  b.SetSupport(own);
 }
 
 template <typename T>
@@ -81,7 +87,7 @@ void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, con
     if (ctx_.UsesK()) {
       sc.k.push_back(q.K(e->ray));
     } else {
-      sc.segment.push_back(ray.segment);
+      b.segment.push_back(ray.segment);
     }
   }
 }
@@ -106,7 +112,7 @@ typename PairBatcher<T>::Met PairBatcher<T>::QueueExact(double ac, double bc, do
       if (!OrthographicPair(rays_, view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) continue;
       PCUBE_DCHECK(s0 <= s1);
       b.Add(p, cube, s0, s1);
-      sc.segment.push_back(seg);
+      b.segment.push_back(seg);
     }
   return pending ? Met::kPending : Met::kAllHit;
 }
@@ -127,7 +133,7 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       Segment<T> seg;
       if (!EyePair(view, ctx_.kept, q, d, &s0, &s1, &seg)) continue;
       b.Add(p, cube, s0, s1);
-      sc.segment.push_back(seg);
+      b.segment.push_back(seg);
     }
 }
 

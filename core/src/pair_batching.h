@@ -22,10 +22,10 @@ class PairBatcher {
 
   // Queues the cube (ci, cj, ck), centred at pixel (ac, bc) and ray parameter tc: a pair for
   // every pixel of its footprint in the tile with no hit yet whose ray crosses it — from the
-  // quantized pixel lists, or each pixel's own ray clipped to the cube. The cube's rays go to
-  // the slot's per-cube buffers too (segments, or K tables for the polynomial crossing), for the
-  // crossing stage, and the cube to the batch, its S left to SetCoefficients (eq. 1b: only a
-  // cube with a pair gets one). Returns the number of pairs queued.
+  // quantized pixel lists, or each pixel's own ray clipped to the cube. Each pair's ray goes to
+  // the batch too (its segment), or to the slot's per-cube buffer of K tables for the polynomial
+  // crossing of quantized rays, and the cube to the batch, its support left to SetSupport (eq.
+  // 1b: only a cube with a pair gets an S). Returns the number of pairs queued.
   // Perspective views: `rect` is the cube's footprint (the walk's), (ac, bc, tc) unused, and each
   // pixel's ray from the eye is clipped to the cube. Either camera: each ray's interval is cut
   // to what the clipping keeps (ray_clipping.h).
@@ -35,9 +35,9 @@ class PairBatcher {
   enum class Met { kNoPixel, kAllHit, kPending };
   std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const PixelRect* rect,
                     const Tile& tile, Scratch<T>& sc, FrameStats& st, Met* met) const;
-  // S of the cube Queue just queued: from `gathered` (its support minus iso), or from its
-  // support gathered here where null.
-  void SetCoefficients(const T* gathered, Scratch<T>& sc) const;
+  // The support (minus iso) of the cube Queue just queued into its lane of the batch: `gathered`,
+  // or gathered here where null. Its S is the crossing stage's (crossing.h).
+  void SetSupport(const T* gathered, Scratch<T>& sc) const;
   // S of a cube Queue found no pair for, computed anyway and dropped (counted in cubes_eager):
   // what ExperimentalOptions::lazy_coefficients = false measures.
   void EagerCoefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, Scratch<T>& sc, FrameStats& st) const;

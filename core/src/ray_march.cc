@@ -297,9 +297,8 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
     b.cubes.emplace_back();
     typename PairBatch<T>::Cube& cube = b.cubes.back();
     cube.i = q[0], cube.j = q[1], cube.k = q[2], cube.tc = tc;
-    ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, cube.s);
-    sc.segment.clear();
-    sc.segment.push_back(seg);
+    b.SetSupport(support);
+    b.segment.push_back(seg);
     crossings_.Cube(1, sc, st);
     st.work.cubes_visited++;
     return true;

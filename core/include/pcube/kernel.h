@@ -14,6 +14,10 @@
 //                layouts). Tables are 64-byte aligned.
 //   C:           7 coefficients per ray, C[r·7 + n], h(t) - iso = Σ C_n t^n on t ∈ [0,1] (eq. 3).
 //   Segment:     the ray's entry point in local coordinates and exit - entry (eq. 2).
+//   In lanes:    a batch of up to kCubeLanes cubes' supports or S side by side, value a of the
+//                cube in lane l at [a·kCubeLanes + l]: a value of every cube in one vector of
+//                the widest target's float lanes, so that a kernel computes the cubes as its
+//                vector lanes (kLanesSize values).
 #pragma once
 
 #include <array>
@@ -39,6 +43,9 @@ template <typename T>
 struct Point3 {
   T v[3];
 };
+
+inline constexpr int kCubeLanes = 16;
+inline constexpr int kLanesSize = kSupport * kCubeLanes;
 
 // Sentinel for "no crossing in this segment".
 inline constexpr double kNoCrossing = -1.0;
@@ -77,6 +84,12 @@ class CubeKernel {
   // The paper counts 316 additions and 80 multiplications; the separable form needs 3×9×(3×3).
   // Exact up to rounding: |S - S_exact| ≤ 8 ε Σ|P|.
   virtual void CubeCoefficients(Filter f, const T* support, T* s) const = 0;
+  // The same S for the cubes of lanes 0..count-1 (count ≤ kCubeLanes), supports and S in lanes:
+  // the separable form (per axis nine transforms of three values by M) with the cubes as the
+  // vector lanes — 3·9·3 dot products of three for a whole vector of cubes. Exact up to the same
+  // rounding; not necessarily the bits CubeCoefficients gives. Lanes from count on may be read
+  // and written: they must hold finite values.
+  virtual void CubeCoefficientsInLanes(Filter f, const T* support, std::size_t count, T* s) const = 0;
 
   // Eq. (6): C_n = Σ_ijk S_ijk K_ijkn for `count` rays through one cube, K from the quantized
   // ray table (k[r] points at a kKTableSize table).
@@ -85,6 +98,10 @@ class CubeKernel {
   // Eq. (2)+(1b) → (3) for exact rays: the same C from each ray's own segment, by contracting
   // one axis at a time (x, then y, then z) instead of forming K.
   virtual void RayPolynomialsFromSegments(const T* s, const Segment<T>* segments, std::size_t count, T* c) const = 0;
+  // The same C for `count` rays each in its own cube: ray r's S is lane lane[r] of s (S in
+  // lanes). The bits RayPolynomialsFromSegments gives on that lane's S.
+  virtual void RayPolynomialsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* segments, std::size_t count,
+                                     T* c) const = 0;
 
   // Eq. (3)–(4): samples h - iso at t_n = n/steps, n = 0..steps; the first n with h(t_n) ≥ 0
   // gives τ = t_{n-1} + (t_n - t_{n-1})·(-h(t_{n-1}))/(h(t_n) - h(t_{n-1})), and τ = 0 when the
@@ -105,9 +122,10 @@ class CubeKernel {
   // interpolated central-difference normals).
   virtual void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
   virtual void Evaluate(const T* s, const Point3<T>* local, std::size_t count, T* value) const = 0;
-  // ∇h at local[r] in the cube whose S is cubes[r]: each point in its own cube (a batch's hits),
-  // the points as the vector lanes; the values Gradients(cubes[r], &local[r], 1, ...) gives.
-  virtual void GradientsInCubes(const T* const* cubes, const Point3<T>* local, std::size_t count, Point3<T>* grad) const = 0;
+  // ∇h at local[r] in the cube of lane lane[r] of s (S in lanes): each point in its own cube (a
+  // batch's hits), the points as the vector lanes; the values Gradients gives on that lane's S.
+  virtual void GradientsInLanes(const T* s, const std::int32_t* lane, const Point3<T>* local, std::size_t count,
+                                Point3<T>* grad) const = 0;
 
   // The control-net range of every cube of a brick of edge³ cubes (edge 2, 4 or 8), with the
   // cubes as the vector lanes: `samples` holds the brick's (edge + 2)³ (quadratic) or (edge + 1)³
