@@ -110,8 +110,9 @@ void CheckCoefficients(const CubeKernel<T>& k) {
 }
 
 // A batch's cubes in lanes (kernel.h): each lane within the per-cube bound of the reference,
-// and each lane's S the same bits whatever its lane, the batch's size and the other lanes hold
-// (a cube's S must not depend on the batch it was queued in).
+// and each lane's S the bits CubeCoefficients gives its support, whatever its lane, the batch's
+// size and the other lanes hold (a cube's S must not depend on the batch it was queued in, nor
+// on whether the crossing mode forms it per cube).
 template <typename T>
 void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
   std::mt19937 rng(48);
@@ -126,8 +127,9 @@ void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
         k.CubeCoefficientsInLanes(f, in.data(), count, s.data());
         for (std::size_t l = 0; l < count; ++l) {
           const auto& p = supports[(l + shift) % supports.size()];
-          T s_ref[kSupport];
+          T s_ref[kSupport], s_cube[kSupport];
           CubeCoefficientsRef(f, p.data(), s_ref);
+          k.CubeCoefficients(f, p.data(), s_cube);
           double mag = 0;
           for (T v : p) mag += std::fabs(static_cast<double>(v));
           // The same support alone in the last lane of a full batch whose other lanes differ.
@@ -138,6 +140,7 @@ void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
             const T v = s[o * kCubeLanes + l];
             EXPECT_NEAR(v, s_ref[o], 8 * Eps<T>() * mag + 1e-30) << "lane " << l << " of " << count << ", o=" << o;
             EXPECT_EQ(v, s_alone[o * kCubeLanes + kCubeLanes - 1]) << "lane " << l << " of " << count << ", o=" << o;
+            EXPECT_EQ(v, s_cube[o]) << "lane " << l << " of " << count << ", o=" << o;
           }
         }
       }
@@ -147,7 +150,9 @@ void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
 
 // Each ray in its own lane's cube: the bits RayPolynomialsFromSegments gives on that lane's S,
 // for rays sharing a cube (broadcast), rays in consecutive lanes from lane 0 and from lane 11
-// (past the batch's end: not one load), and scattered lanes; counts around the vector width.
+// (five of them in one vector of 16: a load from lane 11 would run past the row, and past S's
+// end on the last one, which the address sanitizer sees: S is exactly kLanesSize values), and
+// scattered lanes; counts around the vector width.
 template <typename T>
 void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(49);
@@ -158,7 +163,7 @@ void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
     CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
     for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
   }
-  const std::size_t counts[] = {1, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
+  const std::size_t counts[] = {1, 5, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
   for (int pattern = 0; pattern < 4; ++pattern)
     for (std::size_t count : counts) {
       const auto segs = Segments<T>(rng, static_cast<int>(count));

@@ -81,14 +81,14 @@ class CubeKernel {
   virtual std::string Name() const = 0;
 
   // Eq. (1b): S = M⊗M⊗M applied to the support (M the filter's 3×3 monomial matrix), one cube.
-  // The paper counts 316 additions and 80 multiplications; the separable form needs 3×9×(3×3).
-  // Exact up to rounding: |S - S_exact| ≤ 8 ε Σ|P|.
+  // The paper counts 316 additions and 80 multiplications; the separable form (per axis nine
+  // transforms of three values by M) needs 3×9×(3×3). Exact up to rounding: |S - S_exact| ≤
+  // 8 ε Σ|P|.
   virtual void CubeCoefficients(Filter f, const T* support, T* s) const = 0;
-  // The same S for the cubes of lanes 0..count-1 (count ≤ kCubeLanes), supports and S in lanes:
-  // the separable form (per axis nine transforms of three values by M) with the cubes as the
-  // vector lanes — 3·9·3 dot products of three for a whole vector of cubes. Exact up to the same
-  // rounding; not necessarily the bits CubeCoefficients gives. Lanes from count on may be read
-  // and written: they must hold finite values.
+  // The same S for the cubes of lanes 0..count-1 (count ≤ kCubeLanes), supports and S in lanes,
+  // with the cubes as the vector lanes: lane by lane the bits CubeCoefficients gives (so that a
+  // cube's S does not depend on its batch). Lanes from count on may be read and written: they
+  // must hold finite values.
   virtual void CubeCoefficientsInLanes(Filter f, const T* support, std::size_t count, T* s) const = 0;
 
   // Eq. (6): C_n = Σ_ijk S_ijk K_ijkn for `count` rays through one cube, K from the quantized
