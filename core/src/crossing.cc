@@ -12,14 +12,15 @@ PairCrossings<T>::PairCrossings(const FrameContext<T>& ctx) : ctx_(ctx) {
   bound_skip_ = o.roots == Roots::kSampled && (o.experimental.bound_skip == BoundSkip::kOn ||
                                                (o.experimental.bound_skip == BoundSkip::kAuto && ctx.kernel.Name() == "scalar"));
   batched_ = o.roots == Roots::kExact || (!bound_skip_ && o.crossing == Crossing::kPolynomial);
-  in_lanes_ = batched_ && !(ctx.qrays != nullptr && ctx.UsesK());
+  k_tables_ = ctx.qrays != nullptr && ctx.UsesK();
+  in_lanes_ = batched_ && !k_tables_;
 }
 
 // C_n of the cube's rays: from the quantized rays' K tables (polynomial crossing) or from each
 // ray's segment.
 template <typename T>
 void PairCrossings<T>::Polynomials(const T* s, std::size_t n, const Scratch<T>& sc, const Segment<T>* seg, T* c) const {
-  if (ctx_.qrays != nullptr && ctx_.UsesK()) {
+  if (k_tables_) {
     ctx_.kernel.RayPolynomialsFromK(s, sc.k.data(), n, c);
   } else {
     ctx_.kernel.RayPolynomialsFromSegments(s, seg, n, c);
@@ -34,8 +35,8 @@ void PairCrossings<T>::Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const
   T support[kSupport], s[kSupport];
   b.SupportOf(cube, support);
   ctx_.kernel.CubeCoefficients(ctx_.opt.filter, support, s);
-  b.SetCoefficients(cube, s);  // for the hits' normals
-  const Segment<T>* seg = b.segment.data() + first;
+  b.SetCoefficients(cube, s);                                              // for the hits' normals
+  const Segment<T>* seg = k_tables_ ? nullptr : b.segment.data() + first;  // the K path queues no segments
   PairBatch<T>::GrowTo(b.tau, b.size());
   if (batched_) {
     PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);

@@ -38,6 +38,7 @@ class PairCrossings {
   const FrameContext<T>& ctx_;
   bool bound_skip_ = false;  // sampled roots: the Bernstein bound decides pairs first
   bool batched_ = false;
+  bool k_tables_ = false;  // quantized rays, polynomial crossing: C_n from the rays' K tables
   bool in_lanes_ = false;  // batched, C_n from segments: S and C_n per batch (Flush)
 };
 
