@@ -186,11 +186,25 @@ void RayPolynomialsFromKImpl(const T* HWY_RESTRICT s, const T* const* HWY_RESTRI
   }
 }
 
-// ---- Each ray's own S ---------------------------------------------------------------------
-// S_o of each lane's ray (or point) from S in lanes: broadcast where a vector's rays share one
-// cube (a cube zoomed in on holds many), loaded where they are consecutive lanes (the
-// image-order walk: ray l in lane l), else looked up in the row of the batch's S_o where that
-// row is one vector (16 floats: AVX-512), or gathered.
+// ---- S_o over the lanes: one cube's, or each ray's own ------------------------------------
+// Sources of S_o for kernels with rays (or points) in lanes: Start(d, r0, live) readies the
+// rays r0.. (live of them), operator()(d, o) gives the vector of their S_o.
+// One cube's S, broadcast.
+template <typename T>
+struct CubeCoefficient {
+  const T* HWY_RESTRICT s;
+  template <class D>
+  HWY_INLINE void Start(D, std::size_t, std::size_t) {}
+  template <class D>
+  HWY_INLINE hn::Vec<D> operator()(D d, int o) const {
+    return hn::Set(d, s[o]);
+  }
+};
+
+// Each ray's own cube's S from S in lanes: broadcast where a vector's rays share one cube (a
+// cube zoomed in on holds many), loaded where they are consecutive lanes (the image-order walk:
+// ray l in lane l), else looked up in the row of the batch's S_o where that row is one vector
+// (16 floats: AVX-512), or gathered.
 template <typename T>
 struct LaneCoefficient {
   using TI = hwy::MakeSigned<T>;
@@ -230,9 +244,7 @@ struct LaneCoefficient {
 // ---- C from exact segments -----------------------------------------------------------------
 // Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
 // with x(t) = e + d·t and its square expanded per lane.
-// `coef.Start(d, r0, live)` readies the S of the rays r0.. (live of them), `coef(d, o)` then
-// gives S_o of each lane's ray: one cube's S broadcast (CubeCoefficient), or each ray's own
-// cube's from S in lanes (LaneCoefficient).
+// S_o from `coef`: one cube's (CubeCoefficient) or each ray's own (LaneCoefficient).
 template <class D, typename T, class Coef>
 HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
                                                T* HWY_RESTRICT c) {
@@ -290,17 +302,6 @@ HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, Coef& coef, const Segment<T>
 // A cube holds 1.4 pending rays on average (CT head, 512²): a batch that fills a quarter of a
 // full vector runs on 4-lane vectors, which cost less per instruction than full-width ones
 // (AVX-512 executes a 512-bit FMA as two 256-bit halves on this CPU) and need fewer lane copies.
-template <typename T>
-struct CubeCoefficient {
-  const T* HWY_RESTRICT s;
-  template <class D>
-  HWY_INLINE void Start(D, std::size_t, std::size_t) {}
-  template <class D>
-  HWY_INLINE hn::Vec<D> operator()(D d, int o) const {
-    return hn::Set(d, s[o]);
-  }
-};
-
 template <typename T, class Coef>
 void RayPolynomialsWith(Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count, T* HWY_RESTRICT c) {
   const hn::ScalableTag<T> full;
@@ -499,7 +500,7 @@ HWY_INLINE void PointsWith(D d, const T* HWY_RESTRICT s, const Point3<T>* HWY_RE
   }
 }
 
-// Each lane its own cube's S, from S in lanes (LaneCoefficient, below).
+// Each lane its own cube's S, from S in lanes (LaneCoefficient).
 template <class D, typename T>
 HWY_INLINE void GradientsInLanesWith(D d, const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTRICT lane,
                                      const Point3<T>* HWY_RESTRICT pts, std::size_t count, Point3<T>* HWY_RESTRICT grad) {
