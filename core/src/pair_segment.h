@@ -18,10 +18,8 @@ namespace pcube {
 struct OrthographicRays {
   double du[3], dv[3], dir[3], inv_dir[3];
   explicit OrthographicRays(const View& view) {
-    for (int i = 0; i < 3; ++i) {
-      du[i] = view.du[i], dv[i] = view.dv[i], dir[i] = view.dir[i];
-      inv_dir[i] = dir[i] != 0 ? 1.0 / dir[i] : 0.0;
-    }
+    for (int i = 0; i < 3; ++i) du[i] = view.du[i], dv[i] = view.dv[i], dir[i] = view.dir[i];
+    InverseDirection(dir, inv_dir);
   }
 };
 
@@ -35,8 +33,7 @@ inline bool OrthographicPair(const OrthographicRays& rays, const View& view, con
   const double ea = static_cast<double>(px) - ac, eb = static_cast<double>(py) - bc;
   double q[3];
   for (int i = 0; i < 3; ++i) q[i] = ea * rays.du[i] + eb * rays.dv[i];
-  static constexpr double kHalf[3] = {0.5, 0.5, 0.5};
-  if (!BoxIntervalInverse(q, rays.inv_dir, kHalf, s0, s1)) return false;
+  if (!CubeIntervalInverse(q, rays.inv_dir, s0, s1)) return false;
   if (kept.Cuts()) {  // the kept interval, moved to t relative to the cube centre's tc
     double t0 = -1e300, t1 = 1e300;
     if (!kept.Narrow(view.RayOrigin(px, py), view.dir, &t0, &t1)) return false;

@@ -158,13 +158,24 @@ inline bool BoxIntervalInverse(const double q[3], const double inv_d[3], const d
   *s1 = hi;
   return hi > lo;
 }
+// 1/d per axis as BoxIntervalInverse reads it: 0 where d is 0.
+inline void InverseDirection(const double d[3], double inv_d[3]) {
+  for (int i = 0; i < 3; ++i) inv_d[i] = d[i] != 0 ? 1.0 / d[i] : 0.0;
+}
 inline bool BoxInterval(const double q[3], const double d[3], const double h[3], double* s0, double* s1) {
-  const double inv_d[3] = {d[0] != 0 ? 1.0 / d[0] : 0.0, d[1] != 0 ? 1.0 / d[1] : 0.0, d[2] != 0 ? 1.0 / d[2] : 0.0};
+  double inv_d[3];
+  InverseDirection(d, inv_d);
   return BoxIntervalInverse(q, inv_d, h, s0, s1);
 }
-inline bool CubeInterval(const double q[3], const double d[3], double* s0, double* s1) {
+// The cube in local coordinates ([-½, ½] per axis).
+inline bool CubeIntervalInverse(const double q[3], const double inv_d[3], double* s0, double* s1) {
   static constexpr double kHalf[3] = {0.5, 0.5, 0.5};
-  return BoxInterval(q, d, kHalf, s0, s1);
+  return BoxIntervalInverse(q, inv_d, kHalf, s0, s1);
+}
+inline bool CubeInterval(const double q[3], const double d[3], double* s0, double* s1) {
+  double inv_d[3];
+  InverseDirection(d, inv_d);
+  return CubeIntervalInverse(q, inv_d, s0, s1);
 }
 
 }  // namespace pcube
