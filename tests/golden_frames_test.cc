@@ -7,8 +7,12 @@
 // old hashes come back with that one header line removed); the last two, perspective views with
 // clipping, were added then. When the default leaf size became 4 (2026-12-17) the scenes that
 // had used the default were pinned to --leaf 1, their hashes unchanged; the two with --leaf 4
-// hold the default's. A change that alters pictures on purpose recomputes them with
-// tests/golden_frames.py and says so.
+// hold the default's. When batches began to wait for their cubes to fill the S lanes
+// (PairBatch::Full, 2026-12-18), four hashes were recomputed: the PNGs, AOV samples, relevant
+// rays and ray-cube pairs were checked unchanged against the build before; the walk's work
+// counters (cubes visited, nodes occluded, pairs discarded) moved with the hits written later.
+// A change that alters pictures on purpose recomputes them with tests/golden_frames.py and says
+// so.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -42,14 +46,14 @@ TEST_F(CliTest, GoldenFramesAreUnchanged) {
     const char* args;
     std::uint64_t hash;
   } scenes[] = {
-      {"ml --size 96 --leaf 1", 0xdde465e2da05a29aULL},
+      {"ml --size 96 --leaf 1", 0x2ad0f9ed33f4a739ULL},
       {"ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3 --leaf 1", 0x6584fb4860b9418cULL},
       {"blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16 --leaf 1", 0x5e1ab09407f8a19cULL},
-      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0xaed3f6af067f6484ULL},
+      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0xf43e0b68ba82c9c3ULL},
       {"blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25 --leaf 1", 0x1475386f688bb064ULL},
-      {"ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14 --leaf 1", 0x4f2b09a8aa398226ULL},
+      {"ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14 --leaf 1", 0xde67b63b04421734ULL},
       {"blocks:40 --size 64 --camera perspective --eye 20,20,20 --dir 1,0.2,0.3 --fov 90 --near 1 --clip-box 0,0,0,39,39,26 --leaf 4",
-       0x91a47112ed5cbb9eULL},
+       0x4a2a4391b6db845fULL},
   };
   for (const auto& scene : scenes) {
     const std::string out = " --kernel scalar --out " + Path("g.png") + " --aov " + Path("g.nrrd") + " --stats " + Path("g.json");

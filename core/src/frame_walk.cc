@@ -412,7 +412,7 @@ void FrameWalk<T, kExperimental>::ProcessCubeAt(std::int64_t ci, std::int64_t cj
 }
 
 // The cube's pairs queued and given what of their crossings needs the cube; the batch written
-// once it is full (or after every cube, where the crossings are found per cube).
+// once it is full (PairBatch::Full; after every cube, where the crossings are found per cube).
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
                                               BlockCube from, const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc,
@@ -445,7 +445,7 @@ void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, 
   }
   batcher_.SetSupport(gathered, sc);
   crossings_.Cube(n, sc, st);
-  if (!crossings_.Batched() || sc.batch.size() >= PairBatch<T>::kFlushPairs) WriteBatch(tile, sc, st);
+  if (!crossings_.Batched() || sc.batch.Full(n)) WriteBatch(tile, sc, st);
 }
 
 template <typename T, bool kExperimental>

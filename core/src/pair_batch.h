@@ -10,9 +10,8 @@
 //
 // The batch's cubes keep their supports and S side by side, cube c in lane c (kernel.h's "in
 // lanes"): with exact rays the crossing stage computes every cube's S in one kernel call and
-// every pair's C in another, each pair reading its own cube's lane (crossing.h). A batch is full
-// at kFlushPairs pairs, and every cube it holds has a pair, so it never holds more than
-// kCubeLanes cubes.
+// every pair's C in another, each pair reading its own cube's lane (crossing.h). So a batch
+// holds at most kCubeLanes cubes (Full).
 #pragma once
 
 #include <algorithm>
@@ -21,17 +20,17 @@
 #include <vector>
 
 #include "pcube/filter.h"
+#include "pcube/internal/debug_check.h"
 #include "pcube/kernel.h"
 
 namespace pcube {
 
 template <typename T>
 struct PairBatch {
-  // Pairs that make a batch worth a kernel call: one vector of the widest target's float lanes.
-  // A larger batch fills the lanes no better and queues more pairs behind hits not yet written
-  // (each costs its C_n and roots, and its cube's S): a ray meets about two cubes before its hit.
-  static constexpr std::size_t kFlushPairs = 16;
-  static_assert(kFlushPairs <= static_cast<std::size_t>(kCubeLanes), "a batch's cubes are one lane each");
+  // One vector of the widest target's float lanes: the roots take the pairs this many at a time.
+  static constexpr std::size_t kVectorPairs = 16;
+  // The most pairs a batch takes before it is written (the cube that reaches it included).
+  static constexpr std::size_t kFlushPairs = 3 * kVectorPairs;
 
   struct Cube {
     Cube() {}              // left unset: the batcher sets every member of the cube it queues
@@ -55,6 +54,18 @@ struct PairBatch {
   std::vector<T> tau;
 
   std::size_t size() const { return pixel.size(); }
+  // Whether the batch is to be written now, its last cube having queued `last_pairs` pairs. The
+  // batch's kernel calls cost by the vector: S one vector of kCubeLanes cubes however many it
+  // holds, the roots one per kVectorPairs pairs. So it waits until its cubes fill the S lanes
+  // (where cubes have about one pending pixel each, as many pairs), or its pairs three vectors
+  // (cubes with two or three pairs each: written at one vector, S would run half its lanes
+  // idle) — no longer, since every pair queued behind a hit not yet written costs its C_n and
+  // roots for nothing, and a ray meets about two cubes before its hit. A cube whose pairs alone
+  // fill a vector (cubes larger than pixels) is written at once: the cube behind it shares most
+  // of its pixels.
+  bool Full(std::size_t last_pairs) const {
+    return cubes.size() >= static_cast<std::size_t>(kCubeLanes) || size() >= kFlushPairs || last_pairs >= kVectorPairs;
+  }
   // Queues a pair: its pixel, its cube (an index into cubes) and its interval.
   void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to) {
     pixel.push_back(at_pixel);
@@ -73,6 +84,7 @@ struct PairBatch {
   // The support of the last cube queued into its lane.
   void SetSupport(const T* p) {
     const std::size_t l = cubes.size() - 1;
+    PCUBE_DCHECK(l < static_cast<std::size_t>(kCubeLanes));
     for (int a = 0; a < kSupport; ++a) support[a * kCubeLanes + l] = p[a];
   }
   // S of cube `lane` (one cube's layout) into its lane; its support out of its lane.

@@ -37,8 +37,10 @@ class RayMarch {
   // Marches, writes and shades the tile; its counters and times go to st.
   void RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const;
 
-  // Rays marched at once: one vector of the widest target's float lanes (PairBatch::kFlushPairs).
-  static constexpr int kLanes = static_cast<int>(PairBatch<T>::kFlushPairs);
+  // Rays marched at once: one vector of the widest target's float lanes, and each ray's cube in
+  // its own lane of the batch (PairBatch).
+  static constexpr int kLanes = static_cast<int>(PairBatch<T>::kVectorPairs);
+  static_assert(kLanes <= kCubeLanes, "a group's cubes are one lane each");
   static constexpr int kMaxLevels = 24;
 
  private:

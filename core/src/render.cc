@@ -334,8 +334,9 @@ Result<FrameMemory> EstimateFrameMemory(const Volume& volume, const RenderOption
     m.tables += LeafVerdicts::MaxBytes(static_cast<std::uint64_t>(MinMaxOctree::Plan(cubes, o.leaf_edge).slots[0]));
   }
   const int tiles_x = (view->width + o.tile - 1) / o.tile, tiles_y = (view->height + o.tile - 1) / o.tile;
-  // The slot's batch: up to kFlushPairs queued pairs, then one more cube's (at most its footprint
-  // in the tile), each with a cube's S (pair_batch.h), besides the cube's own ray buffers.
+  // The slot's batch: fewer than kFlushPairs queued pairs, then one more cube's (at most its
+  // footprint in the tile), each with a cube's S (pair_batch.h), besides the cube's own ray
+  // buffers.
   // Seen in perspective, a cube near the eye may cover the whole tile.
   const double cube_pairs = view->perspective() ? static_cast<double>(o.tile) * o.tile
                                                 : std::min(footprint, static_cast<double>(o.tile) * o.tile);
