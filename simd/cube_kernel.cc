@@ -203,15 +203,17 @@ struct CubeCoefficient {
 
 // Each ray's own cube's S from S in lanes: broadcast where a vector's rays share one cube (a
 // cube zoomed in on holds many), loaded where they are consecutive lanes (the image-order walk:
-// ray l in lane l), else looked up in the row of the batch's S_o where that row is one vector
-// (16 floats: AVX-512), or gathered.
+// ray l in lane l), else looked up: in the row of the batch's S_o where the row is one vector
+// (16 floats: AVX-512), or in one vector's window of the row where the rays' lanes fit in it —
+// always so for the object-order walk's pairs, which come grouped by cube in lane order, each
+// cube with one pair or more, so that n rays span at most n lanes —, else gathered.
 template <typename T>
 struct LaneCoefficient {
   using TI = hwy::MakeSigned<T>;
   const T* HWY_RESTRICT s;
   const std::int32_t* HWY_RESTRICT lane;
-  enum class Kind { kOne, kConsecutive, kGather } kind = Kind::kOne;
-  std::int32_t first = 0;
+  enum class Kind { kOne, kConsecutive, kLookup, kGather } kind = Kind::kOne;
+  std::int32_t first = 0;  // kOne, kConsecutive: the first lane; kLookup: the window's
   HWY_ALIGN TI index[kMaxLanes<T>];
 
   template <class D>
@@ -219,13 +221,33 @@ struct LaneCoefficient {
     const std::size_t n = hn::Lanes(d);
     first = lane[r0];
     bool one = true, consecutive = static_cast<std::size_t>(first) + n <= static_cast<std::size_t>(kCubeLanes);
+    std::int32_t lo = first, hi = first;
     for (std::size_t l = 0; l < n; ++l) {
       const std::int32_t v = lane[r0 + std::min(l, live - 1)];
       index[l] = static_cast<TI>(v);
       one &= v == first;
       consecutive &= l >= live || v == first + static_cast<std::int32_t>(l);
+      lo = std::min(lo, v), hi = std::max(hi, v);
     }
-    kind = one ? Kind::kOne : consecutive ? Kind::kConsecutive : Kind::kGather;
+    if (one || consecutive) {
+      kind = one ? Kind::kOne : Kind::kConsecutive;
+      return;
+    }
+    if constexpr (hn::MaxLanes(D()) == static_cast<std::size_t>(kCubeLanes)) {
+      kind = Kind::kLookup;  // the row is one vector: the window at lane 0
+      first = 0;
+      return;
+    }
+    // The window [base, base + n) inside the row, from the lowest lane where it fits.
+    const auto width = static_cast<std::int32_t>(n);
+    const std::int32_t base = std::min(lo, kCubeLanes - width);
+    if (width > kCubeLanes || hi - base >= width) {
+      kind = Kind::kGather;
+      return;
+    }
+    kind = Kind::kLookup;
+    first = base;
+    for (std::size_t l = 0; l < n; ++l) index[l] = static_cast<TI>(index[l] - base);
   }
   template <class D>
   HWY_INLINE hn::Vec<D> operator()(D d, int o) const {
@@ -234,8 +256,9 @@ struct LaneCoefficient {
     if (kind == Kind::kConsecutive) return hn::LoadU(d, row + first);
     const hn::RebindToSigned<D> di;
     if constexpr (hn::MaxLanes(D()) == static_cast<std::size_t>(kCubeLanes)) {
-      return hn::TableLookupLanes(hn::LoadU(d, row), hn::IndicesFromVec(d, hn::Load(di, index)));  // the row is one vector
+      return hn::TableLookupLanes(hn::LoadU(d, row), hn::IndicesFromVec(d, hn::Load(di, index)));
     } else {
+      if (kind == Kind::kLookup) return hn::TableLookupLanes(hn::LoadU(d, row + first), hn::IndicesFromVec(d, hn::Load(di, index)));
       return hn::GatherIndex(d, row, hn::Load(di, index));
     }
   }

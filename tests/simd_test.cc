@@ -164,16 +164,23 @@ void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
     for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
   }
   const std::size_t counts[] = {1, 5, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
-  for (int pattern = 0; pattern < 4; ++pattern)
+  // Patterns: one shared cube; consecutive lanes (the image-order walk), from lane 0 and past
+  // the row's end; scattered; and grouped by cube in lane order with one to three rays each (the
+  // object-order walk's pairs), from lane 0 and ending at the last lane, where a vector's window
+  // must not run past the row.
+  for (int pattern = 0; pattern < 6; ++pattern)
     for (std::size_t count : counts) {
       const auto segs = Segments<T>(rng, static_cast<int>(count));
       std::vector<std::int32_t> lane(count);
+      const auto last = static_cast<std::int32_t>(count) - 1;
       for (std::size_t r = 0; r < count; ++r) {
         const auto ri = static_cast<std::int32_t>(r);
         lane[r] = pattern == 0   ? 6
                   : pattern == 1 ? ri % kCubeLanes
                   : pattern == 2 ? (11 + ri) % kCubeLanes
-                                 : (ri * 7 + 3) % kCubeLanes;
+                  : pattern == 3 ? (ri * 7 + 3) % kCubeLanes
+                  : pattern == 4 ? std::min(ri * 2 / 3, kCubeLanes - 1)
+                                 : std::max(kCubeLanes - 1 - (last - ri) * 2 / 3, 0);
       }
       std::vector<T> c(count * kRayCoefficients);
       k.RayPolynomialsInLanes(s.data(), lane.data(), segs.data(), count, c.data());
