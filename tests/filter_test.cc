@@ -208,6 +208,42 @@ TEST(Filter, CornerGradientsAreTheCentralDifferencesAtTheCellCorners) {
   }
 }
 
+// GatherSupport gives every cube the samples its definition names: slot a + 3b + 9c holds
+// P(SupportStart + (a, b, c)) − iso with each index clamped to the grid (rows past the trilinear
+// filter's two are zero), rounded once from double — for the cubes of a small grid of each
+// sample type, the faces' clamped ones and the interior's unclamped rows alike.
+template <typename T>
+void ExpectSupportsAreTheClampedSamples(Filter f, SampleType type) {
+  const Volume v = test::RandomVolume({7, 6, 5}, type, type == SampleType::kInt16 ? -3000 : 0, 3000, 43);
+  const double iso = 100.3;
+  const auto& d = v.dims();
+  const int w = SupportWidth(f);
+  for (std::int64_t k = 0; k < CubeCount(f, d[2]); ++k)
+    for (std::int64_t j = 0; j < CubeCount(f, d[1]); ++j)
+      for (std::int64_t i = 0; i < CubeCount(f, d[0]); ++i) {
+        T got[kSupport];
+        GatherSupport(v, f, i, j, k, iso, got);
+        for (int c = 0; c < 3; ++c)
+          for (int b = 0; b < 3; ++b)
+            for (int a = 0; a < 3; ++a) {
+              const T want = a < w && b < w && c < w
+                                 ? static_cast<T>(v.AtClamped(SupportStart(f, i) + a, SupportStart(f, j) + b, SupportStart(f, k) + c) -
+                                                  iso)
+                                 : T(0);
+              ASSERT_EQ(got[a + 3 * b + 9 * c], want)
+                  << SampleTypeName(type) << " cube " << i << "," << j << "," << k << " slot " << a + 3 * b + 9 * c;
+            }
+      }
+}
+
+TEST(GatherSupport, EveryCubeGetsItsClampedSamples) {
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+    for (SampleType type : {SampleType::kUInt8, SampleType::kUInt16, SampleType::kInt16, SampleType::kFloat32}) {
+      ExpectSupportsAreTheClampedSamples<float>(f, type);
+      ExpectSupportsAreTheClampedSamples<double>(f, type);
+    }
+}
+
 // The renderer's 8-bit gather (a table of P − iso per byte value, and rows read without clamped
 // indices away from the grid's faces) gives every cube's support exactly as GatherSupport does:
 // each cube of a small grid, the faces' clamped ones included, both filters and precisions.

@@ -55,35 +55,39 @@ void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std
   }
 }
 
+// A cube's support as GatherRows gives it, for a quadratic cube away from the grid's faces
+// (nearly every cube): its 3×3 rows of three samples read without clamped indices. Returns
+// false, writing nothing, for any other cube.
+template <typename T, typename Sample, typename Value>
+bool GatherInteriorRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p,
+                        const Value& value, T* out) {
+  const auto& d = v.dims();
+  if (f != Filter::kQuadratic || ci < 1 || cj < 1 || ck < 1 || ci + 1 >= d[0] || cj + 1 >= d[1] || ck + 1 >= d[2]) return false;
+  const Sample* first = p + (ci - 1) + d[0] * ((cj - 1) + d[1] * (ck - 1));
+  for (int c = 0; c < 3; ++c)
+    for (int b = 0; b < 3; ++b) {
+      const Sample* row = first + d[0] * (b + d[1] * c);
+      T* o = out + 3 * b + 9 * c;
+      o[0] = value(row, 0), o[1] = value(row, 1), o[2] = value(row, 2);
+    }
+  return true;
+}
+
 }  // namespace
 
 template <typename T>
 void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out) {
   v.Visit([&](const auto* p) {
     // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
-    GatherRows(
-        v, f, ci, cj, ck, p, [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); },
-        out);
+    auto value = [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); };
+    if (!GatherInteriorRows(v, f, ci, cj, ck, p, value, out)) GatherRows(v, f, ci, cj, ck, p, value, out);
   });
 }
 
 template <typename T>
 void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
-  const auto& d = v.dims();
-  // A quadratic cube away from the grid's faces (nearly all of them): its 3×3 rows of three
-  // contiguous samples, none clamped.
-  if (f == Filter::kQuadratic && ci >= 1 && cj >= 1 && ck >= 1 && ci + 1 < d[0] && cj + 1 < d[1] && ck + 1 < d[2]) {
-    const std::uint8_t* first = v.bytes() + (ci - 1) + d[0] * ((cj - 1) + d[1] * (ck - 1));
-    for (int c = 0; c < 3; ++c)
-      for (int b = 0; b < 3; ++b) {
-        const std::uint8_t* row = first + d[0] * (b + d[1] * c);
-        T* o = out + 3 * b + 9 * c;
-        o[0] = values[row[0]], o[1] = values[row[1]], o[2] = values[row[2]];
-      }
-    return;
-  }
-  GatherRows(
-      v, f, ci, cj, ck, v.bytes(), [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; }, out);
+  auto value = [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; };
+  if (!GatherInteriorRows(v, f, ci, cj, ck, v.bytes(), value, out)) GatherRows(v, f, ci, cj, ck, v.bytes(), value, out);
 }
 
 template <typename T>
