@@ -268,54 +268,62 @@ struct LaneCoefficient {
 // Vectors over rays: A_jk = Σ_i S_ijk x^i (degree 2), B_k = Σ_j A_jk y^j (4), C = Σ_k B_k z^k (6),
 // with x(t) = e + d·t and its square expanded per lane.
 // S_o from `coef`: one cube's (CubeCoefficient) or each ray's own (LaneCoefficient).
+// One vector of pairs, r0..r0+live-1 (lanes past them repeat the last), into cv: their C_n.
 template <class D, typename T, class Coef>
-HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
-                                               T* HWY_RESTRICT c) {
+HWY_INLINE void RayPolynomialsVector(D d, Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t r0, std::size_t live,
+                                     hn::Vec<D>* HWY_RESTRICT cv) {
   using V = hn::Vec<D>;
   const std::size_t n = hn::Lanes(d);
   HWY_ALIGN T lanes[6][kMaxLanes<T>];
-  HWY_ALIGN T out[kRayCoefficients][kMaxLanes<T>];
   const V two = hn::Set(d, T(2));
+  coef.Start(d, r0, live);
+  for (std::size_t l = 0; l < n; ++l) {
+    const Segment<T>& sg = seg[r0 + std::min(l, live - 1)];
+    for (int a = 0; a < 3; ++a) lanes[a][l] = sg.entry[a], lanes[3 + a][l] = sg.delta[a];
+  }
+  // Powers of each axis: p[axis][power][coefficient of t].
+  V p[3][3][3];
+  for (int a = 0; a < 3; ++a) {
+    const V e = hn::Load(d, lanes[a]), dd = hn::Load(d, lanes[3 + a]);
+    p[a][1][0] = e, p[a][1][1] = dd;
+    p[a][2][0] = hn::Mul(e, e), p[a][2][1] = hn::Mul(two, hn::Mul(e, dd)), p[a][2][2] = hn::Mul(dd, dd);
+  }
+  for (int m = 0; m < kRayCoefficients; ++m) cv[m] = hn::Zero(d);
+  for (int kz = 0; kz < 3; ++kz) {
+    V b[5];
+    for (auto& v : b) v = hn::Zero(d);
+    for (int jy = 0; jy < 3; ++jy) {
+      const V s0 = coef(d, 0 + 3 * jy + 9 * kz), s1 = coef(d, 1 + 3 * jy + 9 * kz), s2 = coef(d, 2 + 3 * jy + 9 * kz);
+      // A(t) = s0 + s1·x + s2·x²
+      const V a0 = hn::MulAdd(s2, p[0][2][0], hn::MulAdd(s1, p[0][1][0], s0));
+      const V a1 = hn::MulAdd(s2, p[0][2][1], hn::Mul(s1, p[0][1][1]));
+      const V a2 = hn::Mul(s2, p[0][2][2]);
+      if (jy == 0) {
+        b[0] = hn::Add(b[0], a0), b[1] = hn::Add(b[1], a1), b[2] = hn::Add(b[2], a2);
+      } else {
+        const V a[3] = {a0, a1, a2};
+        for (int q = 0; q < 3; ++q)
+          for (int m = 0; m < jy + 1; ++m) b[q + m] = hn::MulAdd(a[q], p[1][jy][m], b[q + m]);
+      }
+    }
+    if (kz == 0) {
+      for (int q = 0; q < 5; ++q) cv[q] = hn::Add(cv[q], b[q]);
+    } else {
+      for (int q = 0; q < 5; ++q)
+        for (int m = 0; m < kz + 1; ++m) cv[q + m] = hn::MulAdd(b[q], p[2][kz][m], cv[q + m]);
+    }
+  }
+}
+
+template <class D, typename T, class Coef>
+HWY_INLINE void RayPolynomialsFromSegmentsWith(D d, Coef& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t count,
+                                               T* HWY_RESTRICT c) {
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T out[kRayCoefficients][kMaxLanes<T>];
   for (std::size_t r0 = 0; r0 < count; r0 += n) {
     const std::size_t live = std::min(n, count - r0);
-    coef.Start(d, r0, live);
-    for (std::size_t l = 0; l < n; ++l) {
-      const Segment<T>& sg = seg[r0 + std::min(l, live - 1)];
-      for (int a = 0; a < 3; ++a) lanes[a][l] = sg.entry[a], lanes[3 + a][l] = sg.delta[a];
-    }
-    // Powers of each axis: p[axis][power][coefficient of t].
-    V p[3][3][3];
-    for (int a = 0; a < 3; ++a) {
-      const V e = hn::Load(d, lanes[a]), dd = hn::Load(d, lanes[3 + a]);
-      p[a][1][0] = e, p[a][1][1] = dd;
-      p[a][2][0] = hn::Mul(e, e), p[a][2][1] = hn::Mul(two, hn::Mul(e, dd)), p[a][2][2] = hn::Mul(dd, dd);
-    }
-    V cv[kRayCoefficients];
-    for (auto& v : cv) v = hn::Zero(d);
-    for (int kz = 0; kz < 3; ++kz) {
-      V b[5];
-      for (auto& v : b) v = hn::Zero(d);
-      for (int jy = 0; jy < 3; ++jy) {
-        const V s0 = coef(d, 0 + 3 * jy + 9 * kz), s1 = coef(d, 1 + 3 * jy + 9 * kz), s2 = coef(d, 2 + 3 * jy + 9 * kz);
-        // A(t) = s0 + s1·x + s2·x²
-        const V a0 = hn::MulAdd(s2, p[0][2][0], hn::MulAdd(s1, p[0][1][0], s0));
-        const V a1 = hn::MulAdd(s2, p[0][2][1], hn::Mul(s1, p[0][1][1]));
-        const V a2 = hn::Mul(s2, p[0][2][2]);
-        if (jy == 0) {
-          b[0] = hn::Add(b[0], a0), b[1] = hn::Add(b[1], a1), b[2] = hn::Add(b[2], a2);
-        } else {
-          const V a[3] = {a0, a1, a2};
-          for (int q = 0; q < 3; ++q)
-            for (int m = 0; m < jy + 1; ++m) b[q + m] = hn::MulAdd(a[q], p[1][jy][m], b[q + m]);
-        }
-      }
-      if (kz == 0) {
-        for (int q = 0; q < 5; ++q) cv[q] = hn::Add(cv[q], b[q]);
-      } else {
-        for (int q = 0; q < 5; ++q)
-          for (int m = 0; m < kz + 1; ++m) cv[q + m] = hn::MulAdd(b[q], p[2][kz][m], cv[q + m]);
-      }
-    }
+    hn::Vec<D> cv[kRayCoefficients];
+    RayPolynomialsVector(d, coef, seg, r0, live, cv);
     for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, out[m]);
     for (std::size_t l = 0; l < live; ++l)
       for (int m = 0; m < kRayCoefficients; ++m) c[(r0 + l) * kRayCoefficients + m] = out[m][l];
@@ -581,54 +589,91 @@ struct NewtonCandidates {
   std::size_t size = 0;
 };
 
-template <class D, typename T>
-HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
+// One vector of C_n (pairs r0..r0+live-1 of the block; the lanes past them padded to enter above
+// iso: decided, never stored): τ = 0 at entry, none where the hull stays below iso, Newton
+// candidates compressed into cand, and the rest subdivided now with their own C_n, which
+// own(l, c) writes for lane l.
+template <class D, typename T, class Own>
+HWY_INLINE void ClassifyExactVector(D d, hn::Vec<D>* HWY_RESTRICT cv, std::size_t r0, std::size_t live, const Own& own,
+                                    T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
   using V = hn::Vec<D>;
-  const std::size_t n = hn::Lanes(d);
-  HWY_ALIGN T lanes[kRayCoefficients][kMaxLanes<T>];
   HWY_ALIGN T out[kMaxLanes<T>];
   HWY_ALIGN T scalar_lanes[kMaxLanes<T>];
   const V zero = hn::Zero(d);
+  V b[kRayCoefficients];
+  for (int k = 0; k <= kRayDegree; ++k) {
+    V acc = hn::Mul(hn::Set(d, detail::kToBernstein<T>.m[k][0]), cv[0]);
+    for (int j = 1; j <= k; ++j) acc = hn::MulAdd(hn::Set(d, detail::kToBernstein<T>.m[k][j]), cv[j], acc);
+    b[k] = acc;
+  }
+  // The scalar test's comparisons, lane by lane (NaN behaves as there).
+  V hi = b[0];
+  auto down = hn::Lt(zero, zero);  // all false: a coefficient ≥ 0 followed by one < 0
+  for (int k = 1; k <= kRayDegree; ++k) {
+    hi = hn::IfThenElse(hn::Gt(b[k], hi), b[k], hi);
+    down = hn::Or(down, hn::And(hn::Ge(b[k - 1], zero), hn::Lt(b[k], zero)));
+  }
+  const auto enters = hn::Ge(cv[0], zero);
+  // The hull reaches iso up to its rounding band (exact_roots.h HullBand).
+  V magnitude = hn::Abs(cv[0]);
+  for (int m = 1; m < kRayCoefficients; ++m) magnitude = hn::Add(magnitude, hn::Abs(cv[m]));
+  const V band = hn::Mul(hn::Set(d, ExactRootTolerance<T>::kBand * std::numeric_limits<T>::epsilon()), magnitude);
+  const auto reaches = hn::Not(hn::Lt(hi, hn::Neg(band)));
+  // b_0 < 0 ≤ b_6 with no downward change: exactly one sign change (changes = 1 + 2·downs).
+  const auto newton = hn::AndNot(enters, hn::AndNot(down, hn::Ge(b[kRayDegree], zero)));
+  const auto subdivide = hn::AndNot(enters, hn::AndNot(newton, reaches));
+  hn::Store(hn::IfThenElse(enters, zero, hn::Set(d, static_cast<T>(kNoCrossing))), d, out);
+  for (std::size_t l = 0; l < live; ++l) tau[r0 + l] = out[l];
+  const std::size_t at = cand.size;
+  for (int m = 0; m < kRayCoefficients; ++m) hn::CompressStore(cv[m], newton, d, cand.c[m] + at);
+  hn::CompressStore(b[0], newton, d, cand.b0 + at);
+  hn::CompressStore(b[kRayDegree], newton, d, cand.b6 + at);
+  cand.size += hn::CompressStore(hn::Iota(d, static_cast<T>(r0)), newton, d, cand.ray + at);
+  if (!hn::AllFalse(d, subdivide)) {
+    hn::Store(hn::IfThenElseZero(subdivide, hn::Set(d, T(1))), d, scalar_lanes);
+    for (std::size_t l = 0; l < live; ++l)
+      if (scalar_lanes[l] != 0) {
+        T c[kRayCoefficients];
+        own(l, c);
+        tau[r0 + l] = ExactFirstCrossingRef(c);
+      }
+  }
+}
+
+template <class D, typename T>
+HWY_INLINE void ClassifyExactWith(D d, const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[kRayCoefficients][kMaxLanes<T>];
   for (std::size_t r0 = 0; r0 < count; r0 += n) {
     const std::size_t live = std::min(n, count - r0);
     for (std::size_t l = 0; l < n; ++l)
       for (int m = 0; m < kRayCoefficients; ++m)  // padded lanes enter above iso: decided, never stored
         lanes[m][l] = l < live ? c[(r0 + l) * kRayCoefficients + m] : T(m == 0 ? 1 : 0);
-    V cv[kRayCoefficients], b[kRayCoefficients];
+    hn::Vec<D> cv[kRayCoefficients];
     for (int m = 0; m < kRayCoefficients; ++m) cv[m] = hn::Load(d, lanes[m]);
-    for (int k = 0; k <= kRayDegree; ++k) {
-      V acc = hn::Mul(hn::Set(d, detail::kToBernstein<T>.m[k][0]), cv[0]);
-      for (int j = 1; j <= k; ++j) acc = hn::MulAdd(hn::Set(d, detail::kToBernstein<T>.m[k][j]), cv[j], acc);
-      b[k] = acc;
-    }
-    // The scalar test's comparisons, lane by lane (NaN behaves as there).
-    V hi = b[0];
-    auto down = hn::Lt(zero, zero);  // all false: a coefficient ≥ 0 followed by one < 0
-    for (int k = 1; k <= kRayDegree; ++k) {
-      hi = hn::IfThenElse(hn::Gt(b[k], hi), b[k], hi);
-      down = hn::Or(down, hn::And(hn::Ge(b[k - 1], zero), hn::Lt(b[k], zero)));
-    }
-    const auto enters = hn::Ge(cv[0], zero);
-    // The hull reaches iso up to its rounding band (exact_roots.h HullBand).
-    V magnitude = hn::Abs(cv[0]);
-    for (int m = 1; m < kRayCoefficients; ++m) magnitude = hn::Add(magnitude, hn::Abs(cv[m]));
-    const V band = hn::Mul(hn::Set(d, ExactRootTolerance<T>::kBand * std::numeric_limits<T>::epsilon()), magnitude);
-    const auto reaches = hn::Not(hn::Lt(hi, hn::Neg(band)));
-    // b_0 < 0 ≤ b_6 with no downward change: exactly one sign change (changes = 1 + 2·downs).
-    const auto newton = hn::AndNot(enters, hn::AndNot(down, hn::Ge(b[kRayDegree], zero)));
-    const auto subdivide = hn::AndNot(enters, hn::AndNot(newton, reaches));
-    hn::Store(hn::IfThenElse(enters, zero, hn::Set(d, static_cast<T>(kNoCrossing))), d, out);
-    for (std::size_t l = 0; l < live; ++l) tau[r0 + l] = out[l];
-    const std::size_t at = cand.size;
-    for (int m = 0; m < kRayCoefficients; ++m) hn::CompressStore(cv[m], newton, d, cand.c[m] + at);
-    hn::CompressStore(b[0], newton, d, cand.b0 + at);
-    hn::CompressStore(b[kRayDegree], newton, d, cand.b6 + at);
-    cand.size += hn::CompressStore(hn::Iota(d, static_cast<T>(r0)), newton, d, cand.ray + at);
-    if (!hn::AllFalse(d, subdivide)) {
-      hn::Store(hn::IfThenElseZero(subdivide, hn::Set(d, T(1))), d, scalar_lanes);
-      for (std::size_t l = 0; l < live; ++l)
-        if (scalar_lanes[l] != 0) tau[r0 + l] = ExactFirstCrossingRef(c + (r0 + l) * kRayCoefficients);
-    }
+    const auto own = [&](std::size_t l, T* one) { std::copy_n(c + (r0 + l) * kRayCoefficients, kRayCoefficients, one); };
+    ClassifyExactVector(d, cv, r0, live, own, tau, cand);
+  }
+}
+
+// A block's pairs' C_n formed vector by vector (RayPolynomialsVector) and classified in the
+// same registers: no C_n written out and read back.
+template <class D, typename T>
+HWY_INLINE void ClassifyExactInLanesWith(D d, LaneCoefficient<T>& coef, const Segment<T>* HWY_RESTRICT seg, std::size_t b0,
+                                         std::size_t count, T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
+  const std::size_t n = hn::Lanes(d);
+  HWY_ALIGN T lanes[kRayCoefficients][kMaxLanes<T>];
+  for (std::size_t r0 = 0; r0 < count; r0 += n) {
+    const std::size_t live = std::min(n, count - r0);
+    hn::Vec<D> cv[kRayCoefficients];
+    RayPolynomialsVector(d, coef, seg, b0 + r0, live, cv);
+    const auto in_batch = hn::FirstN(d, live);  // padded lanes enter above iso, as ClassifyExactWith's
+    for (int m = 0; m < kRayCoefficients; ++m) cv[m] = hn::IfThenElse(in_batch, cv[m], hn::Set(d, T(m == 0 ? 1 : 0)));
+    for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, lanes[m]);
+    const auto own = [&](std::size_t l, T* one) {
+      for (int m = 0; m < kRayCoefficients; ++m) one[m] = lanes[m][l];
+    };
+    ClassifyExactVector(d, cv, r0, live, own, tau, cand);
   }
 }
 
@@ -709,6 +754,17 @@ void GradientsInLanesImpl(const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTR
   WithWidthFor<T>(count, [&](auto d) HWY_ATTR { GradientsInLanesWith(d, s, lane, pts, count, grad); });
 }
 
+// The block's Newton candidates (one sign change each) refined in whole vectors.
+template <typename T>
+void NewtonCandidatesOf(NewtonCandidates<T>& cand, T* HWY_RESTRICT tau) {
+  if (cand.size == 0) return;
+  for (std::size_t i = cand.size; i < cand.size + kMaxLanes<T>; ++i) {  // whole vectors, benign values
+    for (int m = 0; m < kRayCoefficients; ++m) cand.c[m][i] = 0;
+    cand.b0[i] = -1, cand.b6[i] = 1, cand.ray[i] = 0;
+  }
+  WithWidthFor<T>(cand.size, [&](auto d) HWY_ATTR { NewtonLanesWith(d, cand, tau); });
+}
+
 template <typename T>
 void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_RESTRICT tau) {
   NewtonCandidates<T> cand;
@@ -716,12 +772,21 @@ void ExactFirstCrossingsImpl(const T* HWY_RESTRICT c, std::size_t count, T* HWY_
     const std::size_t block = std::min(NewtonCandidates<T>::kBlock, count - b0);
     cand.size = 0;
     WithWidthFor<T>(block, [&](auto d) HWY_ATTR { ClassifyExactWith(d, c + b0 * kRayCoefficients, block, tau + b0, cand); });
-    if (cand.size == 0) continue;
-    for (std::size_t i = cand.size; i < cand.size + kMaxLanes<T>; ++i) {  // whole vectors, benign values
-      for (int m = 0; m < kRayCoefficients; ++m) cand.c[m][i] = 0;
-      cand.b0[i] = -1, cand.b6[i] = 1, cand.ray[i] = 0;
-    }
-    WithWidthFor<T>(cand.size, [&](auto d) HWY_ATTR { NewtonLanesWith(d, cand, tau + b0); });
+    NewtonCandidatesOf(cand, tau + b0);
+  }
+}
+
+template <typename T>
+void ExactCrossingsInLanesImpl(const T* HWY_RESTRICT s, const std::int32_t* HWY_RESTRICT lane, const Segment<T>* HWY_RESTRICT seg,
+                               std::size_t count, T* HWY_RESTRICT tau) {
+  LaneCoefficient<T> coef;
+  coef.s = s, coef.lane = lane;
+  NewtonCandidates<T> cand;
+  for (std::size_t b0 = 0; b0 < count; b0 += NewtonCandidates<T>::kBlock) {
+    const std::size_t block = std::min(NewtonCandidates<T>::kBlock, count - b0);
+    cand.size = 0;
+    WithWidthFor<T>(block, [&](auto d) HWY_ATTR { ClassifyExactInLanesWith(d, coef, seg, b0, block, tau + b0, cand); });
+    NewtonCandidatesOf(cand, tau + b0);
   }
 }
 
@@ -865,6 +930,9 @@ class HwyKernel final : public CubeKernel<T> {
     FirstCrossingsDirectImpl(s, seg, count, steps, tau, step);
   }
   void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override { ExactFirstCrossingsImpl(c, count, tau); }
+  void ExactCrossingsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* seg, std::size_t count, T* tau) const override {
+    ExactCrossingsInLanesImpl(s, lane, seg, count, tau);
+  }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {
     PointsImpl<T, true>(s, local, count, nullptr, grad);
   }

@@ -126,6 +126,10 @@ class CountingKernel final : public CubeKernel<float> {
     ref_->FirstCrossingsDirect(s, seg, count, steps, tau, step);
   }
   void ExactFirstCrossings(const float* c, std::size_t count, float* tau) const override { ref_->ExactFirstCrossings(c, count, tau); }
+  void ExactCrossingsInLanes(const float* s, const std::int32_t* lane, const Segment<float>* seg, std::size_t count,
+                             float* tau) const override {
+    ref_->ExactCrossingsInLanes(s, lane, seg, count, tau);
+  }
   void Gradients(const float* s, const Point3<float>* local, std::size_t count, Point3<float>* grad) const override {
     ref_->Gradients(s, local, count, grad);
   }

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -192,6 +193,44 @@ void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
           EXPECT_EQ(c[r * kRayCoefficients + n], one[n]) << "pattern " << pattern << ", ray " << r << " of " << count << ", n=" << n;
       }
     }
+}
+
+// The crossings in one call are those of the two calls, bit for bit: pairs in their cubes'
+// lanes (the lane patterns above), batches across the kernel's blocks of 64, and every outcome
+// met (entry hits, misses, crossings inside).
+template <typename T>
+void CheckExactCrossingsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
+  std::mt19937 rng(53);
+  const auto supports = Supports<T>(rng);
+  std::vector<T> s(kLanesSize);
+  for (int l = 0; l < kCubeLanes; ++l) {
+    T one[kSupport];
+    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
+    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
+  }
+  const std::size_t counts[] = {1, 5, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1, 64, 65, 150};
+  int entries = 0, misses = 0, inside = 0;
+  for (int pattern = 0; pattern < 3; ++pattern)
+    for (std::size_t count : counts) {
+      const auto segs = Segments<T>(rng, static_cast<int>(count));
+      std::vector<std::int32_t> lane(count);
+      for (std::size_t r = 0; r < count; ++r) {
+        const auto ri = static_cast<std::int32_t>(r);
+        lane[r] = pattern == 0 ? ri % kCubeLanes : pattern == 1 ? std::min(ri * 2 / 3, kCubeLanes - 1) : (ri * 7 + 3) % kCubeLanes;
+      }
+      std::vector<T> c(count * kRayCoefficients), want(count), got(count);
+      k.RayPolynomialsInLanes(s.data(), lane.data(), segs.data(), count, c.data());
+      k.ExactFirstCrossings(c.data(), count, want.data());
+      k.ExactCrossingsInLanes(s.data(), lane.data(), segs.data(), count, got.data());
+      for (std::size_t r = 0; r < count; ++r) {
+        EXPECT_EQ(std::memcmp(&got[r], &want[r], sizeof(T)), 0)
+            << "pattern " << pattern << ", pair " << r << " of " << count << ": " << got[r] << " against " << want[r];
+        entries += want[r] == 0, misses += want[r]<0, inside += want[r]> 0;
+      }
+    }
+  EXPECT_GT(entries, 0);
+  EXPECT_GT(misses, 0);
+  EXPECT_GT(inside, 0);
 }
 
 template <typename T>
@@ -642,6 +681,16 @@ TEST_P(SimdKernel, RayPolynomialsInLanesAreEachRaysOwnCubes) {
 TEST(ScalarKernel, RayPolynomialsInLanesAreEachRaysOwnCubes) {
   CheckRayPolynomialsInLanes<float>(*MakeScalarKernel<float>(), 1);
   CheckRayPolynomialsInLanes<double>(*MakeScalarKernel<double>(), 1);
+}
+
+TEST_P(SimdKernel, ExactCrossingsInLanesAreThoseOfItsTwoCalls) {
+  CheckExactCrossingsInLanes<float>(*Make<float>(GetParam()), LanesOf(GetParam(), 4));
+  CheckExactCrossingsInLanes<double>(*Make<double>(GetParam()), LanesOf(GetParam(), 8));
+}
+
+TEST(ScalarKernel, ExactCrossingsInLanesAreThoseOfItsTwoCalls) {
+  CheckExactCrossingsInLanes<float>(*MakeScalarKernel<float>(), 1);
+  CheckExactCrossingsInLanes<double>(*MakeScalarKernel<double>(), 1);
 }
 
 // A brick's net ranges against the reference, every brick size and filter: integer samples

@@ -53,8 +53,12 @@ void PairCrossings<T>::Flush(PairBatch<T>& b) const {
   if (!batched_ || b.size() == 0) return;
   if (in_lanes_) {
     PairBatch<T>::GrowTo(b.tau, b.size());
-    PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);
     ctx_.kernel.CubeCoefficientsInLanes(ctx_.opt.filter, b.support, b.cubes.size(), b.s);
+    if (ctx_.opt.roots == Roots::kExact) {  // C_n and its roots in one call, C_n kept in lanes
+      ctx_.kernel.ExactCrossingsInLanes(b.s, b.cube.data(), b.segment.data(), b.size(), b.tau.data());
+      return;
+    }
+    PairBatch<T>::GrowTo(b.c, b.size() * kRayCoefficients);
     ctx_.kernel.RayPolynomialsInLanes(b.s, b.cube.data(), b.segment.data(), b.size(), b.c.data());
   }
   if (ctx_.opt.roots == Roots::kExact) {

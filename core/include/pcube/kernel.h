@@ -117,6 +117,10 @@ class CubeKernel {
   // The exact first crossing of each polynomial (core/internal/pcube/internal/exact_roots.h): the first t ∈ [0,1]
   // with h(t) ≥ iso, tangent touches included; kNoCrossing when there is none.
   virtual void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const = 0;
+  // RayPolynomialsInLanes then ExactFirstCrossings in one call, C_n kept in the kernel's lanes
+  // between the two instead of written pair by pair and read back: the same τ, bit for bit.
+  virtual void ExactCrossingsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* segments, std::size_t count,
+                                     T* tau) const = 0;
 
   // Eq. (5): ∇h at local points (index units), and h itself (used for the trilinear filter's
   // interpolated central-difference normals).
