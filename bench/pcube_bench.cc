@@ -68,6 +68,10 @@ struct Inputs {
   std::vector<float> support = std::vector<float>(kSupport), s = std::vector<float>(kSupport);
   // kCubeLanes cubes' supports in lanes (kernel.h): the one above and its variations.
   AlignedVector<float> lanes_support = AlignedVector<float>(kLanesSize), lanes_s = AlignedVector<float>(kLanesSize);
+  // Their S in lanes (the reference's), and each pair's lane as the object walk queues them:
+  // grouped by cube in lane order, about 1.1 pairs a cube.
+  AlignedVector<float> lanes_cube_s = AlignedVector<float>(kLanesSize);
+  std::vector<std::int32_t> lane = std::vector<std::int32_t>(kPairs);
   AlignedVector<float> k = AlignedVector<float>(kPairs * kKTableSize);
   AlignedVector<float> k_rows = AlignedVector<float>(kPairs * 7 * 32, 0.f);
   std::vector<const float*> kp, kp_rows;
@@ -82,6 +86,13 @@ struct Inputs {
       for (int l = 0; l < kCubeLanes; ++l)
         lanes_support[a * kCubeLanes + l] = support[static_cast<std::size_t>(a)] + static_cast<float>(l);
     CubeCoefficientsRef(Filter::kQuadratic, support.data(), s.data());
+    for (int l = 0; l < kCubeLanes; ++l) {
+      float p[kSupport], out[kSupport];
+      for (int a = 0; a < kSupport; ++a) p[a] = lanes_support[a * kCubeLanes + l];
+      CubeCoefficientsRef(Filter::kQuadratic, p, out);
+      for (int a = 0; a < kSupport; ++a) lanes_cube_s[a * kCubeLanes + l] = out[a];
+    }
+    for (std::size_t r = 0; r < kPairs; ++r) lane[r] = static_cast<std::int32_t>((r % 18) * 8 / 9);
     while (seg.size() < kPairs) {
       double q[3] = {u(rng), u(rng), u(rng)}, d[3] = {nd(rng), nd(rng), nd(rng)}, s0, s1;
       if (!CubeInterval(q, d, &s0, &s1)) continue;
@@ -649,8 +660,9 @@ void RegisterOctreeBuild() {
 // Efficiency/<scene>: the frame against its own arithmetic, 512²,
 // one thread, the scene's default options, the best kernels ("auto"). In each iteration, one
 // after the other: the frame; its arithmetic at full batches — the frame's ray-cube pairs
-// through the kernel's crossing (exact roots: RayPolynomialsFromSegments and
-// ExactFirstCrossings; sampled: FirstCrossingsDirect; batches of 4096 pairs) and its cubes
+// through the kernel's crossing (exact roots: ExactCrossingsInLanes, each pair in its cube's
+// lane as the walk queues them, the frame's call; sampled: FirstCrossingsDirect; batches of
+// 4096 pairs) and its cubes
 // with S computed through CubeCoefficientsInLanes (16 a call), on the kernel rows' inputs; and the same
 // frame with the scalar reference. Counters (medians): frame_ms, floor_ms (that arithmetic),
 // ratio = frame_ms / floor_ms (target ≤ 2), scalar_ms and simd_speedup = scalar_ms / frame_ms
@@ -680,9 +692,8 @@ void RegisterEfficiency() {
             const auto t0 = std::chrono::steady_clock::now();
             for (std::int64_t done = 0; done < pairs; done += static_cast<std::int64_t>(kPairs)) {
               const auto n = static_cast<std::size_t>(std::min<std::int64_t>(static_cast<std::int64_t>(kPairs), pairs - done));
-              if (o.roots == Roots::kExact) {  // C_n from each pair's segment, then its exact first crossing
-                best.f->RayPolynomialsFromSegments(in.s.data(), in.seg.data(), n, in.c.data());
-                best.f->ExactFirstCrossings(in.c.data(), n, in.tau.data());
+              if (o.roots == Roots::kExact) {  // C_n from each pair's segment and its cube's lane, and its exact first crossing
+                best.f->ExactCrossingsInLanes(in.lanes_cube_s.data(), in.lane.data(), in.seg.data(), n, in.tau.data());
               } else {
                 best.f->FirstCrossingsDirect(in.s.data(), in.seg.data(), n, o.steps, in.tau.data(), nullptr);
               }

@@ -2,8 +2,9 @@
 // renderer). With exact roots (Bernstein subdivision) or the paper's sampling of C_n, the roots
 // are found for the whole batch in one kernel call; before it, with C_n from the rays' segments
 // (exact rays, the default), the batch's S in one call (its cubes as the vector lanes) and its
-// pairs' C_n in another (each pair reading its cube's lane); with the quantized rays' K tables
-// each cube forms its S and its pairs' C_n as it is queued. The direct crossing (eq. 1b sampled
+// pairs' C_n in another (each pair reading its cube's lane) — with exact roots the same call as
+// the roots (ExactCrossingsInLanes: C_n stays in the kernel's lanes); with the quantized rays'
+// K tables each cube forms its S and its pairs' C_n as it is queued. The direct crossing (eq. 1b sampled
 // at the ray's points) and the Bernstein-bound skip need the cube's own S, so they run per cube
 // and their batch is written after every cube. A cube's S is left in its lane of the batch for
 // the hits' normals either way.
