@@ -594,7 +594,7 @@ struct NewtonCandidates {
 // candidates compressed into cand, and the rest subdivided now with their own C_n, which
 // own(l, c) writes for lane l.
 template <class D, typename T, class Own>
-HWY_INLINE void ClassifyExactVector(D d, hn::Vec<D>* HWY_RESTRICT cv, std::size_t r0, std::size_t live, const Own& own,
+HWY_INLINE void ClassifyExactVector(D d, const hn::Vec<D>* HWY_RESTRICT cv, std::size_t r0, std::size_t live, const Own& own,
                                     T* HWY_RESTRICT tau, NewtonCandidates<T>& cand) {
   using V = hn::Vec<D>;
   HWY_ALIGN T out[kMaxLanes<T>];
