@@ -149,6 +149,34 @@ void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
   }
 }
 
+// S of the first kCubeLanes supports, in lanes (kernel.h).
+template <typename T>
+std::vector<T> CoefficientsInLanes(std::mt19937& rng) {
+  const auto supports = Supports<T>(rng);
+  std::vector<T> s(kLanesSize);
+  for (int l = 0; l < kCubeLanes; ++l) {
+    T one[kSupport];
+    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
+    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
+  }
+  return s;
+}
+
+// Ray r's lane of `count` in each pattern: one shared cube; consecutive lanes (the image-order
+// walk), from lane 0 and past the row's end; scattered; and grouped by cube in lane order with
+// one to three rays each (the object-order walk's pairs), from lane 0 and ending at the last
+// lane, where a vector's window must not run past the row.
+constexpr int kLanePatterns = 6;
+std::int32_t LaneOf(int pattern, std::size_t r, std::size_t count) {
+  const auto ri = static_cast<std::int32_t>(r), last = static_cast<std::int32_t>(count) - 1;
+  return pattern == 0   ? 6
+         : pattern == 1 ? ri % kCubeLanes
+         : pattern == 2 ? (11 + ri) % kCubeLanes
+         : pattern == 3 ? (ri * 7 + 3) % kCubeLanes
+         : pattern == 4 ? std::min(ri * 2 / 3, kCubeLanes - 1)
+                        : std::max(kCubeLanes - 1 - (last - ri) * 2 / 3, 0);
+}
+
 // Each ray in its own lane's cube: the bits RayPolynomialsFromSegments gives on that lane's S,
 // for rays sharing a cube (broadcast), rays in consecutive lanes from lane 0 and from lane 11
 // (five of them in one vector of 16: a load from lane 11 would run past the row, and past S's
@@ -157,32 +185,13 @@ void CheckCoefficientsInLanes(const CubeKernel<T>& k) {
 template <typename T>
 void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(49);
-  const auto supports = Supports<T>(rng);
-  std::vector<T> s(kLanesSize);
-  for (int l = 0; l < kCubeLanes; ++l) {
-    T one[kSupport];
-    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
-    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
-  }
+  const std::vector<T> s = CoefficientsInLanes<T>(rng);
   const std::size_t counts[] = {1, 5, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1};
-  // Patterns: one shared cube; consecutive lanes (the image-order walk), from lane 0 and past
-  // the row's end; scattered; and grouped by cube in lane order with one to three rays each (the
-  // object-order walk's pairs), from lane 0 and ending at the last lane, where a vector's window
-  // must not run past the row.
-  for (int pattern = 0; pattern < 6; ++pattern)
+  for (int pattern = 0; pattern < kLanePatterns; ++pattern)
     for (std::size_t count : counts) {
       const auto segs = Segments<T>(rng, static_cast<int>(count));
       std::vector<std::int32_t> lane(count);
-      const auto last = static_cast<std::int32_t>(count) - 1;
-      for (std::size_t r = 0; r < count; ++r) {
-        const auto ri = static_cast<std::int32_t>(r);
-        lane[r] = pattern == 0   ? 6
-                  : pattern == 1 ? ri % kCubeLanes
-                  : pattern == 2 ? (11 + ri) % kCubeLanes
-                  : pattern == 3 ? (ri * 7 + 3) % kCubeLanes
-                  : pattern == 4 ? std::min(ri * 2 / 3, kCubeLanes - 1)
-                                 : std::max(kCubeLanes - 1 - (last - ri) * 2 / 3, 0);
-      }
+      for (std::size_t r = 0; r < count; ++r) lane[r] = LaneOf(pattern, r, count);
       std::vector<T> c(count * kRayCoefficients);
       k.RayPolynomialsInLanes(s.data(), lane.data(), segs.data(), count, c.data());
       for (std::size_t r = 0; r < count; ++r) {
@@ -196,28 +205,19 @@ void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
 }
 
 // The crossings in one call are those of the two calls, bit for bit: pairs in their cubes'
-// lanes (the lane patterns above), batches across the kernel's blocks of 64, and every outcome
-// met (entry hits, misses, crossings inside).
+// lanes (every lane pattern), batches across the kernel's blocks of 64, and every outcome met
+// (entry hits, misses, crossings inside).
 template <typename T>
 void CheckExactCrossingsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(53);
-  const auto supports = Supports<T>(rng);
-  std::vector<T> s(kLanesSize);
-  for (int l = 0; l < kCubeLanes; ++l) {
-    T one[kSupport];
-    CubeCoefficientsRef(Filter::kQuadratic, supports[static_cast<std::size_t>(l)].data(), one);
-    for (int a = 0; a < kSupport; ++a) s[a * kCubeLanes + l] = one[a];
-  }
+  const std::vector<T> s = CoefficientsInLanes<T>(rng);
   const std::size_t counts[] = {1, 5, lanes > 1 ? lanes - 1 : 1, lanes, lanes + 1, 3 * lanes + 1, 64, 65, 150};
   int entries = 0, misses = 0, inside = 0;
-  for (int pattern = 0; pattern < 3; ++pattern)
+  for (int pattern = 0; pattern < kLanePatterns; ++pattern)
     for (std::size_t count : counts) {
       const auto segs = Segments<T>(rng, static_cast<int>(count));
       std::vector<std::int32_t> lane(count);
-      for (std::size_t r = 0; r < count; ++r) {
-        const auto ri = static_cast<std::int32_t>(r);
-        lane[r] = pattern == 0 ? ri % kCubeLanes : pattern == 1 ? std::min(ri * 2 / 3, kCubeLanes - 1) : (ri * 7 + 3) % kCubeLanes;
-      }
+      for (std::size_t r = 0; r < count; ++r) lane[r] = LaneOf(pattern, r, count);
       std::vector<T> c(count * kRayCoefficients), want(count), got(count);
       k.RayPolynomialsInLanes(s.data(), lane.data(), segs.data(), count, c.data());
       k.ExactFirstCrossings(c.data(), count, want.data());
