@@ -86,12 +86,7 @@ struct Inputs {
       for (int l = 0; l < kCubeLanes; ++l)
         lanes_support[a * kCubeLanes + l] = support[static_cast<std::size_t>(a)] + static_cast<float>(l);
     CubeCoefficientsRef(Filter::kQuadratic, support.data(), s.data());
-    for (int l = 0; l < kCubeLanes; ++l) {
-      float p[kSupport], out[kSupport];
-      for (int a = 0; a < kSupport; ++a) p[a] = lanes_support[a * kCubeLanes + l];
-      CubeCoefficientsRef(Filter::kQuadratic, p, out);
-      for (int a = 0; a < kSupport; ++a) lanes_cube_s[a * kCubeLanes + l] = out[a];
-    }
+    KernelsNamed("scalar").f->CubeCoefficientsInLanes(Filter::kQuadratic, lanes_support.data(), kCubeLanes, lanes_cube_s.data());
     for (std::size_t r = 0; r < kPairs; ++r) lane[r] = static_cast<std::int32_t>((r % 18) * 8 / 9);
     while (seg.size() < kPairs) {
       double q[3] = {u(rng), u(rng), u(rng)}, d[3] = {nd(rng), nd(rng), nd(rng)}, s0, s1;

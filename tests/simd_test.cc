@@ -178,10 +178,9 @@ std::int32_t LaneOf(int pattern, std::size_t r, std::size_t count) {
 }
 
 // Each ray in its own lane's cube: the bits RayPolynomialsFromSegments gives on that lane's S,
-// for rays sharing a cube (broadcast), rays in consecutive lanes from lane 0 and from lane 11
-// (five of them in one vector of 16: a load from lane 11 would run past the row, and past S's
-// end on the last one, which the address sanitizer sees: S is exactly kLanesSize values), and
-// scattered lanes; counts around the vector width.
+// for every lane pattern (LaneOf; in the consecutive lanes from lane 11, five of them in one
+// vector of 16, a load would run past the row, and past S's end on the last one, which the
+// address sanitizer sees: S is exactly kLanesSize values); counts around the vector width.
 template <typename T>
 void CheckRayPolynomialsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
   std::mt19937 rng(49);
@@ -225,7 +224,9 @@ void CheckExactCrossingsInLanes(const CubeKernel<T>& k, std::size_t lanes) {
       for (std::size_t r = 0; r < count; ++r) {
         EXPECT_EQ(std::memcmp(&got[r], &want[r], sizeof(T)), 0)
             << "pattern " << pattern << ", pair " << r << " of " << count << ": " << got[r] << " against " << want[r];
-        entries += want[r] == 0, misses += want[r]<0, inside += want[r]> 0;
+        if (want[r] == 0) ++entries;
+        if (want[r] < 0) ++misses;
+        if (want[r] > 0) ++inside;
       }
     }
   EXPECT_GT(entries, 0);
