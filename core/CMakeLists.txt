@@ -1,6 +1,6 @@
 # pcube_core: data types, filter math, scalar reference kernel, octree, camera, file formats.
 add_library(pcube_core STATIC
-  src/volume.cc src/filter.cc src/kernel_scalar.cc src/camera.cc src/octree.cc src/leaf_block.cc src/brick_net_ranges.cc
+  src/volume.cc src/filter.cc src/kernel_scalar.cc src/exact_roots.cc src/camera.cc src/octree.cc src/leaf_block.cc src/brick_net_ranges.cc
   src/quantization.cc src/shading.cc src/frame_walk.cc src/ray_march.cc src/pair_batching.cc src/crossing.cc src/hit_writing.cc src/ray_clipping.cc src/render.cc src/brick.cc src/prefilter.cc
   src/io_common.cc src/read_nrrd.cc src/read_metaimage.cc src/read_nifti.cc src/read_dicom.cc src/builtin.cc src/write.cc src/output_files.cc)
 add_library(pcube::core ALIAS pcube_core)

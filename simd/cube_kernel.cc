@@ -635,7 +635,7 @@ HWY_INLINE void ClassifyExactVector(D d, const hn::Vec<D>* HWY_RESTRICT cv, std:
       if (scalar_lanes[l] != 0) {
         T c[kRayCoefficients];
         own(l, c);
-        tau[r0 + l] = ExactFirstCrossingRef(c);
+        tau[r0 + l] = ExactFirstCrossingOutOfLine(c);  // the reference's own bits (exact_roots.h)
       }
   }
 }

@@ -6,6 +6,7 @@
 //   crossing:  the same sample step n wherever |h(t_n)| and |h(t_{n-1})| exceed the rounding
 //              band 16ε · Σ|C_n|; then |Δτ| ≤ 1e-3·Δt (float), 1e-9·Δt (double).
 //   ∇h, h:     |Δ| ≤ 16ε · Σ|S_ijk| · 4 (|u| ≤ ½: each monomial and derivative is ≤ 2 in size).
+//   exact τ:   the reference's bits for the pairs subdivided one at a time (its own compiled call).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -375,7 +376,7 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
   };
   const double tol = static_cast<double>(ExactRootTolerance<T>::kT);
   const std::size_t counts[] = {1, 3, 4, 5, 8, 9, lanes > 1 ? lanes - 1 : 2, lanes, lanes + 1, 3 * lanes + 1, 64, 65, 130};
-  int crossings = 0;
+  int crossings = 0, subdivided = 0;
   for (std::size_t count : counts) {
     std::vector<T> c;
     for (std::size_t r = 0; r < count; ++r) {
@@ -397,6 +398,20 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
       for (int i = 0; i <= 4096; ++i) max_h = std::max(max_h, h(i / 4096.0));
       const double band = 64 * Eps<T>() * mag;
       ASSERT_TRUE(tau[r] == T(kNoCrossing) || (tau[r] >= 0 && tau[r] <= 1)) << "r=" << r << " count=" << count << " tau=" << tau[r];
+      // A pair the kernel subdivides one at a time — no entry hit, h(1) below iso and the hull
+      // reaching it (never Newton's), each clear of the rounding band — takes the reference's
+      // own compiled call (ExactFirstCrossingOutOfLine): τ bit for bit.
+      T bern[kRayCoefficients];
+      MonomialToBernstein(cr, bern);
+      const T hull_band = HullBand(cr);
+      const T hull_top = *std::max_element(bern, bern + kRayCoefficients);
+      const bool ends_below = -hull_band > bern[kRayDegree];
+      const bool reaches = hull_top > hull_band;
+      if (cr[0] < 0 && ends_below && reaches) {
+        ++subdivided;
+        EXPECT_EQ(std::memcmp(&tau[r], &tau_ref[r], sizeof(T)), 0)
+            << "subdivided r=" << r << " count=" << count << " tau " << tau[r] << " vs " << tau_ref[r];
+      }
       if ((tau[r] >= 0) != (tau_ref[r] >= 0)) {
         EXPECT_LE(std::fabs(max_h), band) << "only one kernel crossed, r=" << r << " count=" << count;
         continue;
@@ -411,6 +426,7 @@ void CheckExactCrossings(const CubeKernel<T>& k, std::size_t lanes) {
     }
   }
   EXPECT_GT(crossings, 100);
+  EXPECT_GT(subdivided, 40);
 }
 
 template <typename T>

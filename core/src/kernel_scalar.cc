@@ -57,14 +57,14 @@ class ScalarKernel final : public CubeKernel<T> {
     for (std::size_t r = 0; r < count; ++r) tau[r] = FirstCrossingDirectRef(s, seg[r], steps, step ? step + r : nullptr);
   }
   void ExactFirstCrossings(const T* c, std::size_t count, T* tau) const override {
-    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossingRef(c + r * kRayCoefficients);
+    for (std::size_t r = 0; r < count; ++r) tau[r] = ExactFirstCrossingOutOfLine(c + r * kRayCoefficients);
   }
   void ExactCrossingsInLanes(const T* s, const std::int32_t* lane, const Segment<T>* seg, std::size_t count, T* tau) const override {
     for (std::size_t r = 0; r < count; ++r) {
       T own[kSupport], c[kRayCoefficients];
       LaneCoefficients(s, lane[r], own);
       RayPolynomialFromSegmentRef(own, seg[r], c);
-      tau[r] = ExactFirstCrossingRef(c);
+      tau[r] = ExactFirstCrossingOutOfLine(c);
     }
   }
   void Gradients(const T* s, const Point3<T>* local, std::size_t count, Point3<T>* grad) const override {

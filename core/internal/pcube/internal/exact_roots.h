@@ -167,4 +167,16 @@ inline T ExactFirstCrossingRef(const T* c) {
   return t >= 0 ? t : static_cast<T>(-1.0);
 }
 
+// The same, compiled once in core for the baseline ISA and never inlined (core/src/exact_roots.cc):
+// the scalar kernel calls it for every pair and the Highway kernels for the pairs they subdivide
+// one at a time, so that those pairs' τ are the same bits in every kernel. Inlined into a
+// target's code, the Bernstein conversion and the band are compiled with that target's FMA, and
+// the release preset's link-time optimization contracts them (the ISO mode's -ffp-contract=off
+// holds per compile, not at the link): their bits then depend on the target and on the code
+// around the call.
+template <typename T>
+T ExactFirstCrossingOutOfLine(const T* c);
+extern template float ExactFirstCrossingOutOfLine<float>(const float*);
+extern template double ExactFirstCrossingOutOfLine<double>(const double*);
+
 }  // namespace pcube
