@@ -40,3 +40,7 @@ if(embree_FOUND)
   add_executable(pcube_peer_embree peers/embree_frame.cc)
   target_link_libraries(pcube_peer_embree PRIVATE embree Threads::Threads)
 endif()
+
+# pcube_frame_instructions: frames with core alone, for bench/instruction_counts.py (callgrind).
+add_executable(pcube_frame_instructions frame_instructions.cc)
+target_link_libraries(pcube_frame_instructions PRIVATE pcube::core)

@@ -47,6 +47,8 @@ endif()
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME results_table_script COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/results_table_test.py)
+  # bench/instruction_counts.py's reading of callgrind_annotate reports (no Valgrind needed).
+  add_test(NAME instruction_counts_script COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/instruction_counts_test.py)
 else()
   message(WARNING "python3 not found: the results_table_script test is left out (tools/setup.sh installs python3)")
 endif()

@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages pcube needs (idempotent; silent when everything is present).
 # Used by tools/quickstart.sh; safe to run on its own. `--fuzz` adds clang and its libFuzzer
 # runtime for the preset `fuzz` (tools/fuzz.sh); `--peers` the renderers pcube is compared with
-# (bench/peers/peers.py: VolPack, Embree 3, VTK's Python module and numpy for Debian's python3).
+# (bench/peers/peers.py: VolPack, Embree 3, VTK's Python module and numpy for Debian's python3);
+# `--profile` Valgrind, for bench/instruction_counts.py (callgrind's instruction counts).
 set -euo pipefail
 
 packages=(
@@ -26,8 +27,9 @@ packages=(
 case "${1:-}" in
   --fuzz) packages+=(clang libclang-rt-14-dev) ;;  # libFuzzer, AddressSanitizer and UBSan runtimes for clang 14
   --peers) packages+=(libvolpack1-dev libembree-dev python3-vtk9 python3-numpy) ;;
+  --profile) packages+=(valgrind) ;;  # callgrind and callgrind_annotate
   "") ;;
-  *) echo "setup: unknown option ${1} (--fuzz or --peers)" >&2; exit 2 ;;
+  *) echo "setup: unknown option ${1} (--fuzz, --peers or --profile)" >&2; exit 2 ;;
 esac
 
 missing=()
