@@ -52,7 +52,7 @@ def function_name(location):
             depth = max(0, depth - 1)
         elif depth == 0:
             out.append(ch)
-    return re.sub(r"'[0-9]+$", "", "".join(out).strip()) or name  # callgrind's recursion depth: Visit'2  # callgrind's recursion depth: Visit'2
+    return re.sub(r"'[0-9]+$", "", "".join(out).strip()) or name  # callgrind's recursion depth: Visit'2
 
 
 def parse_annotate(text, events):
