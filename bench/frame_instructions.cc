@@ -40,9 +40,10 @@ int main(int argc, char** argv) {
   RenderOptions options;
   options.iso = std::strtod(argv[2], &end);
   if (*end != 0) return Fail("ISO: not a number: " + std::string(argv[2]));
-  const long size = std::strtol(argv[3], &end, 10), frames = std::strtol(argv[4], nullptr, 10);
+  const long size = std::strtol(argv[3], &end, 10);
   if (*end != 0 || size < 1 || size > 16384) return Fail("SIZE: not an image size in 1..16384: " + std::string(argv[3]));
-  if (frames < 1 || frames > 1000) return Fail("FRAMES: not a count in 1..1000: " + std::string(argv[4]));
+  const long frames = std::strtol(argv[4], &end, 10);
+  if (*end != 0 || frames < 1 || frames > 1000) return Fail("FRAMES: not a count in 1..1000: " + std::string(argv[4]));
   options.camera.width = options.camera.height = static_cast<int>(size);
   if (argc > 5 && !ParseVector(argv[5], &options.camera.dir)) return Fail("DIR: not x,y,z: " + std::string(argv[5]));
   if (argc > 6 && !ParseVector(argv[6], &options.camera.up)) return Fail("UP: not x,y,z: " + std::string(argv[6]));
