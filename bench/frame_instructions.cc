@@ -1,7 +1,7 @@
 // pcube_frame_instructions: frames rendered with core alone (the scalar reference kernels, one
 // thread), for bench/instruction_counts.py to run under Valgrind's callgrind, which counts the
 // instructions (and simulates the caches and branches) of every function: numbers that do not
-// move with a shared machine's load, where frame times move by a third within an hour.
+// move with a shared machine's load, as frame times do.
 // Highway's library cannot run under this Valgrind (its start-up timer uses RDTSCP), so the
 // program links only pcube_core; the walk, batching and hit stages are the frames' own, the
 // kernels the scalar reference's.

@@ -4,7 +4,7 @@
 usage: bench/instruction_counts.py [--program PATH] [--frames K] [--cache] [--top N]
                                    INPUT ISO SIZE [DIR [UP]]
 
-Frame times on a shared machine move by a third within an hour; instruction counts do not.
+Frame times on a shared machine move with its load; instruction counts do not.
 The program (build/release/bin/pcube_frame_instructions: core alone, the scalar reference
 kernels, one thread) renders 1 frame, then 1 + K frames, each under callgrind; the difference
 over K is what one steady frame costs (the octree, the first frame's verdicts and the reading

@@ -669,8 +669,12 @@ HWY_INLINE void ClassifyExactInLanesWith(D d, LaneCoefficient<T>& coef, const Se
     RayPolynomialsVector(d, coef, seg, b0 + r0, live, cv);
     const auto in_batch = hn::FirstN(d, live);  // padded lanes enter above iso, as ClassifyExactWith's
     for (int m = 0; m < kRayCoefficients; ++m) cv[m] = hn::IfThenElse(in_batch, cv[m], hn::Set(d, T(m == 0 ? 1 : 0)));
-    for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, lanes[m]);
+    bool stored = false;  // C_n leaves the registers only for a vector with a pair to subdivide
     const auto own = [&](std::size_t l, T* one) {
+      if (!stored) {
+        for (int m = 0; m < kRayCoefficients; ++m) hn::Store(cv[m], d, lanes[m]);
+        stored = true;
+      }
       for (int m = 0; m < kRayCoefficients; ++m) one[m] = lanes[m][l];
     };
     ClassifyExactVector(d, cv, r0, live, own, tau, cand);
