@@ -375,6 +375,7 @@ void RegisterSkips() {
       {"no-cull-inside", "all", [](RenderOptions& o) { o.experimental.cull_inside = false; }},
       {"leaf1", "all", [](RenderOptions& o) { o.leaf_edge = 1; }},  // the paper's one-cube leaves
       {"eager-coefficients", "all", [](RenderOptions& o) { o.experimental.lazy_coefficients = false; }},
+      {"cube-by-cube", "all", [](RenderOptions& o) { o.experimental.brick_pixels = false; }},
       {"bound-on-simd", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }},
       {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOff; }},
       {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }, "scalar"},

@@ -6,12 +6,13 @@ include(GoogleTest)
 add_executable(pcube_tests
   test_util.cc filter_test.cc ray_polynomial_test.cc octree_test.cc render_test.cc io_test.cc data_test.cc
   simd_test.cc exact_roots_test.cc prefilter_test.cc numerics_test.cc allocation_test.cc leaf_block_test.cc camera_test.cc ray_march_test.cc
+  brick_rays_test.cc
   scan_formats_test.cc bricks_test.cc leaf_verdicts_test.cc)
 target_link_libraries(pcube_tests PRIVATE pcube::pcube pcube_bricks GTest::gtest_main ZLIB::ZLIB PNG::PNG)
 # scan_formats_test.cc writes DICOM series with GDCM and NIfTI headers with nifti1.h.
 target_include_directories(pcube_tests PRIVATE ${PCUBE_GDCM_INCLUDE} ${PCUBE_NIFTI_INCLUDE}/nifti)
 target_link_libraries(pcube_tests PRIVATE ${PCUBE_GDCM_LIBRARIES})
-# leaf_block_test.cc tests a stage internal to the renderer (core/src/leaf_block.h).
+# leaf_block_test.cc and brick_rays_test.cc test stages internal to the renderer (core/src).
 target_include_directories(pcube_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 target_compile_definitions(pcube_tests PRIVATE PCUBE_DEFAULT_DATA="${PROJECT_SOURCE_DIR}/../shared/data"
                                                PCUBE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -417,7 +417,7 @@ TEST_F(CliTest, ExperimentalSwitchesAreListedByHelpAllOnly) {
   const CliRun help = Pcube("render --help"), all = Pcube("render --help-all");
   EXPECT_EQ(help.code, 0);
   EXPECT_EQ(all.code, 0);
-  for (const char* option : {"--no-cull-inside", "--no-occlusion", "--eager-coefficients", "--bound-skip"}) {
+  for (const char* option : {"--no-cull-inside", "--no-occlusion", "--eager-coefficients", "--cube-by-cube", "--bound-skip"}) {
     EXPECT_EQ(help.out.find(option), std::string::npos) << option;
     EXPECT_NE(all.out.find(option), std::string::npos) << option;
   }

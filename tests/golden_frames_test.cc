@@ -11,6 +11,10 @@
 // (PairBatch::Full, 2026-12-18), four hashes were recomputed: the PNGs, AOV samples, relevant
 // rays and ray-cube pairs were checked unchanged against the build before; the walk's work
 // counters (cubes visited, nodes occluded, pairs discarded) moved with the hits written later.
+// When bricks of small cubes began to decide their pixels together (ProcessBrickPixels,
+// 2026-12-18), the sphere's hash was recomputed: PNG, AOV file, relevant rays, ray-cube pairs,
+// cubes visited and pairs discarded unchanged; cubes culled and nodes occluded moved, since rows
+// and cubes no longer have footprint tests of their own.
 // A change that alters pictures on purpose recomputes them with tests/golden_frames.py and says
 // so.
 #include <gtest/gtest.h>
@@ -49,7 +53,7 @@ TEST_F(CliTest, GoldenFramesAreUnchanged) {
       {"ml --size 96 --leaf 1", 0x2ad0f9ed33f4a739ULL},
       {"ml:33 --size 80x64 --rays quantized --roots sampled --crossing polynomial --dir 1,2,3 --leaf 1", 0x6584fb4860b9418cULL},
       {"blocks --size 72 --filter trilinear --dir 0.3,1,0.2 --threads 2 --tile 16 --leaf 1", 0x5e1ab09407f8a19cULL},
-      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0xf43e0b68ba82c9c3ULL},
+      {"sphere --size 64 --precision double --leaf 4 --prefilter", 0x46ca30f068616511ULL},
       {"blocks:40 --size 64 --roots sampled --bound-skip on --no-occlusion --dir -1,0.5,0.25 --leaf 1", 0x1475386f688bb064ULL},
       {"ml:33 --size 72x56 --camera perspective --dir 1,2,-1 --fov 40 --clip-plane 1,0.5,0,-14 --leaf 1", 0xde67b63b04421734ULL},
       {"blocks:40 --size 64 --camera perspective --eye 20,20,20 --dir 1,0.2,0.3 --fov 90 --near 1 --clip-box 0,0,0,39,39,26 --leaf 4",

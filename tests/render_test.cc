@@ -731,7 +731,10 @@ TEST(Render, EightBitSamplesGiveTheImageOfTheSameValuesInSixteenBits) {
 
 TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
   // S is computed lazily: cubes reached with no pending ray in their footprint are counted idle
-  // and skipped. Computing S for them too changes nothing in the image.
+  // and skipped. Computing S for them too changes nothing in the image. Bricks of small cubes
+  // reach their cubes through their pending pixels' rays (ProcessBrickPixels): none is idle, and
+  // the eager frame (the experimental walk, cube by cube) computes S for the same cubes with
+  // pairs plus its idle ones.
   Result<Volume> blocks = MakeBuiltin("blocks:40");
   ASSERT_TRUE(blocks.ok());
   Renderer r(blocks.value());
@@ -743,7 +746,12 @@ TEST(Render, CoefficientsOnlyForCubesWithPendingRays) {
     auto eager = r.Render(o, KernelsNamed("auto"));
     ASSERT_TRUE(lazy.ok() && eager.ok());
     EXPECT_TRUE(test::SameFrame(lazy.value(), eager.value()));
-    EXPECT_GT(lazy->stats.work.cubes_idle, 0);
+    if (leaf == 1) {
+      EXPECT_GT(lazy->stats.work.cubes_idle, 0);
+    } else {
+      EXPECT_EQ(lazy->stats.work.cubes_idle, 0);
+      EXPECT_GT(eager->stats.work.cubes_idle, 0);
+    }
     EXPECT_EQ(lazy->stats.work.cubes_eager, 0);
     EXPECT_EQ(eager->stats.work.cubes_eager, eager->stats.work.cubes_idle);
     EXPECT_EQ(eager->stats.work.cubes_visited, lazy->stats.work.cubes_visited);

@@ -13,6 +13,13 @@ namespace pcube {
 
 // Cache-line aligned so that two slots' vector headers (written on every push_back) never share
 // a line.
+// A pending pixel of a brick and the brick's cubes its ray may cross (BrickRays' bits).
+struct BrickPixel {
+  std::int32_t p;
+  int px, py;
+  std::uint64_t cubes;
+};
+
 template <typename T>
 struct alignas(64) Scratch {
   // The rays of the cube being queued (its pairs' part of the batch; their segments are the batch's).
@@ -22,9 +29,10 @@ struct alignas(64) Scratch {
   std::vector<Segment<T>> pending_segment;  //   their segments (direct crossing)
   std::vector<T> pending_c, pending_tau;    //   their C_n (polynomial crossing) and results
   PairBatch<T> batch;
-  std::vector<std::uint64_t> coverage;  // the tile's (Tile::coverage)
-  LeafBlock<T> block;                   // bricked leaves: the leaf's samples and its cubes' net ranges
-  T sink = 0;                           // keeps eagerly computed S (--eager-coefficients) from being optimized away
+  std::vector<std::uint64_t> coverage;   // the tile's (Tile::coverage)
+  LeafBlock<T> block;                    // bricked leaves: the leaf's samples and its cubes' net ranges
+  std::vector<BrickPixel> brick_pixels;  // ProcessBrickPixels' pending pixels
+  T sink = 0;                            // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 
 }  // namespace pcube

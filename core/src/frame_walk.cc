@@ -1,6 +1,7 @@
 #include "frame_walk.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -17,7 +18,16 @@ int FlippedOctant(int i, const int flip[3]) {
 
 template <typename T, bool kExperimental>
 FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
-    : ctx_(ctx), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso) {
+    : ctx_(ctx),
+      perspective_(ctx.view.perspective()),
+      batcher_(ctx),
+      crossings_(ctx),
+      hits_(ctx),
+      net_(ctx.octree, ctx.opt.iso),
+      rays_(ctx.view),
+      hex_(TemplateHexagon(ctx.view)),
+      brick_tables_(rays_.du, rays_.dv, rays_.dir, ctx.view.dir[0] < 0 ? 1 : 0, ctx.view.dir[1] < 0 ? 1 : 0,
+                    ctx.view.dir[2] < 0 ? 1 : 0) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -40,6 +50,12 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
     cube_extent_b_ += 0.5 * std::fabs(ctx.view.inverse[1][a]);
   }
   PrepareLevels();
+  // A brick's pixels together where its cubes are small on screen: zoomed in, a brick covers
+  // hundreds of pixels, each pixel's test would cost what a cube's pass costs, and a batch of 48
+  // pairs from a few large cubes would recompute their S once per batch.
+  const double cube_area = 4 * (cube_extent_a_ - margin_) * (cube_extent_b_ - margin_);
+  brick_pixels_ = BrickPixels() && LazyCoefficients() && !perspective_ && ctx.qrays == nullptr && !ctx.kept.Cuts() &&
+                  leaf_edge_ == 4 && ctx.leaf_verdicts != nullptr && crossings_.InLanes() && cube_area <= kBrickPixelsCubeArea;
 }
 
 template <typename T, bool kExperimental>
@@ -115,7 +131,7 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
                                         Tile& tile, Scratch<T>& sc, FrameStats& st) const {
   if (FootprintSkipped(tile, ac, bc, extent_a_[level], extent_b_[level], st)) return;
   if (level == 0) {
-    ProcessLeaf(x, y, z, tile, sc, st);
+    ProcessLeaf(x, y, z, ac, bc, tile, sc, st);
     return;
   }
   st.work.nodes_visited++;
@@ -141,7 +157,7 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
     if (leaf_edge_ == 1) {
       ProcessCube(x, y, z, 0, 0, 0, {}, &rect, true, tile, sc, st);
     } else {
-      ProcessLeaf(x, y, z, tile, sc, st);
+      ProcessLeaf(x, y, z, 0, 0, tile, sc, st);
     }
     return;
   }
@@ -270,6 +286,36 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
   }
 }
 
+// The verdicts on the cubes of a leaf's rows (`rows`: bit j of rows[k] for row (j, k)), as the
+// words LeafBlock::Verdicts gives: kept from earlier frames or tiles where the leaf has a slot
+// and they are known (leaf_verdicts.h, leaves of ≤ 64 cubes), which returns true; otherwise
+// found from the leaf's samples (sc.block, which then also gives the cubes their supports) and
+// kept where the leaf has a slot. Leaves of more than 64 cubes have no words: their cubes'
+// verdicts are the block's net ranges.
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, const std::uint8_t* rows, Scratch<T>& sc,
+                                              std::uint64_t* not_below, std::uint64_t* above) const {
+  const int e = leaf_edge_;
+  LeafVerdicts* verdicts = ctx_.leaf_verdicts;
+  std::uint32_t wanted = 0;  // bit j + e·k: row (j, k)
+  std::int64_t slot = LeafVerdicts::kNoSlot;
+  if (verdicts != nullptr) {
+    for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
+    slot = verdicts->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
+  }
+  const bool known = slot != LeafVerdicts::kNoSlot && (verdicts->KnownRows(slot) & wanted) == wanted;
+  *not_below = 0, *above = 0;
+  if (known) {
+    *not_below = verdicts->NotBelow(slot), *above = verdicts->Above(slot);
+    return true;
+  }
+  sc.block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
+                ctx_.opt.iso, rows);
+  if (verdicts != nullptr) sc.block.Verdicts(wanted, net_.cull_below, net_.inside_from, not_below, above);
+  if (slot != LeafVerdicts::kNoSlot) verdicts->Store(slot, wanted, *not_below, *above);
+  return false;
+}
+
 // The cubes of a leaf, front to back (each axis in the direction of the view). A one-cube
 // leaf's bounds and footprint were tested by Visit. A brick's rows of cubes (along x) have their
 // footprints tested first, against the tile and its coverage: zoomed out many hold no pixel
@@ -280,11 +326,15 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
 // left is then tested by its own footprint (with exact orthographic rays, by the batcher's pass
 // over the footprint's pixels, which a separate test would only repeat).
 template <typename T, bool kExperimental>
-void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc,
-                                              FrameStats& st) const {
+void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile,
+                                              Scratch<T>& sc, FrameStats& st) const {
   const int e = leaf_edge_;
   if (e == 1) {
     ProcessCubeAt(x, y, z, tile, sc, st);
+    return;
+  }
+  if (brick_pixels_) {
+    ProcessBrickPixels(x, y, z, ac, bc, tile, sc, st);
     return;
   }
   const int in_grid[3] = {static_cast<int>(std::min<std::int64_t>(e, cubes_[0] - x * e)),
@@ -312,27 +362,10 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
       any = true;
     }
   if (!any) return;
-  // The verdicts on the rows' cubes: kept from earlier frames or tiles where the leaf has a
-  // slot and they are known (leaf_verdicts.h, leaves of ≤ 64 cubes); otherwise found from the
-  // leaf's samples (LeafBlock), which then also give the cubes their supports.
   LeafBlock<T>& block = sc.block;
   LeafVerdicts* verdicts = ctx_.leaf_verdicts;
-  std::uint32_t wanted = 0;  // bit j + e·k: row (j, k)
-  std::int64_t slot = LeafVerdicts::kNoSlot;
-  if (verdicts != nullptr) {
-    for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
-    slot = verdicts->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
-  }
-  const bool known = slot != LeafVerdicts::kNoSlot && (verdicts->KnownRows(slot) & wanted) == wanted;
   std::uint64_t not_below = 0, above = 0;
-  if (known) {
-    not_below = verdicts->NotBelow(slot), above = verdicts->Above(slot);
-  } else {
-    block.Fill(ctx_.volume, ctx_.opt.filter, ctx_.kernel, ctx_.Local(0, x * e), ctx_.Local(1, y * e), ctx_.Local(2, z * e), e,
-               ctx_.opt.iso, rows);
-    if (verdicts != nullptr) block.Verdicts(wanted, net_.cull_below, net_.inside_from, &not_below, &above);
-    if (slot != LeafVerdicts::kNoSlot) verdicts->Store(slot, wanted, not_below, above);
-  }
+  const bool known = RowVerdicts(x, y, z, rows, sc, &not_below, &above);
   // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its net's range.
   auto below_at = [&](int c) { return verdicts != nullptr ? ((not_below >> c) & 1) == 0 : block.NetBelow(c, net_.cull_below); };
   auto above_at = [&](int c) { return verdicts != nullptr ? ((above >> c) & 1) != 0 : block.NetAbove(c, net_.inside_from); };
@@ -396,6 +429,118 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
         if (tested && FootprintSkipped(tile, a, b, cube_extent_a_, cube_extent_b_, st)) continue;
         ProcessCube(ci, cj, ck, a, b, t, from, nullptr, tested, tile, sc, st);
       }
+    }
+  }
+}
+
+// A 4³ brick whose cubes are small on screen, its pending pixels decided together: each pixel's
+// ray gives the word of cubes it may cross (BrickRayTables), their union the rows whose verdicts
+// are needed (kept, or found from the brick's samples as ProcessLeaf finds them), and the live
+// cubes' words, turned into each live cube's pixels, the pairs: front to back, cube by cube, each
+// pixel without a hit yet whose ray crosses the cube inside its footprint (OrthographicPair) —
+// the pairs, order and batches of ProcessLeaf's cube by cube passes, without a footprint test
+// per row and cube or a pass over pixels no ray of which meets the cube.
+template <typename T, bool kExperimental>
+void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile,
+                                                     Scratch<T>& sc, FrameStats& st) const {
+  constexpr int e = 4;
+  const int pa0 = FirstCentre(ac - extent_a_[0], tile.x0, tile.x1 - 1), pa1 = LastCentre(ac + extent_a_[0], tile.x0, tile.x1 - 1);
+  const int pb0 = FirstCentre(bc - extent_b_[0], tile.y0, tile.y1 - 1), pb1 = LastCentre(bc + extent_b_[0], tile.y0, tile.y1 - 1);
+  const std::int64_t first[3] = {x * e, y * e, z * e};
+  int in_grid[3];
+  for (int a = 0; a < 3; ++a) in_grid[a] = static_cast<int>(std::min<std::int64_t>(e, cubes_[a] - first[a]));
+  const std::uint64_t grid_cubes = BrickBox(in_grid[0], in_grid[1], in_grid[2]);
+  const std::uint64_t grid_mirrored = MirrorBrickBits(grid_cubes, flip_);
+  double a0, b0, t0;
+  ctx_.view.Project(ctx_.Centre(first[0], first[1], first[2]), &a0, &b0, &t0);
+  const BrickRayTables::Brick brick(brick_tables_, a0, b0, flip_);
+  // The pending pixels and the cubes their rays may cross.
+  auto& pixels = sc.brick_pixels;
+  pixels.clear();
+  const Frame& frame = ctx_.frame;
+  const int width = frame.width;
+  std::uint64_t needed = 0;
+  for (int py = pb0; py <= pb1; ++py)
+    for (int px = pa0; px <= pa1; ++px) {
+      const auto p = static_cast<std::int32_t>(py * width + px);
+      if (frame.hit[p]) continue;
+      const std::uint64_t cubes = brick.Cubes(px, py) & grid_mirrored;
+      if (cubes == 0) continue;
+      needed |= cubes;
+      pixels.push_back({p, px, py, cubes});
+    }
+  if (needed == 0) return;
+  // The rows (j, k) those cubes lie in, and their verdicts.
+  const std::uint64_t needed_cubes = MirrorBrickBits(needed, flip_);
+  std::uint64_t nibbles = needed_cubes | (needed_cubes >> 1);
+  nibbles = (nibbles | (nibbles >> 2)) & 0x1111111111111111ull;
+  std::uint8_t rows[LeafBlock<T>::kMaxEdge] = {};  // bit j of rows[k]: row (j, k)
+  for (int r = 0; r < 16; ++r) rows[r / 4] = static_cast<std::uint8_t>(rows[r / 4] | (((nibbles >> (4 * r)) & 1) << (r % 4)));
+  LeafBlock<T>& block = sc.block;
+  std::uint64_t not_below = 0, above = 0;
+  const bool known = RowVerdicts(x, y, z, rows, sc, &not_below, &above);
+  // Culled: below the isovalue, or above it away from the domain's faces (as ProcessLeaf).
+  std::uint64_t on_face = 0;
+  const CubePlacement& place = ctx_.place;
+  for (int n = 0; n < e; ++n) {
+    if (place.OnGridFace(0, first[0] + n, first[0] + n + 1)) on_face |= 0x1111111111111111ull << n;
+    if (place.OnGridFace(1, first[1] + n, first[1] + n + 1)) on_face |= 0x000F000F000F000Full << (4 * n);
+    if (place.OnGridFace(2, first[2] + n, first[2] + n + 1)) on_face |= 0xFFFFull << (16 * n);
+  }
+  const std::uint64_t live_cubes = needed_cubes & not_below & ~(above & ~on_face);
+  st.work.cubes_culled += std::popcount(needed_cubes & ~live_cubes);
+  const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
+  if (live == 0) return;
+  // Cube by cube, front to back, each with the pixels (of up to 64 at a time) whose rays may
+  // cross it: the pairs, in the order and batches the cube by cube walk queues them.
+  std::uint64_t pixels_of[64];
+  PairBatch<T>& b = sc.batch;
+  const View& view = ctx_.view;
+  for (std::size_t r0 = 0; r0 < pixels.size(); r0 += 64) {
+    const std::size_t count = std::min<std::size_t>(64, pixels.size() - r0);
+    std::uint64_t cubes = 0;
+    for (std::size_t r = 0; r < count; ++r)
+      for (std::uint64_t m = pixels[r0 + r].cubes & live; m != 0; m &= m - 1) {
+        const int w = std::countr_zero(m);
+        const std::uint64_t bit = std::uint64_t{1} << w;
+        if ((cubes & bit) == 0) pixels_of[w] = 0;
+        cubes |= bit;
+        pixels_of[w] |= std::uint64_t{1} << r;
+      }
+    for (; cubes != 0; cubes &= cubes - 1) {
+      const int w = std::countr_zero(cubes);
+      const int i = flip_[0] ? e - 1 - (w & 3) : (w & 3), j = flip_[1] ? e - 1 - ((w >> 2) & 3) : ((w >> 2) & 3),
+                k = flip_[2] ? e - 1 - (w >> 4) : (w >> 4);
+      const std::int64_t ci = first[0] + i, cj = first[1] + j, ck = first[2] + k;
+      double ac_c, bc_c, tc_c;
+      view.Project(ctx_.Centre(ci, cj, ck), &ac_c, &bc_c, &tc_c);
+      const int ca0 = FirstCentre(ac_c + hex_.a_min, tile.x0, tile.x1 - 1), ca1 = LastCentre(ac_c + hex_.a_max, tile.x0, tile.x1 - 1);
+      const int cb0 = FirstCentre(bc_c + hex_.b_min, tile.y0, tile.y1 - 1), cb1 = LastCentre(bc_c + hex_.b_max, tile.y0, tile.y1 - 1);
+      const auto lane = static_cast<std::int32_t>(b.cubes.size());
+      std::size_t n = 0;
+      for (std::uint64_t m = pixels_of[w]; m != 0; m &= m - 1) {
+        const BrickPixel& pixel = pixels[r0 + static_cast<std::size_t>(std::countr_zero(m))];
+        if (pixel.px < ca0 || pixel.px > ca1 || pixel.py < cb0 || pixel.py > cb1 || frame.hit[pixel.p]) continue;
+        double s0, s1;
+        Segment<T> seg;
+        if (!OrthographicPair(rays_, view, ctx_.kept, pixel.px, pixel.py, ac_c, bc_c, tc_c, &s0, &s1, &seg)) continue;
+        b.Add(pixel.p, lane, s0, s1);
+        b.segment.push_back(seg);
+        ++n;
+      }
+      if (n == 0) continue;
+      st.work.cubes_visited++;
+      b.cubes.emplace_back();
+      typename PairBatch<T>::Cube& cube = b.cubes.back();
+      cube.i = ci, cube.j = cj, cube.k = ck, cube.tc = tc_c;
+      T support[kSupport];
+      if (known) {
+        ctx_.Support(ci, cj, ck, support);
+      } else {
+        block.Support(i, j, k, support);
+      }
+      b.SetSupport(support);
+      if (b.Full(n)) WriteBatch(tile, sc, st);
     }
   }
 }

@@ -24,10 +24,17 @@
 #include "frame_scratch.h"
 #include "hit_writing.h"
 #include "pair_batching.h"
+#include "brick_rays.h"
+#include "pair_segment.h"
+#include "pcube/internal/quantization.h"
 #include "ray_clipping.h"
 #include "tile_coverage.h"
 
 namespace pcube {
+
+// The largest on-screen cube (its projection's bounding rectangle, square pixels) whose bricks'
+// pixels are decided together (ProcessBrickPixels).
+inline constexpr double kBrickPixelsCubeArea = 4.0;
 
 // kExperimental: false in the walk a frame with every skip on runs, where the skips are
 // constants; true in the one a frame with some ExperimentalOptions switch off runs (a benchmark
@@ -57,7 +64,15 @@ class FrameWalk {
   // orthographic, the view's direction; perspective, outwards from the eye's cube.
   void BrickOrder(int a, std::int64_t first, int n, int* order) const;
   void PrepareLevels();
-  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  // (ac, bc): the leaf's centre projected (orthographic views; Visit's).
+  void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile, Scratch<T>& sc,
+                   FrameStats& st) const;
+  // A 4³ brick's pending pixels decided together (brick_rays.h): orthographic exact rays with
+  // their crossings found per batch, cubes smaller than a few pixels.
+  void ProcessBrickPixels(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile, Scratch<T>& sc,
+                          FrameStats& st) const;
+  bool RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, const std::uint8_t* rows, Scratch<T>& sc, std::uint64_t* not_below,
+                   std::uint64_t* above) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   // Where a cube's support comes from: its leaf's block (a brick whose verdicts this walk found
   // from its samples), cube (i, j, k) of it; or, with no block, the volume.
@@ -81,9 +96,14 @@ class FrameWalk {
     if constexpr (kExperimental) return ctx_.opt.experimental.lazy_coefficients;
     return true;
   }
+  bool BrickPixels() const {
+    if constexpr (kExperimental) return ctx_.opt.experimental.brick_pixels;
+    return true;
+  }
 
   const FrameContext<T>& ctx_;
   bool perspective_ = false;
+  bool brick_pixels_ = false;  // ProcessLeaf goes to ProcessBrickPixels
   PairBatcher<T> batcher_;
   PairCrossings<T> crossings_;
   HitWriter<T> hits_;
@@ -93,6 +113,9 @@ class FrameWalk {
   int leaf_edge_ = 1;
   NetThresholds<T> net_;  // bricked leaves: a cube's net range against iso
   double margin_ = 0.5;   // of a footprint, in pixels (the constructor says why)
+  OrthographicRays rays_;
+  HexagonBounds hex_;
+  BrickRayTables brick_tables_;  // ProcessBrickPixels' (orthographic views)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

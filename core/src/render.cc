@@ -34,7 +34,7 @@ class SerialExecutor final : public TileExecutor {
 };
 
 // Whether no ExperimentalOptions switch turns a skip off (bound_skip is no skip of the walk).
-bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlusion && e.lazy_coefficients; }
+bool AllSkipsOn(const ExperimentalOptions& e) { return e.cull_inside && e.occlusion && e.lazy_coefficients && e.brick_pixels; }
 
 // The grid a frame is framed, clipped and capped as: the volume's, or a brick's whole grid.
 struct FrameGrid {

@@ -91,7 +91,7 @@ struct RenderFlags {
   double depth_cue = 0;
   // ExperimentalOptions (render.h): listed by --help-all only.
   bool no_cull_inside = !Defaults().experimental.cull_inside, no_occlusion = !Defaults().experimental.occlusion,
-       eager_coefficients = !Defaults().experimental.lazy_coefficients;
+       eager_coefficients = !Defaults().experimental.lazy_coefficients, cube_by_cube = !Defaults().experimental.brick_pixels;
   std::string bound_skip{BoundSkipName(Defaults().experimental.bound_skip)};
 };
 

@@ -138,6 +138,9 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   app->add_flag("--eager-coefficients", g.eager_coefficients,
                 "compute S for every cube reached, not only for cubes with a pending ray")
       ->group(group);
+  app->add_flag("--cube-by-cube", g.cube_by_cube,
+                "small cubes' bricks: test each row's and cube's footprint, not each pending pixel's word of crossed cubes")
+      ->group(group);
   app->add_option("--bound-skip", g.bound_skip,
                   "sampled roots: decide pairs by their Bernstein bound before sampling (auto: for the scalar kernel)")
       ->capture_default_str()
@@ -225,6 +228,7 @@ Status ParseRenderOptions(const InputOptions& in, const RenderFlags& g, const Op
   opt.experimental.cull_inside = !g.no_cull_inside;
   opt.experimental.occlusion = !g.no_occlusion;
   opt.experimental.lazy_coefficients = !g.eager_coefficients;
+  opt.experimental.brick_pixels = !g.cube_by_cube;
   // Validate the volume-independent options before loading a (possibly large) volume.
   const bool iso_given = given("--iso");
   opt.iso = iso_given ? g.iso : 0.0;

@@ -75,6 +75,11 @@ struct ExperimentalOptions {
   // by all its rays). false: also for every cube reached without one, as a walk that computes S
   // on entry would (counted in TraversalWork::cubes_eager).
   bool lazy_coefficients = true;
+  // Orthographic exact rays, 4³ bricks whose cubes are small on screen: a brick's pending pixels
+  // are decided together, each pixel's ray giving the word of the brick's cubes it may cross, and
+  // each live cube then meets only the pixels whose rays do. false: the brick's rows and cubes are
+  // tested by their footprints one at a time, as where cubes are large (same pairs and image).
+  bool brick_pixels = true;
 };
 
 struct RenderOptions {
