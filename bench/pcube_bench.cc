@@ -536,7 +536,7 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //     axis (its default eye, 30° field of view; ratio: what projecting every box from the eye and
 //     ordering the children per node cost);
 //   Alternating/walk/<scene>/<size>: A the object-order walk (--walk cubes), B the image-order
-//     walk (--walk rays), at 512², 256², 192² and 128² (ratio below 1: the rays are faster —
+//     walk (--walk rays), at 512², 256², 192², 128², 96² and 64² (ratio below 1: the rays are faster —
 //     where --walk auto should take them, render.h's kRayWalkCubeArea).
 void RegisterAlternatingRows() {
   for (const Scene& scene : {kMl, kHeadFace, kHeadSkull, kBrain}) {
@@ -555,7 +555,7 @@ void RegisterAlternatingRows() {
         RegisterAlternating("Alternating/leaf-new-iso:4/" + scene.name + "/" + std::to_string(size),
                             {renderer, one, 1, volume, "auto", step}, {renderer, brick, 1, volume, "auto", step});
       }
-    for (int size : {512, 256, 192, 128}) {
+    for (int size : {512, 256, 192, 128, 96, 64}) {
       RenderOptions cubes = SceneOptions(scene, size), rays = cubes;
       cubes.walk = Walk::kCubes, rays.walk = Walk::kRays;
       RegisterAlternating("Alternating/walk/" + scene.name + "/" + std::to_string(size), {renderer, cubes, 1, volume},

@@ -199,12 +199,13 @@ TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
 }
 
 // kAuto: the object order for quantized rays; for exact rays the rays once a cube's footprint
-// covers less than kRayWalkCubeArea.
-TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAThirdOfAPixel) {
+// covers less than kRayWalkCubeArea, or kRayWalkBrickCubeArea where bricks decide their pixels.
+TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
-  auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked) {
+  auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked, Roots roots = Roots::kExact) {
     RenderOptions o;
+    o.roots = roots;
     o.rays = rays;
     o.walk = asked;
     o.camera.kind = kind;
@@ -218,11 +219,15 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAThirdOfAPixel) {
     return chosen;
   };
   // 41 cubes across the bounding sphere's diameter (√3 · 41): a cube about 0.25 px wide (0.06 px²)
-  // at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px (0.22 px²) at 33².
+  // at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px (0.22 px²) at 33², 0.35 px
+  // (0.12 px²) at 24².
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
-  EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
+  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);  // bricks of pixels
+  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kRays);
+  EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kRays);
+  EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);

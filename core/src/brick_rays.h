@@ -88,13 +88,16 @@ class BrickRayTables {
       p.width = (hi - p.lo) / kBuckets;
       p.inv_width = 1 / p.width;
       const double margin = 1e-6 * p.width;  // rounding of a pixel's bucket index
+      std::uint64_t squares[4][4];
+      for (int m = 0; m < 4; ++m)
+        for (int n = 0; n < 4; ++n) squares[m][n] = Squares(a, b, m, n);
       for (int k = 0; k < kBuckets; ++k) {
         const double b0 = p.lo + k * p.width - margin, b1 = p.lo + (k + 1) * p.width + margin;
         std::uint64_t word = 0;
         for (int m = 0; m < 4; ++m)
           for (int n = 0; n < 4; ++n) {
             const double centre = m * d[b] - n * d[a];
-            if (centre - half <= b1 && centre + half >= b0) word |= Squares(a, b, m, n);
+            if (centre - half <= b1 && centre + half >= b0) word |= squares[m][n];
           }
         p.words[k] = word;
       }

@@ -25,9 +25,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
       hits_(ctx),
       net_(ctx.octree, ctx.opt.iso),
       rays_(ctx.view),
-      hex_(TemplateHexagon(ctx.view)),
-      brick_tables_(rays_.du, rays_.dv, rays_.dir, ctx.view.dir[0] < 0 ? 1 : 0, ctx.view.dir[1] < 0 ? 1 : 0,
-                    ctx.view.dir[2] < 0 ? 1 : 0) {
+      hex_(TemplateHexagon(ctx.view)) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -56,6 +54,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   const double cube_area = 4 * (cube_extent_a_ - margin_) * (cube_extent_b_ - margin_);
   brick_pixels_ = BrickPixels() && LazyCoefficients() && !perspective_ && ctx.qrays == nullptr && !ctx.kept.Cuts() &&
                   leaf_edge_ == 4 && ctx.leaf_verdicts != nullptr && crossings_.InLanes() && cube_area <= kBrickPixelsCubeArea;
+  if (brick_pixels_) brick_tables_.emplace(rays_.du, rays_.dv, rays_.dir, flip_[0], flip_[1], flip_[2]);
 }
 
 template <typename T, bool kExperimental>
@@ -453,7 +452,7 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   const std::uint64_t grid_mirrored = MirrorBrickBits(grid_cubes, flip_);
   double a0, b0, t0;
   ctx_.view.Project(ctx_.Centre(first[0], first[1], first[2]), &a0, &b0, &t0);
-  const BrickRayTables::Brick brick(brick_tables_, a0, b0, flip_);
+  const BrickRayTables::Brick brick(*brick_tables_, a0, b0, flip_);
   // The pending pixels and the cubes their rays may cross.
   auto& pixels = sc.brick_pixels;
   pixels.clear();

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "pcube/render.h"
@@ -34,7 +35,7 @@ namespace pcube {
 
 // The largest on-screen cube (its projection's bounding rectangle, square pixels) whose bricks'
 // pixels are decided together (ProcessBrickPixels).
-inline constexpr double kBrickPixelsCubeArea = 4.0;
+inline constexpr double kBrickPixelsCubeArea = 6.0;
 
 // kExperimental: false in the walk a frame with every skip on runs, where the skips are
 // constants; true in the one a frame with some ExperimentalOptions switch off runs (a benchmark
@@ -115,7 +116,7 @@ class FrameWalk {
   double margin_ = 0.5;   // of a footprint, in pixels (the constructor says why)
   OrthographicRays rays_;
   HexagonBounds hex_;
-  BrickRayTables brick_tables_;  // ProcessBrickPixels' (orthographic views)
+  std::optional<BrickRayTables> brick_tables_;  // ProcessBrickPixels' (where brick_pixels_)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;
   std::vector<std::array<double, 24>> child_offset_;

@@ -107,9 +107,10 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
       ->capture_default_str();
   app->add_option("--roots", g.roots, "exact (Bernstein subdivision: misses no crossing) or sampled (the paper's steps)")
       ->capture_default_str();
-  app->add_option("--walk", g.walk,
-                  "rays (image order: each pixel's ray through the octree), cubes (object order: the paper's walk) or auto "
-                  "(rays where a cube covers under 0.3 square pixels, else cubes)")
+  app->add_option(
+         "--walk", g.walk,
+         "rays (image order: each pixel's ray through the octree), cubes (object order: the paper's walk) or auto "
+         "(rays where a cube covers under 0.08 square pixels, 0.3 where bricks cannot decide their pixels together, else cubes)")
       ->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();

@@ -112,9 +112,12 @@ struct RenderOptions {
 // The walk a frame of these options and view takes. kAuto: kCubes for quantized rays; for exact
 // rays kRays where a cube's footprint (its projection's bounding rectangle; perspective: of a cube
 // midway through the depths the domain spans) is smaller than kRayWalkCubeArea square pixels,
-// kCubes otherwise. The threshold is where the Alternating/walk rows cross over on the paper's
-// scenes (axis-aligned views: the rays win below about 0.35–0.4 px²).
+// kCubes otherwise. Where the object order's bricks decide their pixels together (orthographic,
+// unclipped, exact roots, leaves of 4³: ExperimentalOptions::brick_pixels) it stays ahead down to
+// kRayWalkBrickCubeArea. The thresholds are where the Alternating/walk rows cross over on the
+// paper's scenes (axis-aligned views).
 inline constexpr double kRayWalkCubeArea = 0.3;
+inline constexpr double kRayWalkBrickCubeArea = 0.08;
 Walk FrameWalkOf(const RenderOptions& options, const View& view);
 
 // The work the tiles did to find the frame. In the object-order walk every tile walks the octree
