@@ -17,6 +17,7 @@ namespace pcube {
 struct BrickPixel {
   std::int32_t p;
   int px, py;
+  double fx, fy;  // px, py
   std::uint64_t cubes;
 };
 

@@ -455,7 +455,9 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   const BrickRayTables::Brick brick(*brick_tables_, a0, b0, flip_);
   // The pending pixels and the cubes their rays may cross.
   auto& pixels = sc.brick_pixels;
-  pixels.clear();
+  const std::size_t rect = static_cast<std::size_t>(std::max(0, pa1 - pa0 + 1)) * static_cast<std::size_t>(std::max(0, pb1 - pb0 + 1));
+  if (pixels.size() < rect) pixels.resize(rect);
+  std::size_t count = 0;
   const Frame& frame = ctx_.frame;
   const int width = frame.width;
   std::uint64_t needed = 0;
@@ -466,7 +468,7 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
       const std::uint64_t cubes = brick.Cubes(px, py) & grid_mirrored;
       if (cubes == 0) continue;
       needed |= cubes;
-      pixels.push_back({p, px, py, cubes});
+      pixels[count++] = {p, px, py, static_cast<double>(px), static_cast<double>(py), cubes};
     }
   if (needed == 0) return;
   // The rows (j, k) those cubes lie in, and their verdicts.
@@ -495,10 +497,10 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   std::uint64_t pixels_of[64];
   PairBatch<T>& b = sc.batch;
   const View& view = ctx_.view;
-  for (std::size_t r0 = 0; r0 < pixels.size(); r0 += 64) {
-    const std::size_t count = std::min<std::size_t>(64, pixels.size() - r0);
+  for (std::size_t r0 = 0; r0 < count; r0 += 64) {
+    const std::size_t chunk = std::min<std::size_t>(64, count - r0);
     std::uint64_t cubes = 0;
-    for (std::size_t r = 0; r < count; ++r)
+    for (std::size_t r = 0; r < chunk; ++r)
       for (std::uint64_t m = pixels[r0 + r].cubes & live; m != 0; m &= m - 1) {
         const int w = std::countr_zero(m);
         const std::uint64_t bit = std::uint64_t{1} << w;
@@ -513,13 +515,13 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
       const std::int64_t ci = first[0] + i, cj = first[1] + j, ck = first[2] + k;
       double ac_c, bc_c, tc_c;
       view.Project(ctx_.Centre(ci, cj, ck), &ac_c, &bc_c, &tc_c);
-      const int ca0 = FirstCentre(ac_c + hex_.a_min, tile.x0, tile.x1 - 1), ca1 = LastCentre(ac_c + hex_.a_max, tile.x0, tile.x1 - 1);
-      const int cb0 = FirstCentre(bc_c + hex_.b_min, tile.y0, tile.y1 - 1), cb1 = LastCentre(bc_c + hex_.b_max, tile.y0, tile.y1 - 1);
+      // The cube's footprint (QueueExact's rectangle: its pixels lie in the tile already).
+      const double ca0 = ac_c + hex_.a_min, ca1 = ac_c + hex_.a_max, cb0 = bc_c + hex_.b_min, cb1 = bc_c + hex_.b_max;
       const auto lane = static_cast<std::int32_t>(b.cubes.size());
       std::size_t n = 0;
       for (std::uint64_t m = pixels_of[w]; m != 0; m &= m - 1) {
         const BrickPixel& pixel = pixels[r0 + static_cast<std::size_t>(std::countr_zero(m))];
-        if (pixel.px < ca0 || pixel.px > ca1 || pixel.py < cb0 || pixel.py > cb1 || frame.hit[pixel.p]) continue;
+        if (pixel.fx < ca0 || pixel.fx > ca1 || pixel.fy < cb0 || pixel.fy > cb1 || frame.hit[pixel.p]) continue;
         double s0, s1;
         Segment<T> seg;
         if (!OrthographicPair(rays_, view, ctx_.kept, pixel.px, pixel.py, ac_c, bc_c, tc_c, &s0, &s1, &seg)) continue;
