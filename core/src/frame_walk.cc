@@ -323,7 +323,8 @@ bool FrameWalk<T, kExperimental>::RowVerdicts(std::int64_t x, std::int64_t y, st
 // samples and their cubes' control-net ranges (LeafBlock), by the same rule and code thresholds
 // as a one-cube leaf (NetThresholds), so that every leaf size culls the same cubes; each cube
 // left is then tested by its own footprint (with exact orthographic rays, by the batcher's pass
-// over the footprint's pixels, which a separate test would only repeat).
+// over the footprint's pixels, which a separate test would only repeat). Bricks of small cubes
+// under exact orthographic rays decide their pixels together instead (ProcessBrickPixels).
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile,
                                               Scratch<T>& sc, FrameStats& st) const {
@@ -438,7 +439,9 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
 // cubes' words, turned into each live cube's pixels, the pairs: front to back, cube by cube, each
 // pixel without a hit yet whose ray crosses the cube inside its footprint (OrthographicPair) —
 // the pairs, order and batches of ProcessLeaf's cube by cube passes, without a footprint test
-// per row and cube or a pass over pixels no ray of which meets the cube.
+// per row and cube or a pass over pixels no ray of which meets the cube. A brick with more than
+// 64 pending pixels (cubes of several pixels) takes them 64 at a time, each run front to back:
+// every ray still meets its cubes in order, so the hits are the same, the batches not.
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile,
                                                      Scratch<T>& sc, FrameStats& st) const {
@@ -493,7 +496,7 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
   if (live == 0) return;
   // Cube by cube, front to back, each with the pixels (of up to 64 at a time) whose rays may
-  // cross it: the pairs, in the order and batches the cube by cube walk queues them.
+  // cross it.
   std::uint64_t pixels_of[64];
   PairBatch<T>& b = sc.batch;
   const View& view = ctx_.view;

@@ -11,7 +11,9 @@
 // Orthographic views walk with the paper's per-level footprints (every node of a level projects
 // to the same shape) and one child order for the frame. Perspective views (VisitFromEye) project
 // each node's box and order its children by the eye's side of its split planes; both cull what
-// the clipping removes (ray_clipping.h).
+// the clipping removes (ray_clipping.h). Where a brick's cubes are small on screen, orthographic
+// exact rays decide the brick's pending pixels together (brick_rays.h) instead of testing each
+// row's and cube's footprint.
 #pragma once
 
 #include <array>
