@@ -358,7 +358,7 @@ void RegisterFrames() {
 }
 
 // What each skip saves (every skip has a switch and a row): one thread, 512², exact rays,
-// 16 sampled steps (the `exact` and `cube-by-cube` rows: exact roots). Each scene's first row keeps every skip on; a row that turns one off reports
+// 16 sampled steps. Each scene's first row keeps every skip on; a row that turns one off reports
 // `skip_speedup` = its mean time ÷ the time with the skip on, measured earlier in the same run
 // (the `all` row, or for the Bernstein bound the `bound-on` row with the same kernel).
 void RegisterSkips() {
@@ -375,13 +375,7 @@ void RegisterSkips() {
       {"no-cull-inside", "all", [](RenderOptions& o) { o.experimental.cull_inside = false; }},
       {"leaf1", "all", [](RenderOptions& o) { o.leaf_edge = 1; }},  // the paper's one-cube leaves
       {"eager-coefficients", "all", [](RenderOptions& o) { o.experimental.lazy_coefficients = false; }},
-      // Bricks decide their pixels together only where the crossings wait for the batch: exact roots.
-      {"exact", nullptr, [](RenderOptions& o) { o.roots = Roots::kExact; }},
-      {"cube-by-cube", "exact",
-       [](RenderOptions& o) {
-         o.roots = Roots::kExact;
-         o.experimental.brick_pixels = false;
-       }},
+      {"cube-by-cube", "all", [](RenderOptions& o) { o.experimental.brick_pixels = false; }},
       {"bound-on-simd", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }},
       {"bound-off-simd", "bound-on-simd", [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOff; }},
       {"bound-on-scalar", nullptr, [](RenderOptions& o) { o.experimental.bound_skip = BoundSkip::kOn; }, "scalar"},

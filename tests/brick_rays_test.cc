@@ -98,9 +98,10 @@ TEST(BrickRays, EachPixelsWordHoldsTheCubesItsRayCrosses) {
   EXPECT_LT(near, crossed / 4);       // and the words are not much wider than the crossings
 }
 
-// The brick walk's frame against the cube by cube walk's (ExperimentalOptions::brick_pixels):
-// bitwise the same image and AOVs, pairs, relevant rays, cubes with an S and pairs discarded
-// (the same batches); only the footprint tests' counters differ, which shows the brick walk ran.
+// The brick walk's frame against the cube by cube walk's (ExperimentalOptions::brick_pixels), for
+// every crossing stage: bitwise the same image and AOVs, pairs, relevant rays, cubes with an S and
+// pairs discarded (the same batches; pairs decided by the Bernstein bound too); only the footprint
+// tests' counters differ, which shows the brick walk ran.
 TEST(BrickRays, FramesAreTheCubeByCubeWalksBitwise) {
   struct Scene {
     const char* volume;
@@ -109,6 +110,7 @@ TEST(BrickRays, FramesAreTheCubeByCubeWalksBitwise) {
     int size;
     int tile;
     Precision precision;
+    void (*set)(RenderOptions&) = [](RenderOptions&) {};
   };
   const Scene scenes[] = {
       {"ml:41", 0.5, {0, 1, 0}, 96, 64, Precision::kFloat},         // along an axis; 41 cubes: partial bricks
@@ -116,6 +118,28 @@ TEST(BrickRays, FramesAreTheCubeByCubeWalksBitwise) {
       {"blocks:40", 100, {1, -0.5, 0.25}, 90, 64, Precision::kDouble},
       {"sphere:48", 0.5, {-1, -1, -1}, 100, 32, Precision::kFloat},
       {"ml:41", 0.4, {0, 0, -1}, 60, 64, Precision::kDouble},
+      // The crossings per cube (sampled roots, the direct crossing) and per batch (polynomial).
+      {"ml:41", 0.5, {0.4, -1, 0.2}, 80, 32, Precision::kFloat, [](RenderOptions& o) { o.roots = Roots::kSampled; }},
+      {"blocks:40",
+       100,
+       {-1, 0.3, 0.6},
+       80,
+       64,
+       Precision::kFloat,
+       [](RenderOptions& o) {
+         o.roots = Roots::kSampled;
+         o.experimental.bound_skip = BoundSkip::kOn;
+       }},
+      {"sphere:48",
+       0.5,
+       {0.2, 0.5, -1},
+       90,
+       64,
+       Precision::kDouble,
+       [](RenderOptions& o) {
+         o.roots = Roots::kSampled;
+         o.crossing = Crossing::kPolynomial;
+       }},
   };
   for (const Scene& scene : scenes) {
     Result<Volume> v = MakeBuiltin(scene.volume);
@@ -129,6 +153,7 @@ TEST(BrickRays, FramesAreTheCubeByCubeWalksBitwise) {
     o.tile = scene.tile;
     o.precision = scene.precision;
     o.walk = Walk::kCubes;
+    scene.set(o);
     const std::string what = std::string(scene.volume) + " " + std::to_string(scene.size);
     for (const char* kernel : {"scalar", "auto"}) {
       auto bricks = renderer.Render(o, KernelsNamed(kernel));
@@ -143,6 +168,7 @@ TEST(BrickRays, FramesAreTheCubeByCubeWalksBitwise) {
       EXPECT_EQ(a.ray_cube_pairs, b.ray_cube_pairs) << what;
       EXPECT_EQ(a.work.cubes_visited, b.work.cubes_visited) << what;
       EXPECT_EQ(a.work.pairs_discarded, b.work.pairs_discarded) << what;
+      EXPECT_EQ(a.pairs_bounded, b.pairs_bounded) << what;
       EXPECT_EQ(a.work.cubes_idle, 0) << what;
       EXPECT_LT(a.work.nodes_outside + a.work.nodes_occluded, b.work.nodes_outside + b.work.nodes_occluded) << what;
     }

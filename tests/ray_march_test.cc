@@ -203,9 +203,9 @@ TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
 TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
-  auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked, Roots roots = Roots::kExact) {
+  auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked, int leaf = 4) {
     RenderOptions o;
-    o.roots = roots;
+    o.leaf_edge = leaf;
     o.rays = rays;
     o.walk = asked;
     o.camera.kind = kind;
@@ -224,10 +224,10 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
-  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);  // bricks of pixels
-  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kRays);
-  EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kRays);
-  EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, Roots::kSampled), Walk::kCubes);
+  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);    // bricks of pixels
+  EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);  // one-cube leaves
+  EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);
+  EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);

@@ -29,8 +29,6 @@ class PairCrossings {
   void Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const;
   // Whether the crossings wait for a full batch (Flush); otherwise Cube found them.
   bool Batched() const { return batched_; }
-  // Whether a batch's S and C_n wait for Flush too (its pairs may then come in any cube order).
-  bool InLanes() const { return in_lanes_; }
   // The batch's S and C_n where they wait for it, then the roots of its C_n (when Batched()).
   void Flush(PairBatch<T>& b) const;
 

@@ -53,7 +53,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   // pairs from a few large cubes would recompute their S once per batch.
   const double cube_area = 4 * (cube_extent_a_ - margin_) * (cube_extent_b_ - margin_);
   brick_pixels_ = BrickPixels() && LazyCoefficients() && !perspective_ && ctx.qrays == nullptr && !ctx.kept.Cuts() &&
-                  leaf_edge_ == 4 && ctx.leaf_verdicts != nullptr && crossings_.InLanes() && cube_area <= kBrickPixelsCubeArea;
+                  leaf_edge_ == 4 && ctx.leaf_verdicts != nullptr && cube_area <= kBrickPixelsCubeArea;
   if (brick_pixels_) brick_tables_.emplace(rays_.du, rays_.dv, rays_.dir, flip_[0], flip_[1], flip_[2]);
 }
 
@@ -544,7 +544,8 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
         block.Support(i, j, k, support);
       }
       b.SetSupport(support);
-      if (b.Full(n)) WriteBatch(tile, sc, st);
+      crossings_.Cube(n, sc, st);
+      if (!crossings_.Batched() || b.Full(n)) WriteBatch(tile, sc, st);
     }
   }
 }

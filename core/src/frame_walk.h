@@ -70,10 +70,11 @@ class FrameWalk {
   // (ac, bc): the leaf's centre projected (orthographic views; Visit's).
   void ProcessLeaf(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile, Scratch<T>& sc,
                    FrameStats& st) const;
-  // A 4³ brick's pending pixels decided together (brick_rays.h): orthographic exact rays with
-  // their crossings found per batch, cubes smaller than a few pixels.
+  // A 4³ brick's pending pixels decided together (brick_rays.h): orthographic exact rays, no
+  // clipping, cubes of at most kBrickPixelsCubeArea on screen.
   void ProcessBrickPixels(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile, Scratch<T>& sc,
                           FrameStats& st) const;
+  // The verdicts on a leaf's rows (the definition says whence); true where they were kept.
   bool RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, const std::uint8_t* rows, Scratch<T>& sc, std::uint64_t* not_below,
                    std::uint64_t* above) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;

@@ -113,7 +113,7 @@ struct RenderOptions {
 // rays kRays where a cube's footprint (its projection's bounding rectangle; perspective: of a cube
 // midway through the depths the domain spans) is smaller than kRayWalkCubeArea square pixels,
 // kCubes otherwise. Where the object order's bricks decide their pixels together (orthographic,
-// unclipped, exact roots, leaves of 4³: ExperimentalOptions::brick_pixels) it stays ahead down to
+// unclipped, leaves of 4³: ExperimentalOptions::brick_pixels) it stays ahead down to
 // kRayWalkBrickCubeArea. The thresholds are where the Alternating/walk rows cross over on the
 // paper's scenes (axis-aligned views).
 inline constexpr double kRayWalkCubeArea = 0.3;
