@@ -60,7 +60,7 @@ TEST(BrickRays, EachPixelsWordHoldsTheCubesItsRayCrosses) {
       const View view = MakeView(dims, spacing, "bricks", cam).value();
       const OrthographicRays rays(view);
       const int flip[3] = {view.dir[0] < 0, view.dir[1] < 0, view.dir[2] < 0};
-      const BrickRayTables tables(rays.du, rays.dv, rays.dir, flip[0], flip[1], flip[2]);
+      const BrickRayTables tables(view.du.data(), view.dv.data(), view.dir.data(), flip);
       for (int trial = 0; trial < 40; ++trial) {
         double a0, b0, t0;
         view.Project({where(rng), where(rng), where(rng)}, &a0, &b0, &t0);

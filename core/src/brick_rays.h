@@ -63,10 +63,9 @@ class BrickRayTables {
   static constexpr double kSlack = 1e-3;
   static constexpr int kBuckets = 128;
 
-  // du, dv, dir: the view's pixel steps and direction per index axis (OrthographicRays); flip:
-  // the axes where dir < 0.
-  BrickRayTables(const double du[3], const double dv[3], const double dir[3], int flip_x, int flip_y, int flip_z) {
-    const int flip[3] = {flip_x, flip_y, flip_z};
+  // du, dv, dir: the view's pixel steps and direction per index axis (View); flip: the axes
+  // where dir < 0.
+  BrickRayTables(const double du[3], const double dv[3], const double dir[3], const int flip[3]) {
     double d[3], ga[3], gb[3];
     for (int a = 0; a < 3; ++a) {
       const double sign = flip[a] ? -1.0 : 1.0;  // mirrored: q_a → 3 − q_a
@@ -85,14 +84,14 @@ class BrickRayTables {
       // Square centres m·d_b − n·d_a, m, n in 0..3.
       p.lo = -3 * d[a] - half;
       const double hi = 3 * d[b] + half;
-      p.width = (hi - p.lo) / kBuckets;
-      p.inv_width = 1 / p.width;
-      const double margin = 1e-6 * p.width;  // rounding of a pixel's bucket index
+      const double width = (hi - p.lo) / kBuckets;
+      p.inv_width = 1 / width;
+      const double margin = 1e-6 * width;  // rounding of a pixel's bucket index
       std::uint64_t squares[4][4];
       for (int m = 0; m < 4; ++m)
         for (int n = 0; n < 4; ++n) squares[m][n] = Squares(a, b, m, n);
       for (int k = 0; k < kBuckets; ++k) {
-        const double b0 = p.lo + k * p.width - margin, b1 = p.lo + (k + 1) * p.width + margin;
+        const double b0 = p.lo + k * width - margin, b1 = p.lo + (k + 1) * width + margin;
         std::uint64_t word = 0;
         for (int m = 0; m < 4; ++m)
           for (int n = 0; n < 4; ++n) {
@@ -146,9 +145,9 @@ class BrickRayTables {
 
   struct Plane {
     int a = 0, b = 0;
-    double da = 0, db = 0;  // the mirrored direction's components on a and b
-    double ka = 0, kb = 0;  // c's change per pixel along the image's rows and columns
-    double lo = 0, width = 1, inv_width = 1;
+    double da = 0, db = 0;         // the mirrored direction's components on a and b
+    double ka = 0, kb = 0;         // c's change per pixel along the image's rows and columns
+    double lo = 0, inv_width = 1;  // the table's low end and buckets per unit of c
     std::array<std::uint64_t, kBuckets> words{};
   };
   Plane planes_[3];

@@ -13,11 +13,10 @@ namespace pcube {
 
 // Cache-line aligned so that two slots' vector headers (written on every push_back) never share
 // a line.
-// A pending pixel of a brick and the brick's cubes its ray may cross (BrickRays' bits).
+// A pending pixel of a brick and the brick's cubes its ray may cross (BrickRayTables' mirrored bits).
 struct BrickPixel {
   std::int32_t p;
   int px, py;
-  double fx, fy;  // px, py
   std::uint64_t cubes;
 };
 

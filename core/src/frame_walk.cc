@@ -18,14 +18,7 @@ int FlippedOctant(int i, const int flip[3]) {
 
 template <typename T, bool kExperimental>
 FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
-    : ctx_(ctx),
-      perspective_(ctx.view.perspective()),
-      batcher_(ctx),
-      crossings_(ctx),
-      hits_(ctx),
-      net_(ctx.octree, ctx.opt.iso),
-      rays_(ctx.view),
-      hex_(TemplateHexagon(ctx.view)) {
+    : ctx_(ctx), perspective_(ctx.view.perspective()), batcher_(ctx), crossings_(ctx), hits_(ctx), net_(ctx.octree, ctx.opt.iso) {
   const MinMaxOctree& octree = ctx.octree;
   const RenderOptions& opt = ctx.opt;
   for (int a = 0; a < 3; ++a) {
@@ -52,9 +45,8 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   // hundreds of pixels, each pixel's test would cost what a cube's pass costs, and a batch of 48
   // pairs from a few large cubes would recompute their S once per batch.
   const double cube_area = 4 * (cube_extent_a_ - margin_) * (cube_extent_b_ - margin_);
-  brick_pixels_ = BrickPixels() && LazyCoefficients() && !perspective_ && ctx.qrays == nullptr && !ctx.kept.Cuts() &&
-                  leaf_edge_ == 4 && ctx.leaf_verdicts != nullptr && cube_area <= kBrickPixelsCubeArea;
-  if (brick_pixels_) brick_tables_.emplace(rays_.du, rays_.dv, rays_.dir, flip_[0], flip_[1], flip_[2]);
+  brick_pixels_ = BricksDecidePixels(opt, ctx.view) && cube_area <= kBrickPixelsCubeArea;
+  if (brick_pixels_) brick_tables_.emplace(ctx.view.du.data(), ctx.view.dv.data(), ctx.view.dir.data(), flip_);
 }
 
 template <typename T, bool kExperimental>
@@ -471,7 +463,7 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
       const std::uint64_t cubes = brick.Cubes(px, py) & grid_mirrored;
       if (cubes == 0) continue;
       needed |= cubes;
-      pixels[count++] = {p, px, py, static_cast<double>(px), static_cast<double>(py), cubes};
+      pixels[count++] = {p, px, py, cubes};
     }
   if (needed == 0) return;
   // The rows (j, k) those cubes lie in, and their verdicts.
@@ -498,8 +490,6 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   // Cube by cube, front to back, each with the pixels (of up to 64 at a time) whose rays may
   // cross it.
   std::uint64_t pixels_of[64];
-  PairBatch<T>& b = sc.batch;
-  const View& view = ctx_.view;
   for (std::size_t r0 = 0; r0 < count; r0 += 64) {
     const std::size_t chunk = std::min<std::size_t>(64, count - r0);
     std::uint64_t cubes = 0;
@@ -517,35 +507,9 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
                 k = flip_[2] ? e - 1 - (w >> 4) : (w >> 4);
       const std::int64_t ci = first[0] + i, cj = first[1] + j, ck = first[2] + k;
       double ac_c, bc_c, tc_c;
-      view.Project(ctx_.Centre(ci, cj, ck), &ac_c, &bc_c, &tc_c);
-      // The cube's footprint (QueueExact's rectangle: its pixels lie in the tile already).
-      const double ca0 = ac_c + hex_.a_min, ca1 = ac_c + hex_.a_max, cb0 = bc_c + hex_.b_min, cb1 = bc_c + hex_.b_max;
-      const auto lane = static_cast<std::int32_t>(b.cubes.size());
-      std::size_t n = 0;
-      for (std::uint64_t m = pixels_of[w]; m != 0; m &= m - 1) {
-        const BrickPixel& pixel = pixels[r0 + static_cast<std::size_t>(std::countr_zero(m))];
-        if (pixel.fx < ca0 || pixel.fx > ca1 || pixel.fy < cb0 || pixel.fy > cb1 || frame.hit[pixel.p]) continue;
-        double s0, s1;
-        Segment<T> seg;
-        if (!OrthographicPair(rays_, view, ctx_.kept, pixel.px, pixel.py, ac_c, bc_c, tc_c, &s0, &s1, &seg)) continue;
-        b.Add(pixel.p, lane, s0, s1);
-        b.segment.push_back(seg);
-        ++n;
-      }
-      if (n == 0) continue;
-      st.work.cubes_visited++;
-      b.cubes.emplace_back();
-      typename PairBatch<T>::Cube& cube = b.cubes.back();
-      cube.i = ci, cube.j = cj, cube.k = ck, cube.tc = tc_c;
-      T support[kSupport];
-      if (known) {
-        ctx_.Support(ci, cj, ck, support);
-      } else {
-        block.Support(i, j, k, support);
-      }
-      b.SetSupport(support);
-      crossings_.Cube(n, sc, st);
-      if (!crossings_.Batched() || b.Full(n)) WriteBatch(tile, sc, st);
+      ctx_.view.Project(ctx_.Centre(ci, cj, ck), &ac_c, &bc_c, &tc_c);
+      const std::size_t n = batcher_.QueueListed(ci, cj, ck, ac_c, bc_c, tc_c, &pixels[r0], pixels_of[w], sc, st);
+      if (n > 0) CubeQueued(n, known ? BlockCube{} : BlockCube{&block, i, j, k}, tile, sc, st);
     }
   }
 }
@@ -561,8 +525,7 @@ void FrameWalk<T, kExperimental>::ProcessCubeAt(std::int64_t ci, std::int64_t cj
   ProcessCube(ci, cj, ck, a, b, t, {}, nullptr, true, tile, sc, st);
 }
 
-// The cube's pairs queued and given what of their crossings needs the cube; the batch written
-// once it is full (PairBatch::Full; after every cube, where the crossings are found per cube).
+// The cube's pairs queued, then what CubeQueued does with them.
 template <typename T, bool kExperimental>
 void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
                                               BlockCube from, const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc,
@@ -582,20 +545,31 @@ void FrameWalk<T, kExperimental>::ProcessCube(std::int64_t ci, std::int64_t cj, 
     }
     st.work.cubes_idle++;
     if (LazyCoefficients()) return;
-  }
-  T support[kSupport];
-  const T* gathered = nullptr;
-  if (from.block != nullptr) {
-    from.block->Support(from.i, from.j, from.k, support);
-    gathered = support;
-  }
-  if (n == 0) {
-    batcher_.EagerCoefficients(ci, cj, ck, gathered, sc, st);
+    T support[kSupport];
+    batcher_.EagerCoefficients(ci, cj, ck, BlockSupport(from, support), sc, st);
     return;
   }
-  batcher_.SetSupport(gathered, sc);
+  CubeQueued(n, from, tile, sc, st);
+}
+
+// The cube just queued with its n > 0 pairs: its support into its lane, what of its pairs'
+// crossings needs the cube, and the batch written once it is full (PairBatch::Full; after every
+// cube, where the crossings are found per cube).
+template <typename T, bool kExperimental>
+[[gnu::always_inline]] inline void FrameWalk<T, kExperimental>::CubeQueued(std::size_t n, BlockCube from, Tile& tile, Scratch<T>& sc,
+                                                                           FrameStats& st) const {
+  T support[kSupport];
+  batcher_.SetSupport(BlockSupport(from, support), sc);
   crossings_.Cube(n, sc, st);
   if (!crossings_.Batched() || sc.batch.Full(n)) WriteBatch(tile, sc, st);
+}
+
+// The cube's support from its block into buffer, or null (no block: the batcher gathers it).
+template <typename T, bool kExperimental>
+[[gnu::always_inline]] inline const T* FrameWalk<T, kExperimental>::BlockSupport(BlockCube from, T* buffer) const {
+  if (from.block == nullptr) return nullptr;
+  from.block->Support(from.i, from.j, from.k, buffer);
+  return buffer;
 }
 
 template <typename T, bool kExperimental>

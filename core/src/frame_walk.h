@@ -28,8 +28,6 @@
 #include "hit_writing.h"
 #include "pair_batching.h"
 #include "brick_rays.h"
-#include "pair_segment.h"
-#include "pcube/internal/quantization.h"
 #include "ray_clipping.h"
 #include "tile_coverage.h"
 
@@ -38,6 +36,13 @@ namespace pcube {
 // The largest on-screen cube (its projection's bounding rectangle, square pixels) whose bricks'
 // pixels are decided together (ProcessBrickPixels).
 inline constexpr double kBrickPixelsCubeArea = 6.0;
+// Whether a frame's object-order walk decides its bricks' pixels together where cubes are small
+// enough: orthographic exact rays, no clipping, leaves of 4³, and the skips it needs on (cubes
+// reached only through their pixels are never idle). FrameWalkOf's threshold depends on it too.
+inline bool BricksDecidePixels(const RenderOptions& o, const View& view) {
+  return !view.perspective() && !view.clipped && o.rays == RayMode::kExact && o.leaf_edge == 4 && o.experimental.brick_pixels &&
+         o.experimental.lazy_coefficients;
+}
 
 // kExperimental: false in the walk a frame with every skip on runs, where the skips are
 // constants; true in the one a frame with some ExperimentalOptions switch off runs (a benchmark
@@ -87,6 +92,8 @@ class FrameWalk {
   // `walk_tested`: whether the walk tested the cube's own footprint first (PairBatcher::Queue).
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, BlockCube from,
                    const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  void CubeQueued(std::size_t n, BlockCube from, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
+  const T* BlockSupport(BlockCube from, T* buffer) const;
   void WriteBatch(Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool CullInside() const {
     if constexpr (kExperimental) return ctx_.opt.experimental.cull_inside;
@@ -100,10 +107,6 @@ class FrameWalk {
     if constexpr (kExperimental) return ctx_.opt.experimental.lazy_coefficients;
     return true;
   }
-  bool BrickPixels() const {
-    if constexpr (kExperimental) return ctx_.opt.experimental.brick_pixels;
-    return true;
-  }
 
   const FrameContext<T>& ctx_;
   bool perspective_ = false;
@@ -115,10 +118,8 @@ class FrameWalk {
   int flip_[3];
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
-  NetThresholds<T> net_;  // bricked leaves: a cube's net range against iso
-  double margin_ = 0.5;   // of a footprint, in pixels (the constructor says why)
-  OrthographicRays rays_;
-  HexagonBounds hex_;
+  NetThresholds<T> net_;                        // bricked leaves: a cube's net range against iso
+  double margin_ = 0.5;                         // of a footprint, in pixels (the constructor says why)
   std::optional<BrickRayTables> brick_tables_;  // ProcessBrickPixels' (where brick_pixels_)
   double cube_extent_a_ = 0, cube_extent_b_ = 0;
   std::vector<double> extent_a_, extent_b_;

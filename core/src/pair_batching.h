@@ -35,6 +35,12 @@ class PairBatcher {
   enum class Met { kNoPixel, kAllHit, kPending };
   std::size_t Queue(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const PixelRect* rect,
                     const Tile& tile, Scratch<T>& sc, FrameStats& st, Met* met) const;
+  // Exact orthographic rays: the cube's pairs among the pixels a brick found its rays may cross
+  // (bit r of `listed`: pixels[r], pixels of the tile), each decided as Queue decides a pixel of
+  // the cube's footprint, in the list's order; the cube queued as Queue queues it. Returns the
+  // pairs queued.
+  std::size_t QueueListed(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, const BrickPixel* pixels,
+                          std::uint64_t listed, Scratch<T>& sc, FrameStats& st) const;
   // The support (minus iso) of the cube Queue just queued into its lane of the batch: `gathered`,
   // or gathered here where null. Its S is the crossing stage's (crossing.h).
   void SetSupport(const T* gathered, Scratch<T>& sc) const;
@@ -45,6 +51,13 @@ class PairBatcher {
  private:
   void QueueQuantized(double ac, double bc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
   Met QueueExact(double ac, double bc, double tc, std::int32_t cube, const Tile& tile, Scratch<T>& sc) const;
+  // Two helpers of Queue's and QueueListed's, always inlined (on every pixel's and cube's path;
+  // as calls they made the frames slower).
+  // Pixel (px, py), index p, without a hit: its pair with the cube, where its ray crosses it.
+  void QueuePixel(int px, int py, std::int32_t p, double ac, double bc, double tc, std::int32_t cube, Scratch<T>& sc) const;
+  // The cube whose pairs from `first` on were just queued, if it has any: its entry in the batch.
+  std::size_t AddCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double tc, std::size_t first, Scratch<T>& sc,
+                      FrameStats& st) const;
   void QueueFromEye(const Vec3& centre, const PixelRect& rect, std::int32_t cube, Scratch<T>& sc) const;
   // S of cube (ci, cj, ck) (eq. 1b), from `gathered` or its support gathered here.
   void Coefficients(std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* gathered, T* s) const;

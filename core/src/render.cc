@@ -271,8 +271,8 @@ Walk FrameWalkOf(const RenderOptions& o, const View& view) {
     for (int a = 0; a < 3; ++a) width[r] += std::fabs(view.inverse[r][a]);
   // Perspective: at the middle of the depths the domain's bounding sphere spans.
   const double depth = view.perspective() ? std::max(0.5 * (view.t_near + view.t_far), 1e-300) : 1;
-  const bool bricks = !view.perspective() && !view.clipped && o.leaf_edge == 4 && o.experimental.brick_pixels;
-  return width[0] * width[1] / (depth * depth) < (bricks ? kRayWalkBrickCubeArea : kRayWalkCubeArea) ? Walk::kRays : Walk::kCubes;
+  const double threshold = BricksDecidePixels(o, view) ? kRayWalkBrickCubeArea : kRayWalkCubeArea;
+  return width[0] * width[1] / (depth * depth) < threshold ? Walk::kRays : Walk::kCubes;
 }
 
 Status ValidateOptions(const RenderOptions& o) {
