@@ -152,11 +152,9 @@ class CountingKernel final : public CubeKernel<float> {
   mutable std::atomic<int> nets_{0};
 };
 
-TEST(LeafVerdicts, ARepeatedFrameFindsNoControlNetAgain) {
-  // A sphere inside the grid: every leaf a walk enters straddles iso and has a slot. The first
-  // frame finds its leaves' nets; the same frame again, and the rays after the rays, find none;
-  // a new isovalue finds them anew. With all threads, too: the tiles share the slots.
-  const Volume v = MakeBuiltin("sphere:48").value();
+// The first frame finds its leaves' nets; the same frame again, and the rays after the rays,
+// find none; a new isovalue finds them anew. With all threads, too: the tiles share the slots.
+void RepeatedFramesFindNoControlNetAgain(const Volume& v) {
   auto counting = std::make_shared<CountingKernel>();
   const Kernels kernels{counting, ScalarKernels().d};
   for (int threads : {1, 0}) {
@@ -180,6 +178,16 @@ TEST(LeafVerdicts, ARepeatedFrameFindsNoControlNetAgain) {
     o.iso = 0.6;
     EXPECT_GT(frame(o), 0);
     EXPECT_EQ(frame(o), 0);
+  }
+}
+
+TEST(LeafVerdicts, ARepeatedFrameFindsNoControlNetAgain) {
+  // A sphere inside the grid: every leaf a walk enters straddles iso and has a slot; the
+  // Marschner–Lobb volume, whose faces cut the surface: the walks also enter leaves above iso
+  // at the faces, which have slots too.
+  for (const char* name : {"sphere:48", "ml"}) {
+    SCOPED_TRACE(name);
+    RepeatedFramesFindNoControlNetAgain(MakeBuiltin(name).value());
   }
 }
 

@@ -218,17 +218,18 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
     EXPECT_EQ(f->stats.walk, chosen);
     return chosen;
   };
-  // 41 cubes across the bounding sphere's diameter (√3 · 41): a cube about 0.25 px wide (0.06 px²)
-  // at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px (0.22 px²) at 33², 0.35 px
-  // (0.12 px²) at 24².
-  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
+  // 41 cubes across the bounding sphere's diameter (√3 · 41): a cube about 0.24 px wide (0.057 px²)
+  // at 17², 0.25 px (0.064 px²) at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px
+  // (0.22 px²) at 33², 0.35 px (0.12 px²) at 24².
+  EXPECT_EQ(walk_at(17, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
+  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);  // bricks of pixels
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);    // bricks of pixels
   EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);  // one-cube leaves
   EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kCubes);
-  EXPECT_EQ(walk_at(18, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(17, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kRays), Walk::kRays);

@@ -94,6 +94,14 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
   if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
   std::uint32_t lo, hi;
   ctx_.octree.Codes(level, x, y, z, &lo, &hi);
+  return Culled(level, x, y, z, lo, hi, st);
+}
+
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t lo, std::uint32_t hi,
+                                         FrameStats& st) const {
+  const auto& d = ctx_.octree.LevelDims(level);
+  if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
   bool culled = hi < iso_code_;
   // With clipping (or a perspective eye, whose rays start at the near depth) a node that no ray
   // keeps is culled, and one that a cutting surface reaches is not "only entered from the cube
@@ -127,11 +135,13 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
   }
   st.work.nodes_visited++;
   const double* off = child_offset_[level].data();
+  std::uint32_t lo[8], hi[8];
+  ctx_.octree.ChildCodes(level, x, y, z, lo, hi);
   for (int o = 0; o < 8; ++o) {
     const int oct = FlippedOctant(o, flip_);
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
-    if (Culled(level - 1, cx, cy, cz, st)) continue;
+    if (Culled(level - 1, cx, cy, cz, lo[oct], hi[oct], st)) continue;
     Visit(level - 1, cx, cy, cz, ac + off[3 * oct], bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
   }
 }
@@ -487,6 +497,17 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   st.work.cubes_culled += std::popcount(needed_cubes & ~live_cubes);
   const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
   if (live == 0) return;
+  if (known) {
+    std::int64_t c0[3], c1[3];
+    int lo[3] = {e, e, e}, hi[3] = {-1, -1, -1};
+    for (std::uint64_t m = live_cubes; m != 0; m &= m - 1) {
+      const int w = std::countr_zero(m);
+      const int c[3] = {w & 3, (w >> 2) & 3, w >> 4};
+      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    }
+    for (int a = 0; a < 3; ++a) c0[a] = first[a] + lo[a], c1[a] = first[a] + hi[a];
+    ctx_.PrefetchSupports(c0, c1);
+  }
   // Cube by cube, front to back, each with the pixels (of up to 64 at a time) whose rays may
   // cross it.
   std::uint64_t pixels_of[64];

@@ -59,6 +59,8 @@ class FrameWalk {
   void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile, Scratch<T>& sc,
              FrameStats& st) const;
   bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const;
+  // The same with the node's codes given (MinMaxOctree::ChildCodes reads a node's children's at once).
+  bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t lo, std::uint32_t hi, FrameStats& st) const;
   void VisitFromEye(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
   // Perspective: the box's footprint (the bounding rectangle of its corners' projections, the

@@ -10,8 +10,9 @@
 // reuse it; a new isovalue, octree or precision forgets it (Prepare).
 //
 // Kept for the leaves whose codes straddle the isovalue (lo_code ≤ iso_code ≤ hi_code), the
-// only ones a walk enters away from the grid's faces and the clipping's cuts, up to a quarter of
-// all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds
+// only ones a walk enters away from the grid's faces and the clipping's cuts, and for those of
+// the octree's outer layer above it (which the walks enter where the grid's faces cut the
+// surface), up to a quarter of all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds
 // two words of a bit per cube (bit i + e·(j + e·k): "not below", the net's top above the cull
 // threshold; "above", its bottom at or above the inside threshold) and the rows of cubes (bit
 // j + e·k) whose bits are known.
@@ -61,7 +62,8 @@ class LeafVerdicts {
 
   // Before a frame over `octree` at `iso` (the frame's effective isovalue) in a precision of
   // real_bytes: keeps what is known when all three are those of the frames before, otherwise
-  // forgets it and gives a slot to each leaf whose codes straddle iso.
+  // forgets it and gives a slot to each leaf whose codes straddle iso or lie above it at the
+  // octree's faces.
   void Prepare(const MinMaxOctree& octree, double iso, int real_bytes) {
     if (octree_ == &octree && iso_ == iso && real_bytes_ == real_bytes) return;
     octree_ = &octree, iso_ = iso, real_bytes_ = real_bytes;
@@ -76,6 +78,19 @@ class LeafVerdicts {
       const bool straddles = lo <= iso_code && iso_code <= hi;
       marks_[leaf / 64] |= static_cast<std::uint64_t>(straddles) << (leaf % 64);
     }
+    // The leaves above iso in the octree's outer layer, where the grid's faces may cut the
+    // surface: a walk enters those that touch the domain's faces in every frame.
+    const auto& d = octree.LevelDims(0);
+    for (std::int64_t z = 0; z < d[2]; ++z)
+      for (std::int64_t y = 0; y < d[1]; ++y) {
+        const bool face = z == 0 || y == 0 || z == d[2] - 1 || y == d[1] - 1;
+        for (std::int64_t x = 0; x < d[0]; x += face || x == d[0] - 1 ? 1 : d[0] - 1) {
+          const auto leaf = static_cast<std::size_t>(octree.LeafSlot(x, y, z));
+          std::uint32_t lo, hi;
+          octree.LeafCodes(leaf, &lo, &hi);
+          if (lo > iso_code && lo <= hi) marks_[leaf / 64] |= std::uint64_t{1} << (leaf % 64);
+        }
+      }
     for (std::size_t w = 0; w < marks_.size(); ++w) {
       rank_[w] = slots;
       slots += static_cast<std::size_t>(std::popcount(marks_[w]));

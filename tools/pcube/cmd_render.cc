@@ -110,7 +110,7 @@ void AddRenderOptions(CLI::App* app, RenderFlags* flags, bool experimental) {
   app->add_option(
          "--walk", g.walk,
          "rays (image order: each pixel's ray through the octree), cubes (object order: the paper's walk) or auto "
-         "(rays where a cube covers under 0.1 square pixels, 0.3 where bricks cannot decide their pixels together, else cubes)")
+         "(rays where a cube covers under 0.06 square pixels, 0.3 where bricks cannot decide their pixels together, else cubes)")
       ->capture_default_str();
   app->add_option("--steps", g.steps, "samples per cube along a ray")->capture_default_str();
   app->add_option("--subdivisions", g.subdivisions, "sub-pixel positions per axis (pixel lists)")->capture_default_str();

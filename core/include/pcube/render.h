@@ -117,7 +117,7 @@ struct RenderOptions {
 // kRayWalkBrickCubeArea. The thresholds are where the Alternating/walk rows cross over on the
 // paper's scenes (axis-aligned views).
 inline constexpr double kRayWalkCubeArea = 0.3;
-inline constexpr double kRayWalkBrickCubeArea = 0.1;
+inline constexpr double kRayWalkBrickCubeArea = 0.06;
 Walk FrameWalkOf(const RenderOptions& options, const View& view);
 
 // The work the tiles did to find the frame. In the object-order walk every tile walks the octree

@@ -73,6 +73,24 @@ class MinMaxOctree {
   void Codes(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t* lo, std::uint32_t* hi) const {
     StoredCodes(level, static_cast<std::size_t>(Slot(level, x, y, z)), lo, hi);
   }
+  // The codes of node (x, y, z)'s 8 children at level − 1 (level ≥ 1), child o = (x bit, y bit,
+  // z bit) of o at (2x + (o & 1), 2y + ((o >> 1) & 1), 2z + (o >> 2)), as Codes gives them; those
+  // of a child outside the grid mean nothing (LevelDims says which). In the bricked levels the 8
+  // are one run of slots (Morton order), read at once.
+  void ChildCodes(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t lo[8], std::uint32_t hi[8]) const {
+    const int child = level - 1;
+    const auto& d = layout_.dims[static_cast<std::size_t>(child)];
+    if (child < kBrickLevels) {
+      const auto base = static_cast<std::size_t>(Slot(layout_.bricks[static_cast<std::size_t>(child)], child, 2 * x, 2 * y, 2 * z));
+      for (int o = 0; o < 8; ++o) StoredCodes(child, base + static_cast<std::size_t>(o), &lo[o], &hi[o]);
+    } else {
+      for (int o = 0; o < 8; ++o) {
+        const std::int64_t cx = 2 * x + (o & 1), cy = 2 * y + ((o >> 1) & 1), cz = 2 * z + (o >> 2);
+        lo[o] = 1, hi[o] = 0;
+        if (cx < d[0] && cy < d[1] && cz < d[2]) Codes(child, cx, cy, cz, &lo[o], &hi[o]);
+      }
+    }
+  }
   // The leaves in storage order: their count (LeafSlot numbers them) and the codes of one; slots
   // past the grid's edge hold an empty bound (lo > hi).
   std::size_t LeafSlots() const { return static_cast<std::size_t>(layout_.slots.empty() ? 0 : layout_.slots[0]); }
