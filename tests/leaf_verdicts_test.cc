@@ -1,15 +1,18 @@
 // The verdicts on the cubes of bricked leaves, kept from frame to frame (core/src/leaf_verdicts.h):
 // a Renderer that keeps them renders what a fresh one renders, whatever came before — other
 // isovalues, views, walks, tile sizes, precisions, leaf sizes, cameras and clippings — and a
-// repeated frame at the same isovalue finds no control net again.
+// repeated frame at the same isovalue finds no control net again; and the bit count the slots use.
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <bit>
 #include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
+#include "leaf_verdicts.h"
 #include "pcube/io.h"
 #include "pcube/kernel.h"
 #include "pcube/kernel_registry.h"
@@ -188,6 +191,21 @@ TEST(LeafVerdicts, ARepeatedFrameFindsNoControlNetAgain) {
   for (const char* name : {"sphere:48", "ml"}) {
     SCOPED_TRACE(name);
     RepeatedFramesFindNoControlNetAgain(MakeBuiltin(name).value());
+  }
+}
+
+// The slots' rank and the culled cubes' count: every bit counted, whatever the word.
+TEST(LeafVerdicts, CountBitsCountsTheSetBitsOfAnyWord) {
+  EXPECT_EQ(CountBits(0), 0);
+  EXPECT_EQ(CountBits(~std::uint64_t{0}), 64);
+  for (int b = 0; b < 64; ++b) {
+    EXPECT_EQ(CountBits(std::uint64_t{1} << b), 1) << b;
+    EXPECT_EQ(CountBits(~std::uint64_t{0} >> b), 64 - b) << b;
+  }
+  std::mt19937_64 random(5);
+  for (int i = 0; i < 1000; ++i) {
+    const std::uint64_t w = random() & random();
+    EXPECT_EQ(CountBits(w), std::popcount(w)) << w;
   }
 }
 

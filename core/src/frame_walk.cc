@@ -453,8 +453,8 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   const std::int64_t first[3] = {x * e, y * e, z * e};
   int in_grid[3];
   for (int a = 0; a < 3; ++a) in_grid[a] = static_cast<int>(std::min<std::int64_t>(e, cubes_[a] - first[a]));
-  const std::uint64_t grid_cubes = BrickBox(in_grid[0], in_grid[1], in_grid[2]);
-  const std::uint64_t grid_mirrored = MirrorBrickBits(grid_cubes, flip_);
+  const bool whole = in_grid[0] == e && in_grid[1] == e && in_grid[2] == e;
+  const std::uint64_t grid_mirrored = whole ? ~std::uint64_t{0} : MirrorBrickBits(BrickBox(in_grid[0], in_grid[1], in_grid[2]), flip_);
   double a0, b0, t0;
   ctx_.view.Project(ctx_.Centre(first[0], first[1], first[2]), &a0, &b0, &t0);
   const BrickRayTables::Brick brick(*brick_tables_, a0, b0, flip_);
@@ -488,13 +488,14 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   // Culled: below the isovalue, or above it away from the domain's faces (as ProcessLeaf).
   std::uint64_t on_face = 0;
   const CubePlacement& place = ctx_.place;
-  for (int n = 0; n < e; ++n) {
-    if (place.OnGridFace(0, first[0] + n, first[0] + n + 1)) on_face |= 0x1111111111111111ull << n;
-    if (place.OnGridFace(1, first[1] + n, first[1] + n + 1)) on_face |= 0x000F000F000F000Full << (4 * n);
-    if (place.OnGridFace(2, first[2] + n, first[2] + n + 1)) on_face |= 0xFFFFull << (16 * n);
+  static constexpr std::uint64_t kLayer[3] = {0x1111111111111111ull, 0x000F000F000F000Full, 0xFFFFull};  // cubes with i, j or k = 0
+  for (int a = 0; a < 3; ++a) {
+    if (!place.OnGridFace(a, first[a], first[a] + e)) continue;  // most bricks: none of their cubes
+    for (int n = 0; n < e; ++n)
+      if (place.OnGridFace(a, first[a] + n, first[a] + n + 1)) on_face |= kLayer[a] << (n << (2 * a));
   }
   const std::uint64_t live_cubes = needed_cubes & not_below & ~(above & ~on_face);
-  st.work.cubes_culled += std::popcount(needed_cubes & ~live_cubes);
+  st.work.cubes_culled += CountBits(needed_cubes & ~live_cubes);
   const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
   if (live == 0) return;
   if (known) {

@@ -34,6 +34,15 @@
 
 namespace pcube {
 
+// The set bits of w: the baseline x86-64 has no popcnt instruction, where std::popcount is a
+// library call (a table lookup per byte); this is a dozen register operations.
+inline int CountBits(std::uint64_t w) {
+  w = w - ((w >> 1) & 0x5555555555555555ull);
+  w = (w & 0x3333333333333333ull) + ((w >> 2) & 0x3333333333333333ull);
+  w = (w + (w >> 4)) & 0x0F0F0F0F0F0F0F0Full;
+  return static_cast<int>((w * 0x0101010101010101ull) >> 56);
+}
+
 // A cube's own net range (of P − iso, in T) decided as the octree's codes decide a one-cube
 // leaf: culled where hi_code < iso_code — for the range, hi ≤ cull_below, the largest code value
 // under iso minus iso — and inside where lo_code > iso_code — lo ≥ inside_from. Each threshold
@@ -93,7 +102,7 @@ class LeafVerdicts {
       }
     for (std::size_t w = 0; w < marks_.size(); ++w) {
       rank_[w] = slots;
-      slots += static_cast<std::size_t>(std::popcount(marks_[w]));
+      slots += static_cast<std::size_t>(CountBits(marks_[w]));
     }
     slots = std::min(slots, MaxSlots(leaves));
     if (slots > capacity_) {
@@ -113,7 +122,7 @@ class LeafVerdicts {
   std::int64_t Slot(std::size_t leaf) const {
     const std::uint64_t word = marks_[leaf / 64], bit = std::uint64_t{1} << (leaf % 64);
     if ((word & bit) == 0) return kNoSlot;
-    const std::uint64_t slot = rank_[leaf / 64] + static_cast<std::uint64_t>(std::popcount(word & (bit - 1)));
+    const std::uint64_t slot = rank_[leaf / 64] + static_cast<std::uint64_t>(CountBits(word & (bit - 1)));
     return slot < slots_ ? static_cast<std::int64_t>(slot) : kNoSlot;
   }
   // At most a quarter of the leaves get a slot (a volume of noise may straddle iso everywhere);
