@@ -98,8 +98,8 @@ bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t
 }
 
 template <typename T, bool kExperimental>
-bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t lo, std::uint32_t hi,
-                                         FrameStats& st) const {
+[[gnu::always_inline]] inline bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z,
+                                                                       std::uint32_t lo, std::uint32_t hi, FrameStats& st) const {
   const auto& d = ctx_.octree.LevelDims(level);
   if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
   bool culled = hi < iso_code_;
@@ -252,7 +252,8 @@ void FrameWalk<T, kExperimental>::BrickOrder(int a, std::int64_t first, int n, i
 // front to back for every ray, so a pixel with a hit cannot get an earlier one — every pixel of
 // the tile it holds already has a hit (occluded).
 template <typename T, bool kExperimental>
-bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const {
+[[gnu::always_inline]] inline bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb,
+                                                                                 FrameStats& st) const {
   // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
   // node's footprint can span more pixels than an int holds.
   const PixelRect rect{FirstCentre(a - ea, tile.x0, tile.x1 - 1), LastCentre(a + ea, tile.x0, tile.x1 - 1),
