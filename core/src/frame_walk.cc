@@ -252,8 +252,8 @@ void FrameWalk<T, kExperimental>::BrickOrder(int a, std::int64_t first, int n, i
 // front to back for every ray, so a pixel with a hit cannot get an earlier one — every pixel of
 // the tile it holds already has a hit (occluded).
 template <typename T, bool kExperimental>
-[[gnu::always_inline]] inline bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb,
-                                                                                 FrameStats& st) const {
+[[gnu::always_inline]] inline bool FrameWalk<T, kExperimental>::FootprintSkipped(const Tile& tile, double a, double b, double ea,
+                                                                                 double eb, FrameStats& st) const {
   // The pixels whose centres it holds, clamped to the tile before the conversion: zoomed in, a
   // node's footprint can span more pixels than an int holds.
   const PixelRect rect{FirstCentre(a - ea, tile.x0, tile.x1 - 1), LastCentre(a + ea, tile.x0, tile.x1 - 1),
