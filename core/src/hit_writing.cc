@@ -112,6 +112,7 @@ std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
 
 std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame) {
   const auto& sp = view.spacing;
+  const bool unit_spacing = sp[0] == 1 && sp[1] == 1 && sp[2] == 1;  // x / 1 is x: no division
   const unsigned char* bg = shader.background();
   std::int64_t hits = 0;
   for (int py = y0; py < y1; ++py)
@@ -127,12 +128,14 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
       Vec3 n{};
       double len = 0;
       for (int i = 0; i < 3; ++i) {
-        n[i] = -static_cast<double>(frame.normal[3 * p + i]) / sp[i];
+        n[i] = -static_cast<double>(frame.normal[3 * p + i]);
+        if (!unit_spacing) n[i] /= sp[i];
         len += n[i] * n[i];
       }
       len = std::sqrt(len);
-      for (double& x : n) x /= len > 0 && std::isfinite(len) ? len : 1;
-      CapNormal(view, frame.hit[p], px, py, &n);
+      if (!(len > 0 && std::isfinite(len))) len = 1;
+      for (double& x : n) x /= len;
+      if (frame.hit[p] >= 2) CapNormal(view, frame.hit[p], px, py, &n);
       if (view.perspective()) {  // two-sided against the pixel's own ray
         const Vec3 d = view.RayDirection(px, py);
         Vec3 toward{-d[0] * sp[0], -d[1] * sp[1], -d[2] * sp[2]};
