@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -269,15 +270,24 @@ TEST(Render, RaysEnteringAboveTheIsovalueHitAtTheDomainBoundary) {
   EXPECT_GT(hits, 100);
 }
 
-// 20 − (world distance from the centre) sampled with spacing (1, 1, 2) on 33×33×17 voxels:
-// the world-space sphere of radius 10 at iso 10 (an ellipsoid in index space).
-Volume AnisotropicSphere() {
-  Volume v({33, 33, 17}, SampleType::kFloat32, {1, 1, 2});
-  for (int k = 0; k < 17; ++k)
-    for (int j = 0; j < 33; ++j)
-      for (int i = 0; i < 33; ++i) {
-        const double x = i - 16.0, y = j - 16.0, z = 2.0 * (k - 8);
-        v.Set(i, j, k, 20.0 - std::sqrt(x * x + y * y + z * z));
+// 20 − (world distance from the centre) sampled with spacing 2 along `wide` and 1 along the
+// other axes (33 voxels, 17 along `wide`): the world-space sphere of radius 10 at iso 10 (an
+// ellipsoid in index space).
+Volume AnisotropicSphere(int wide = 2) {
+  std::array<std::int64_t, 3> dims{33, 33, 33};
+  std::array<double, 3> spacing{1, 1, 1};
+  dims[wide] = 17, spacing[wide] = 2;
+  Volume v(dims, SampleType::kFloat32, spacing);
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const int c[3] = {i, j, k};
+        double r2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const double w = spacing[a] * (c[a] - (dims[a] - 1) / 2.0);
+          r2 += w * w;
+        }
+        v.Set(i, j, k, 20.0 - std::sqrt(r2));
       }
   return v;
 }
@@ -300,12 +310,12 @@ TEST(Render, AnisotropicSpacingRendersInWorldProportions) {
   EXPECT_NEAR(hits[0], hits[1], 0.03 * hits[0]);
 }
 
-TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
-  // The world-space sphere of radius 10 sampled with spacing (1, 1, 2), seen obliquely: each
-  // hit's colour is the shading of the sphere's own outward normal (world position minus the
-  // centre, normalised), not of the index-space gradient (which tilts towards z by the factor 4
-  // of the squared spacing ratio).
-  const Volume v = AnisotropicSphere();
+// The world-space sphere of radius 10 sampled with spacing 2 along `wide`, seen obliquely: each
+// hit's colour is the shading of the sphere's own outward normal (world position minus the
+// centre, normalised), not of the index-space gradient (which tilts towards that axis by the
+// factor 4 of the squared spacing ratio).
+void ExpectWorldNormalShading(int wide) {
+  const Volume v = AnisotropicSphere(wide);
   Renderer r(v);
   RenderOptions o = Options(10.0, 96, RayMode::kExact);
   o.camera.dir = {0.5, 0.4, -0.8};
@@ -318,7 +328,8 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
   for (std::size_t p = 0; p < f.hit.size(); ++p) {
     if (f.hit[p] != 1) continue;
     const float* x = &f.position[3 * p];
-    Vec3 n{x[0] - 16.0, x[1] - 16.0, 2.0 * (x[2] - 8.0)};
+    Vec3 n{};
+    for (int a = 0; a < 3; ++a) n[a] = a == wide ? 2.0 * (x[a] - 8.0) : x[a] - 16.0;
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (double& c : n) c /= len;
     unsigned char expect[3];
@@ -346,6 +357,15 @@ TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
       }
   const double mean = 0.5 * (sxx + syy), spread = std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
   EXPECT_LT(spread / mean, 0.02) << "eigenvalues " << mean + spread << ", " << mean - spread;
+}
+
+TEST(Render, AnisotropicVolumesAreShadedWithWorldNormals) {
+  // The wide axis last (the view's spacings (½, ½, 1)) and first ((1, ½, ½): a unit spacing on
+  // one axis is not a unit spacing).
+  for (int wide : {2, 0}) {
+    SCOPED_TRACE(wide);
+    ExpectWorldNormalShading(wide);
+  }
 }
 
 // Bitwise equal where defined: hit flags and colours everywhere, t, position, normal at hits.
