@@ -171,11 +171,13 @@ void FrameWalk<T, kExperimental>::VisitFromEye(int level, std::int64_t x, std::i
                          o - 0.5;
     flip[a] = ctx_.view.origin[a] >= split ? 1 : 0;
   }
+  std::uint32_t lo[8], hi[8];
+  ctx_.octree.ChildCodes(level, x, y, z, lo, hi);
   for (int i = 0; i < 8; ++i) {
     const int oct = FlippedOctant(i, flip);
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
-    if (!Culled(level - 1, cx, cy, cz, st)) VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);
+    if (!Culled(level - 1, cx, cy, cz, lo[oct], hi[oct], st)) VisitFromEye(level - 1, cx, cy, cz, tile, sc, st);
   }
 }
 

@@ -12,8 +12,8 @@
 // Kept for the leaves whose codes straddle the isovalue (lo_code ≤ iso_code ≤ hi_code), the
 // only ones a walk enters away from the grid's faces and the clipping's cuts, and for those of
 // the octree's outer layer above it (which the walks enter where the grid's faces cut the
-// surface), up to a quarter of all leaves: a bit per leaf says which, a count per 64 leaves finds its slot, and a slot holds
-// two words of a bit per cube (bit i + e·(j + e·k): "not below", the net's top above the cull
+// surface), up to a quarter of all leaves: a bit per leaf says which, a count per 64 leaves
+// finds its slot, and a slot holds two words of a bit per cube (bit i + e·(j + e·k): "not below", the net's top above the cull
 // threshold; "above", its bottom at or above the inside threshold) and the rows of cubes (bit
 // j + e·k) whose bits are known.
 // A walk finds only the rows it needs (the object-order walk's rows with pending pixels); tiles
@@ -23,7 +23,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -92,8 +91,10 @@ class LeafVerdicts {
     const auto& d = octree.LevelDims(0);
     for (std::int64_t z = 0; z < d[2]; ++z)
       for (std::int64_t y = 0; y < d[1]; ++y) {
+        // On a y or z face every x, otherwise the first and the last.
         const bool face = z == 0 || y == 0 || z == d[2] - 1 || y == d[1] - 1;
-        for (std::int64_t x = 0; x < d[0]; x += face || x == d[0] - 1 ? 1 : d[0] - 1) {
+        const std::int64_t step = face || d[0] == 1 ? 1 : d[0] - 1;
+        for (std::int64_t x = 0; x < d[0]; x += step) {
           const auto leaf = static_cast<std::size_t>(octree.LeafSlot(x, y, z));
           std::uint32_t lo, hi;
           octree.LeafCodes(leaf, &lo, &hi);
