@@ -32,6 +32,7 @@ struct alignas(64) Scratch {
   std::vector<std::uint64_t> coverage;   // the tile's (Tile::coverage)
   LeafBlock<T> block;                    // bricked leaves: the leaf's samples and its cubes' net ranges
   std::vector<BrickPixel> brick_pixels;  // ProcessBrickPixels' pending pixels
+  std::vector<std::uint8_t> reachable;   // RayMarch: the tile's pixels whose rays may meet a live node
   T sink = 0;                            // keeps eagerly computed S (--eager-coefficients) from being optimized away
 };
 

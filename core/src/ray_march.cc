@@ -37,6 +37,49 @@ RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
   PCUBE_DCHECK(leaf_verdicts_ == KeepsLeafVerdicts(static_cast<int>(e)));
   own_net_ = e * e * e > 64;
   iso_code_ = octree.IsoCode(ctx.opt.iso);
+  // Orthographic views: the finest level whose nodes' footprints are 8 pixels or more wide (the
+  // descent to finer ones costs more than the rays they would leave out: the Alternating/walk
+  // scenes and the built-ins at 512³ at 64²–128²), with the object walk's margin for the
+  // rounding of the projected centres.
+  if (!perspective_ && octree.levels() > 0) {
+    const int levels = octree.levels();
+    extent_a_.resize(levels), extent_b_.resize(levels);
+    for (int l = 0; l < levels; ++l) {
+      const double half = 0.5 * static_cast<double>(e << l);
+      double ea = 1e-3, eb = 1e-3;
+      for (int a = 0; a < 3; ++a) ea += std::fabs(ctx.view.inverse[0][a]) * half, eb += std::fabs(ctx.view.inverse[1][a]) * half;
+      extent_a_[l] = ea, extent_b_[l] = eb;
+      if (mask_level_ < 0 && 2 * std::min(ea, eb) >= 8) mask_level_ = l;
+    }
+    if (mask_level_ < 0) mask_level_ = levels - 1;
+  }
+}
+
+template <typename T>
+void RayMarch<T>::MarkReachable(int level, std::int64_t x, std::int64_t y, std::int64_t z, const Tile& tile, Scratch<T>& sc) const {
+  const MinMaxOctree& octree = ctx_.octree;
+  const auto& d = octree.LevelDims(level);
+  if (x >= d[0] || y >= d[1] || z >= d[2]) return;
+  std::uint32_t lo, hi;
+  octree.Codes(level, x, y, z, &lo, &hi);
+  if (hi < iso_code_) return;
+  if (level > mask_level_) {
+    for (int o = 0; o < 8; ++o) MarkReachable(level - 1, 2 * x + (o & 1), 2 * y + ((o >> 1) & 1), 2 * z + (o >> 2), tile, sc);
+    return;
+  }
+  // The node's full box (2^level leaves per axis): its centre's projection ± the extents.
+  const double half = 0.5 * static_cast<double>((octree.leaf_edge() << level) - 1);
+  const std::int64_t span = static_cast<std::int64_t>(octree.leaf_edge()) << level;
+  const Vec3 first = ctx_.Centre(x * span, y * span, z * span);
+  double ac, bc, tc;
+  ctx_.view.Project({first[0] + half, first[1] + half, first[2] + half}, &ac, &bc, &tc);
+  const int x0 = FirstCentre(ac - extent_a_[level], tile.x0, tile.x1 - 1),
+            x1 = LastCentre(ac + extent_a_[level], tile.x0, tile.x1 - 1);
+  const int y0 = FirstCentre(bc - extent_b_[level], tile.y0, tile.y1 - 1),
+            y1 = LastCentre(bc + extent_b_[level], tile.y0, tile.y1 - 1);
+  const int w = tile.x1 - tile.x0;
+  for (int py = y0; py <= y1; ++py)
+    for (int px = x0; px <= x1; ++px) sc.reachable[static_cast<std::size_t>(py - tile.y0) * w + (px - tile.x0)] = 1;
 }
 
 // The pixel's ray cut to the grid of cubes (the filter's domain) and to what the clipping keeps,
@@ -329,6 +372,11 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   const int w = tile.x1 - tile.x0;
   // A grid without cubes (trilinear, one sample along an axis) has no octree levels: no ray meets anything.
   const std::int64_t count = levels_.empty() ? 0 : static_cast<std::int64_t>(w) * (tile.y1 - tile.y0);
+  const bool masked = mask_level_ >= 0 && count > 0;
+  if (masked) {
+    sc.reachable.assign(static_cast<std::size_t>(count), 0);
+    MarkReachable(ctx_.octree.levels() - 1, 0, 0, 0, tile, sc);
+  }
   std::int64_t next = 0;
   auto leave = [&](int l) {  // lane l's ray leaves the group: its counts to the tile, its cursor freed
     Retire(cursors[static_cast<std::size_t>(lane[l])], st);
@@ -337,6 +385,10 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
   };
   for (;;) {
     while (active < kLanes && next < count) {
+      if (masked && !sc.reachable[static_cast<std::size_t>(next)]) {  // a miss: no pair, no hit
+        ++next;
+        continue;
+      }
       const int px = tile.x0 + static_cast<int>(next % w), py = tile.y0 + static_cast<int>(next / w);
       ++next;
       const int id = free_cursor[free_count - 1];

@@ -12,7 +12,10 @@
 // behind a hit — finds their crossings in one batch and writes the hits; a ray with a hit or
 // past the volume leaves the group and the next pixel of the tile takes its place. Every pair is
 // computed as the object-order walk computes it (pair_segment.h) and a ray meets its cubes in
-// the order of t, so the two walks find the same first crossing for each pixel.
+// the order of t, so the two walks find the same first crossing for each pixel. Orthographic
+// tiles first mark the pixels in the footprints of the coarse nodes their codes keep
+// (MarkReachable); a pixel outside them all is a miss without a ray (its culled cells are then
+// not counted).
 #pragma once
 
 #include <array>
@@ -90,6 +93,11 @@ class RayMarch {
   std::uint64_t LeafLive(const std::int64_t leaf[3], Scratch<T>& sc) const;  // kept from frame to frame
   std::uint64_t InGridCubes(const std::int64_t leaf[3], int e) const;
   std::uint64_t ReachableCubes(const Cursor& c, const std::int64_t leaf[3], double t0, double t1) const;
+  // Orthographic views: marks in sc.reachable the tile's pixels whose centres lie in the
+  // footprint of a node at mask_level_ that its codes do not cull (node (x, y, z) at `level`
+  // and its descendants): the others' rays meet no cube that could hold the isovalue and are
+  // not marched.
+  void MarkReachable(int level, std::int64_t x, std::int64_t y, std::int64_t z, const Tile& tile, Scratch<T>& sc) const;
   // Adds a ray's counts to the tile's as it leaves the group.
   void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
@@ -108,9 +116,11 @@ class RayMarch {
   std::uint32_t iso_code_ = 0;
   NetThresholds<T> net_;  // a cube's net range (of P − iso) against iso (leaf_verdicts.h)
   bool perspective_ = false;
-  OrthographicRays rays_;       // orthographic views: the pixels' rays as OrthographicPair reads them
-  bool leaf_verdicts_ = false;  // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
-  bool own_net_ = false;        // bricked leaves of more: each cube's net on its own (NetCulled)
+  OrthographicRays rays_;                    // orthographic views: the pixels' rays as OrthographicPair reads them
+  bool leaf_verdicts_ = false;               // bricked leaves of ≤ 64 cubes: verdicts per leaf (LeafLive)
+  bool own_net_ = false;                     // bricked leaves of more: each cube's net on its own (NetCulled)
+  int mask_level_ = -1;                      // MarkReachable's level (−1: every pixel marched)
+  std::vector<double> extent_a_, extent_b_;  // per octree level: a node's footprint half extents (pixels)
 };
 
 }  // namespace pcube
