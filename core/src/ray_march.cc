@@ -68,8 +68,8 @@ void RayMarch<T>::MarkReachable(int level, std::int64_t x, std::int64_t y, std::
     return;
   }
   // The node's full box (2^level leaves per axis): its centre's projection ± the extents.
-  const double half = 0.5 * static_cast<double>((octree.leaf_edge() << level) - 1);
   const std::int64_t span = static_cast<std::int64_t>(octree.leaf_edge()) << level;
+  const double half = 0.5 * static_cast<double>(span - 1);
   const Vec3 first = ctx_.Centre(x * span, y * span, z * span);
   double ac, bc, tc;
   ctx_.view.Project({first[0] + half, first[1] + half, first[2] + half}, &ac, &bc, &tc);
