@@ -82,18 +82,8 @@ struct FrameContext {
   // walk finds the next cube of each ray of a group first, so that the loads of their supports,
   // far apart in the volume, overlap instead of each waiting for the one before.
   void PrefetchSupport(std::int64_t ci, std::int64_t cj, std::int64_t ck) const {
-    const auto& d = volume.dims();
-    const std::int64_t bytes = static_cast<std::int64_t>(SampleBytes(volume.type()));
-    const std::int64_t x0 = std::clamp<std::int64_t>(SupportStart(opt.filter, Local(0, ci)), 0, d[0] - 1);
-    const std::int64_t x1 = std::min<std::int64_t>(x0 + SupportWidth(opt.filter) - 1, d[0] - 1);
-    const std::int64_t y0 = SupportStart(opt.filter, Local(1, cj)), z0 = SupportStart(opt.filter, Local(2, ck));
-    for (int c = 0; c < SupportWidth(opt.filter); ++c)
-      for (int b = 0; b < SupportWidth(opt.filter); ++b) {
-        const std::int64_t y = std::clamp<std::int64_t>(y0 + b, 0, d[1] - 1), z = std::clamp<std::int64_t>(z0 + c, 0, d[2] - 1);
-        const std::uint8_t* row = volume.bytes() + bytes * d[0] * (y + d[1] * z);
-        __builtin_prefetch(row + bytes * x0);
-        __builtin_prefetch(row + bytes * x1);
-      }
+    const std::int64_t c[3] = {ci, cj, ck};
+    PrefetchSupports(c, c);
   }
   // Asks for the cache lines of the supports of cubes [c0, c1] (inclusive, per axis): the rows
   // of samples they span, each from its first to its last sample.

@@ -31,15 +31,10 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
   // A footprint is the projected box's bounding rectangle widened by a margin: half a pixel for
   // the quantized rays, whose pixel lists hold the pixels of a cube centre's quantized sub-pixel
   // cell (quantization.h); for exact rays only the rounding of the walk's accumulated centres
-  // (far below 1e-3 pixel at any zoom the camera accepts), since a pixel's own ray crosses a
-  // box only where its centre lies inside the box's projection. Zoomed out, where cubes are
-  // smaller than pixels, most cubes then cover no pixel centre and are skipped unvisited.
-  margin_ = ctx.qrays != nullptr ? 0.5 : 1e-3;
-  cube_extent_a_ = margin_, cube_extent_b_ = margin_;
-  for (int a = 0; a < 3; ++a) {
-    cube_extent_a_ += 0.5 * std::fabs(ctx.view.inverse[0][a]);
-    cube_extent_b_ += 0.5 * std::fabs(ctx.view.inverse[1][a]);
-  }
+  // (kExactFootprintMargin). Zoomed out, where cubes are smaller than pixels, most cubes then
+  // cover no pixel centre and are skipped unvisited.
+  margin_ = ctx.qrays != nullptr ? 0.5 : kExactFootprintMargin;
+  FootprintHalfExtents(ctx.view, 0.5, margin_, &cube_extent_a_, &cube_extent_b_);
   PrepareLevels();
   // A brick's pixels together where its cubes are small on screen: zoomed in, a brick covers
   // hundreds of pixels, each pixel's test would cost what a cube's pass costs, and a batch of 48
@@ -63,7 +58,7 @@ void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameSta
   }
   sc.batch.Clear();
   if (octree.levels() > 0 && perspective_) {
-    if (tile.remaining > 0 && !Culled(octree.levels() - 1, 0, 0, 0, st)) VisitFromEye(octree.levels() - 1, 0, 0, 0, tile, sc, st);
+    if (tile.remaining > 0 && !RootCulled(st)) VisitFromEye(octree.levels() - 1, 0, 0, 0, tile, sc, st);
     WriteBatch(tile, sc, st);
   } else if (octree.levels() > 0) {
     // The root's full box: 2^(levels-1) cubes per axis from cube 0.
@@ -71,7 +66,7 @@ void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameSta
     const Vec3 first = ctx_.Centre(0, 0, 0);
     double ac, bc, tc;
     ctx_.view.Project({first[0] + half, first[1] + half, first[2] + half}, &ac, &bc, &tc);
-    if (tile.remaining > 0 && !Culled(octree.levels() - 1, 0, 0, 0, st)) Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
+    if (tile.remaining > 0 && !RootCulled(st)) Visit(octree.levels() - 1, 0, 0, 0, ac, bc, tc, tile, sc, st);
     WriteBatch(tile, sc, st);  // what the walk left queued
   }
   const auto t1 = FrameClock::now();
@@ -88,15 +83,6 @@ void FrameWalk<T, kExperimental>::RenderTile(Tile tile, Scratch<T>& sc, FrameSta
 // equals iso (the control net reaches its minimum at a corner, e.g. (0 + 200)/2 = 100 = iso),
 // the cube before would meet iso exactly at their common face, and rounding must not decide
 // whether that ray hits there or far behind. Tested by the parent, before a call per child.
-template <typename T, bool kExperimental>
-bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const {
-  const auto& d = ctx_.octree.LevelDims(level);
-  if (x >= d[0] || y >= d[1] || z >= d[2]) return true;
-  std::uint32_t lo, hi;
-  ctx_.octree.Codes(level, x, y, z, &lo, &hi);
-  return Culled(level, x, y, z, lo, hi, st);
-}
-
 template <typename T, bool kExperimental>
 [[gnu::always_inline]] inline bool FrameWalk<T, kExperimental>::Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z,
                                                                        std::uint32_t lo, std::uint32_t hi, FrameStats& st) const {
@@ -117,6 +103,16 @@ template <typename T, bool kExperimental>
   }
   if (culled) st.work.nodes_culled++;
   return culled;
+}
+
+template <typename T, bool kExperimental>
+bool FrameWalk<T, kExperimental>::RootCulled(FrameStats& st) const {
+  const int root = ctx_.octree.levels() - 1;
+  const auto& d = ctx_.octree.LevelDims(root);
+  if (d[0] == 0 || d[1] == 0 || d[2] == 0) return true;  // a grid without cubes
+  std::uint32_t lo, hi;
+  ctx_.octree.Codes(root, 0, 0, 0, &lo, &hi);
+  return Culled(root, 0, 0, 0, lo, hi, st);
 }
 
 // Front to back: children in binary order of their coordinates flipped by the sign of the view
@@ -273,13 +269,7 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
   extent_b_.resize(levels);
   child_offset_.resize(levels);
   for (int l = 0; l < levels; ++l) {
-    const double half = 0.5 * static_cast<double>((std::int64_t{1} << l) * leaf_edge_);
-    double ea = margin_, eb = margin_;
-    for (int a = 0; a < 3; ++a) {
-      ea += std::fabs(view.inverse[0][a]) * half;
-      eb += std::fabs(view.inverse[1][a]) * half;
-    }
-    extent_a_[l] = ea, extent_b_[l] = eb;
+    FootprintHalfExtents(view, 0.5 * static_cast<double>((std::int64_t{1} << l) * leaf_edge_), margin_, &extent_a_[l], &extent_b_[l]);
     for (int oct = 0; oct < 8; ++oct) {
       const double step = l > 0 ? 0.5 * static_cast<double>((std::int64_t{1} << (l - 1)) * leaf_edge_) : 0;
       const Vec3 delta{((oct & 1) ? step : -step), (((oct >> 1) & 1) ? step : -step), ((oct >> 2) ? step : -step)};

@@ -58,9 +58,10 @@ class FrameWalk {
  private:
   void Visit(int level, std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, double tc, Tile& tile, Scratch<T>& sc,
              FrameStats& st) const;
-  bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, FrameStats& st) const;
-  // The same with the node's codes given (MinMaxOctree::ChildCodes reads a node's children's at once).
+  // Node (x, y, z) at `level` with its codes lo, hi (MinMaxOctree::ChildCodes reads a node's
+  // children's at once); RootCulled: the root's.
   bool Culled(int level, std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t lo, std::uint32_t hi, FrameStats& st) const;
+  bool RootCulled(FrameStats& st) const;
   void VisitFromEye(int level, std::int64_t x, std::int64_t y, std::int64_t z, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   bool FootprintSkipped(const Tile& tile, double a, double b, double ea, double eb, FrameStats& st) const;
   // Perspective: the box's footprint (the bounding rectangle of its corners' projections, the

@@ -13,9 +13,9 @@
 // only ones a walk enters away from the grid's faces and the clipping's cuts, and for those of
 // the octree's outer layer above it (which the walks enter where the grid's faces cut the
 // surface), up to a quarter of all leaves: a bit per leaf says which, a count per 64 leaves
-// finds its slot, and a slot holds two words of a bit per cube (bit i + e·(j + e·k): "not below", the net's top above the cull
-// threshold; "above", its bottom at or above the inside threshold) and the rows of cubes (bit
-// j + e·k) whose bits are known.
+// finds its slot, and a slot holds two words of a bit per cube (bit i + e·(j + e·k): "not
+// below", the net's top above the cull threshold; "above", its bottom at or above the inside
+// threshold) and the rows of cubes (bit j + e·k) whose bits are known.
 // A walk finds only the rows it needs (the object-order walk's rows with pending pixels); tiles
 // that find a row at the same time store the same bits, so the words take them by relaxed
 // fetch_or and the rows are published after them (release / acquire).

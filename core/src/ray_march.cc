@@ -45,11 +45,8 @@ RayMarch<T>::RayMarch(const FrameContext<T>& ctx)
     const int levels = octree.levels();
     extent_a_.resize(levels), extent_b_.resize(levels);
     for (int l = 0; l < levels; ++l) {
-      const double half = 0.5 * static_cast<double>(e << l);
-      double ea = 1e-3, eb = 1e-3;
-      for (int a = 0; a < 3; ++a) ea += std::fabs(ctx.view.inverse[0][a]) * half, eb += std::fabs(ctx.view.inverse[1][a]) * half;
-      extent_a_[l] = ea, extent_b_[l] = eb;
-      if (mask_level_ < 0 && 2 * std::min(ea, eb) >= 8) mask_level_ = l;
+      FootprintHalfExtents(ctx.view, 0.5 * static_cast<double>(e << l), kExactFootprintMargin, &extent_a_[l], &extent_b_[l]);
+      if (mask_level_ < 0 && 2 * std::min(extent_a_[l], extent_b_[l]) >= 8) mask_level_ = l;
     }
     if (mask_level_ < 0) mask_level_ = levels - 1;
   }

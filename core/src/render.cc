@@ -266,9 +266,8 @@ Result<Walk> ParseWalk(std::string_view name) { return internal::ParseEnum(kWalk
 Walk FrameWalkOf(const RenderOptions& o, const View& view) {
   if (o.walk != Walk::kAuto) return o.walk;
   if (o.rays == RayMode::kQuantized) return Walk::kCubes;
-  double width[2] = {0, 0};
-  for (int r = 0; r < 2; ++r)
-    for (int a = 0; a < 3; ++a) width[r] += std::fabs(view.inverse[r][a]);
+  double width[2];  // a unit cube's: the half extents of a box reaching one cube either side
+  FootprintHalfExtents(view, 1, 0, &width[0], &width[1]);
   // Perspective: at the middle of the depths the domain's bounding sphere spans.
   const double depth = view.perspective() ? std::max(0.5 * (view.t_near + view.t_far), 1e-300) : 1;
   const double threshold = BricksDecidePixels(o, view) ? kRayWalkBrickCubeArea : kRayWalkCubeArea;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -33,6 +34,22 @@ inline int LastCentre(double v, int lo, int hi) {
 struct PixelRect {
   int x0, x1, y0, y1;
 };
+
+// Exact rays' footprint margin, in pixels: the rounding of projected centres (far below 1e-3
+// pixel at any zoom the camera accepts), since a pixel's own ray crosses a box only where its
+// centre lies inside the box's projection.
+inline constexpr double kExactFootprintMargin = 1e-3;
+
+// A box's footprint half extents in pixels (orthographic): a box reaching `half` cubes either
+// side of its centre on every axis projects within its centre's projection ± Σ_a
+// |inverse[r][a]|·half on image axis r; widened here by margin.
+inline void FootprintHalfExtents(const View& view, double half, double margin, double* ea, double* eb) {
+  *ea = margin, *eb = margin;
+  for (int a = 0; a < 3; ++a) {
+    *ea += std::fabs(view.inverse[0][a]) * half;
+    *eb += std::fabs(view.inverse[1][a]) * half;
+  }
+}
 
 // The bounding rectangle {a0, a1, b0, b1}, in pixel coordinates, of a box's projected corners: a
 // convex box projects into their convex hull, so it holds every pixel centre whose ray meets the
