@@ -78,31 +78,6 @@ struct FrameContext {
       GatherSupport(volume, opt.filter, Local(0, ci), Local(1, cj), Local(2, ck), opt.iso, out);
     }
   }
-  // Asks for the cache lines of cube (ci, cj, ck)'s support ahead of Support: the image-order
-  // walk finds the next cube of each ray of a group first, so that the loads of their supports,
-  // far apart in the volume, overlap instead of each waiting for the one before.
-  void PrefetchSupport(std::int64_t ci, std::int64_t cj, std::int64_t ck) const {
-    const std::int64_t c[3] = {ci, cj, ck};
-    PrefetchSupports(c, c);
-  }
-  // Asks for the cache lines of the supports of cubes [c0, c1] (inclusive, per axis): the rows
-  // of samples they span, each from its first to its last sample.
-  void PrefetchSupports(const std::int64_t c0[3], const std::int64_t c1[3]) const {
-    const auto& d = volume.dims();
-    const std::int64_t bytes = static_cast<std::int64_t>(SampleBytes(volume.type()));
-    const int w = SupportWidth(opt.filter);
-    std::int64_t lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::clamp<std::int64_t>(SupportStart(opt.filter, Local(a, c0[a])), 0, d[a] - 1);
-      hi[a] = std::clamp<std::int64_t>(SupportStart(opt.filter, Local(a, c1[a])) + w - 1, 0, d[a] - 1);
-    }
-    for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-      for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
-        const std::uint8_t* row = volume.bytes() + bytes * d[0] * (y + d[1] * z);
-        for (std::int64_t x = lo[0] * bytes; x <= hi[0] * bytes; x += 64) __builtin_prefetch(row + x);
-        __builtin_prefetch(row + hi[0] * bytes);
-      }
-  }
   // The polynomial crossing works on C_n from the quantized rays' K tables.
   bool UsesK() const { return opt.crossing == Crossing::kPolynomial; }
 };

@@ -491,17 +491,6 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   st.work.cubes_culled += CountBits(needed_cubes & ~live_cubes);
   const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
   if (live == 0) return;
-  if (known) {
-    std::int64_t c0[3], c1[3];
-    int lo[3] = {e, e, e}, hi[3] = {-1, -1, -1};
-    for (std::uint64_t m = live_cubes; m != 0; m &= m - 1) {
-      const int w = std::countr_zero(m);
-      const int c[3] = {w & 3, (w >> 2) & 3, w >> 4};
-      for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
-    }
-    for (int a = 0; a < 3; ++a) c0[a] = first[a] + lo[a], c1[a] = first[a] + hi[a];
-    ctx_.PrefetchSupports(c0, c1);
-  }
   // Cube by cube, front to back, each with the pixels (of up to 64 at a time) whose rays may
   // cross it.
   std::uint64_t pixels_of[64];

@@ -299,11 +299,7 @@ std::uint64_t RayMarch<T>::InGridCubes(const std::int64_t leaf[3], int e) const 
 template <typename T>
 bool RayMarch<T>::FindNext(Cursor& c, Scratch<T>& sc) const {
   std::int64_t* q = c.next_cube;
-  const std::int64_t y = q[1], z = q[2];  // the ray's last cube (or -1 before its first)
-  if (!NextCube(c, q, sc)) return false;
-  // A step along x keeps the support's rows, whose lines the cube before loaded.
-  if (q[1] != y || q[2] != z) ctx_.PrefetchSupport(q[0], q[1], q[2]);
-  return true;
+  return NextCube(c, q, sc);
 }
 
 template <typename T>
@@ -395,8 +391,8 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
       }
     }
     if (active == 0) break;
-    // One pair per ray; a ray past the volume is a miss. Every ray's next cube first (its
-    // support's lines asked for), then the pairs.
+    // One pair per ray; a ray past the volume is a miss. Every ray's next cube first, then the
+    // pairs.
     for (int l = 0; l < active;) {
       if (FindNext(cursors[static_cast<std::size_t>(lane[l])], sc)) {
         ++l;

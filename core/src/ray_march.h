@@ -102,7 +102,7 @@ class RayMarch {
   void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
   bool NetCulled(const T* support) const;
-  // The ray's next cube into c.next_cube, its support's cache lines asked for; false past the end.
+  // The ray's next cube into c.next_cube; false past the end.
   bool FindNext(Cursor& c, Scratch<T>& sc) const;
   // Queues the ray's next pair (its cube's S, interval and segment): c.next_cube's, or a later
   // cube's where that one is culled or not crossed; false when it has none left.
