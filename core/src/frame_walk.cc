@@ -25,6 +25,7 @@ FrameWalk<T, kExperimental>::FrameWalk(const FrameContext<T>& ctx)
     cubes_[a] = ctx.place.cubes[a];
     flip_[a] = ctx.view.dir[a] < 0 ? 1 : 0;
   }
+  for (int o = 0; o < 8; ++o) child_order_[o] = FlippedOctant(o, flip_);
   iso_code_ = octree.IsoCode(opt.iso);
   leaf_edge_ = octree.leaf_edge();
   PCUBE_DCHECK((ctx.leaf_verdicts != nullptr) == KeepsLeafVerdicts(leaf_edge_));
@@ -134,7 +135,7 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
   std::uint32_t lo[8], hi[8];
   ctx_.octree.ChildCodes(level, x, y, z, lo, hi);
   for (int o = 0; o < 8; ++o) {
-    const int oct = FlippedOctant(o, flip_);
+    const int oct = child_order_[o];
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
     if (Culled(level - 1, cx, cy, cz, lo[oct], hi[oct], st)) continue;

@@ -119,6 +119,7 @@ class FrameWalk {
   HitWriter<T> hits_;
   std::int64_t cubes_[3];
   int flip_[3];
+  int child_order_[8];  // orthographic: the children's octants front to back (FlippedOctant of flip_)
   std::uint32_t iso_code_ = 0;
   int leaf_edge_ = 1;
   NetThresholds<T> net_;                        // bricked leaves: a cube's net range against iso
