@@ -95,7 +95,7 @@ struct Tile {
     ax0 = std::max(ax0, x0) - x0, ax1 = std::min(ax1, x1 - 1) - x0;
     ay0 = std::max(ay0, y0) - y0, ay1 = std::min(ay1, y1 - 1) - y0;
     if (ax0 > ax1 || ay0 > ay1) return true;  // nothing of it lies in the tile
-    if (ax0 / 64 == ax1 / 64) {  // one word per row (every footprint in a tile of ≤ 64 columns)
+    if (ax0 / 64 == ax1 / 64) {               // one word per row (every footprint in a tile of ≤ 64 columns)
       const int w = ax0 / 64, lo = ax0 % 64, hi = ax1 % 64;
       const std::uint64_t mask = (~std::uint64_t{0} >> (63 - hi)) & (~std::uint64_t{0} << lo);
       for (int y = ay0; y <= ay1; ++y)
