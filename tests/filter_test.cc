@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "pcube/filter.h"
 #include "pcube/kernel.h"
@@ -269,6 +270,43 @@ TEST(GatherSupport, TheByteTableGivesEveryCubesSupport) {
     ExpectByteSupportsAreGatherSupports<float>(f);
     ExpectByteSupportsAreGatherSupports<double>(f);
   }
+}
+
+// The gathers into a batch's lane write each cube's support at stride kCubeLanes, exactly as the
+// cube's own gathers give it, and nothing in the other lanes: every cube of a small grid (the
+// faces' clamped ones included), both filters and precisions, 8-bit and 16-bit samples.
+template <typename T>
+void ExpectLaneSupportsAreGatherSupports(Filter f, SampleType type) {
+  const Volume v = test::RandomVolume({7, 6, 5}, type, 0, 255, 43);
+  const double iso = 100.3;
+  T values[256];
+  for (int b = 0; b < 256; ++b) values[b] = static_cast<T>(static_cast<double>(b) - iso);
+  const auto& d = v.dims();
+  const int lane = 5;
+  for (std::int64_t k = 0; k < CubeCount(f, d[2]); ++k)
+    for (std::int64_t j = 0; j < CubeCount(f, d[1]); ++j)
+      for (std::int64_t i = 0; i < CubeCount(f, d[0]); ++i) {
+        std::vector<T> lanes(kLanesSize, T(-7));
+        if (type == SampleType::kUInt8) {
+          GatherByteSupportInLane(v, f, i, j, k, values, lanes.data() + lane);
+        } else {
+          GatherSupportInLane(v, f, i, j, k, iso, lanes.data() + lane);
+        }
+        T want[kSupport];
+        GatherSupport(v, f, i, j, k, iso, want);
+        for (int a = 0; a < kSupport; ++a)
+          for (int l = 0; l < kCubeLanes; ++l)
+            ASSERT_EQ(lanes[static_cast<std::size_t>(a * kCubeLanes + l)], l == lane ? want[a] : T(-7))
+                << "cube " << i << "," << j << "," << k << " slot " << a << " lane " << l;
+      }
+}
+
+TEST(GatherSupport, TheLaneGathersGiveEveryCubesSupportInItsLane) {
+  for (Filter f : {Filter::kQuadratic, Filter::kTrilinear})
+    for (SampleType type : {SampleType::kUInt8, SampleType::kUInt16}) {
+      ExpectLaneSupportsAreGatherSupports<float>(f, type);
+      ExpectLaneSupportsAreGatherSupports<double>(f, type);
+    }
 }
 
 }  // namespace

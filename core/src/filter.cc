@@ -1,6 +1,7 @@
 // Filter weights, support gathering and direct (eq. 1a) evaluation of the field.
 #include "pcube/filter.h"
 #include "pcube/internal/enum_names.h"
+#include "pcube/kernel.h"
 #include "support_gather.h"
 
 #include <algorithm>
@@ -29,7 +30,7 @@ namespace {
 // A cube's support in GatherSupport's layout, value(samples, index) giving each sample's P - iso:
 // row starts of the support, then three (or two) samples per row; the clamped indices make
 // border cubes repeat edge samples, as the field's definition asks.
-template <typename T, typename Sample, typename Value>
+template <std::ptrdiff_t stride, typename T, typename Sample, typename Value>
 void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p, const Value& value,
                 T* out) {
   const auto& d = v.dims();
@@ -42,15 +43,15 @@ void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std
   }
   for (int c = 0; c < 3; ++c) {
     for (int b = 0; b < 3; ++b) {
-      T* row = out + 3 * b + 9 * c;
+      T* row = out + (3 * b + 9 * c) * stride;
       if (b >= w || c >= w) {
-        row[0] = row[1] = row[2] = 0;
+        row[0] = row[stride] = row[2 * stride] = 0;
         continue;
       }
       const Sample* src = p + d[0] * (iy[b] + d[1] * iz[c]);
       row[0] = value(src, ix[0]);
-      row[1] = value(src, ix[1]);
-      row[2] = w == 3 ? value(src, ix[2]) : T(0);
+      row[stride] = value(src, ix[1]);
+      row[2 * stride] = w == 3 ? value(src, ix[2]) : T(0);
     }
   }
 }
@@ -58,7 +59,7 @@ void GatherRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std
 // A cube's support as GatherRows gives it, for a quadratic cube away from the grid's faces
 // (nearly every cube): its 3×3 rows of three samples read without clamped indices. Returns
 // false, writing nothing, for any other cube.
-template <typename T, typename Sample, typename Value>
+template <std::ptrdiff_t stride, typename T, typename Sample, typename Value>
 bool GatherInteriorRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const Sample* p,
                         const Value& value, T* out) {
   const auto& d = v.dims();
@@ -67,27 +68,45 @@ bool GatherInteriorRows(const Volume& v, Filter f, std::int64_t ci, std::int64_t
   for (int c = 0; c < 3; ++c)
     for (int b = 0; b < 3; ++b) {
       const Sample* row = first + d[0] * (b + d[1] * c);
-      T* o = out + 3 * b + 9 * c;
-      o[0] = value(row, 0), o[1] = value(row, 1), o[2] = value(row, 2);
+      T* o = out + (3 * b + 9 * c) * stride;
+      o[0] = value(row, 0), o[stride] = value(row, 1), o[2 * stride] = value(row, 2);
     }
   return true;
+}
+
+// The gathers with value a at out[a · stride].
+template <std::ptrdiff_t stride, typename T>
+void GatherSupportAt(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out) {
+  v.Visit([&](const auto* p) {
+    // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
+    auto value = [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); };
+    if (!GatherInteriorRows<stride>(v, f, ci, cj, ck, p, value, out)) GatherRows<stride>(v, f, ci, cj, ck, p, value, out);
+  });
+}
+template <std::ptrdiff_t stride, typename T>
+void GatherByteSupportAt(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
+  auto value = [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; };
+  if (!GatherInteriorRows<stride>(v, f, ci, cj, ck, v.bytes(), value, out))
+    GatherRows<stride>(v, f, ci, cj, ck, v.bytes(), value, out);
 }
 
 }  // namespace
 
 template <typename T>
 void GatherSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* out) {
-  v.Visit([&](const auto* p) {
-    // P - iso in double, then rounded once: exact for 8/16-bit data and float isovalues.
-    auto value = [iso](const auto* src, std::int64_t i) { return static_cast<T>(static_cast<double>(src[i]) - iso); };
-    if (!GatherInteriorRows(v, f, ci, cj, ck, p, value, out)) GatherRows(v, f, ci, cj, ck, p, value, out);
-  });
+  GatherSupportAt<1>(v, f, ci, cj, ck, iso, out);
 }
-
+template <typename T>
+void GatherSupportInLane(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, double iso, T* lane) {
+  GatherSupportAt<kCubeLanes>(v, f, ci, cj, ck, iso, lane);
+}
 template <typename T>
 void GatherByteSupport(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
-  auto value = [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; };
-  if (!GatherInteriorRows(v, f, ci, cj, ck, v.bytes(), value, out)) GatherRows(v, f, ci, cj, ck, v.bytes(), value, out);
+  GatherByteSupportAt<1>(v, f, ci, cj, ck, values, out);
+}
+template <typename T>
+void GatherByteSupportInLane(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* lane) {
+  GatherByteSupportAt<kCubeLanes>(v, f, ci, cj, ck, values, lane);
 }
 
 template <typename T>
@@ -131,8 +150,12 @@ template void ControlNetRange<double>(Filter, const double*, double*, double*);
 
 template void GatherSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, float*);
 template void GatherSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, double*);
+template void GatherSupportInLane<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, float*);
+template void GatherSupportInLane<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, double, double*);
 template void GatherByteSupport<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const float*, float*);
 template void GatherByteSupport<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const double*, double*);
+template void GatherByteSupportInLane<float>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const float*, float*);
+template void GatherByteSupportInLane<double>(const Volume&, Filter, std::int64_t, std::int64_t, std::int64_t, const double*, double*);
 
 std::int64_t CubeOf(Filter f, double p, std::int64_t n) {
   const std::int64_t cubes = CubeCount(f, n);

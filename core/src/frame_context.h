@@ -78,6 +78,14 @@ struct FrameContext {
       GatherSupport(volume, opt.filter, Local(0, ci), Local(1, cj), Local(2, ck), opt.iso, out);
     }
   }
+  // The same into a batch's lane (value a at lane[a · kCubeLanes]).
+  void SupportInLane(std::int64_t ci, std::int64_t cj, std::int64_t ck, T* lane) const {
+    if (byte_values != nullptr) {
+      GatherByteSupportInLane(volume, opt.filter, Local(0, ci), Local(1, cj), Local(2, ck), byte_values, lane);
+    } else {
+      GatherSupportInLane(volume, opt.filter, Local(0, ci), Local(1, cj), Local(2, ck), opt.iso, lane);
+    }
+  }
   // The polynomial crossing works on C_n from the quantized rays' K tables.
   bool UsesK() const { return opt.crossing == Crossing::kPolynomial; }
 };

@@ -83,9 +83,14 @@ struct PairBatch {
   }
   // The support of the last cube queued into its lane.
   void SetSupport(const T* p) {
+    T* lane = SupportLane();
+    for (int a = 0; a < kSupport; ++a) lane[a * kCubeLanes] = p[a];
+  }
+  // The last cube's lane: its support's value a at [a · kCubeLanes].
+  T* SupportLane() {
     const std::size_t l = cubes.size() - 1;
     PCUBE_DCHECK(l < static_cast<std::size_t>(kCubeLanes));
-    for (int a = 0; a < kSupport; ++a) support[a * kCubeLanes + l] = p[a];
+    return support + l;
   }
   // S of cube `lane` (one cube's layout) into its lane; its support out of its lane.
   void SetCoefficients(std::size_t lane, const T* cube_s) {

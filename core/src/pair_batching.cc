@@ -68,9 +68,7 @@ void PairBatcher<T>::SetSupport(const T* gathered, Scratch<T>& sc) const {
     return;
   }
   const typename PairBatch<T>::Cube& c = b.cubes.back();
-  T own[kSupport];
-  ctx_.Support(c.i, c.j, c.k, own);
-  b.SetSupport(own);
+  ctx_.SupportInLane(c.i, c.j, c.k, b.SupportLane());
 }
 
 template <typename T>
