@@ -75,7 +75,7 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
   for (int i = 0; i < 3; ++i) background_[i] = ToSrgb8(p.background[i]);
 }
 
-unsigned char FrameShader::Srgb(double x) const {
+[[gnu::always_inline]] inline unsigned char FrameShader::Srgb(double x) const {
   // Written so that NaN maps to 0: std::clamp passes NaN through, and a NaN cast to an index
   // is undefined (it crashed on a NaN normal).
   const double c = (x > 0 ? (x < 1 ? x : 1.0) : 0.0) * kSrgbTable;
