@@ -464,6 +464,9 @@ struct Way {
   // Odd iterations render at options.iso + iso_step: every frame at another isovalue than the
   // one before (what keeps per-isovalue state from frame to frame then gains nothing).
   double iso_step = 0;
+  // B only: rendered a second time right after the first, with the caches the first left
+  // (counters b_repeated_ms and repeated_ratio, of that frame over A's).
+  bool repeat = false;
 };
 // `make` gives the two ways when the row first runs: a large built-in volume is made (and its
 // octree built) only when its row is selected.
@@ -480,7 +483,7 @@ void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Wa
                                  // Warm-up: buffers, tables and workers exist.
                                  if (!RenderOrSkip(state, *a.renderer, a.options, *ea, &fa, nullptr, ka)) return;
                                  if (!RenderOrSkip(state, *b.renderer, b.options, *eb, &fb, nullptr, kb)) return;
-                                 std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b;
+                                 std::vector<double> ta, tb, ratio, inverse, tiles_a, tiles_b, tb_repeated, ratio_repeated;
                                  RenderOptions oa = a.options, ob = b.options;
                                  for (auto _ : state) {
                                    const bool odd = ta.size() % 2 == 0;  // the warm-up frames were at options.iso
@@ -489,6 +492,11 @@ void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Wa
                                    double ma = 0, mb = 0;
                                    if (!RenderOrSkip(state, *a.renderer, oa, *ea, &fa, &ma, ka)) return;
                                    if (!RenderOrSkip(state, *b.renderer, ob, *eb, &fb, &mb, kb)) return;
+                                   if (b.repeat) {
+                                     double mr = 0;
+                                     if (!RenderOrSkip(state, *b.renderer, ob, *eb, &fb, &mr, kb)) return;
+                                     tb_repeated.push_back(mr), ratio_repeated.push_back(mr / ma);
+                                   }
                                    ta.push_back(ma), tb.push_back(mb), ratio.push_back(mb / ma), inverse.push_back(ma / mb);
                                    tiles_a.push_back(fa.stats.traverse_ms + fa.stats.shade_ms);
                                    tiles_b.push_back(fb.stats.traverse_ms + fb.stats.shade_ms);
@@ -497,6 +505,10 @@ void RegisterAlternatingMade(const std::string& name, std::function<std::pair<Wa
                                  state.counters["b_ms"] = Median(tb);
                                  state.counters["ratio"] = Median(ratio);
                                  if (speedup) state.counters["speedup"] = Median(inverse);
+                                 if (b.repeat) {
+                                   state.counters["b_repeated_ms"] = Median(tb_repeated);
+                                   state.counters["repeated_ratio"] = Median(ratio_repeated);
+                                 }
                                  // The tiles' own time summed over the frame (traversal + shading, without the serial part).
                                  state.counters["a_tiles_ms"] = Median(tiles_a);
                                  state.counters["b_tiles_ms"] = Median(tiles_b);
@@ -528,7 +540,8 @@ void RegisterAlternating(const std::string& name, const Way& a, const Way& b, bo
 //   Alternating/roots/<scene>: A sampled roots (the paper's 16 steps), B exact roots (ratio: what
 //     never missing a thin surface costs);
 //   Alternating/pixels/<scene>: A 512², B 128² of the same view, also on ml:512 (ratio: the small frame's share,
-//     a frame should cost what its pixels cost, not its voxels);
+//     a frame should cost what its pixels cost, not its voxels; B is rendered twice, and
+//     repeated_ratio is the second 128² frame's share, its caches warm);
 //   Alternating/bound/<scene>/<kernel>: sampled roots, A without the Bernstein-bound skip, B with
 //     it (ratio: what deciding pairs by their bound saves, or costs, with the scalar reference and
 //     with the best kernel — README's reason for `--bound-skip auto`);
@@ -574,7 +587,9 @@ void RegisterAlternatingRows() {
       RegisterAlternating("Alternating/bound/" + scene.name + "/" + kernel, {renderer, unbounded, 1, volume, kernel},
                           {renderer, bounded, 1, volume, kernel});
   }
-  // Pixels, not voxels: the same view at 512² (A) and 128² (B); ratio is the small frame's share.
+  // Pixels, not voxels: the same view at 512² (A) and 128² (B); ratio is the small frame's share
+  // right after a 512² frame (the caches full of the large frame's buffers), repeated_ratio that
+  // of a 128² frame right after another.
   const Scene ml256{"ml:256", "", 0.5, {0, 1, 0}, {0, 0, 1}};
   for (const Scene& scene : {kHeadFace, kHeadSkull, kBrain, ml256}) {
     auto volume = LoadSceneVolume(scene.name, scene.file, "alternating");
@@ -582,7 +597,8 @@ void RegisterAlternatingRows() {
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
     const RenderOptions large = SceneOptions(scene, 512), small = SceneOptions(scene, 128);
-    RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume}, {renderer, small, 1, volume});
+    RegisterAlternating("Alternating/pixels/" + scene.name, {renderer, large, 1, volume},
+                        {renderer, small, 1, volume, "auto", 0, true});
   }
   // A built-in volume at 512³ (0.5 GB of float32, a 0.6 GB octree; about a minute to make),
   // made only when the row runs.
@@ -591,7 +607,8 @@ void RegisterAlternatingRows() {
     auto volume = LoadSceneVolume(ml512.name, ml512.file, "alternating");
     auto renderer = std::make_shared<Renderer>(*volume);
     renderer->BuildAcceleration(Filter::kQuadratic, RenderOptions().leaf_edge, BestKernels());
-    return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume}, Way{renderer, SceneOptions(ml512, 128), 1, volume});
+    return std::make_pair(Way{renderer, SceneOptions(ml512, 512), 1, volume},
+                          Way{renderer, SceneOptions(ml512, 128), 1, volume, "auto", 0, true});
   });
   const Scene scenes[] = {kMl, kHeadFace, kBrain};
   for (const Scene& scene : scenes) {
