@@ -297,14 +297,8 @@ std::uint64_t RayMarch<T>::InGridCubes(const std::int64_t leaf[3], int e) const 
 }
 
 template <typename T>
-bool RayMarch<T>::FindNext(Cursor& c, Scratch<T>& sc) const {
-  std::int64_t* q = c.next_cube;
-  return NextCube(c, q, sc);
-}
-
-template <typename T>
 bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
-  std::int64_t* q = c.next_cube;  // FindNext's cube, then each one after it (a `continue` takes the next)
+  std::int64_t* q = c.next_cube;  // the cube found for it, then each one after it (a `continue` takes the next)
   do {
     T support[kSupport];
     ctx_.Support(q[0], q[1], q[2], support);
@@ -394,7 +388,8 @@ void RayMarch<T>::RenderTile(Tile tile, Scratch<T>& sc, FrameStats& st) const {
     // One pair per ray; a ray past the volume is a miss. Every ray's next cube first, then the
     // pairs.
     for (int l = 0; l < active;) {
-      if (FindNext(cursors[static_cast<std::size_t>(lane[l])], sc)) {
+      Cursor& c = cursors[static_cast<std::size_t>(lane[l])];
+      if (NextCube(c, c.next_cube, sc)) {
         ++l;
       } else {
         leave(l);

@@ -72,7 +72,7 @@ class RayMarch {
     double sign[3] = {};  // step as a double
     int depth = 0;
     std::uint64_t live = 0;          // bricked leaves of ≤ 64 cubes: the verdicts of the leaf being crossed
-    std::int64_t next_cube[3] = {};  // FindNext's, then the last cube QueueNext met
+    std::int64_t next_cube[3] = {};  // the next cube found for the ray, then the last one QueueNext met
     // The ray's share of TraversalWork, added to the tile's when it leaves the group.
     std::int64_t nodes_visited = 0, nodes_culled = 0, cubes_culled = 0;
     struct Cell {
@@ -102,8 +102,6 @@ class RayMarch {
   void Retire(const Cursor& c, FrameStats& st) const;
   // Whether a cube of a bricked leaf is culled by its own control net (its support of P − iso).
   bool NetCulled(const T* support) const;
-  // The ray's next cube into c.next_cube; false past the end.
-  bool FindNext(Cursor& c, Scratch<T>& sc) const;
   // Queues the ray's next pair (its cube's S, interval and segment): c.next_cube's, or a later
   // cube's where that one is culled or not crossed; false when it has none left.
   bool QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const;
