@@ -1,7 +1,10 @@
 # pcube_simd: Highway kernels behind core's kernel interface, every target (foreach_target.h)
 # with run-time dispatch, and the registry that makes kernels by name (pcube/kernel_registry.h).
 find_package(hwy CONFIG REQUIRED)
-add_library(pcube_simd STATIC cube_kernel.cc kernel_registry.cc)
+add_library(pcube_simd STATIC cube_kernel.cc pixel_shading.cc kernel_registry.cc)
+# The shading's colours are the scalar reference's bit for bit only without fused multiply-adds
+# (pixel_shading.cc); the option is kept per function through link-time optimization.
+set_source_files_properties(pixel_shading.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_library(pcube::simd ALIAS pcube_simd)
 set_target_properties(pcube_simd PROPERTIES EXPORT_NAME simd)
 # include/: the installed API (kernel_registry.h); internal/: the per-target kernels, for the

@@ -19,6 +19,7 @@
 //                        each point's own cube).
 //   BrickNetRanges       the control-net ranges of a brick's cubes: vectors over the cubes
 //                        along x and their halved-net points, one axis at a time.
+//   ShadePixels          pixel_shading.cc: vectors over a row's pixels.
 
 // Sizeless vector types (SVE, RVV) cannot live in arrays, which these kernels use; pcube
 // targets x86 (and NEON) only.
@@ -909,6 +910,10 @@ void BrickNetRangesImpl(Filter f, int edge, const T* s, const std::uint8_t* rows
   }
 }
 
+// pixel_shading.cc (each target's own).
+void ShadePixelsImpl(const PixelShading& k, const std::uint8_t* HWY_RESTRICT hit, const float* HWY_RESTRICT normal,
+                     const float* HWY_RESTRICT t, std::size_t count, std::uint32_t* HWY_RESTRICT rgb);
+
 template <typename T>
 class HwyKernel final : public CubeKernel<T> {
  public:
@@ -950,6 +955,10 @@ class HwyKernel final : public CubeKernel<T> {
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     PCUBE_DCHECK(edge == 2 || edge == 4 || edge == 8);
     BrickNetRangesImpl(f, edge, samples, rows, scratch, lo, hi);
+  }
+  void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,
+                   std::uint32_t* rgb) const override {
+    ShadePixelsImpl(k, hit, normal, t, count, rgb);
   }
 };
 

@@ -148,6 +148,10 @@ class CountingKernel final : public CubeKernel<float> {
     nets_.fetch_add(1, std::memory_order_relaxed);
     ref_->BrickNetRanges(f, edge, samples, rows, scratch, lo, hi);
   }
+  void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,
+                   std::uint32_t* rgb) const override {
+    ref_->ShadePixels(k, hit, normal, t, count, rgb);
+  }
   int TakeNets() const { return nets_.exchange(0); }
 
  private:

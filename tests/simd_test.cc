@@ -800,6 +800,65 @@ TEST_P(SimdKernel, BrickNetRangesMatchTheReference) {
   CheckBrickNetRanges<double>(*Make<double>(GetParam()));
 }
 
+// A frame's pixels shaded by the kernel and by the scalar reference (ShadeStoredNormal), bit for
+// bit: random stored normals (any length, some zero, NaN or infinite), depths inside and
+// outside the view's range (some NaN), hit flags 0, 1 and caps, row lengths that leave every
+// kind of tail, unit and non-unit spacing, two views and shininesses.
+template <typename T>
+void CheckShadePixels(const CubeKernel<T>& k, const std::string& what) {
+  std::mt19937 rng(71);
+  std::normal_distribution<double> nd(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  int shaded = 0, specular = 0;
+  for (const auto& spacing : {std::array<double, 3>{1, 1, 1}, std::array<double, 3>{0.7, 1.3, 2.5}}) {
+    const Volume v({9, 11, 7}, SampleType::kFloat32, spacing);
+    CameraParams cam;
+    cam.dir = spacing[0] == 1 ? Vec3{0.2, 1, -0.3} : Vec3{-1, 0.4, 0.6};
+    auto view = MakeView(v, cam);
+    ASSERT_TRUE(view.ok()) << view.status().message();
+    ShadingParams p;
+    p.shininess = spacing[0] == 1 ? 24 : 2;  // 2: a highlight wide enough to reach surfaces the light is behind
+    const FrameShader shader(p, view.value());
+    const PixelShading& ps = shader.pixels();
+    // Short rows for every tail, then long ones.
+    std::vector<std::size_t> counts = {0, 1, 2, 3, 5, 7, 8, 9, 15, 16, 17, 31, 64, 67};
+    counts.insert(counts.end(), 8, 4096);
+    for (std::size_t count : counts) {
+      std::vector<std::uint8_t> hit(count);
+      std::vector<float> normal(3 * count), t(count);
+      for (std::size_t x = 0; x < count; ++x) {
+        const double kind = u(rng);
+        hit[x] = static_cast<std::uint8_t>(kind < 0.2 ? 0 : kind < 0.9 ? 1 : 2 + static_cast<int>(u(rng) * 5));
+        const double scale = u(rng) < 0.1 ? 0.0 : std::exp(4 * nd(rng));
+        for (int a = 0; a < 3; ++a) normal[3 * x + a] = static_cast<float>(scale * nd(rng));
+        if (u(rng) < 0.03) normal[3 * x + static_cast<int>(u(rng) * 3)] = static_cast<float>(u(rng) < 0.5 ? nan : -inf);
+        t[x] = static_cast<float>(view->t_near + (1.4 * u(rng) - 0.2) * (view->t_far - view->t_near));
+        if (u(rng) < 0.02) t[x] = static_cast<float>(nan);
+      }
+      std::vector<std::uint32_t> got(count + 1, 0xDEADBEEFu);
+      k.ShadePixels(ps, hit.data(), normal.data(), t.data(), count, got.data());
+      for (std::size_t x = 0; x < count; ++x) {
+        const std::uint32_t want = hit[x] == 1 ? ShadeStoredNormal(ps, &normal[3 * x], t[x]) : ps.background;
+        ASSERT_EQ(got[x], want) << what << ": pixel " << x << " of " << count << ", hit " << int(hit[x]) << ", normal "
+                                << normal[3 * x] << " " << normal[3 * x + 1] << " " << normal[3 * x + 2] << ", t " << t[x];
+        shaded += hit[x] == 1;
+        specular += hit[x] == 1 && (want & 0xFF) > 240;
+      }
+      EXPECT_EQ(got[count], 0xDEADBEEFu) << what << ": wrote past the row";
+    }
+  }
+  EXPECT_GT(shaded, 300);
+  EXPECT_GT(specular, 0) << "some pixels must reach the specular highlight for the check to see the power table";
+}
+
+TEST_P(SimdKernel, ShadePixelsMatchTheReferenceBitForBit) {
+  CheckShadePixels<float>(*Make<float>(GetParam()), GetParam().name + " float");
+  CheckShadePixels<double>(*Make<double>(GetParam()), GetParam().name + " double");
+}
+
+TEST(ScalarKernel, ShadePixelsAreTheReferences) { CheckShadePixels<float>(*MakeScalarKernel<float>(), "scalar float"); }
+
 TEST_P(SimdKernel, NameSaysTheTarget) {
   auto k = MakeKernel<float>(GetParam().name);
   ASSERT_TRUE(k.ok()) << k.status().message();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 
 #include "pcube/filter.h"
 #include "pcube/internal/debug_check.h"
@@ -107,45 +108,64 @@ Vec3 HitWriter<T>::TrilinearGradient(std::int64_t ci, std::int64_t cj, std::int6
 
 template <typename T>
 std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
-  return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame);
+  return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame, &ctx_.kernel);
 }
 
-std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame) {
-  const auto& sp = view.spacing;
-  const bool unit_spacing = sp[0] == 1 && sp[1] == 1 && sp[2] == 1;  // x / 1 is x: no division
-  const unsigned char* bg = shader.background();
+template <typename T>
+std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame,
+                         const CubeKernel<T>* kernel) {
+  const PixelShading& k = shader.pixels();
   std::int64_t hits = 0;
-  for (int py = y0; py < y1; ++py)
-    for (int px = x0; px < x1; ++px) {
-      const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
-      unsigned char* rgb = &frame.rgb[3 * p];
-      if (!frame.hit[p]) {
-        rgb[0] = bg[0], rgb[1] = bg[1], rgb[2] = bg[2];
-        continue;
-      }
-      ++hits;
-      // World-space gradient = index gradient / spacing; the outward normal points to lower values.
-      Vec3 n{};
-      double len = 0;
-      for (int i = 0; i < 3; ++i) {
-        n[i] = -static_cast<double>(frame.normal[3 * p + i]);
-        if (!unit_spacing) n[i] /= sp[i];
-        len += n[i] * n[i];
-      }
-      len = std::sqrt(len);
-      if (!(len > 0 && std::isfinite(len))) len = 1;
-      for (double& x : n) x /= len;
-      if (frame.hit[p] >= 2) CapNormal(view, frame.hit[p], px, py, &n);
-      if (view.perspective()) {  // two-sided against the pixel's own ray
+  if (view.perspective()) {  // two-sided against each pixel's own ray
+    for (int py = y0; py < y1; ++py)
+      for (int px = x0; px < x1; ++px) {
+        const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
+        unsigned char* rgb = &frame.rgb[3 * p];
+        if (!frame.hit[p]) {
+          std::memcpy(rgb, shader.background(), 3);
+          continue;
+        }
+        ++hits;
+        Vec3 n = StoredWorldNormal(k, &frame.normal[3 * p]);
+        CapNormal(view, frame.hit[p], px, py, &n);
         const Vec3 d = view.RayDirection(px, py);
-        Vec3 toward{-d[0] * sp[0], -d[1] * sp[1], -d[2] * sp[2]};
+        const Vec3 toward{-d[0] * k.spacing[0], -d[1] * k.spacing[1], -d[2] * k.spacing[2]};
         shader.ShadeHit(n, frame.t[p], rgb, &toward);
+      }
+    return hits;
+  }
+  // Orthographic: the kernel shades a row's pixels at a time (the reference where there is
+  // none); the caps (Frame::hit ≥ 2), whose normal is the cut's, one by one.
+  constexpr int kChunk = 64;
+  std::uint32_t packed[kChunk];
+  for (int py = y0; py < y1; ++py)
+    for (int c0 = x0; c0 < x1; c0 += kChunk) {
+      const int n = std::min(kChunk, x1 - c0);
+      const std::size_t p0 = static_cast<std::size_t>(py) * frame.width + c0;
+      const std::uint8_t* hit = &frame.hit[p0];
+      if (kernel != nullptr) {
+        kernel->ShadePixels(k, hit, &frame.normal[3 * p0], &frame.t[p0], static_cast<std::size_t>(n), packed);
       } else {
-        shader.ShadeHit(n, frame.t[p], rgb);
+        for (int x = 0; x < n; ++x)
+          packed[x] = hit[x] == 1 ? ShadeStoredNormal(k, &frame.normal[3 * (p0 + x)], frame.t[p0 + x]) : k.background;
+      }
+      unsigned char* rgb = &frame.rgb[3 * p0];
+      for (int x = 0; x < n; ++x) {
+        hits += hit[x] != 0;
+        if (hit[x] >= 2) {
+          Vec3 cap{};
+          CapNormal(view, hit[x], c0 + x, py, &cap);
+          shader.ShadeHit(cap, frame.t[p0 + x], rgb + 3 * x);
+          continue;
+        }
+        for (int c = 0; c < 3; ++c) rgb[3 * x + c] = static_cast<unsigned char>(packed[x] >> (8 * c));
       }
     }
   return hits;
 }
+
+template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<float>*);
+template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<double>*);
 
 // Frame::hit value of a hit at a cube's entry, at ray parameter t: the cap value of the surface
 // through which the pixel's ray enters the kept part of the domain (ray_clipping.h: 2 + axis for

@@ -84,6 +84,10 @@ class ScalarKernel final : public CubeKernel<T> {
   void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const override {
     BrickNetRangesRef(f, edge, samples, rows, scratch, lo, hi);
   }
+  void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,
+                   std::uint32_t* rgb) const override {
+    for (std::size_t x = 0; x < count; ++x) rgb[x] = hit[x] == 1 ? ShadeStoredNormal(k, normal + 3 * x, t[x]) : k.background;
+  }
 
  private:
   // The S of the cube in lane l of S in lanes.

@@ -40,65 +40,106 @@ unsigned char ToSrgb8(double x) {
   return static_cast<unsigned char>(std::lround(s * 255));
 }
 
-FrameShader::FrameShader(const ShadingParams& p, const View& view) : p_(p) {
-  for (int i = 0; i < 3; ++i) {
-    light_[i] = p.light[0] * view.right[i] + p.light[1] * view.up[i] - p.light[2] * view.forward[i];
-    view_[i] = -view.forward[i];
+namespace {
+
+// x clamped to [0, 1], NaN → 0: std::clamp passes NaN through, and a NaN cast to an index is
+// undefined (it crashed on a NaN normal).
+[[gnu::always_inline]] inline double Unit(double x) { return x > 0 ? (x < 1 ? x : 1.0) : 0.0; }
+
+// Blinn–Phong of a world-space unit normal n at ray parameter t, turned to `viewer`, packed
+// (PixelShading::background). Each kernel's ShadePixels does these operations in this order.
+[[gnu::always_inline]] inline std::uint32_t ShadePacked(const PixelShading& k, Vec3 n, double t, const Vec3& viewer) {
+  if (n[0] * viewer[0] + n[1] * viewer[1] + n[2] * viewer[2] < 0) n = {-n[0], -n[1], -n[2]};
+  const double diff = std::max(0.0, n[0] * k.light[0] + n[1] * k.light[1] + n[2] * k.light[2]);
+  const double nh = Unit(n[0] * k.half[0] + n[1] * k.half[1] + n[2] * k.half[2]);  // indexes pow
+  double spec = 0;
+  if (diff > 0) {
+    const double x = nh * PixelShading::kPow;
+    const int i = static_cast<int>(x);
+    spec = k.specular * (k.pow[i] + (x - i) * (k.pow[i + 1] - k.pow[i]));
   }
-  const double ln = std::sqrt(light_[0] * light_[0] + light_[1] * light_[1] + light_[2] * light_[2]);
-  for (double& x : light_) x /= ln > 0 ? ln : 1;
-  Vec3 h{light_[0] + view_[0], light_[1] + view_[1], light_[2] + view_[2]};
+  const double cue = 1 - k.depth_cue * Unit((t - k.t_near) * k.inv_depth);
+  std::uint32_t packed = 0;
+  for (int c = 0; c < 3; ++c) {
+    const double linear = cue * (k.material[c] * (k.ambient + k.diffuse * diff) + spec);
+    packed |= k.srgb[static_cast<int>(Unit(linear) * PixelShading::kSrgb)] << (8 * c);
+  }
+  return packed;
+}
+
+}  // namespace
+
+FrameShader::FrameShader(const ShadingParams& p, const View& view) {
+  Vec3 light{}, viewer{};
+  for (int i = 0; i < 3; ++i) {
+    light[i] = p.light[0] * view.right[i] + p.light[1] * view.up[i] - p.light[2] * view.forward[i];
+    viewer[i] = -view.forward[i];
+  }
+  const double ln = std::sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+  for (double& x : light) x /= ln > 0 ? ln : 1;
+  Vec3 h{light[0] + viewer[0], light[1] + viewer[1], light[2] + viewer[2]};
   const double hl = std::sqrt(h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
-  for (int i = 0; i < 3; ++i) half_[i] = hl > 0 ? h[i] / hl : 0;
-  t_near_ = view.t_near;
-  inv_depth_ = 1 / std::max(1e-12, view.t_far - view.t_near);
+  for (int i = 0; i < 3; ++i) {
+    k_.light[i] = light[i], k_.viewer[i] = viewer[i];
+    k_.half[i] = hl > 0 ? h[i] / hl : 0;
+    k_.spacing[i] = view.spacing[i];
+    k_.material[i] = p.material[i];
+  }
+  k_.unit_spacing = view.spacing[0] == 1 && view.spacing[1] == 1 && view.spacing[2] == 1;
+  k_.t_near = view.t_near;
+  k_.inv_depth = 1 / std::max(1e-12, view.t_far - view.t_near);
+  k_.ambient = p.ambient, k_.diffuse = p.diffuse, k_.specular = p.specular, k_.depth_cue = p.depth_cue;
   // The tables take thousands of pow calls to build, serial work at the start of a frame: the
   // sRGB table is built once, the power table once per shininess and thread.
-  static const std::array<unsigned char, kSrgbTable + 1> srgb = [] {
-    std::array<unsigned char, kSrgbTable + 1> table{};
-    for (int i = 0; i <= kSrgbTable; ++i) table[i] = ToSrgb8((i + 0.5) / kSrgbTable);
+  static const std::array<std::uint32_t, PixelShading::kSrgb + 1> srgb = [] {
+    std::array<std::uint32_t, PixelShading::kSrgb + 1> table{};
+    for (int i = 0; i <= PixelShading::kSrgb; ++i) table[i] = ToSrgb8((i + 0.5) / PixelShading::kSrgb);
     table[0] = ToSrgb8(0);
     return table;
   }();
-  srgb_ = srgb.data();
+  k_.srgb = srgb.data();
   struct PowTable {
     double shininess = std::numeric_limits<double>::quiet_NaN();
-    float value[kPowTable + 2];
+    float value[PixelShading::kPow + 2];
   };
   thread_local PowTable powers;
   if (!(powers.shininess == p.shininess)) {
-    for (int i = 0; i <= kPowTable + 1; ++i)
-      powers.value[i] = static_cast<float>(std::pow(std::min(1.0, double(i) / kPowTable), p.shininess));
+    for (int i = 0; i <= PixelShading::kPow + 1; ++i)
+      powers.value[i] = static_cast<float>(std::pow(std::min(1.0, double(i) / PixelShading::kPow), p.shininess));
     powers.shininess = p.shininess;
   }
   std::memcpy(pow_, powers.value, sizeof(pow_));
-  for (int i = 0; i < 3; ++i) background_[i] = ToSrgb8(p.background[i]);
-}
-
-[[gnu::always_inline]] inline unsigned char FrameShader::Srgb(double x) const {
-  // Written so that NaN maps to 0: std::clamp passes NaN through, and a NaN cast to an index
-  // is undefined (it crashed on a NaN normal).
-  const double c = (x > 0 ? (x < 1 ? x : 1.0) : 0.0) * kSrgbTable;
-  return srgb_[static_cast<int>(c)];
+  k_.pow = pow_;
+  k_.background = 0;
+  for (int i = 0; i < 3; ++i) {
+    background_[i] = ToSrgb8(p.background[i]);
+    k_.background |= std::uint32_t{background_[i]} << (8 * i);
+  }
 }
 
 void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb, const Vec3* toward_viewer) const {
-  Vec3 nn = n;
-  const Vec3& viewer = toward_viewer != nullptr ? *toward_viewer : view_;
-  if (nn[0] * viewer[0] + nn[1] * viewer[1] + nn[2] * viewer[2] < 0) nn = {-n[0], -n[1], -n[2]};
-  const double diff = std::max(0.0, nn[0] * light_[0] + nn[1] * light_[1] + nn[2] * light_[2]);
-  const double dot_half = nn[0] * half_[0] + nn[1] * half_[1] + nn[2] * half_[2];
-  const double nh = dot_half > 0 ? (dot_half < 1 ? dot_half : 1.0) : 0.0;  // NaN → 0: it indexes pow_
-  double spec = 0;
-  if (diff > 0) {
-    const double x = nh * kPowTable;
-    const int i = static_cast<int>(x);
-    spec = p_.specular * (pow_[i] + (x - i) * (pow_[i + 1] - pow_[i]));
+  const Vec3 viewer = toward_viewer != nullptr ? *toward_viewer : Vec3{k_.viewer[0], k_.viewer[1], k_.viewer[2]};
+  const std::uint32_t packed = ShadePacked(k_, n, t, viewer);
+  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
+}
+
+Vec3 StoredWorldNormal(const PixelShading& k, const float* normal) {
+  // World-space gradient = index gradient / spacing; the outward normal points to lower values.
+  Vec3 n{};
+  double len = 0;
+  for (int i = 0; i < 3; ++i) {
+    n[i] = -static_cast<double>(normal[i]);
+    if (!k.unit_spacing) n[i] /= k.spacing[i];
+    len += n[i] * n[i];
   }
-  const double d = (t - t_near_) * inv_depth_;
-  const double depth = d > 0 ? (d < 1 ? d : 1.0) : 0.0;
-  const double cue = 1 - p_.depth_cue * depth;
-  for (int i = 0; i < 3; ++i) rgb[i] = Srgb(cue * (p_.material[i] * (p_.ambient + p_.diffuse * diff) + spec));
+  len = std::sqrt(len);
+  if (!(len > 0 && std::isfinite(len))) len = 1;
+  for (double& x : n) x /= len;
+  return n;
+}
+
+std::uint32_t ShadeStoredNormal(const PixelShading& k, const float* normal, float t) {
+  return ShadePacked(k, StoredWorldNormal(k, normal), t, {k.viewer[0], k.viewer[1], k.viewer[2]});
 }
 
 }  // namespace pcube

@@ -30,6 +30,7 @@
 #include "pcube/status.h"
 
 #include "pcube/filter.h"
+#include "pcube/shading.h"
 
 namespace pcube {
 
@@ -142,6 +143,14 @@ class CubeKernel {
   // need not be valid) — a walk asks for the rows with a pending pixel and gathers only their
   // samples.
   virtual void BrickNetRanges(Filter f, int edge, const T* samples, const std::uint8_t* rows, T* scratch, T* lo, T* hi) const = 0;
+
+  // The shading of `count` pixels of an orthographic frame (FrameShader, shading.h; the same
+  // for either T): pixel x with hit[x] = 1 from its stored normal normal[3x..3x+2] and t[x],
+  // the bits ShadeStoredNormal gives, the others k.background (a cap, hit ≥ 2, is shaded by
+  // its cut's normal instead: the caller's); rgb[x] receives it packed (r | g << 8 | b << 16).
+  // Any normal and t give a colour (NaN and infinities included).
+  virtual void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,
+                           std::uint32_t* rgb) const = 0;
 };
 
 // Values of scratch BrickNetRanges needs: first the halved net's x points of every sample row

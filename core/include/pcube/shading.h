@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "pcube/camera.h"
 
@@ -21,26 +22,52 @@ std::array<double, 3> Shade(const ShadingParams& p, const View& view, const Vec3
 // Linear [0,1] → 8-bit sRGB (exact formula).
 unsigned char ToSrgb8(double linear);
 
+// A frame's shading constants and tables (FrameShader), as the kernels' ShadePixels
+// (kernel.h) reads them: world-space unit vectors towards the light, the viewer and their half
+// vector; the depth cue's (t − t_near)·inv_depth; the tables of x^shininess at x = i / kPow
+// (i = 0 … kPow + 1) and of 8-bit sRGB at (i + ½) / kSrgb (0 at i = 0; i = 0 … kSrgb), one
+// channel value per 32-bit entry; the background packed as a pixel is (r | g << 8 | b << 16).
+struct PixelShading {
+  static constexpr int kSrgb = 4096, kPow = 1024;
+  double light[3], viewer[3], half[3];
+  double spacing[3];
+  bool unit_spacing;  // spacing 1 on every axis: no division
+  double t_near, inv_depth;
+  double ambient, diffuse, specular, depth_cue;
+  double material[3];
+  const float* pow;
+  const std::uint32_t* srgb;
+  std::uint32_t background;
+};
+
 // The same shading for a whole frame, with the per-frame constants (light and half vectors,
 // background colour) computed once and table look-ups for the specular power and the sRGB
 // curve: agrees with Shade + ToSrgb8 within one 8-bit step.
 class FrameShader {
  public:
   FrameShader(const ShadingParams& p, const View& view);
+  FrameShader(const FrameShader&) = delete;  // its PixelShading points into it
+  FrameShader& operator=(const FrameShader&) = delete;
   // toward_viewer (world space, any length): the side the normal is turned to (two-sided
   // shading); by default the camera's, −forward (perspective frames pass each pixel's −ray).
   void ShadeHit(const Vec3& normal_world, double t, unsigned char* rgb, const Vec3* toward_viewer = nullptr) const;
   const unsigned char* background() const { return background_; }
+  // The constants and tables (pointing into this shader) a kernel's ShadePixels reads.
+  const PixelShading& pixels() const { return k_; }
 
  private:
-  static constexpr int kSrgbTable = 4096, kPowTable = 1024;
-  unsigned char Srgb(double linear) const;
-  ShadingParams p_;
-  Vec3 light_{}, view_{}, half_{};
-  double t_near_ = 0, inv_depth_ = 0;
+  PixelShading k_;
   unsigned char background_[3];
-  const unsigned char* srgb_;  // the sRGB curve, one table per process (it has no parameters)
-  float pow_[kPowTable + 2];   // x^shininess, rebuilt only when the shininess changes (per thread)
+  float pow_[PixelShading::kPow + 2];  // x^shininess, rebuilt only when the shininess changes (per thread)
 };
+
+// A hit's world-space outward unit normal from the one a frame stores (its normal AOV, the
+// gradient's direction): negated, divided by the spacing, normalized (left undivided where its
+// length is zero or not finite).
+Vec3 StoredWorldNormal(const PixelShading& k, const float* normal);
+// What FrameShader::ShadeHit writes for a pixel of an orthographic frame with that normal and ray
+// parameter t, packed as PixelShading::background: the scalar reference of the kernels'
+// ShadePixels.
+std::uint32_t ShadeStoredNormal(const PixelShading& k, const float* normal, float t);
 
 }  // namespace pcube
