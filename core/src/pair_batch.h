@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "pcube/filter.h"
@@ -24,6 +25,26 @@
 #include "pcube/kernel.h"
 
 namespace pcube {
+
+// A column of a batch's pairs: values without a size of their own (PairBatch keeps it), grown
+// by the batch, never shrunk.
+template <typename V>
+class Column {
+ public:
+  V& operator[](std::size_t i) { return values_[i]; }
+  const V& operator[](std::size_t i) const { return values_[i]; }
+  V* data() { return values_.get(); }
+  const V* data() const { return values_.get(); }
+  // Room for `capacity` values, the first `keep` kept.
+  void Resize(std::size_t capacity, std::size_t keep) {
+    auto grown = std::make_unique_for_overwrite<V[]>(capacity);
+    std::copy_n(values_.get(), keep, grown.get());
+    values_ = std::move(grown);
+  }
+
+ private:
+  std::unique_ptr<V[]> values_;
+};
 
 template <typename T>
 struct PairBatch {
@@ -42,18 +63,19 @@ struct PairBatch {
   // so that the lanes past the batch's cubes, which a kernel may compute too, hold finite values.
   alignas(64) T support[kLanesSize] = {};
   alignas(64) T s[kLanesSize] = {};
-  // Per pair, in walk order:
-  std::vector<std::int32_t> pixel;  // frame pixel
-  std::vector<std::int32_t> cube;   // index into cubes: its lane
-  std::vector<double> s0, s1;       // the ray's parameter interval in the cube, relative to tc
-  std::vector<Segment<T>> segment;  // exact rays: the ray's segment in the cube (eq. 2)
+  // Per pair, in walk order, the first size() of each column (Column: one capacity for all, so
+  // that queueing a pair checks it once):
+  Column<std::int32_t> pixel;  // frame pixel
+  Column<std::int32_t> cube;   // index into cubes: its lane
+  Column<double> s0, s1;       // the ray's parameter interval in the cube, relative to tc
+  Column<Segment<T>> segment;  // exact rays: the ray's segment in the cube (eq. 2)
   // C_n, kRayCoefficients a pair (crossings found per batch), and the first crossing in [0, 1] of
   // each pair's interval, < 0 for none: the first size() pairs' are the batch's. Grown, never
   // cleared (GrowTo), since the kernels write every value the batch reads.
   std::vector<T> c;
   std::vector<T> tau;
 
-  std::size_t size() const { return pixel.size(); }
+  std::size_t size() const { return size_; }
   // Whether the batch is to be written now, its last cube having queued `last_pairs` pairs. The
   // batch's kernel calls cost by the vector: S one vector of kCubeLanes cubes however many it
   // holds, the roots one per kVectorPairs pairs. So it waits until its cubes fill the S lanes
@@ -66,20 +88,17 @@ struct PairBatch {
   bool Full(std::size_t last_pairs) const {
     return cubes.size() >= static_cast<std::size_t>(kCubeLanes) || size() >= kFlushPairs || last_pairs >= kVectorPairs;
   }
-  // Queues a pair: its pixel, its cube (an index into cubes) and its interval.
-  void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to) {
-    pixel.push_back(at_pixel);
-    cube.push_back(of_cube);
-    s0.push_back(from);
-    s1.push_back(to);
+  // Queues a pair: its pixel, its cube (an index into cubes) and its interval; with its ray's
+  // segment, or without one (the quantized rays' K tables: the crossing reads no segment).
+  void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to, const Segment<T>& ray) {
+    const std::size_t r = Slot();
+    Set(r, at_pixel, of_cube, from, to);
+    segment[r] = ray;
   }
+  void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to) { Set(Slot(), at_pixel, of_cube, from, to); }
   void Clear() {
     cubes.clear();
-    pixel.clear();
-    cube.clear();
-    s0.clear();
-    s1.clear();
-    segment.clear();
+    size_ = 0;
   }
   // The support of the last cube queued into its lane.
   void SetSupport(const T* p) {
@@ -103,6 +122,21 @@ struct PairBatch {
   static void GrowTo(std::vector<T>& v, std::size_t n) {
     if (v.size() < n) v.resize(std::max(n, 2 * v.size()));
   }
+
+ private:
+  // The next pair's place in the columns.
+  std::size_t Slot() {
+    if (size_ == capacity_) [[unlikely]] {
+      capacity_ = std::max<std::size_t>(4 * kFlushPairs, 2 * capacity_);
+      pixel.Resize(capacity_, size_), cube.Resize(capacity_, size_), s0.Resize(capacity_, size_), s1.Resize(capacity_, size_);
+      segment.Resize(capacity_, size_);
+    }
+    return size_++;
+  }
+  void Set(std::size_t r, std::int32_t at_pixel, std::int32_t of_cube, double from, double to) {
+    pixel[r] = at_pixel, cube[r] = of_cube, s0[r] = from, s1[r] = to;
+  }
+  std::size_t size_ = 0, capacity_ = 0;
 };
 
 }  // namespace pcube

@@ -106,11 +106,11 @@ void PairBatcher<T>::QueueQuantized(double ac, double bc, std::int32_t cube, con
     const auto p = static_cast<std::int32_t>(py * width + px);
     if (ctx_.frame.hit[p]) continue;
     const auto& ray = q.ray(e->ray);
-    b.Add(p, cube, ray.s0, ray.s1);
     if (ctx_.UsesK()) {
+      b.Add(p, cube, ray.s0, ray.s1);
       sc.k.push_back(q.K(e->ray));
     } else {
-      b.segment.push_back(ray.segment);
+      b.Add(p, cube, ray.s0, ray.s1, ray.segment);
     }
   }
 }
@@ -140,8 +140,7 @@ template <typename T>
   Segment<T> seg;
   if (!OrthographicPair(rays_, ctx_.view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) return;
   PCUBE_DCHECK(s0 <= s1);
-  sc.batch.Add(p, cube, s0, s1);
-  sc.batch.segment.push_back(seg);
+  sc.batch.Add(p, cube, s0, s1, seg);
 }
 
 // Each pixel's own ray from the eye against the cube (pair_segment.h).
@@ -159,8 +158,7 @@ void PairBatcher<T>::QueueFromEye(const Vec3& centre, const PixelRect& rect, std
       double s0, s1;
       Segment<T> seg;
       if (!EyePair(view, ctx_.kept, q, d, &s0, &s1, &seg)) continue;
-      b.Add(p, cube, s0, s1);
-      b.segment.push_back(seg);
+      b.Add(p, cube, s0, s1, seg);
     }
 }
 

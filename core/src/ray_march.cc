@@ -323,12 +323,11 @@ bool RayMarch<T>::QueueNext(Cursor& c, Scratch<T>& sc, FrameStats& st) const {
       continue;
     }
     PairBatch<T>& b = sc.batch;
-    b.Add(c.pixel, static_cast<std::int32_t>(b.cubes.size()), s0, s1);
+    b.Add(c.pixel, static_cast<std::int32_t>(b.cubes.size()), s0, s1, seg);
     b.cubes.emplace_back();
     typename PairBatch<T>::Cube& cube = b.cubes.back();
     cube.i = q[0], cube.j = q[1], cube.k = q[2], cube.tc = tc;
     b.SetSupport(support);
-    b.segment.push_back(seg);
     crossings_.Cube(1, sc, st);
     st.work.cubes_visited++;
     return true;
