@@ -18,6 +18,7 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
   Frame& frame = ctx_.frame;
   const View& view = ctx_.view;
   const int width = frame.width;
+  const double inv_width = 1.0 / width;
   const bool quadratic = ctx_.opt.filter == Filter::kQuadratic;
   // The quadratic filter's normals a chunk of hits at a time, each hit in its own cube (the
   // kernel's lanes hold the hits); every other buffer is written as the hit is found.
@@ -35,10 +36,16 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
     const auto& cube = b.cubes[static_cast<std::size_t>(b.cube[r])];
     const double s0 = b.s0[r], s1 = b.s1[r];
     const double t = cube.tc + s0 + tau * (s1 - s0);
-    const int px = p % width, py = p / width;
+    // p's row without an integer division: (p + ½)/width lies at least ½/width from the
+    // integers, far beyond the product's rounding for any frame that fits in memory.
+    const int py = static_cast<int>((static_cast<double>(p) + 0.5) * inv_width), px = p - py * width;
+    PCUBE_DCHECK(px == p % width && py == p / width);
     const Vec3 pos = view.RayPoint(px, py, t);
     const Vec3 centre = ctx_.Centre(cube.i, cube.j, cube.k);
-    Point3<T> local;
+    // The quadratic filter's local point straight into the pending chunk (a copy of a point
+    // just stored as three values would wait for the stores).
+    Point3<T> own;
+    Point3<T>& local = quadratic ? pending.local[pending.size] : own;
     for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
     frame.hit[p] = tau == 0 ? HitFlag(px, py, t) : 1;
     tile.MarkHit(px, py);
@@ -51,7 +58,6 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
     }
     pending.pixel[pending.size] = p;
     pending.lane[pending.size] = b.cube[r];
-    pending.local[pending.size] = local;
     if (++pending.size == PendingNormals::kChunk) WriteNormals(b, pending);
   }
   WriteNormals(b, pending);
