@@ -28,8 +28,7 @@ void PairCrossings<T>::Polynomials(const T* s, std::size_t n, const Scratch<T>& 
 }
 
 template <typename T>
-void PairCrossings<T>::Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const {
-  if (in_lanes_) return;  // S and C wait for the batch (Flush)
+void PairCrossings<T>::PerCube(std::size_t n, Scratch<T>& sc, FrameStats& st) const {
   PairBatch<T>& b = sc.batch;
   const std::size_t first = b.size() - n, cube = b.cubes.size() - 1;
   T support[kSupport], s[kSupport];

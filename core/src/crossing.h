@@ -26,13 +26,16 @@ class PairCrossings {
   // The part of the crossings done per cube (nothing where S and C wait for the batch): its n
   // pairs, the last ones of the slot's batch, from the batch's last cube's support, the pairs'
   // segments and the slot's per-cube K tables.
-  void Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const;
+  void Cube(std::size_t n, Scratch<T>& sc, FrameStats& st) const {
+    if (!in_lanes_) PerCube(n, sc, st);  // inline: on every cube's path, mostly nothing to do
+  }
   // Whether the crossings wait for a full batch (Flush); otherwise Cube found them.
   bool Batched() const { return batched_; }
   // The batch's S and C_n where they wait for it, then the roots of its C_n (when Batched()).
   void Flush(PairBatch<T>& b) const;
 
  private:
+  void PerCube(std::size_t n, Scratch<T>& sc, FrameStats& st) const;
   void BoundedSampledCrossings(const T* s, std::size_t n, Scratch<T>& sc, const Segment<T>* seg, T* tau, FrameStats& st) const;
   void Polynomials(const T* s, std::size_t n, const Scratch<T>& sc, const Segment<T>* seg, T* c) const;
 
