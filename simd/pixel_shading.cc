@@ -1,6 +1,6 @@
 // The kernels' ShadePixels (core/include/pcube/kernel.h): an orthographic frame's Blinn–Phong
 // shading (FrameShader, shading.h), vectors over a row's pixels in double, compiled once per
-// target through foreach_target.h. The scalar reference is ShadeStoredNormal: the same
+// target through foreach_target.h. The scalar reference is ShadePixelRef: the same
 // operations in the same order, with its NaN-safe clamps as compares and selects, so the same
 // bits. This file is compiled without contraction (simd/CMakeLists.txt): a multiply and an add
 // fused into one rounding, where the reference rounds twice, would give the reference's colours
@@ -17,7 +17,7 @@
 #define HWY_TARGET_INCLUDE "pixel_shading.cc"
 #include "hwy/foreach_target.h"  // IWYU pragma: keep
 #include "hwy/highway.h"
-#include "pcube/shading.h"
+#include "pcube/internal/kernel_reference.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace pcube::simd {
@@ -27,7 +27,7 @@ namespace hn = hwy::HWY_NAMESPACE;
 using D = hn::ScalableTag<double>;
 using V = hn::Vec<D>;
 
-// x > 0 ? (x < 1 ? x : 1) : 0, so NaN → 0 (shading.cc's Unit).
+// x > 0 ? (x < 1 ? x : 1) : 0, so NaN → 0 (kernel_reference.h's UnitClamped).
 HWY_INLINE V Unit(D d, V x) {
   const V one = hn::Set(d, 1.0);
   return hn::IfThenElseZero(hn::Gt(x, hn::Zero(d)), hn::IfThenElse(hn::Lt(x, one), x, one));
@@ -92,7 +92,7 @@ void ShadePixelsImpl(const PixelShading& k, const std::uint8_t* HWY_RESTRICT hit
   const std::size_t n = hn::Lanes(D());
   std::size_t x = 0;
   for (; x + n <= count; x += n) ShadeVector(k, hit + x, normal + 3 * x, t + x, rgb + x);
-  for (; x < count; ++x) rgb[x] = hit[x] == 1 ? ShadeStoredNormal(k, normal + 3 * x, t[x]) : k.background;  // the reference's bits
+  for (; x < count; ++x) rgb[x] = hit[x] == 1 ? ShadePixelRef(k, normal + 3 * x, t[x]) : k.background;  // the reference's bits
 }
 
 }  // namespace HWY_NAMESPACE

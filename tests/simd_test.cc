@@ -800,7 +800,7 @@ TEST_P(SimdKernel, BrickNetRangesMatchTheReference) {
   CheckBrickNetRanges<double>(*Make<double>(GetParam()));
 }
 
-// A frame's pixels shaded by the kernel and by the scalar reference (ShadeStoredNormal), bit for
+// A frame's pixels shaded by the kernel and by the scalar reference (ShadePixelRef), bit for
 // bit: random stored normals (any length, some zero, NaN or infinite), depths inside and
 // outside the view's range (some NaN), hit flags 0, 1 and caps, row lengths that leave every
 // kind of tail, unit and non-unit spacing, two views and shininesses.
@@ -839,7 +839,7 @@ void CheckShadePixels(const CubeKernel<T>& k, const std::string& what) {
       std::vector<std::uint32_t> got(count + 1, 0xDEADBEEFu);
       k.ShadePixels(ps, hit.data(), normal.data(), t.data(), count, got.data());
       for (std::size_t x = 0; x < count; ++x) {
-        const std::uint32_t want = hit[x] == 1 ? ShadeStoredNormal(ps, &normal[3 * x], t[x]) : ps.background;
+        const std::uint32_t want = hit[x] == 1 ? ShadePixelRef(ps, &normal[3 * x], t[x]) : ps.background;
         ASSERT_EQ(got[x], want) << what << ": pixel " << x << " of " << count << ", hit " << int(hit[x]) << ", normal "
                                 << normal[3 * x] << " " << normal[3 * x + 1] << " " << normal[3 * x + 2] << ", t " << t[x];
         shaded += hit[x] == 1;

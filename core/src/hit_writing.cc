@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "pcube/filter.h"
+#include "pcube/internal/kernel_reference.h"
 #include "pcube/internal/debug_check.h"
 
 namespace pcube {
@@ -153,7 +154,7 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
         kernel->ShadePixels(k, hit, &frame.normal[3 * p0], &frame.t[p0], static_cast<std::size_t>(n), packed);
       } else {
         for (int x = 0; x < n; ++x)
-          packed[x] = hit[x] == 1 ? ShadeStoredNormal(k, &frame.normal[3 * (p0 + x)], frame.t[p0 + x]) : k.background;
+          packed[x] = hit[x] == 1 ? ShadePixelRef(k, &frame.normal[3 * (p0 + x)], frame.t[p0 + x]) : k.background;
       }
       unsigned char* rgb = &frame.rgb[3 * p0];
       for (int x = 0; x < n; ++x) {

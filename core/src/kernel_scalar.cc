@@ -86,7 +86,7 @@ class ScalarKernel final : public CubeKernel<T> {
   }
   void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,
                    std::uint32_t* rgb) const override {
-    for (std::size_t x = 0; x < count; ++x) rgb[x] = hit[x] == 1 ? ShadeStoredNormal(k, normal + 3 * x, t[x]) : k.background;
+    for (std::size_t x = 0; x < count; ++x) rgb[x] = hit[x] == 1 ? ShadePixelRef(k, normal + 3 * x, t[x]) : k.background;
   }
 
  private:

@@ -1,6 +1,8 @@
 // Blinn–Phong shading with a directional light fixed to the camera, and depth cueing.
 #include "pcube/shading.h"
 
+#include "pcube/internal/kernel_reference.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -39,35 +41,6 @@ unsigned char ToSrgb8(double x) {
   const double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
   return static_cast<unsigned char>(std::lround(s * 255));
 }
-
-namespace {
-
-// x clamped to [0, 1], NaN → 0: std::clamp passes NaN through, and a NaN cast to an index is
-// undefined (it crashed on a NaN normal).
-[[gnu::always_inline]] inline double Unit(double x) { return x > 0 ? (x < 1 ? x : 1.0) : 0.0; }
-
-// Blinn–Phong of a world-space unit normal n at ray parameter t, turned to `viewer`, packed
-// (PixelShading::background). Each kernel's ShadePixels does these operations in this order.
-[[gnu::always_inline]] inline std::uint32_t ShadePacked(const PixelShading& k, Vec3 n, double t, const Vec3& viewer) {
-  if (n[0] * viewer[0] + n[1] * viewer[1] + n[2] * viewer[2] < 0) n = {-n[0], -n[1], -n[2]};
-  const double diff = std::max(0.0, n[0] * k.light[0] + n[1] * k.light[1] + n[2] * k.light[2]);
-  const double nh = Unit(n[0] * k.half[0] + n[1] * k.half[1] + n[2] * k.half[2]);  // indexes pow
-  double spec = 0;
-  if (diff > 0) {
-    const double x = nh * PixelShading::kPow;
-    const int i = static_cast<int>(x);
-    spec = k.specular * (k.pow[i] + (x - i) * (k.pow[i + 1] - k.pow[i]));
-  }
-  const double cue = 1 - k.depth_cue * Unit((t - k.t_near) * k.inv_depth);
-  std::uint32_t packed = 0;
-  for (int c = 0; c < 3; ++c) {
-    const double linear = cue * (k.material[c] * (k.ambient + k.diffuse * diff) + spec);
-    packed |= k.srgb[static_cast<int>(Unit(linear) * PixelShading::kSrgb)] << (8 * c);
-  }
-  return packed;
-}
-
-}  // namespace
 
 FrameShader::FrameShader(const ShadingParams& p, const View& view) {
   Vec3 light{}, viewer{};
@@ -119,27 +92,8 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) {
 
 void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb, const Vec3* toward_viewer) const {
   const Vec3 viewer = toward_viewer != nullptr ? *toward_viewer : Vec3{k_.viewer[0], k_.viewer[1], k_.viewer[2]};
-  const std::uint32_t packed = ShadePacked(k_, n, t, viewer);
+  const std::uint32_t packed = ShadeNormalRef(k_, n, t, viewer);
   for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
-}
-
-Vec3 StoredWorldNormal(const PixelShading& k, const float* normal) {
-  // World-space gradient = index gradient / spacing; the outward normal points to lower values.
-  Vec3 n{};
-  double len = 0;
-  for (int i = 0; i < 3; ++i) {
-    n[i] = -static_cast<double>(normal[i]);
-    if (!k.unit_spacing) n[i] /= k.spacing[i];
-    len += n[i] * n[i];
-  }
-  len = std::sqrt(len);
-  if (!(len > 0 && std::isfinite(len))) len = 1;
-  for (double& x : n) x /= len;
-  return n;
-}
-
-std::uint32_t ShadeStoredNormal(const PixelShading& k, const float* normal, float t) {
-  return ShadePacked(k, StoredWorldNormal(k, normal), t, {k.viewer[0], k.viewer[1], k.viewer[2]});
 }
 
 }  // namespace pcube

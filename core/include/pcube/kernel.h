@@ -146,7 +146,7 @@ class CubeKernel {
 
   // The shading of `count` pixels of an orthographic frame (FrameShader, shading.h; the same
   // for either T): pixel x with hit[x] = 1 from its stored normal normal[3x..3x+2] and t[x],
-  // the bits ShadeStoredNormal gives, the others k.background (a cap, hit ≥ 2, is shaded by
+  // the bits ShadePixelRef gives, the others k.background (a cap, hit ≥ 2, is shaded by
   // its cut's normal instead: the caller's); rgb[x] receives it packed (r | g << 8 | b << 16).
   // Any normal and t give a colour (NaN and infinities included).
   virtual void ShadePixels(const PixelShading& k, const std::uint8_t* hit, const float* normal, const float* t, std::size_t count,

@@ -61,13 +61,4 @@ class FrameShader {
   float pow_[PixelShading::kPow + 2];  // x^shininess, rebuilt only when the shininess changes (per thread)
 };
 
-// A hit's world-space outward unit normal from the one a frame stores (its normal AOV, the
-// gradient's direction): negated, divided by the spacing, normalized (left undivided where its
-// length is zero or not finite).
-Vec3 StoredWorldNormal(const PixelShading& k, const float* normal);
-// What FrameShader::ShadeHit writes for a pixel of an orthographic frame with that normal and ray
-// parameter t, packed as PixelShading::background: the scalar reference of the kernels'
-// ShadePixels.
-std::uint32_t ShadeStoredNormal(const PixelShading& k, const float* normal, float t);
-
 }  // namespace pcube
