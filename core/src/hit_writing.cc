@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 
 #include "pcube/filter.h"
 #include "pcube/internal/kernel_reference.h"
@@ -115,12 +114,21 @@ Vec3 HitWriter<T>::TrilinearGradient(std::int64_t ci, std::int64_t cj, std::int6
 
 template <typename T>
 std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
-  return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame, &ctx_.kernel);
+  return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame, ctx_.kernel);
 }
+
+namespace {
+
+// A pixel's packed colour (PixelShading::background's layout) into its three bytes.
+void StorePacked(std::uint32_t packed, unsigned char* rgb) {
+  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
+}
+
+}  // namespace
 
 template <typename T>
 std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame,
-                         const CubeKernel<T>* kernel) {
+                         const CubeKernel<T>& kernel) {
   const PixelShading& k = shader.pixels();
   std::int64_t hits = 0;
   if (view.perspective()) {  // two-sided against each pixel's own ray
@@ -129,7 +137,7 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
         const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
         unsigned char* rgb = &frame.rgb[3 * p];
         if (!frame.hit[p]) {
-          std::memcpy(rgb, shader.background(), 3);
+          StorePacked(k.background, rgb);
           continue;
         }
         ++hits;
@@ -141,8 +149,8 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
       }
     return hits;
   }
-  // Orthographic: the kernel shades a row's pixels at a time (the reference where there is
-  // none); the caps (Frame::hit ≥ 2), whose normal is the cut's, one by one.
+  // Orthographic: the kernel shades a row's pixels at a time; the caps (Frame::hit ≥ 2), whose
+  // normal is the cut's, one by one.
   constexpr int kChunk = 64;
   std::uint32_t packed[kChunk];
   for (int py = y0; py < y1; ++py)
@@ -150,12 +158,7 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
       const int n = std::min(kChunk, x1 - c0);
       const std::size_t p0 = static_cast<std::size_t>(py) * frame.width + c0;
       const std::uint8_t* hit = &frame.hit[p0];
-      if (kernel != nullptr) {
-        kernel->ShadePixels(k, hit, &frame.normal[3 * p0], &frame.t[p0], static_cast<std::size_t>(n), packed);
-      } else {
-        for (int x = 0; x < n; ++x)
-          packed[x] = hit[x] == 1 ? ShadePixelRef(k, &frame.normal[3 * (p0 + x)], frame.t[p0 + x]) : k.background;
-      }
+      kernel.ShadePixels(k, hit, &frame.normal[3 * p0], &frame.t[p0], static_cast<std::size_t>(n), packed);
       unsigned char* rgb = &frame.rgb[3 * p0];
       for (int x = 0; x < n; ++x) {
         hits += hit[x] != 0;
@@ -165,14 +168,14 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
           shader.ShadeHit(cap, frame.t[p0 + x], rgb + 3 * x);
           continue;
         }
-        for (int c = 0; c < 3; ++c) rgb[3 * x + c] = static_cast<unsigned char>(packed[x] >> (8 * c));
+        StorePacked(packed[x], rgb + 3 * x);
       }
     }
   return hits;
 }
 
-template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<float>*);
-template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<double>*);
+template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<float>&);
+template std::int64_t ShadePixels(const FrameShader&, const View&, int, int, int, int, Frame&, const CubeKernel<double>&);
 
 // Frame::hit value of a hit at a cube's entry, at ray parameter t: the cap value of the surface
 // through which the pixel's ray enters the kept part of the domain (ray_clipping.h: 2 + axis for

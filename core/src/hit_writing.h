@@ -48,11 +48,10 @@ class HitWriter {
 
 // Shades the pixels [x0, x1) × [y0, y1) of `frame` from its hit, t and normal buffers; returns
 // how many have a hit. A tile's end, and ShadeFrame's whole frame (render.h). Orthographic
-// frames with the kernel's ShadePixels, or its scalar reference where `kernel` is null (the
-// same bits).
+// frames with the kernel's ShadePixels (every kernel gives the same bits).
 template <typename T>
 std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame,
-                         const CubeKernel<T>* kernel);
+                         const CubeKernel<T>& kernel);
 // A cap's normal (Frame::hit ≥ 2) in place of the gradient *n; other flags leave it.
 void CapNormal(const View& view, std::uint8_t flag, int px, int py, Vec3* n);
 

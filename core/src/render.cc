@@ -134,7 +134,7 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
         for (int y = tile.y0; y < tile.y1; ++y) {
           std::fill_n(frame.hit.data() + static_cast<std::size_t>(y) * frame.width + tile.x0, tile.x1 - tile.x0, std::uint8_t{0});
         }
-        ShadePixels(background, frame.view, tile.x0, tile.y0, tile.x1, tile.y1, frame, kernel);
+        ShadePixels(background, frame.view, tile.x0, tile.y0, tile.x1, tile.y1, frame, *kernel);
         return;
       }
       tile.remaining = static_cast<std::int64_t>(tile.x1 - tile.x0) * (tile.y1 - tile.y0);
@@ -204,7 +204,7 @@ std::int64_t ShadeFrame(const ShadingParams& shading, Frame* frame) {
   PCUBE_DCHECK(frame->hit.size() == pixels && frame->normal.size() == 3 * pixels && frame->t.size() == pixels);
   frame->rgb.resize(3 * pixels);
   const FrameShader shader(shading, frame->view);
-  return ShadePixels<float>(shader, frame->view, 0, 0, frame->width, frame->height, *frame, nullptr);
+  return ShadePixels(shader, frame->view, 0, 0, frame->width, frame->height, *frame, *MakeScalarKernel<float>());
 }
 
 double EffectiveIsovalue(double iso, double lo, double hi) {

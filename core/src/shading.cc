@@ -85,8 +85,7 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) {
   k_.pow = pow_;
   k_.background = 0;
   for (int i = 0; i < 3; ++i) {
-    background_[i] = ToSrgb8(p.background[i]);
-    k_.background |= std::uint32_t{background_[i]} << (8 * i);
+    k_.background |= std::uint32_t{ToSrgb8(p.background[i])} << (8 * i);
   }
 }
 

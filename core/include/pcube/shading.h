@@ -51,13 +51,11 @@ class FrameShader {
   // toward_viewer (world space, any length): the side the normal is turned to (two-sided
   // shading); by default the camera's, −forward (perspective frames pass each pixel's −ray).
   void ShadeHit(const Vec3& normal_world, double t, unsigned char* rgb, const Vec3* toward_viewer = nullptr) const;
-  const unsigned char* background() const { return background_; }
   // The constants and tables (pointing into this shader) a kernel's ShadePixels reads.
   const PixelShading& pixels() const { return k_; }
 
  private:
   PixelShading k_;
-  unsigned char background_[3];
   float pow_[PixelShading::kPow + 2];  // x^shininess, rebuilt only when the shininess changes (per thread)
 };
 
