@@ -44,6 +44,24 @@ TEST(BrickRays, MirroringMovesEachCubeToItsMirrorAndBack) {
   EXPECT_EQ(std::popcount(BrickBox(3, 1, 2)), 6);
 }
 
+TEST(BrickRays, RowsAndTheirCubesConvertBothWays) {
+  std::mt19937_64 rng(11);
+  for (int n = 0; n < 2000; ++n) {
+    // Sparse and dense words: a few cubes, or most of them.
+    std::uint64_t cubes = rng() & rng() & rng();
+    if (n % 2 == 1) cubes = ~cubes;
+    std::uint32_t rows = 0;
+    for (int w = 0; w < 64; ++w)
+      if ((cubes >> w) & 1) rows |= 1u << (w / 4);  // cube i + 4·(j + 4·k) lies in row j + 4·k
+    EXPECT_EQ(RowsOfCubes(cubes), rows) << std::hex << cubes;
+    std::uint64_t row_cubes = 0;
+    for (int r = 0; r < 16; ++r)
+      if ((rows >> r) & 1) row_cubes |= std::uint64_t{0xF} << (4 * r);
+    EXPECT_EQ(CubesOfRows(rows), row_cubes) << std::hex << rows;
+    EXPECT_EQ(CubesOfRows(rows | 0xFFFF0000u), row_cubes);  // bits above the 16 rows are ignored
+  }
+}
+
 TEST(BrickRays, EachPixelsWordHoldsTheCubesItsRayCrosses) {
   const std::array<std::int64_t, 3> dims{40, 40, 40};
   std::mt19937 rng(11);

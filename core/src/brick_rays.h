@@ -48,6 +48,25 @@ inline std::uint64_t MirrorBrickBits(std::uint64_t m, const int flip[3]) {
   return m;
 }
 
+// A brick's rows along x (bit j + 4·k) that hold a cube of `cubes` (unmirrored bits), and the
+// cubes of `rows`: the bit of each row gathered from, or spread to, its nibble.
+inline std::uint32_t RowsOfCubes(std::uint64_t cubes) {
+  std::uint64_t m = cubes | (cubes >> 1);
+  m = (m | (m >> 2)) & 0x1111111111111111ull;
+  m = (m | (m >> 3)) & 0x0303030303030303ull;
+  m = (m | (m >> 6)) & 0x000F000F000F000Full;
+  m = (m | (m >> 12)) & 0x000000FF000000FFull;
+  return static_cast<std::uint32_t>((m | (m >> 24)) & 0xFFFFu);
+}
+inline std::uint64_t CubesOfRows(std::uint32_t rows) {
+  std::uint64_t m = rows & 0xFFFFu;
+  m = (m | (m << 24)) & 0x000000FF000000FFull;
+  m = (m | (m << 12)) & 0x000F000F000F000Full;
+  m = (m | (m << 6)) & 0x0303030303030303ull;
+  m = (m | (m << 3)) & 0x1111111111111111ull;
+  return m * 0xF;
+}
+
 // The cubes (i, j, k) of a brick with i < n0, j < n1, k < n2 (unmirrored bits).
 inline std::uint64_t BrickBox(int n0, int n1, int n2) {
   std::uint64_t x = 0, y = 0, z = 0;

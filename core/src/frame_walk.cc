@@ -288,16 +288,14 @@ void FrameWalk<T, kExperimental>::PrepareLevels() {
 // kept where the leaf has a slot. Leaves of more than 64 cubes have no words: their cubes'
 // verdicts are the block's net ranges.
 template <typename T, bool kExperimental>
-bool FrameWalk<T, kExperimental>::RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, const std::uint8_t* rows, Scratch<T>& sc,
-                                              std::uint64_t* not_below, std::uint64_t* above) const {
+bool FrameWalk<T, kExperimental>::RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t slot,
+                                              const std::uint8_t* rows, Scratch<T>& sc, std::uint64_t* not_below,
+                                              std::uint64_t* above) const {
   const int e = leaf_edge_;
   LeafVerdicts* verdicts = ctx_.leaf_verdicts;
   std::uint32_t wanted = 0;  // bit j + e·k: row (j, k)
-  std::int64_t slot = LeafVerdicts::kNoSlot;
-  if (verdicts != nullptr) {
+  if (verdicts != nullptr)
     for (int k = 0; k < e; ++k) wanted |= static_cast<std::uint32_t>(rows[k]) << (e * k);
-    slot = verdicts->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
-  }
   const bool known = slot != LeafVerdicts::kNoSlot && (verdicts->KnownRows(slot) & wanted) == wanted;
   *not_below = 0, *above = 0;
   if (known) {
@@ -361,7 +359,7 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
   LeafBlock<T>& block = sc.block;
   LeafVerdicts* verdicts = ctx_.leaf_verdicts;
   std::uint64_t not_below = 0, above = 0;
-  const bool known = RowVerdicts(x, y, z, rows, sc, &not_below, &above);
+  const bool known = RowVerdicts(x, y, z, VerdictSlot(x, y, z), rows, sc, &not_below, &above);
   // Cube c's verdict: from the words, or (leaves of more than 64 cubes) from its net's range.
   auto below_at = [&](int c) { return verdicts != nullptr ? ((not_below >> c) & 1) == 0 : block.NetBelow(c, net_.cull_below); };
   auto above_at = [&](int c) { return verdicts != nullptr ? ((above >> c) & 1) != 0 : block.NetAbove(c, net_.inside_from); };
@@ -431,7 +429,9 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
 
 // A 4³ brick whose cubes are small on screen, its pending pixels decided together: each pixel's
 // ray gives the word of cubes it may cross (BrickRayTables), their union the rows whose verdicts
-// are needed (kept, or found from the brick's samples as ProcessLeaf finds them), and the live
+// are needed (kept where every such row was decided before, else found from the brick's samples
+// as ProcessLeaf finds them; the verdicts kept for the decided rows also drop each pixel whose
+// ray meets only culled cubes before the cubes' pixel lists are made), and the live
 // cubes' words, turned into each live cube's pixels, the pairs: front to back, cube by cube, each
 // pixel without a hit yet whose ray crosses the cube inside its footprint (OrthographicPair) —
 // the pairs, order and batches of ProcessLeaf's cube by cube passes, without a footprint test
@@ -452,6 +452,27 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   double a0, b0, t0;
   ctx_.view.Project(ctx_.Centre(first[0], first[1], first[2]), &a0, &b0, &t0);
   const BrickRayTables::Brick brick(*brick_tables_, a0, b0, flip_);
+  // Culled: below the isovalue, or above it away from the domain's faces (as ProcessLeaf).
+  std::uint64_t on_face = 0;
+  const CubePlacement& place = ctx_.place;
+  static constexpr std::uint64_t kLayer[3] = {0x1111111111111111ull, 0x000F000F000F000Full, 0xFFFFull};  // cubes with i, j or k = 0
+  for (int a = 0; a < 3; ++a) {
+    if (!place.OnGridFace(a, first[a], first[a] + e)) continue;  // most bricks: none of their cubes
+    for (int n = 0; n < e; ++n)
+      if (place.OnGridFace(a, first[a] + n, first[a] + n + 1)) on_face |= kLayer[a] << (n << (2 * a));
+  }
+  // The verdicts kept for the leaf's rows, where it has a slot: the cubes of its decided rows that
+  // are not culled, and every cube of the rows not decided yet (live until a frame decides them),
+  // so that a pixel whose rays meet only culled cubes is dropped before the cubes' lists are made.
+  LeafVerdicts* verdicts = ctx_.leaf_verdicts;
+  const std::int64_t slot = VerdictSlot(x, y, z);
+  std::uint32_t known_rows = 0;
+  std::uint64_t kept_live = ~std::uint64_t{0};  // unmirrored
+  if (slot != LeafVerdicts::kNoSlot) {
+    known_rows = verdicts->KnownRows(slot);  // before the words (LeafVerdicts::Store)
+    kept_live = (verdicts->NotBelow(slot) & ~(verdicts->Above(slot) & ~on_face)) | CubesOfRows(~known_rows);
+  }
+  const std::uint64_t kept_live_mirrored = MirrorBrickBits(kept_live, flip_);
   // The pending pixels and the cubes their rays may cross.
   auto& pixels = sc.brick_pixels;
   const std::size_t rect = static_cast<std::size_t>(std::max(0, pa1 - pa0 + 1)) * static_cast<std::size_t>(std::max(0, pb1 - pb0 + 1));
@@ -465,30 +486,26 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
       const auto p = static_cast<std::int32_t>(py * width + px);
       if (frame.hit[p]) continue;
       const std::uint64_t cubes = brick.Cubes(px, py) & grid_mirrored;
-      if (cubes == 0) continue;
       needed |= cubes;
-      pixels[count++] = {p, px, py, cubes};
+      const std::uint64_t listed = cubes & kept_live_mirrored;
+      if (listed == 0) continue;
+      pixels[count++] = {p, px, py, listed};
     }
   if (needed == 0) return;
-  // The rows (j, k) those cubes lie in, and their verdicts.
+  // The rows (j, k) those cubes lie in, and their verdicts: the kept ones where every such row
+  // is decided, else RowVerdicts'.
   const std::uint64_t needed_cubes = MirrorBrickBits(needed, flip_);
-  std::uint64_t nibbles = needed_cubes | (needed_cubes >> 1);
-  nibbles = (nibbles | (nibbles >> 2)) & 0x1111111111111111ull;
-  std::uint8_t rows[LeafBlock<T>::kMaxEdge] = {};  // bit j of rows[k]: row (j, k)
-  for (int r = 0; r < 16; ++r) rows[r / 4] = static_cast<std::uint8_t>(rows[r / 4] | (((nibbles >> (4 * r)) & 1) << (r % 4)));
+  const std::uint32_t needed_rows = RowsOfCubes(needed_cubes);
+  std::uint64_t live_cubes = needed_cubes & kept_live;
+  bool known = slot != LeafVerdicts::kNoSlot && (needed_rows & ~known_rows) == 0;
   LeafBlock<T>& block = sc.block;
-  std::uint64_t not_below = 0, above = 0;
-  const bool known = RowVerdicts(x, y, z, rows, sc, &not_below, &above);
-  // Culled: below the isovalue, or above it away from the domain's faces (as ProcessLeaf).
-  std::uint64_t on_face = 0;
-  const CubePlacement& place = ctx_.place;
-  static constexpr std::uint64_t kLayer[3] = {0x1111111111111111ull, 0x000F000F000F000Full, 0xFFFFull};  // cubes with i, j or k = 0
-  for (int a = 0; a < 3; ++a) {
-    if (!place.OnGridFace(a, first[a], first[a] + e)) continue;  // most bricks: none of their cubes
-    for (int n = 0; n < e; ++n)
-      if (place.OnGridFace(a, first[a] + n, first[a] + n + 1)) on_face |= kLayer[a] << (n << (2 * a));
+  if (!known) {                                      // (another tile may have decided the rows since: RowVerdicts then reads them)
+    std::uint8_t rows[LeafBlock<T>::kMaxEdge] = {};  // bit j of rows[k]: row (j, k)
+    for (int k = 0; k < e; ++k) rows[k] = static_cast<std::uint8_t>((needed_rows >> (e * k)) & 0xF);
+    std::uint64_t not_below = 0, above = 0;
+    known = RowVerdicts(x, y, z, slot, rows, sc, &not_below, &above);
+    live_cubes = needed_cubes & not_below & ~(above & ~on_face);
   }
-  const std::uint64_t live_cubes = needed_cubes & not_below & ~(above & ~on_face);
   st.work.cubes_culled += CountBits(needed_cubes & ~live_cubes);
   const std::uint64_t live = MirrorBrickBits(live_cubes, flip_);
   if (live == 0) return;

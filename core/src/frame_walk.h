@@ -82,9 +82,15 @@ class FrameWalk {
   // clipping, cubes of at most kBrickPixelsCubeArea on screen.
   void ProcessBrickPixels(std::int64_t x, std::int64_t y, std::int64_t z, double ac, double bc, Tile& tile, Scratch<T>& sc,
                           FrameStats& st) const;
-  // The verdicts on a leaf's rows (the definition says whence); true where they were kept.
-  bool RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, const std::uint8_t* rows, Scratch<T>& sc, std::uint64_t* not_below,
-                   std::uint64_t* above) const;
+  // The leaf's slot among the kept verdicts (leaf_verdicts.h), or LeafVerdicts::kNoSlot.
+  std::int64_t VerdictSlot(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    if (ctx_.leaf_verdicts == nullptr) return LeafVerdicts::kNoSlot;
+    return ctx_.leaf_verdicts->Slot(static_cast<std::size_t>(ctx_.octree.LeafSlot(x, y, z)));
+  }
+  // The verdicts on the rows of the leaf with that slot (the definition says whence); true where
+  // they were kept.
+  bool RowVerdicts(std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t slot, const std::uint8_t* rows, Scratch<T>& sc,
+                   std::uint64_t* not_below, std::uint64_t* above) const;
   void ProcessCubeAt(std::int64_t ci, std::int64_t cj, std::int64_t ck, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   // Where a cube's support comes from: its leaf's block (a brick whose verdicts this walk found
   // from its samples), cube (i, j, k) of it; or, with no block, the volume.
@@ -93,6 +99,8 @@ class FrameWalk {
     int i = 0, j = 0, k = 0;
   };
   // `walk_tested`: whether the walk tested the cube's own footprint first (PairBatcher::Queue).
+  void QueueBrickPixels(const std::int64_t first[3], const BrickPixel* pixels, std::size_t count, std::uint64_t live,
+                        BlockCube from_block, bool known, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, BlockCube from,
                    const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void CubeQueued(std::size_t n, BlockCube from, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
