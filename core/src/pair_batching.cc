@@ -31,36 +31,6 @@ std::size_t PairBatcher<T>::Queue(std::int64_t ci, std::int64_t cj, std::int64_t
 }
 
 template <typename T>
-std::size_t PairBatcher<T>::QueueListed(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc,
-                                        const BrickPixel* pixels, std::uint64_t listed, Scratch<T>& sc, FrameStats& st) const {
-  const std::size_t first = sc.batch.size();
-  const auto cube = static_cast<std::int32_t>(sc.batch.cubes.size());
-  // The footprint's bounds, compared as QueueExact's rounding to pixel centres decides them: for a
-  // pixel of the tile, px ≥ FirstCentre(v) exactly when px ≥ v, and px ≤ LastCentre(v) when px ≤ v.
-  const double x0 = ac + hex_.a_min, x1 = ac + hex_.a_max, y0 = bc + hex_.b_min, y1 = bc + hex_.b_max;
-  for (; listed != 0; listed &= listed - 1) {
-    const BrickPixel& pixel = pixels[std::countr_zero(listed)];
-    const double px = pixel.px, py = pixel.py;
-    if (px < x0 || px > x1 || py < y0 || py > y1 || ctx_.frame.hit[pixel.p]) continue;
-    QueuePixel(pixel.px, pixel.py, pixel.p, ac, bc, tc, cube, sc);
-  }
-  return AddCube(ci, cj, ck, tc, first, sc, st);
-}
-
-template <typename T>
-[[gnu::always_inline]] inline std::size_t PairBatcher<T>::AddCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double tc,
-                                                                  std::size_t first, Scratch<T>& sc, FrameStats& st) const {
-  PairBatch<T>& b = sc.batch;
-  const std::size_t n = b.size() - first;
-  if (n == 0) return 0;  // S is computed only for cubes that some pending ray crosses
-  st.work.cubes_visited++;
-  b.cubes.emplace_back();
-  typename PairBatch<T>::Cube& c = b.cubes.back();
-  c.i = ci, c.j = cj, c.k = ck, c.tc = tc;
-  return n;
-}
-
-template <typename T>
 void PairBatcher<T>::SetSupport(const T* gathered, Scratch<T>& sc) const {
   PairBatch<T>& b = sc.batch;
   if (gathered != nullptr) {
@@ -131,16 +101,6 @@ typename PairBatcher<T>::Met PairBatcher<T>::QueueExact(double ac, double bc, do
       QueuePixel(px, py, p, ac, bc, tc, cube, sc);
     }
   return pending ? Met::kPending : Met::kAllHit;
-}
-
-template <typename T>
-[[gnu::always_inline]] inline void PairBatcher<T>::QueuePixel(int px, int py, std::int32_t p, double ac, double bc, double tc,
-                                                              std::int32_t cube, Scratch<T>& sc) const {
-  double s0, s1;
-  Segment<T> seg;
-  if (!OrthographicPair(rays_, ctx_.view, ctx_.kept, px, py, ac, bc, tc, &s0, &s1, &seg)) return;
-  PCUBE_DCHECK(s0 <= s1);
-  sc.batch.Add(p, cube, s0, s1, seg);
 }
 
 // Each pixel's own ray from the eye against the cube (pair_segment.h).
