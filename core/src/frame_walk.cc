@@ -463,7 +463,7 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   }
   // The verdicts kept for the leaf's rows, where it has a slot: the cubes of its decided rows that
   // are not culled, and every cube of the rows not decided yet (live until a frame decides them),
-  // so that a pixel whose rays meet only culled cubes is dropped before the cubes' lists are made.
+  // so that a pixel whose ray meets only culled cubes is dropped before the cubes' lists are made.
   LeafVerdicts* verdicts = ctx_.leaf_verdicts;
   const std::int64_t slot = VerdictSlot(x, y, z);
   std::uint32_t known_rows = 0;
@@ -499,7 +499,9 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   std::uint64_t live_cubes = needed_cubes & kept_live;
   bool known = slot != LeafVerdicts::kNoSlot && (needed_rows & ~known_rows) == 0;
   LeafBlock<T>& block = sc.block;
-  if (!known) {                                      // (another tile may have decided the rows since: RowVerdicts then reads them)
+  // Rows not decided when the words were read: RowVerdicts decides them (or reads them, where
+  // another tile decided them since).
+  if (!known) {
     std::uint8_t rows[LeafBlock<T>::kMaxEdge] = {};  // bit j of rows[k]: row (j, k)
     for (int k = 0; k < e; ++k) rows[k] = static_cast<std::uint8_t>((needed_rows >> (e * k)) & 0xF);
     std::uint64_t not_below = 0, above = 0;

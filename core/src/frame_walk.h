@@ -99,8 +99,6 @@ class FrameWalk {
     int i = 0, j = 0, k = 0;
   };
   // `walk_tested`: whether the walk tested the cube's own footprint first (PairBatcher::Queue).
-  void QueueBrickPixels(const std::int64_t first[3], const BrickPixel* pixels, std::size_t count, std::uint64_t live,
-                        BlockCube from_block, bool known, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void ProcessCube(std::int64_t ci, std::int64_t cj, std::int64_t ck, double ac, double bc, double tc, BlockCube from,
                    const PixelRect* rect, bool walk_tested, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
   void CubeQueued(std::size_t n, BlockCube from, Tile& tile, Scratch<T>& sc, FrameStats& st) const;
