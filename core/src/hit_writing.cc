@@ -23,42 +23,58 @@ void HitWriter<T>::Write(const PairBatch<T>& b, Tile& tile, FrameStats& st) cons
   // The quadratic filter's normals a chunk of hits at a time, each hit in its own cube (the
   // kernel's lanes hold the hits); every other buffer is written as the hit is found.
   PendingNormals pending;
-  for (std::size_t r = 0; r < b.size(); ++r) {
-    const std::int32_t p = b.pixel[r];
-    if (frame.hit[p]) {  // queued behind this batch's hit on the pixel
-      st.work.pairs_discarded++;
-      continue;
+  // 64 pairs at a time: first which of them are hits, without a branch per pair (whether a
+  // crossing was found is a coin toss to the branch predictor), the pixel's flag set at once so
+  // that the pixel's later pairs are discarded; then each hit's buffers, in walk order.
+  std::int32_t hits[64];
+  for (std::size_t r0 = 0; r0 < b.size(); r0 += 64) {
+    const std::size_t end = std::min(b.size(), r0 + 64);
+    int n = 0;
+    std::int64_t live = 0;
+    for (std::size_t r = r0; r < end; ++r) {
+      const std::int32_t p = b.pixel[r];
+      const std::uint8_t had = frame.hit[p];  // a hit of this batch's earlier pairs
+      const bool pending_pixel = had == 0;
+      const bool hit = pending_pixel & !(b.tau[r] < 0);
+      live += pending_pixel;
+      hits[n] = static_cast<std::int32_t>(r);
+      n += hit;
+      frame.hit[p] = static_cast<std::uint8_t>(had | static_cast<std::uint8_t>(hit));
     }
-    st.ray_cube_pairs++;
-    const double tau = static_cast<double>(b.tau[r]);
-    if (tau < 0) continue;
-    PCUBE_DCHECK(tau <= 1);  // the crossing kernels return a crossing in [0, 1] of the interval
-    const auto& cube = b.cubes[static_cast<std::size_t>(b.cube[r])];
-    const double s0 = b.s0[r], s1 = b.s1[r];
-    const double t = cube.tc + s0 + tau * (s1 - s0);
-    // p's row without an integer division: (p + ½)/width lies at least ½/width from the
-    // integers, far beyond the product's rounding for any frame that fits in memory.
-    const int py = static_cast<int>((static_cast<double>(p) + 0.5) * inv_width), px = p - py * width;
-    PCUBE_DCHECK(px == p % width && py == p / width);
-    const Vec3 pos = view.RayPoint(px, py, t);
-    const Vec3 centre = ctx_.Centre(cube.i, cube.j, cube.k);
-    // The quadratic filter's local point straight into the pending chunk (a copy of a point
-    // just stored as three values would wait for the stores).
-    Point3<T> own;
-    Point3<T>& local = quadratic ? pending.local[pending.size] : own;
-    for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
-    frame.hit[p] = tau == 0 ? HitFlag(px, py, t) : 1;
-    tile.MarkHit(px, py);
-    frame.t[p] = static_cast<float>(t);
-    for (int i = 0; i < 3; ++i) frame.position[3 * p + i] = static_cast<float>(pos[i]);
-    tile.remaining--;
-    if (!quadratic) {
-      StoreNormal(p, TrilinearGradient(cube.i, cube.j, cube.k, local));
-      continue;
+    st.ray_cube_pairs += live;
+    st.work.pairs_discarded += static_cast<std::int64_t>(end - r0) - live;
+    for (int h = 0; h < n; ++h) {
+      const auto r = static_cast<std::size_t>(hits[h]);
+      const std::int32_t p = b.pixel[r];
+      const double tau = static_cast<double>(b.tau[r]);
+      PCUBE_DCHECK(tau >= 0 && tau <= 1);  // the crossing kernels return a crossing in [0, 1] of the interval
+      const auto& cube = b.cubes[static_cast<std::size_t>(b.cube[r])];
+      const double s0 = b.s0[r], s1 = b.s1[r];
+      const double t = cube.tc + s0 + tau * (s1 - s0);
+      // p's row without an integer division: (p + ½)/width lies at least ½/width from the
+      // integers, far beyond the product's rounding for any frame that fits in memory.
+      const int py = static_cast<int>((static_cast<double>(p) + 0.5) * inv_width), px = p - py * width;
+      PCUBE_DCHECK(px == p % width && py == p / width);
+      const Vec3 pos = view.RayPoint(px, py, t);
+      const Vec3 centre = ctx_.Centre(cube.i, cube.j, cube.k);
+      // The quadratic filter's local point straight into the pending chunk (a copy of a point
+      // just stored as three values would wait for the stores).
+      Point3<T> own;
+      Point3<T>& local = quadratic ? pending.local[pending.size] : own;
+      for (int i = 0; i < 3; ++i) local.v[i] = static_cast<T>(std::clamp(pos[i] - centre[i], -0.5, 0.5));
+      if (tau == 0) frame.hit[p] = HitFlag(px, py, t);
+      tile.MarkHit(px, py);
+      frame.t[p] = static_cast<float>(t);
+      for (int i = 0; i < 3; ++i) frame.position[3 * p + i] = static_cast<float>(pos[i]);
+      tile.remaining--;
+      if (!quadratic) {
+        StoreNormal(p, TrilinearGradient(cube.i, cube.j, cube.k, local));
+        continue;
+      }
+      pending.pixel[pending.size] = p;
+      pending.lane[pending.size] = b.cube[r];
+      if (++pending.size == PendingNormals::kChunk) WriteNormals(b, pending);
     }
-    pending.pixel[pending.size] = p;
-    pending.lane[pending.size] = b.cube[r];
-    if (++pending.size == PendingNormals::kChunk) WriteNormals(b, pending);
   }
   WriteNormals(b, pending);
 }
