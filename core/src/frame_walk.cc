@@ -517,16 +517,29 @@ void FrameWalk<T, kExperimental>::ProcessBrickPixels(std::int64_t x, std::int64_
   for (std::size_t r0 = 0; r0 < count; r0 += 64) {
     const std::size_t chunk = std::min<std::size_t>(64, count - r0);
     std::uint64_t cubes = 0;
-    for (std::size_t r = 0; r < chunk; ++r)
-      for (std::uint64_t m = pixels[r0 + r].cubes & live; m != 0; m &= m - 1) {
-        const int w = std::countr_zero(m);
-        const std::uint64_t bit = std::uint64_t{1} << w;
-        if ((cubes & bit) == 0) pixels_of[w] = 0;
-        cubes |= bit;
-        pixels_of[w] |= std::uint64_t{1} << r;
-      }
+    // Each live cube's pixels: with a few pixels (zoomed out), read off each cube's bit in every
+    // pixel's word (a loop of fixed length); with more, from each pixel's cubes (fewer steps,
+    // but of a length the branch predictor cannot know).
+    const bool few = chunk <= kFewBrickPixels;
+    if (few) {
+      for (std::size_t r = 0; r < chunk; ++r) cubes |= pixels[r0 + r].cubes;
+      cubes &= live;
+    } else {
+      for (std::size_t r = 0; r < chunk; ++r)
+        for (std::uint64_t m = pixels[r0 + r].cubes & live; m != 0; m &= m - 1) {
+          const int w = std::countr_zero(m);
+          const std::uint64_t bit = std::uint64_t{1} << w;
+          if ((cubes & bit) == 0) pixels_of[w] = 0;
+          cubes |= bit;
+          pixels_of[w] |= std::uint64_t{1} << r;
+        }
+    }
     for (; cubes != 0; cubes &= cubes - 1) {
       const int w = std::countr_zero(cubes);
+      if (few) {
+        pixels_of[w] = 0;
+        for (std::size_t r = 0; r < chunk; ++r) pixels_of[w] |= ((pixels[r0 + r].cubes >> w) & 1) << r;
+      }
       const int i = flip_[0] ? e - 1 - (w & 3) : (w & 3), j = flip_[1] ? e - 1 - ((w >> 2) & 3) : ((w >> 2) & 3),
                 k = flip_[2] ? e - 1 - (w >> 4) : (w >> 4);
       const std::int64_t ci = first[0] + i, cj = first[1] + j, ck = first[2] + k;

@@ -36,6 +36,9 @@ namespace pcube {
 // The largest on-screen cube (its projection's bounding rectangle, square pixels) whose bricks'
 // pixels are decided together (ProcessBrickPixels).
 inline constexpr double kBrickPixelsCubeArea = 6.0;
+// At most this many pending pixels, a brick finds each live cube's pixels cube by cube
+// (ProcessBrickPixels).
+inline constexpr std::size_t kFewBrickPixels = 8;
 // Whether a frame's object-order walk decides its bricks' pixels together where cubes are small
 // enough: orthographic exact rays, no clipping, leaves of 4³, and the skips it needs on (cubes
 // reached only through their pixels are never idle). FrameWalkOf's threshold depends on it too.
