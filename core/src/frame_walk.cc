@@ -139,6 +139,12 @@ void FrameWalk<T, kExperimental>::Visit(int level, std::int64_t x, std::int64_t 
     const std::int64_t cx = 2 * x + (oct & 1), cy = 2 * y + ((oct >> 1) & 1), cz = 2 * z + (oct >> 2);
     if (tile.remaining == 0) return;
     if (Culled(level - 1, cx, cy, cz, lo[oct], hi[oct], st)) continue;
+    if (level == 1) {  // the children are leaves: Visit's level 0 here, without a call per leaf
+      const double a = ac + off[3 * oct], b = bc + off[3 * oct + 1];
+      if (FootprintSkipped(tile, a, b, extent_a_[0], extent_b_[0], st)) continue;
+      ProcessLeaf(cx, cy, cz, a, b, tile, sc, st);
+      continue;
+    }
     Visit(level - 1, cx, cy, cz, ac + off[3 * oct], bc + off[3 * oct + 1], tc + off[3 * oct + 2], tile, sc, st);
   }
 }
