@@ -65,7 +65,7 @@ HWY_INLINE void ShadeVector(const PixelShading& k, const std::uint8_t* HWY_RESTR
   V len = hn::Sqrt(hn::Add(hn::Add(hn::Mul(nx, nx), hn::Mul(ny, ny)), hn::Mul(nz, nz)));
   len = hn::IfThenElse(hn::And(hn::Gt(len, zero), hn::Lt(len, hn::Set(d, std::numeric_limits<double>::infinity()))), len, one);
   nx = hn::Div(nx, len), ny = hn::Div(ny, len), nz = hn::Div(nz, len);
-  // ShadePacked: turned to the viewer, diffuse and the tabulated specular power, depth cue.
+  // ShadeNormalRef: turned to the viewer, diffuse and the tabulated specular power, depth cue.
   const auto away = hn::Lt(Dot(d, nx, ny, nz, k.viewer), zero);
   nx = hn::IfThenElse(away, hn::Neg(nx), nx), ny = hn::IfThenElse(away, hn::Neg(ny), ny), nz = hn::IfThenElse(away, hn::Neg(nz), nz);
   const V lit = Dot(d, nx, ny, nz, k.light);

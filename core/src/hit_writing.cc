@@ -133,15 +133,6 @@ std::int64_t HitWriter<T>::Shade(const Tile& tile) const {
   return ShadePixels(shader_, ctx_.view, tile.x0, tile.y0, tile.x1, tile.y1, ctx_.frame, ctx_.kernel);
 }
 
-namespace {
-
-// A pixel's packed colour (PixelShading::background's layout) into its three bytes.
-void StorePacked(std::uint32_t packed, unsigned char* rgb) {
-  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
-}
-
-}  // namespace
-
 template <typename T>
 std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, int y0, int x1, int y1, Frame& frame,
                          const CubeKernel<T>& kernel) {
@@ -153,7 +144,7 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
         const std::size_t p = static_cast<std::size_t>(py) * frame.width + px;
         unsigned char* rgb = &frame.rgb[3 * p];
         if (!frame.hit[p]) {
-          StorePacked(k.background, rgb);
+          UnpackRgb(k.background, rgb);
           continue;
         }
         ++hits;
@@ -184,7 +175,7 @@ std::int64_t ShadePixels(const FrameShader& shader, const View& view, int x0, in
           shader.ShadeHit(cap, frame.t[p0 + x], rgb + 3 * x);
           continue;
         }
-        StorePacked(packed[x], rgb + 3 * x);
+        UnpackRgb(packed[x], rgb + 3 * x);
       }
     }
   return hits;

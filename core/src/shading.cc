@@ -91,8 +91,7 @@ FrameShader::FrameShader(const ShadingParams& p, const View& view) {
 
 void FrameShader::ShadeHit(const Vec3& n, double t, unsigned char* rgb, const Vec3* toward_viewer) const {
   const Vec3 viewer = toward_viewer != nullptr ? *toward_viewer : Vec3{k_.viewer[0], k_.viewer[1], k_.viewer[2]};
-  const std::uint32_t packed = ShadeNormalRef(k_, n, t, viewer);
-  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
+  UnpackRgb(ShadeNormalRef(k_, n, t, viewer), rgb);
 }
 
 }  // namespace pcube

@@ -66,6 +66,11 @@ inline std::uint32_t ShadeNormalRef(const PixelShading& k, Vec3 n, double t, con
   }
   return packed;
 }
+// A pixel's packed colour (PixelShading::background's layout, r | g << 8 | b << 16) into its
+// three bytes.
+inline void UnpackRgb(std::uint32_t packed, unsigned char* rgb) {
+  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<unsigned char>(packed >> (8 * c));
+}
 // A hit's world-space outward unit normal from the one a frame stores (its normal AOV, the
 // gradient's direction): negated, divided by the spacing, normalized (left undivided where its
 // length is zero or not finite).
