@@ -5,6 +5,9 @@
 // interval.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -329,6 +332,42 @@ TEST(PairSegment, OrthographicIntervalIsWhereTheRayIsInTheCube) {
   }
   EXPECT_GT(crossed, 1000);  // both outcomes are exercised
   EXPECT_GT(missed, 1000);
+}
+
+// The branch-free entry and exit (the bricks' pixels decide their pairs by it) against the
+// comparing one camera.h keeps for every other caller: the same verdict for every ray, and the
+// same interval, bit for bit, where the ray crosses — for directions with every sign on every
+// axis, zero components included, and offsets inside, near and far outside the cube.
+TEST(PairSegment, BranchFreeEntryAndExitAreTheComparingOnes) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> offset(-1.2, 1.2), component(-1, 1);
+  int crossed = 0, missed = 0;
+  for (int view = 0; view < 64; ++view) {
+    OrthographicRays rays(View{});
+    for (int i = 0; i < 3; ++i) {
+      rays.dir[i] = (view >> (2 * i) & 3) == 0 ? 0.0 : component(rng);  // a quarter of the axes still
+      if ((view >> (2 * i) & 3) == 1) rays.dir[i] = std::fabs(rays.dir[i]);
+      if ((view >> (2 * i) & 3) == 2) rays.dir[i] = -std::fabs(rays.dir[i]);
+    }
+    if (rays.dir[0] == 0 && rays.dir[1] == 0 && rays.dir[2] == 0) continue;
+    InverseDirection(rays.dir, rays.inv_dir);
+    for (int i = 0; i < 3; ++i) rays.entry_face[i] = rays.inv_dir[i] > 0 ? -0.5 : 0.5;
+    for (int trial = 0; trial < 500; ++trial) {
+      const double q[3] = {offset(rng), offset(rng), offset(rng)};
+      double a0 = 0, a1 = 0, b0 = 0, b1 = 0;
+      const bool comparing = CubeIntervalInverse(q, rays.inv_dir, &a0, &a1);
+      ASSERT_EQ(CubeEntryExit(rays, q, &b0, &b1), comparing) << "view " << view << " trial " << trial;
+      if (!comparing) {
+        ++missed;
+        continue;
+      }
+      ++crossed;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a0), std::bit_cast<std::uint64_t>(b0)) << "view " << view;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a1), std::bit_cast<std::uint64_t>(b1)) << "view " << view;
+    }
+  }
+  EXPECT_GT(crossed, 5000);
+  EXPECT_GT(missed, 5000);
 }
 
 }  // namespace

@@ -96,6 +96,20 @@ struct PairBatch {
     segment[r] = ray;
   }
   void Add(std::int32_t at_pixel, std::int32_t of_cube, double from, double to) { Set(Slot(), at_pixel, of_cube, from, to); }
+  // Room for n more pairs, for AddIf.
+  void Reserve(std::size_t n) {
+    if (size_ + n > capacity_) [[unlikely]]
+      Grow(size_ + n);
+  }
+  // Add where `keep`, the values written into the next place either way (and overwritten by
+  // the next pair where not kept): a caller deciding many pairs adds them without a branch on
+  // each. Reserve first.
+  void AddIf(bool keep, std::int32_t at_pixel, std::int32_t of_cube, double from, double to, const Segment<T>& ray) {
+    PCUBE_DCHECK(size_ < capacity_);
+    Set(size_, at_pixel, of_cube, from, to);
+    segment[size_] = ray;
+    size_ += keep ? 1 : 0;
+  }
   void Clear() {
     cubes.clear();
     size_ = 0;
@@ -126,12 +140,15 @@ struct PairBatch {
  private:
   // The next pair's place in the columns.
   std::size_t Slot() {
-    if (size_ == capacity_) [[unlikely]] {
-      capacity_ = std::max<std::size_t>(4 * kFlushPairs, 2 * capacity_);
-      pixel.Resize(capacity_, size_), cube.Resize(capacity_, size_), s0.Resize(capacity_, size_), s1.Resize(capacity_, size_);
-      segment.Resize(capacity_, size_);
-    }
+    if (size_ == capacity_) [[unlikely]]
+      Grow(size_ + 1);
     return size_++;
+  }
+  // Room for at least `needed` pairs, the first size() kept.
+  void Grow(std::size_t needed) {
+    capacity_ = std::max({needed, 4 * kFlushPairs, 2 * capacity_});
+    pixel.Resize(capacity_, size_), cube.Resize(capacity_, size_), s0.Resize(capacity_, size_), s1.Resize(capacity_, size_);
+    segment.Resize(capacity_, size_);
   }
   void Set(std::size_t r, std::int32_t at_pixel, std::int32_t of_cube, double from, double to) {
     pixel[r] = at_pixel, cube[r] = of_cube, s0[r] = from, s1[r] = to;

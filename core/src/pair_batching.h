@@ -102,11 +102,22 @@ template <typename T>
   // The footprint's bounds, compared as QueueExact's rounding to pixel centres decides them: for a
   // pixel of the tile, px ≥ FirstCentre(v) exactly when px ≥ v, and px ≤ LastCentre(v) when px ≤ v.
   const double x0 = ac + hex_.a_min, x1 = ac + hex_.a_max, y0 = bc + hex_.b_min, y1 = bc + hex_.b_max;
+  // Every listed pixel's pair computed and kept by its flags, without a branch per pixel (the
+  // bricks' pixels have no clipping: BricksDecidePixels): about a third of them miss the cube.
+  PCUBE_DCHECK(!ctx_.kept.Cuts());
+  PairBatch<T>& b = sc.batch;
+  b.Reserve(static_cast<std::size_t>(std::popcount(listed)));
   for (; listed != 0; listed &= listed - 1) {
     const BrickPixel& pixel = pixels[std::countr_zero(listed)];
     const double px = pixel.px, py = pixel.py;
-    if (px < x0 || px > x1 || py < y0 || py > y1 || ctx_.frame.hit[pixel.p]) continue;
-    QueuePixel(pixel.px, pixel.py, pixel.p, ac, bc, tc, cube, sc);
+    const bool in_footprint = (px >= x0) & (px <= x1) & (py >= y0) & (py <= y1);
+    const bool pending = ctx_.frame.hit[pixel.p] == 0;
+    double q[3], s0, s1;
+    OrthographicOffset(rays_, pixel.px, pixel.py, ac, bc, q);
+    const bool crosses = CubeEntryExit(rays_, q, &s0, &s1);
+    Segment<T> seg;
+    OrthographicSegment(rays_, q, s0, s1, &seg);
+    b.AddIf(in_footprint & pending & crosses, pixel.p, cube, s0, s1, seg);
   }
   return AddCube(ci, cj, ck, tc, first, sc, st);
 }
