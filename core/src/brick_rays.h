@@ -134,14 +134,17 @@ class BrickRayTables {
       }
     }
     // The cubes the ray of pixel (px, py) may cross (mirrored bits).
+    // Without a branch on the pixel: a bucket index outside the table reads bucket 0 and its
+    // word is dropped.
     std::uint64_t Cubes(int px, int py) const {
       std::uint64_t word = ~std::uint64_t{0};
       for (int i = 0; i < t_.planes_count_; ++i) {
         const Plane& p = t_.planes_[i];
         const double c = (c0_[i] + static_cast<double>(px) * p.ka + static_cast<double>(py) * p.kb) * p.inv_width;
         // Outside [0, kBuckets]: no square (k = kBuckets only at the table's top end, its last bucket).
-        if (!(c >= 0 && c <= kBuckets)) return 0;
-        word &= p.words[std::min(static_cast<int>(c), kBuckets - 1)];
+        const bool in_table = (c >= 0) & (c <= kBuckets);
+        const int bucket = in_table ? std::min(static_cast<int>(c), kBuckets - 1) : 0;
+        word &= p.words[bucket] & (in_table ? ~std::uint64_t{0} : 0);
       }
       return word;
     }
