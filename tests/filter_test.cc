@@ -246,8 +246,10 @@ TEST(GatherSupport, EveryCubeGetsItsClampedSamples) {
 }
 
 // The renderer's 8-bit gather (a table of P − iso per byte value, and rows read without clamped
-// indices away from the grid's faces) gives every cube's support exactly as GatherSupport does:
-// each cube of a small grid, the faces' clamped ones included, both filters and precisions.
+// indices away from the grid's faces, as 4-byte words where a sample follows each row) gives
+// every cube's support exactly as GatherSupport does: each cube of a small grid, the faces'
+// clamped ones and those whose rows end at the grid's last column included, both filters and
+// precisions.
 template <typename T>
 void ExpectByteSupportsAreGatherSupports(Filter f) {
   const Volume v = test::RandomVolume({7, 6, 5}, SampleType::kUInt8, 0, 255, 41);

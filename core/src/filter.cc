@@ -5,7 +5,9 @@
 #include "support_gather.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace pcube {
@@ -83,8 +85,28 @@ void GatherSupportAt(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj
     if (!GatherInteriorRows<stride>(v, f, ci, cj, ck, p, value, out)) GatherRows<stride>(v, f, ci, cj, ck, p, value, out);
   });
 }
+// An interior cube of an 8-bit volume with a sample past its rows' ends (ci + 2 < dims[0]):
+// each row's three samples in one 4-byte load, taken apart by shifts, instead of three loads
+// (the gather is bound by its loads). Returns false, writing nothing, for any other cube.
+template <std::ptrdiff_t stride, typename T>
+bool GatherInteriorByteWords(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
+  const auto& d = v.dims();
+  if (f != Filter::kQuadratic || ci < 1 || cj < 1 || ck < 1 || ci + 2 >= d[0] || cj + 1 >= d[1] || ck + 1 >= d[2]) return false;
+  const std::uint8_t* first = v.bytes() + (ci - 1) + d[0] * ((cj - 1) + d[1] * (ck - 1));
+  for (int c = 0; c < 3; ++c)
+    for (int b = 0; b < 3; ++b) {
+      std::uint32_t word;
+      std::memcpy(&word, first + d[0] * (b + d[1] * c), sizeof word);
+      if constexpr (std::endian::native == std::endian::big) word = __builtin_bswap32(word);
+      T* o = out + (3 * b + 9 * c) * stride;
+      o[0] = values[word & 0xFF], o[stride] = values[(word >> 8) & 0xFF], o[2 * stride] = values[(word >> 16) & 0xFF];
+    }
+  return true;
+}
+
 template <std::ptrdiff_t stride, typename T>
 void GatherByteSupportAt(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
+  if (GatherInteriorByteWords<stride>(v, f, ci, cj, ck, values, out)) return;
   auto value = [values](const std::uint8_t* src, std::int64_t i) { return values[src[i]]; };
   if (!GatherInteriorRows<stride>(v, f, ci, cj, ck, v.bytes(), value, out))
     GatherRows<stride>(v, f, ci, cj, ck, v.bytes(), value, out);
