@@ -439,7 +439,8 @@ void FrameWalk<T, kExperimental>::ProcessLeaf(std::int64_t x, std::int64_t y, st
 // as ProcessLeaf finds them; the verdicts kept for the decided rows also drop each pixel whose
 // ray meets only culled cubes before the cubes' pixel lists are made), and the live
 // cubes' words, turned into each live cube's pixels, the pairs: front to back, cube by cube, each
-// pixel without a hit yet whose ray crosses the cube inside its footprint (OrthographicPair) —
+// pixel without a hit yet whose ray crosses the cube inside its footprint (OrthographicPair's
+// interval and segment, kept by its flags: QueueListed) —
 // the pairs, order and batches of ProcessLeaf's cube by cube passes, without a footprint test
 // per row and cube or a pass over pixels no ray of which meets the cube. A brick with more than
 // 64 pending pixels (cubes of several pixels) takes them 64 at a time, each run front to back:
