@@ -7,8 +7,8 @@
 
 #include <array>
 #include <bit>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <random>
 #include <string>
@@ -343,15 +343,13 @@ TEST(PairSegment, BranchFreeEntryAndExitAreTheComparingOnes) {
   std::uniform_real_distribution<double> offset(-1.2, 1.2), component(-1, 1);
   int crossed = 0, missed = 0;
   for (int view = 0; view < 64; ++view) {
-    OrthographicRays rays(View{});
+    View v;  // only its direction matters here
     for (int i = 0; i < 3; ++i) {
-      rays.dir[i] = (view >> (2 * i) & 3) == 0 ? 0.0 : component(rng);  // a quarter of the axes still
-      if ((view >> (2 * i) & 3) == 1) rays.dir[i] = std::fabs(rays.dir[i]);
-      if ((view >> (2 * i) & 3) == 2) rays.dir[i] = -std::fabs(rays.dir[i]);
+      const int sign = view >> (2 * i) & 3;  // 0: still (a quarter of the axes), 1: +, 2: −, 3: either
+      v.dir[i] = sign == 0 ? 0.0 : sign == 1 ? std::fabs(component(rng)) : sign == 2 ? -std::fabs(component(rng)) : component(rng);
     }
-    if (rays.dir[0] == 0 && rays.dir[1] == 0 && rays.dir[2] == 0) continue;
-    InverseDirection(rays.dir, rays.inv_dir);
-    for (int i = 0; i < 3; ++i) rays.entry_face[i] = rays.inv_dir[i] > 0 ? -0.5 : 0.5;
+    if (v.dir[0] == 0 && v.dir[1] == 0 && v.dir[2] == 0) continue;
+    const OrthographicRays rays(v);
     for (int trial = 0; trial < 500; ++trial) {
       const double q[3] = {offset(rng), offset(rng), offset(rng)};
       double a0 = 0, a1 = 0, b0 = 0, b1 = 0;

@@ -103,7 +103,8 @@ template <typename T>
   // pixel of the tile, px ≥ FirstCentre(v) exactly when px ≥ v, and px ≤ LastCentre(v) when px ≤ v.
   const double x0 = ac + hex_.a_min, x1 = ac + hex_.a_max, y0 = bc + hex_.b_min, y1 = bc + hex_.b_max;
   // Every listed pixel's pair computed and kept by its flags, without a branch per pixel (the
-  // bricks' pixels have no clipping: BricksDecidePixels): about a third of them miss the cube.
+  // bricks' pixels have no clipping: BricksDecidePixels): whether a listed pixel is outside the
+  // footprint, already hit or missed by its ray is a coin toss to the branch predictor.
   PCUBE_DCHECK(!ctx_.kept.Cuts());
   PairBatch<T>& b = sc.batch;
   b.Reserve(static_cast<std::size_t>(std::popcount(listed)));
