@@ -202,10 +202,12 @@ TEST(RayMarch, IdenticalForAnyTileSizeAndThreadCount) {
 }
 
 // kAuto: the object order for quantized rays; for exact rays the rays once a cube's footprint
-// covers less than kRayWalkCubeArea, or kRayWalkBrickCubeArea where bricks decide their pixels.
+// covers less than kRayWalkCubeArea, or kRayWalkBrickCubeArea where bricks decide their pixels —
+// and there only where the surface's leaves number kRayWalkSurfaceLeaves per pixel or more.
 TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
   const Volume ml = MakeMarschnerLobb(41);
   Renderer r(ml);
+  std::int64_t surface_leaves = -1;
   auto walk_at = [&](int size, RayMode rays, CameraKind kind, Walk asked, int leaf = 4) {
     RenderOptions o;
     o.leaf_edge = leaf;
@@ -215,24 +217,31 @@ TEST(RayMarch, AutoTakesTheRaysWhereCubesCoverLessThanAFractionOfAPixel) {
     o.camera.width = o.camera.height = size;
     auto view = MakeView(ml, o.camera);
     EXPECT_TRUE(view.ok());
-    const Walk chosen = FrameWalkOf(o, view.value());
     auto f = r.Render(o, KernelsNamed("auto"));
     EXPECT_TRUE(f.ok());
+    surface_leaves = f->stats.surface_leaves;
+    const Walk chosen = FrameWalkOf(o, view.value(), surface_leaves);
     EXPECT_EQ(f->stats.walk, chosen);
     return chosen;
   };
   // 41 cubes across the bounding sphere's diameter (√3 · 41): a cube about 0.24 px wide (0.057 px²)
   // at 17², 0.25 px (0.064 px²) at 18², 2 px (4 px²) at 140², 0.62 px (0.38 px²) at 44², 0.46 px
-  // (0.22 px²) at 33², 0.35 px (0.12 px²) at 24².
-  EXPECT_EQ(walk_at(17, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
-  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);  // bricks of pixels
+  // (0.22 px²) at 33², 0.35 px (0.12 px²) at 24². Its surface crosses 482 of its 11³ leaves of 4³:
+  // 13 per pixel at 6², 7.5 at 8².
+  EXPECT_EQ(walk_at(6, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kRays);
+  EXPECT_EQ(surface_leaves, 482);
+  EXPECT_EQ(walk_at(8, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);     // too few leaves
+  EXPECT_EQ(walk_at(17, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);    // for the rays
+  EXPECT_EQ(walk_at(17, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);  // one-cube leaves
+  EXPECT_EQ(surface_leaves, -1);                                                                    // keep no verdicts
+  EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);    // bricks of pixels
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);    // bricks of pixels
   EXPECT_EQ(walk_at(24, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);  // one-cube leaves
   EXPECT_EQ(walk_at(33, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kRays);
   EXPECT_EQ(walk_at(44, RayMode::kExact, CameraKind::kOrthographic, Walk::kAuto, 1), Walk::kCubes);
-  EXPECT_EQ(walk_at(17, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
+  EXPECT_EQ(walk_at(6, RayMode::kQuantized, CameraKind::kOrthographic, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(18, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kRays);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kPerspective, Walk::kAuto), Walk::kCubes);
   EXPECT_EQ(walk_at(140, RayMode::kExact, CameraKind::kOrthographic, Walk::kRays), Walk::kRays);

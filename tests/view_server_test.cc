@@ -63,9 +63,9 @@ class ViewServerTest : public CliTest {
 };
 
 TEST_F(ViewServerTest, AFrameIsThePictureItsCommandLineRenders) {
-  for (const std::string query :
-       {"azimuth=30&elevation=-20&zoom=1.5", "iso=0.3&filter=trilinear&roots=sampled&size=40",
-        "filter=prefiltered&camera=perspective&azimuth=200", "preview=1&size=200x120&threads=0", "zoom=0.1&size=64"}) {
+  for (const std::string query : {"azimuth=30&elevation=-20&zoom=1.5", "iso=0.3&filter=trilinear&roots=sampled&size=40",
+                                  "filter=prefiltered&camera=perspective&azimuth=200", "preview=1&size=200x120&threads=0",
+                                  "zoom=0.1&size=64", "size=12&camera=perspective"}) {
     SCOPED_TRACE(query);
     auto res = Get("/api/frame?" + query);
     ASSERT_TRUE(res);
@@ -82,8 +82,10 @@ TEST_F(ViewServerTest, AFrameIsThePictureItsCommandLineRenders) {
     EXPECT_EQ(rh, h);
     EXPECT_TRUE(served == rendered) << stats["command"];
     EXPECT_GT(stats["relevant_rays"].get<std::int64_t>(), 0);
-    // Zoomed out, a cube covers a fraction of a pixel: --walk auto marches the rays.
-    EXPECT_EQ(stats["walk"], query == "zoom=0.1&size=64" ? "rays" : "cubes");
+    // A small image, where a cube covers a fraction of a pixel: in perspective (bricks do not
+    // decide their pixels together) --walk auto marches the rays; orthographic and zoomed out,
+    // ml:21's surface crosses too few leaves per pixel for them (FrameWalkOf): the bricks' walk.
+    EXPECT_EQ(stats["walk"], query == "size=12&camera=perspective" ? "rays" : "cubes");
   }
   // The preview is each side / 4 (rounded up) of the size asked for.
   auto res = Get("/api/frame?preview=1&size=200x122");

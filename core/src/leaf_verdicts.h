@@ -105,6 +105,7 @@ class LeafVerdicts {
       rank_[w] = slots;
       slots += static_cast<std::size_t>(CountBits(marks_[w]));
     }
+    marked_ = slots;
     slots = std::min(slots, MaxSlots(leaves));
     if (slots > capacity_) {
       not_below_ = std::make_unique<std::atomic<std::uint64_t>[]>(slots);
@@ -126,6 +127,9 @@ class LeafVerdicts {
     const std::uint64_t slot = rank_[leaf / 64] + static_cast<std::uint64_t>(CountBits(word & (bit - 1)));
     return slot < slots_ ? static_cast<std::int64_t>(slot) : kNoSlot;
   }
+  // The leaves Prepare marked (codes straddling iso, or above it in the outer layer), slots or
+  // not: about the surface's area in leaves.
+  std::size_t marked() const { return marked_; }
   // At most a quarter of the leaves get a slot (a volume of noise may straddle iso everywhere);
   // the others' verdicts are found whenever a walk needs them.
   static std::size_t MaxSlots(std::size_t leaves) { return (leaves + 3) / 4; }
@@ -155,7 +159,7 @@ class LeafVerdicts {
   int real_bytes_ = 0;
   std::vector<std::uint64_t> marks_;  // a bit per leaf: whether it has a slot
   std::vector<std::uint64_t> rank_;   // slots before each word of marks_
-  std::size_t slots_ = 0, capacity_ = 0;
+  std::size_t slots_ = 0, capacity_ = 0, marked_ = 0;
   std::unique_ptr<std::atomic<std::uint64_t>[]> not_below_, above_;
   std::unique_ptr<std::atomic<std::uint16_t>[]> rows_;
 };

@@ -96,10 +96,11 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
   T byte_values[256];
   for (int v = 0; v < (bytes ? 256 : 0); ++v) byte_values[v] = static_cast<T>(static_cast<double>(v) - opt.iso);
   const KeptRegion kept(frame.view, DomainBox(opt.filter, grid.samples));
-  const Walk chosen = FrameWalkOf(opt, frame.view);
-  const bool rays = chosen == Walk::kRays;
   const bool leaf_verdicts = KeepsLeafVerdicts(octree.leaf_edge());
   if (leaf_verdicts) verdicts.Prepare(octree, opt.iso, static_cast<int>(sizeof(T)));
+  const std::int64_t surface_leaves = leaf_verdicts ? static_cast<std::int64_t>(verdicts.marked()) : -1;
+  const Walk chosen = FrameWalkOf(opt, frame.view, surface_leaves);
+  const bool rays = chosen == Walk::kRays;
   const FrameContext<T> context{volume,
                                 octree,
                                 opt,
@@ -166,6 +167,7 @@ Status RenderWith(const Volume& volume, const FrameGrid& grid, const MinMaxOctre
   st.setup_ms = ElapsedMs(start, setup_end);
   st.table_bytes = qrays ? qrays->bytes() : 0;
   st.verdict_bytes = leaf_verdicts ? verdicts.bytes() : 0;
+  st.surface_leaves = surface_leaves;
   st.tiles = tiles;
   st.threads = executor.Slots();
   st.kernel = kernel->Name();
@@ -263,15 +265,23 @@ Result<Walk> ParseWalk(std::string_view name) { return internal::ParseEnum(kWalk
 // A unit cube's footprint along image axis r spans Σ_a |inverse[r][a]| pixels (orthographic);
 // perspective divides the pixel coordinates by the depth. Its area counts, not its width: an
 // anisotropic volume's cubes can be narrow one way and wide the other.
-Walk FrameWalkOf(const RenderOptions& o, const View& view) {
+Walk FrameWalkOf(const RenderOptions& o, const View& view, std::int64_t surface_leaves) {
   if (o.walk != Walk::kAuto) return o.walk;
   if (o.rays == RayMode::kQuantized) return Walk::kCubes;
   double width[2];  // a unit cube's: the half extents of a box reaching one cube either side
   FootprintHalfExtents(view, 1, 0, &width[0], &width[1]);
   // Perspective: at the middle of the depths the domain's bounding sphere spans.
   const double depth = view.perspective() ? std::max(0.5 * (view.t_near + view.t_far), 1e-300) : 1;
-  const double threshold = BricksDecidePixels(o, view) ? kRayWalkBrickCubeArea : kRayWalkCubeArea;
-  return width[0] * width[1] / (depth * depth) < threshold ? Walk::kRays : Walk::kCubes;
+  const bool bricks = BricksDecidePixels(o, view);
+  const double threshold = bricks ? kRayWalkBrickCubeArea : kRayWalkCubeArea;
+  if (width[0] * width[1] / (depth * depth) >= threshold) return Walk::kCubes;
+  // Cubes smaller than pixels: the bricks' walk costs what the surface's leaves cost, the rays
+  // what the pixels do (each steps through the pyramid until its hit).
+  if (bricks && surface_leaves >= 0) {
+    const double pixels = static_cast<double>(view.width) * static_cast<double>(view.height);
+    return static_cast<double>(surface_leaves) >= kRayWalkSurfaceLeaves * pixels ? Walk::kRays : Walk::kCubes;
+  }
+  return Walk::kRays;
 }
 
 Status ValidateOptions(const RenderOptions& o) {

@@ -362,6 +362,7 @@ std::string StatsJsonText(const RenderSetup& setup, const Frame& frame, const st
   j["volume_bytes"] = volume->byte_size();
   j["table_bytes"] = st.table_bytes;
   j["verdict_bytes"] = st.verdict_bytes;
+  j["surface_leaves"] = st.surface_leaves;
   j["phases_ms"] = {{"setup", st.setup_ms}, {"traversal", st.traverse_ms}, {"shading", st.shade_ms}};
   j["tiles"] = st.tiles;
   j["max_tile_ms"] = st.max_tile_ms;

@@ -114,11 +114,17 @@ struct RenderOptions {
 // midway through the depths the domain spans) is smaller than kRayWalkCubeArea square pixels,
 // kCubes otherwise. Where the object order's bricks decide their pixels together (orthographic,
 // unclipped, leaves of 4³: ExperimentalOptions::brick_pixels) it stays ahead down to
-// kRayWalkBrickCubeArea. The thresholds are where the Alternating/walk rows cross over on the
-// paper's scenes (axis-aligned views).
+// kRayWalkBrickCubeArea, and further wherever the surface is small against the image: it then
+// takes the rays only where the leaves the surface may cross (`surface_leaves`: those whose codes
+// straddle the isovalue, FrameStats::surface_leaves of a frame at it; −1 where the octree's
+// leaves keep no verdicts, which leaves the footprint's test alone) number at least
+// kRayWalkSurfaceLeaves per pixel. The thresholds are where the two walks cross over on the
+// paper's scenes and the built-in volumes (Alternating/walk rows, `pcube render --walk`; see
+// README's walk section).
 inline constexpr double kRayWalkCubeArea = 0.3;
 inline constexpr double kRayWalkBrickCubeArea = 0.06;
-Walk FrameWalkOf(const RenderOptions& options, const View& view);
+inline constexpr double kRayWalkSurfaceLeaves = 8;
+Walk FrameWalkOf(const RenderOptions& options, const View& view, std::int64_t surface_leaves);
 
 // The work the tiles did to find the frame. In the object-order walk every tile walks the octree
 // over its own part of the image, so a node or cube that projects into several tiles is entered
@@ -159,6 +165,9 @@ struct FrameStats {
   // Bricked leaves: the verdicts on their cubes the Renderer keeps for this isovalue (found by
   // the first frame at it, reused by the frames after it), 0 for one-cube leaves.
   std::size_t verdict_bytes = 0;
+  // Bricked leaves of ≤ 64 cubes: the leaves whose codes straddle the isovalue (and those above it
+  // in the octree's outer layer), which FrameWalkOf weighs against the pixels; −1 otherwise.
+  std::int64_t surface_leaves = -1;
   int tiles = 0;
   int threads = 1;
   std::string kernel;
