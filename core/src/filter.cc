@@ -86,8 +86,8 @@ void GatherSupportAt(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj
   });
 }
 // An interior cube of an 8-bit volume with a sample past its rows' ends (ci + 2 < dims[0]):
-// each row's three samples in one 4-byte load, taken apart by shifts, instead of three loads
-// (the gather is bound by its loads). Returns false, writing nothing, for any other cube.
+// each row's three samples in one 4-byte load, taken apart by shifts, instead of three byte
+// loads. Returns false, writing nothing, for any other cube.
 template <std::ptrdiff_t stride, typename T>
 bool GatherInteriorByteWords(const Volume& v, Filter f, std::int64_t ci, std::int64_t cj, std::int64_t ck, const T* values, T* out) {
   const auto& d = v.dims();

@@ -102,12 +102,12 @@ template <typename T>
   // The footprint's bounds, compared as QueueExact's rounding to pixel centres decides them: for a
   // pixel of the tile, px ≥ FirstCentre(v) exactly when px ≥ v, and px ≤ LastCentre(v) when px ≤ v.
   const double x0 = ac + hex_.a_min, x1 = ac + hex_.a_max, y0 = bc + hex_.b_min, y1 = bc + hex_.b_max;
-  // Every listed pixel's pair computed and kept by its flags, without a branch per pixel (the
-  // bricks' pixels have no clipping: BricksDecidePixels): whether a listed pixel is outside the
-  // footprint, already hit or missed by its ray is a coin toss to the branch predictor.
+  // Every listed pixel's pair computed and kept by its flags rather than branched on (the
+  // bricks' pixels have no clipping: BricksDecidePixels), so that a view whose pixels go either
+  // way on the footprint, the pending flag or the crossing costs no mispredicted branch per pixel.
   PCUBE_DCHECK(!ctx_.kept.Cuts());
   PairBatch<T>& b = sc.batch;
-  b.Reserve(static_cast<std::size_t>(std::popcount(listed)));
+  b.Reserve(64);  // `listed` holds at most 64 pixels (and std::popcount is a library call on the baseline x86-64)
   for (; listed != 0; listed &= listed - 1) {
     const BrickPixel& pixel = pixels[std::countr_zero(listed)];
     const double px = pixel.px, py = pixel.py;

@@ -119,8 +119,8 @@ struct RenderOptions {
 // straddle the isovalue, FrameStats::surface_leaves of a frame at it; −1 where the octree's
 // leaves keep no verdicts, which leaves the footprint's test alone) number at least
 // kRayWalkSurfaceLeaves per pixel. The thresholds are where the two walks cross over on the
-// paper's scenes and the built-in volumes (Alternating/walk rows, `pcube render --walk`; see
-// README's walk section).
+// paper's scenes and the built-in volumes (the Alternating/walk rows, and the sweep of both
+// walks in bench/notes/2026-12-18-branch-free-pairs.md).
 inline constexpr double kRayWalkCubeArea = 0.3;
 inline constexpr double kRayWalkBrickCubeArea = 0.06;
 inline constexpr double kRayWalkSurfaceLeaves = 8;
